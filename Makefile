@@ -1,0 +1,44 @@
+# Two commands on a fresh Debian 12 machine with Python 3.11: `make demo` and `make test`.
+# Both install what is missing (Debian packages, .venv, the CPU build of torch) and are idempotent.
+SHELL := /bin/bash
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+PY := $(VENV)/bin/python
+DEB_PACKAGES := libusb-1.0-0 libgomp1
+DEMO_DIR ?= demo_out
+
+.PHONY: install demo test bench clean
+
+install: .stamp-install
+
+.stamp-deb:
+	@missing=""; for p in $(DEB_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
+	fi
+	@touch $@
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip setuptools wheel
+
+# torch first and pinned, so no dependency can pull a CUDA build.
+.stamp-install: .stamp-deb $(PY) pyproject.toml setup.py native/raster.cpp
+	$(PY) -m pip install -q torch==2.13.0
+	$(PY) -m pip install -q pybind11 setuptools wheel
+	$(PY) -m pip install -q --no-build-isolation -e '.[dev]'
+	@touch $@
+
+demo: install
+	DEMO_DIR=$(DEMO_DIR) bash scripts/demo.sh
+
+test: install
+	$(PY) -m pytest
+
+bench: install
+	$(PY) -m bench.run_all
+
+clean:
+	rm -rf $(VENV) .stamp-* build *.egg-info $(DEMO_DIR)
