@@ -1,0 +1,10 @@
+"""The root error of the mapper package; each subclass builds its own message."""
+from __future__ import annotations
+
+
+class MapperError(Exception):
+    """Root of every error the mapper raises on purpose."""
+
+
+class InputError(MapperError):
+    """Bad input from the user (a log, a flag, a config, a model file): the CLI exits 2."""
