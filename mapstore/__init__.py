@@ -1,4 +1,39 @@
-"""mapstore: the durable on-disk goslam map (see docs/ARCHITECTURE.md)."""
-from ._camera import Intrinsics, backproject, invert_pose, matrix_to_quat, pose_from_quat_trans, quat_to_matrix
+"""mapstore: the durable on-disk goslam map (see docs/ARCHITECTURE.md).
 
-__all__ = ["Intrinsics", "backproject", "invert_pose", "matrix_to_quat", "pose_from_quat_trans", "quat_to_matrix"]
+Write with `MapWriter.create(...)` (atomic, manifest last), read with `open_map(path)` (read-only, splats
+memory-mapped), check with `verify(path)`.
+"""
+from ._camera import Intrinsics, backproject, invert_pose, matrix_to_quat, pose_from_quat_trans, quat_to_matrix
+from ._errors import (
+    CorruptMapError,
+    InputError,
+    MapstoreError,
+    MapWriteError,
+    NotAMapError,
+    RenderUnavailableError,
+    UnsupportedVersionError,
+)
+from ._legacy import migrate
+from ._manifest import FORMAT_VERSION
+from ._ply import SH_C0, LazySplats, canonical_colors, canonical_opacities
+from ._reader import Map, open_map
+from ._types import ClassEntry, FramePoses, Keyframe, MapObject, Observation, Splats
+from ._verify import Problem, VerifyReport, verify
+from ._writer import MapWriter
+
+
+def render_top_down(*args, **kwargs):
+    """Top-down (z-up, orthographic) picture of a map; see mapstore._render.render_top_down."""
+    from ._render import render_top_down as _impl
+
+    return _impl(*args, **kwargs)
+
+
+__all__ = [
+    "Intrinsics", "backproject", "invert_pose", "matrix_to_quat", "pose_from_quat_trans", "quat_to_matrix",
+    "MapstoreError", "InputError", "NotAMapError", "UnsupportedVersionError", "CorruptMapError", "MapWriteError",
+    "RenderUnavailableError",
+    "Splats", "LazySplats", "MapObject", "Observation", "Keyframe", "ClassEntry", "FramePoses",
+    "MapWriter", "Map", "open_map", "verify", "VerifyReport", "Problem", "migrate", "render_top_down",
+    "FORMAT_VERSION", "SH_C0", "canonical_colors", "canonical_opacities",
+]

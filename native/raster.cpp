@@ -1,0 +1,543 @@
+// Native CPU Gaussian rasterizer (forward + hand-written backward), the fast twin of
+// mapper/slam/_raster_ref.py::rasterize_camera_ref. The math is fixed in docs/ARCHITECTURE.md:
+//   cull z <= 0.01; EWA J cov J^T + 0.3 I; q <= 9; alpha = min(0.99, o exp(-q/2)), skipped below 1/255;
+//   front to back by camera z (ties by index); stop *before* a Gaussian when T (1 - alpha) < 1e-4;
+//   color = sum w c, depth = sum w z, silhouette = sum w, w = alpha T, background 0.
+//
+// Layout: per-Gaussian preprocessing (parallel, double precision so thin Gaussians keep their conic),
+// one global depth sort, counting-sort binning into 16x16 tiles (each tile list is then depth ordered),
+// and per-tile compositing parallelised over tiles with OpenMP. Inside a tile the loop is Gaussian-outer,
+// pixel-inner over (Gaussian box intersect tile): every pixel still sees the Gaussians front to back, and
+// the backward can sum a Gaussian's gradient over its pixels in registers before one write per
+// (thread, Gaussian) into a per-thread buffer (no races, no atomics), reduced at the end.
+//
+// Memory is O(N + Gaussian-tile pairs + pixels), never N x pixels.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace py = pybind11;
+
+namespace {
+
+// Keep in sync with mapper/slam/_project.py.
+constexpr double kNear = 0.01;
+constexpr double kLowpass = 0.3;
+constexpr float kMaxAlpha = 0.99f;
+constexpr float kMinAlpha = 1.0f / 255.0f;
+constexpr float kMinT = 1e-4f;
+constexpr float kMaxQ = 9.0f;
+constexpr int kTile = 16;
+constexpr int kTilePx = kTile * kTile;
+
+using farray = py::array_t<float, py::array::c_style | py::array::forcecast>;
+
+// One visible Gaussian after projection, stored in depth order (index = sorted rank).
+struct Splat {
+  float mx, my;          // mean2d, px
+  float ca, cb, cc;      // conic = inverse of cov2d: q = ca dx^2 + 2 cb dx dy + cc dy^2
+  float opacity;
+  float z;               // camera z of the mean, metres
+  float r, g, b;
+  int32_t u0, u1, v0, v1;  // inclusive pixel box (clipped to the image) outside which alpha < 1/255 or q > 9
+  int32_t id;            // original Gaussian index
+};
+
+struct Camera {
+  double fx, fy, cx, cy;
+  int width, height;
+  int tiles_x() const { return (width + kTile - 1) / kTile; }
+  int tiles_y() const { return (height + kTile - 1) / kTile; }
+};
+
+// Everything the backward needs from the forward; owned by the Python autograd context.
+struct ForwardState {
+  Camera cam{};
+  int64_t n = 0;
+  std::vector<Splat> splats;          // visible Gaussians, depth order
+  std::vector<int64_t> tile_offsets;  // (tiles + 1), into pairs
+  std::vector<int32_t> pairs;         // splat ranks, per tile, front to back
+  std::vector<float> t_final;         // (H W) transmittance after the last contribution
+  std::vector<int32_t> last;          // (H W) position in the tile list of the last contribution, -1 = none
+  int num_threads = 1;
+  int64_t num_pairs() const { return static_cast<int64_t>(pairs.size()); }
+};
+
+// The one place alpha is evaluated, shared by forward and backward so both take identical decisions.
+// Returns false when the reference would skip the (Gaussian, pixel) entry.
+inline bool eval_alpha(const Splat& s, float dx, float dy, float& q, float& gauss, float& alpha) {
+  q = s.ca * dx * dx + 2.0f * s.cb * dx * dy + s.cc * dy * dy;
+  if (!(q <= kMaxQ)) return false;
+  gauss = std::exp(-0.5f * q);
+  alpha = std::min(kMaxAlpha, s.opacity * gauss);
+  return alpha >= kMinAlpha;
+}
+
+void check_shape(const farray& a, std::initializer_list<int64_t> shape, const char* name) {
+  bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
+  int k = 0;
+  for (int64_t d : shape) {
+    if (!ok) break;
+    ok = d < 0 || a.shape(k) == d;
+    ++k;
+  }
+  if (!ok) {
+    std::string got = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i) got += std::to_string(a.shape(i)) + (i + 1 < a.ndim() ? ", " : "");
+    throw std::invalid_argument(std::string(name) + " has shape " + got + "), expected a different shape");
+  }
+}
+
+int resolve_threads(int num_threads) { return num_threads > 0 ? num_threads : omp_get_max_threads(); }
+
+// Projection, culling and pixel box of Gaussian i. Returns false when it can never contribute.
+bool project_one(const Camera& cam, const float* m, const float* cv, const float* col, float op, int32_t i,
+                 Splat& s) {
+  const double x = m[0], y = m[1], z = m[2];
+  if (!(z > kNear)) return false;  // also drops NaN
+  const double iz = 1.0 / z;
+  const double j00 = cam.fx * iz, j02 = -cam.fx * x * iz * iz;
+  const double j11 = cam.fy * iz, j12 = -cam.fy * y * iz * iz;
+  // T = J cov (2x3), cov used as given (not symmetrised), exactly like the reference's jac @ cov @ jac^T.
+  const double t00 = j00 * cv[0] + j02 * cv[6], t01 = j00 * cv[1] + j02 * cv[7], t02 = j00 * cv[2] + j02 * cv[8];
+  const double t11 = j11 * cv[4] + j12 * cv[7], t12 = j11 * cv[5] + j12 * cv[8];
+  const double a = t00 * j00 + t02 * j02 + kLowpass;
+  const double b = t01 * j11 + t02 * j12;  // cov2d[0, 1], the entry the reference reads
+  const double c = t11 * j11 + t12 * j12 + kLowpass;
+  const double det = a * c - b * b;
+  if (!(det > 0.0)) return false;  // the reference skips det <= 0
+  const double mx = cam.fx * x * iz + cam.cx, my = cam.fy * y * iz + cam.cy;
+  if (!std::isfinite(mx) || !std::isfinite(my)) return false;  // q is NaN: the reference skips it too
+  s.mx = static_cast<float>(mx);
+  s.my = static_cast<float>(my);
+  s.ca = static_cast<float>(c / det);
+  s.cb = static_cast<float>(-b / det);
+  s.cc = static_cast<float>(a / det);
+  s.opacity = op;
+  s.z = static_cast<float>(z);
+  s.r = col[0];
+  s.g = col[1];
+  s.b = col[2];
+  s.id = i;
+  const double w1 = cam.width - 1, h1 = cam.height - 1;
+  double u0, u1, v0, v1;
+  if (a > 0.0) {
+    // Positive definite. alpha >= 1/255 needs o exp(-q/2) >= 1/255, i.e. q <= 2 ln(255 o); with q <= 9 the
+    // 3-sigma test. The exact bounding box of {q <= Q} has half-widths sqrt(Q a), sqrt(Q c) (cov2d entries),
+    // tighter than the max-eigenvalue radius and still exact. A small margin absorbs float rounding.
+    if (!(op >= kMinAlpha)) return false;
+    double qmax = std::min(static_cast<double>(kMaxQ), 2.0 * std::log(255.0 * static_cast<double>(op)));
+    qmax = qmax * (1.0 + 1e-3) + 1e-3;
+    const double ex = std::sqrt(qmax * a), ey = std::sqrt(qmax * c);
+    u0 = std::ceil(mx - ex);
+    u1 = std::floor(mx + ex);
+    v0 = std::ceil(my - ey);
+    v1 = std::floor(my + ey);
+  } else {
+    // det > 0 with a < 0: negative definite (only from a non-PSD cov_cam). q <= 0 everywhere, so the
+    // reference lets it touch every pixel; do the same rather than guess.
+    u0 = 0;
+    u1 = w1;
+    v0 = 0;
+    v1 = h1;
+  }
+  u0 = std::max(u0, 0.0);
+  v0 = std::max(v0, 0.0);
+  u1 = std::min(u1, w1);
+  v1 = std::min(v1, h1);
+  if (!(u0 <= u1) || !(v0 <= v1)) return false;  // off-screen
+  s.u0 = static_cast<int32_t>(u0);
+  s.u1 = static_cast<int32_t>(u1);
+  s.v0 = static_cast<int32_t>(v0);
+  s.v1 = static_cast<int32_t>(v1);
+  return true;
+}
+
+std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, const float* means, const float* cov,
+                                                 const float* colors, const float* opac, int threads) {
+  auto st = std::make_shared<ForwardState>();
+  st->cam = cam;
+  st->n = n;
+  st->num_threads = threads;
+  std::vector<Splat> tmp(static_cast<size_t>(n));
+  std::vector<uint8_t> vis(static_cast<size_t>(n));
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (int64_t i = 0; i < n; ++i)
+    vis[i] = project_one(cam, means + 3 * i, cov + 9 * i, colors + 3 * i, opac[i], static_cast<int32_t>(i), tmp[i]);
+
+  // Depth order, ties by index: z > 0.01 so its float bits order like the value; the index in the low word
+  // makes the key unique, hence the same order as the reference's stable sort.
+  std::vector<uint64_t> keys;
+  keys.reserve(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    if (!vis[i]) continue;
+    uint32_t zb;
+    std::memcpy(&zb, &tmp[i].z, sizeof zb);
+    keys.push_back((static_cast<uint64_t>(zb) << 32) | static_cast<uint64_t>(i));
+  }
+  std::sort(keys.begin(), keys.end());
+  const size_t nv = keys.size();
+  st->splats.resize(nv);
+  for (size_t k = 0; k < nv; ++k) st->splats[k] = tmp[keys[k] & 0xffffffffu];
+
+  // Counting sort into tiles; walking the splats in depth order keeps every tile list depth ordered.
+  const int tx = cam.tiles_x(), ty = cam.tiles_y();
+  const int ntiles = tx * ty;
+  std::vector<int64_t> counts(static_cast<size_t>(ntiles) + 1, 0);
+  for (const Splat& s : st->splats)
+    for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
+      for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) ++counts[y * tx + x];
+  st->tile_offsets.assign(static_cast<size_t>(ntiles) + 1, 0);
+  for (int t = 0; t < ntiles; ++t) st->tile_offsets[t + 1] = st->tile_offsets[t] + counts[t];
+  const int64_t total = st->tile_offsets[ntiles];
+  if (total > std::numeric_limits<int32_t>::max())
+    throw std::length_error("too many Gaussian-tile pairs (" + std::to_string(total) + ") for one image");
+  st->pairs.resize(static_cast<size_t>(total));
+  std::vector<int64_t> cursor(st->tile_offsets.begin(), st->tile_offsets.end() - 1);
+  for (size_t k = 0; k < nv; ++k) {
+    const Splat& s = st->splats[k];
+    for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
+      for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) st->pairs[cursor[y * tx + x]++] = static_cast<int32_t>(k);
+  }
+  return st;
+}
+
+void composite_forward(ForwardState& st, float* out_color, float* out_depth, float* out_sil) {
+  const Camera& cam = st.cam;
+  const int W = cam.width, H = cam.height, tx = cam.tiles_x(), ntiles = tx * cam.tiles_y();
+  st.t_final.assign(static_cast<size_t>(W) * H, 1.0f);
+  st.last.assign(static_cast<size_t>(W) * H, -1);
+  const Splat* splats = st.splats.data();
+  const int32_t* pairs = st.pairs.data();
+#pragma omp parallel for num_threads(st.num_threads) schedule(dynamic, 1)
+  for (int t = 0; t < ntiles; ++t) {
+    const int px0 = (t % tx) * kTile, py0 = (t / tx) * kTile;
+    const int pw = std::min(kTile, W - px0), ph = std::min(kTile, H - py0);
+    float T[kTilePx], cr[kTilePx], cg[kTilePx], cb[kTilePx], cd[kTilePx], cs[kTilePx];
+    int32_t last[kTilePx];
+    uint8_t done[kTilePx];
+    for (int p = 0; p < kTilePx; ++p) {
+      T[p] = 1.0f;
+      cr[p] = cg[p] = cb[p] = cd[p] = cs[p] = 0.0f;
+      last[p] = -1;
+      done[p] = 0;
+    }
+    int active = pw * ph;
+    const int64_t begin = st.tile_offsets[t], end = st.tile_offsets[t + 1];
+    for (int64_t k = begin; k < end && active > 0; ++k) {
+      const Splat& s = splats[pairs[k]];
+      const int pos = static_cast<int>(k - begin);
+      const int u0 = std::max(s.u0, px0), u1 = std::min(s.u1, px0 + pw - 1);
+      const int v0 = std::max(s.v0, py0), v1 = std::min(s.v1, py0 + ph - 1);
+      for (int v = v0; v <= v1; ++v) {
+        const float dy = static_cast<float>(v) - s.my;
+        for (int u = u0; u <= u1; ++u) {
+          const int p = (v - py0) * kTile + (u - px0);
+          if (done[p]) continue;
+          float q, gauss, alpha;
+          if (!eval_alpha(s, static_cast<float>(u) - s.mx, dy, q, gauss, alpha)) continue;
+          const float tn = T[p] * (1.0f - alpha);
+          if (tn < kMinT) {  // stop before this Gaussian, for good
+            done[p] = 1;
+            --active;
+            continue;
+          }
+          const float w = alpha * T[p];
+          cr[p] += w * s.r;
+          cg[p] += w * s.g;
+          cb[p] += w * s.b;
+          cd[p] += w * s.z;
+          cs[p] += w;
+          T[p] = tn;
+          last[p] = pos;
+        }
+      }
+    }
+    for (int v = 0; v < ph; ++v)
+      for (int u = 0; u < pw; ++u) {
+        const int p = v * kTile + u;
+        const int64_t o = static_cast<int64_t>(py0 + v) * W + (px0 + u);
+        out_color[3 * o] = cr[p];
+        out_color[3 * o + 1] = cg[p];
+        out_color[3 * o + 2] = cb[p];
+        out_depth[o] = cd[p];
+        out_sil[o] = cs[p];
+        st.t_final[o] = T[p];
+        st.last[o] = last[p];
+      }
+  }
+}
+
+// Per-Gaussian gradient w.r.t. the 2D quantities, accumulated per thread.
+enum : int { kGMx, kGMy, kGA, kGB, kGC, kGOp, kGR, kGG, kGBl, kGZ, kG2D };
+
+void composite_backward(const ForwardState& st, const float* g_color, const float* g_depth, const float* g_sil,
+                        std::vector<double>& grad2d) {
+  const Camera& cam = st.cam;
+  const int W = cam.width, H = cam.height, tx = cam.tiles_x(), ntiles = tx * cam.tiles_y();
+  const size_t nv = st.splats.size();
+  const int threads = st.num_threads;
+  // One buffer per thread, each nv x kG2D doubles; thread 0 writes straight into grad2d.
+  std::vector<std::vector<double>> extra(static_cast<size_t>(std::max(threads - 1, 0)));
+  grad2d.assign(nv * kG2D, 0.0);
+  const Splat* splats = st.splats.data();
+  const int32_t* pairs = st.pairs.data();
+  (void)H;
+#pragma omp parallel num_threads(threads)
+  {
+    const int tid = omp_get_thread_num();
+    double* buf;
+    if (tid == 0) {
+      buf = grad2d.data();
+    } else {
+      extra[tid - 1].assign(nv * kG2D, 0.0);
+      buf = extra[tid - 1].data();
+    }
+#pragma omp for schedule(dynamic, 1)
+    for (int t = 0; t < ntiles; ++t) {
+      const int px0 = (t % tx) * kTile, py0 = (t / tx) * kTile;
+      const int pw = std::min(kTile, W - px0), ph = std::min(kTile, st.cam.height - py0);
+      // Per pixel: transmittance after the Gaussian being visited (recovered back to front by dividing by
+      // 1 - alpha), and acc = sum over later contributions of w_j (c_j . gC + z_j gD + gS). Double keeps the
+      // division chain and the T f - acc / (1 - alpha) difference accurate.
+      double T[kTilePx], acc[kTilePx];
+      float gr[kTilePx], gg[kTilePx], gb[kTilePx], gd[kTilePx], gs[kTilePx];
+      int32_t last[kTilePx];
+      int max_last = -1;
+      for (int p = 0; p < kTilePx; ++p) last[p] = -1;
+      for (int v = 0; v < ph; ++v)
+        for (int u = 0; u < pw; ++u) {
+          const int p = v * kTile + u;
+          const int64_t o = static_cast<int64_t>(py0 + v) * W + (px0 + u);
+          T[p] = st.t_final[o];
+          acc[p] = 0.0;
+          gr[p] = g_color[3 * o];
+          gg[p] = g_color[3 * o + 1];
+          gb[p] = g_color[3 * o + 2];
+          gd[p] = g_depth[o];
+          gs[p] = g_sil[o];
+          last[p] = st.last[o];
+          max_last = std::max(max_last, last[p]);
+        }
+      const int64_t begin = st.tile_offsets[t];
+      for (int pos = max_last; pos >= 0; --pos) {
+        const int32_t rank = pairs[begin + pos];
+        const Splat& s = splats[rank];
+        const int u0 = std::max(s.u0, px0), u1 = std::min(s.u1, px0 + pw - 1);
+        const int v0 = std::max(s.v0, py0), v1 = std::min(s.v1, py0 + ph - 1);
+        double g_mx = 0, g_my = 0, g_a = 0, g_b = 0, g_c = 0, g_op = 0, g_r = 0, g_g = 0, g_bl = 0, g_z = 0;
+        bool any = false;
+        for (int v = v0; v <= v1; ++v) {
+          const float dy = static_cast<float>(v) - s.my;
+          for (int u = u0; u <= u1; ++u) {
+            const int p = (v - py0) * kTile + (u - px0);
+            if (pos > last[p]) continue;  // after this pixel's stop, or nothing contributed here
+            const float dx = static_cast<float>(u) - s.mx;
+            float q, gauss, alpha;
+            if (!eval_alpha(s, dx, dy, q, gauss, alpha)) continue;
+            any = true;
+            const double oma = 1.0 - static_cast<double>(alpha);
+            const double t_before = T[p] / oma;
+            const double w = static_cast<double>(alpha) * t_before;
+            const double f = s.r * gr[p] + s.g * gg[p] + s.b * gb[p] + static_cast<double>(s.z) * gd[p] + gs[p];
+            const double d_alpha = t_before * f - acc[p] / oma;
+            acc[p] += w * f;
+            T[p] = t_before;
+            g_r += w * gr[p];
+            g_g += w * gg[p];
+            g_bl += w * gb[p];
+            g_z += w * gd[p];
+            if (s.opacity * gauss < kMaxAlpha) {  // clamped alpha carries no gradient (torch.clamp)
+              g_op += d_alpha * gauss;
+              const double d_q = -0.5 * d_alpha * alpha;
+              g_mx -= d_q * (2.0 * s.ca * dx + 2.0 * s.cb * dy);
+              g_my -= d_q * (2.0 * s.cb * dx + 2.0 * s.cc * dy);
+              g_a += d_q * dx * dx;
+              g_b += d_q * 2.0 * dx * dy;
+              g_c += d_q * dy * dy;
+            }
+          }
+        }
+        if (!any) continue;
+        double* g = buf + static_cast<size_t>(rank) * kG2D;
+        g[kGMx] += g_mx;
+        g[kGMy] += g_my;
+        g[kGA] += g_a;
+        g[kGB] += g_b;
+        g[kGC] += g_c;
+        g[kGOp] += g_op;
+        g[kGR] += g_r;
+        g[kGG] += g_g;
+        g[kGBl] += g_bl;
+        g[kGZ] += g_z;
+      }
+    }
+    // Implicit barrier of omp for: every buffer is complete. Reduce into thread 0's buffer, split by rank.
+#pragma omp for schedule(static)
+    for (int64_t k = 0; k < static_cast<int64_t>(nv * kG2D); ++k)
+      for (const auto& e : extra)
+        if (!e.empty()) grad2d[k] += e[k];  // a thread the runtime did not start has no buffer
+  }
+}
+
+// Chain the 2D gradients through conic -> cov2d -> (J, cov_cam) and mean2d -> means_cam, in double.
+void chain_projection(const ForwardState& st, const std::vector<double>& grad2d, const float* means, const float* cov,
+                      float* g_means, float* g_cov, float* g_colors, float* g_opac) {
+  const Camera& cam = st.cam;
+  const int64_t nv = static_cast<int64_t>(st.splats.size());
+#pragma omp parallel for num_threads(st.num_threads) schedule(static)
+  for (int64_t k = 0; k < nv; ++k) {
+    const Splat& s = st.splats[k];
+    const int64_t i = s.id;
+    const double* g = grad2d.data() + k * kG2D;
+    const float* m = means + 3 * i;
+    const float* cv = cov + 9 * i;
+    g_colors[3 * i] = static_cast<float>(g[kGR]);
+    g_colors[3 * i + 1] = static_cast<float>(g[kGG]);
+    g_colors[3 * i + 2] = static_cast<float>(g[kGBl]);
+    g_opac[i] = static_cast<float>(g[kGOp]);
+
+    const double x = m[0], y = m[1], z = m[2];
+    const double iz = 1.0 / z;
+    double J[2][3] = {{cam.fx * iz, 0.0, -cam.fx * x * iz * iz}, {0.0, cam.fy * iz, -cam.fy * y * iz * iz}};
+    double S[3][3];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) S[r][c] = cv[3 * r + c];
+    double JS[2][3] = {};
+    for (int r = 0; r < 2; ++r)
+      for (int c = 0; c < 3; ++c)
+        for (int l = 0; l < 3; ++l) JS[r][c] += J[r][l] * S[l][c];
+    const double a = JS[0][0] * J[0][0] + JS[0][1] * J[0][1] + JS[0][2] * J[0][2] + kLowpass;
+    const double b = JS[0][0] * J[1][0] + JS[0][1] * J[1][1] + JS[0][2] * J[1][2];
+    const double c = JS[1][0] * J[1][0] + JS[1][1] * J[1][1] + JS[1][2] * J[1][2] + kLowpass;
+    const double det = a * c - b * b;
+    const double id2 = 1.0 / (det * det);
+    // conic (A, B, C) = (c, -b, a) / det; reverse mode through the inverse.
+    const double gA = g[kGA], gB = g[kGB], gC = g[kGC];
+    const double ga = (-c * c * gA + b * c * gB - b * b * gC) * id2;
+    const double gb = (2.0 * b * c * gA - (a * c + b * b) * gB + 2.0 * a * b * gC) * id2;
+    const double gc = (-b * b * gA + a * b * gB - a * a * gC) * id2;
+    // dL/dcov2d as autograd sees it: only [0,0], [0,1] and [1,1] are read, so G is not symmetric.
+    const double G[2][2] = {{ga, gb}, {0.0, gc}};
+    // dL/dcov_cam = J^T G J (each of the 9 entries independent, like autograd of the reference).
+    double GJ[2][3] = {};
+    for (int r = 0; r < 2; ++r)
+      for (int cc = 0; cc < 3; ++cc)
+        for (int l = 0; l < 2; ++l) GJ[r][cc] += G[r][l] * J[l][cc];
+    for (int r = 0; r < 3; ++r)
+      for (int cc = 0; cc < 3; ++cc) {
+        double acc = 0.0;
+        for (int l = 0; l < 2; ++l) acc += J[l][r] * GJ[l][cc];
+        g_cov[9 * i + 3 * r + cc] = static_cast<float>(acc);
+      }
+    // dL/dJ = G J S^T + G^T J S.
+    double gJ[2][3] = {};
+    for (int r = 0; r < 2; ++r)
+      for (int cc = 0; cc < 3; ++cc) {
+        double acc = 0.0;
+        for (int l = 0; l < 2; ++l) {
+          double jst = 0.0, js = 0.0;  // (J S^T)[l][cc], (J S)[l][cc]
+          for (int mm = 0; mm < 3; ++mm) jst += J[l][mm] * S[cc][mm];
+          js = JS[l][cc];
+          acc += G[r][l] * jst + G[l][r] * js;
+        }
+        gJ[r][cc] = acc;
+      }
+    const double fx = cam.fx, fy = cam.fy;
+    const double gu = g[kGMx], gv = g[kGMy];
+    const double gx = gu * fx * iz - gJ[0][2] * fx * iz * iz;
+    const double gy = gv * fy * iz - gJ[1][2] * fy * iz * iz;
+    const double gz = g[kGZ] - gu * fx * x * iz * iz - gv * fy * y * iz * iz - gJ[0][0] * fx * iz * iz +
+                      gJ[0][2] * 2.0 * fx * x * iz * iz * iz - gJ[1][1] * fy * iz * iz +
+                      gJ[1][2] * 2.0 * fy * y * iz * iz * iz;
+    g_means[3 * i] = static_cast<float>(gx);
+    g_means[3 * i + 1] = static_cast<float>(gy);
+    g_means[3 * i + 2] = static_cast<float>(gz);
+  }
+}
+
+Camera make_camera(double fx, double fy, double cx, double cy, int width, int height) {
+  if (width <= 0 || height <= 0)
+    throw std::invalid_argument("image size must be positive, got " + std::to_string(width) + "x" +
+                                std::to_string(height));
+  if (!(std::isfinite(fx) && std::isfinite(fy) && fx > 0 && fy > 0 && std::isfinite(cx) && std::isfinite(cy)))
+    throw std::invalid_argument("intrinsics must be finite with fx, fy > 0");
+  return Camera{fx, fy, cx, cy, width, height};
+}
+
+py::tuple forward(const farray& means, const farray& cov, const farray& colors, const farray& opac, double fx,
+                  double fy, double cx, double cy, int width, int height, int num_threads) {
+  check_shape(means, {-1, 3}, "means_cam");
+  const int64_t n = means.shape(0);
+  check_shape(cov, {n, 3, 3}, "cov_cam");
+  check_shape(colors, {n, 3}, "colors");
+  check_shape(opac, {n}, "opacities");
+  if (n > std::numeric_limits<int32_t>::max()) throw std::length_error("too many Gaussians");
+  const Camera cam = make_camera(fx, fy, cx, cy, width, height);
+  const int threads = resolve_threads(num_threads);
+  farray out_color({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width), py::ssize_t{3}});
+  farray out_depth({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)});
+  farray out_sil({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)});
+  std::shared_ptr<ForwardState> st;
+  {
+    py::gil_scoped_release nogil;
+    st = preprocess_and_bin(cam, n, means.data(), cov.data(), colors.data(), opac.data(), threads);
+    composite_forward(*st, out_color.mutable_data(), out_depth.mutable_data(), out_sil.mutable_data());
+  }
+  return py::make_tuple(out_color, out_depth, out_sil, st);
+}
+
+py::tuple backward(const std::shared_ptr<ForwardState>& st, const farray& g_color, const farray& g_depth,
+                   const farray& g_sil, const farray& means, const farray& cov) {
+  const int H = st->cam.height, W = st->cam.width;
+  check_shape(g_color, {H, W, 3}, "grad of color");
+  check_shape(g_depth, {H, W}, "grad of depth");
+  check_shape(g_sil, {H, W}, "grad of silhouette");
+  check_shape(means, {st->n, 3}, "means_cam");
+  check_shape(cov, {st->n, 3, 3}, "cov_cam");
+  const py::ssize_t n = static_cast<py::ssize_t>(st->n);
+  farray g_means({n, py::ssize_t{3}}), g_cov({n, py::ssize_t{3}, py::ssize_t{3}}), g_colors({n, py::ssize_t{3}}),
+      g_opac({n});
+  {
+    py::gil_scoped_release nogil;
+    std::fill_n(g_means.mutable_data(), 3 * n, 0.0f);
+    std::fill_n(g_cov.mutable_data(), 9 * n, 0.0f);
+    std::fill_n(g_colors.mutable_data(), 3 * n, 0.0f);
+    std::fill_n(g_opac.mutable_data(), n, 0.0f);
+    std::vector<double> grad2d;
+    composite_backward(*st, g_color.data(), g_depth.data(), g_sil.data(), grad2d);
+    chain_projection(*st, grad2d, means.data(), cov.data(), g_means.mutable_data(), g_cov.mutable_data(),
+                     g_colors.mutable_data(), g_opac.mutable_data());
+  }
+  return py::make_tuple(g_means, g_cov, g_colors, g_opac);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_raster_native_ext, mod) {
+  mod.doc() = "Native CPU Gaussian rasterizer (OpenMP over 16x16 tiles); see mapper/slam/_raster_native.py";
+  mod.attr("TILE_PX") = kTile;
+  py::class_<ForwardState, std::shared_ptr<ForwardState>>(mod, "ForwardState")
+      .def_property_readonly("num_visible", [](const ForwardState& s) { return s.splats.size(); })
+      .def_property_readonly("num_pairs", &ForwardState::num_pairs)
+      .def_readonly("num_threads", &ForwardState::num_threads);
+  mod.def("forward", &forward, py::arg("means_cam"), py::arg("cov_cam"), py::arg("colors"), py::arg("opacities"),
+          py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"), py::arg("width"), py::arg("height"),
+          py::arg("num_threads") = 0,
+          "Render. Returns (color (H, W, 3), depth (H, W), silhouette (H, W), state for backward); float32.");
+  mod.def("backward", &backward, py::arg("state"), py::arg("grad_color"), py::arg("grad_depth"),
+          py::arg("grad_silhouette"), py::arg("means_cam"), py::arg("cov_cam"),
+          "Gradients (means_cam (N, 3), cov_cam (N, 3, 3), colors (N, 3), opacities (N,)) of the forward in state.");
+  mod.def("max_threads", []() { return omp_get_max_threads(); });
+}

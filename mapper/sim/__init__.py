@@ -1,1 +1,19 @@
+"""Procedural RGB-D scene simulator behind `mapper simulate` (Replica-like office, living room, bedroom).
 
+Rooms are composed of open3d primitive meshes (one instance id per object, 0 for floor/walls/ceiling), ray cast
+on the CPU with `open3d.t.geometry.RaycastingScene`, coloured with view-consistent procedural textures and
+Lambertian light, along a smooth hand-held loop. `simulate_log` writes every contract topic through
+`mapper.ingest.LogWriter`.
+"""
+from ._errors import SimulateOptionError, UnknownSceneError
+from ._layouts import SCENES, make_scene
+from ._log import run_simulate, simulate_log
+from ._render import Renderer, SimFrame, intrinsics_for, kinect_noise, render_frames
+from ._scene import CameraPath, GroundTruthBox, Light, Material, Part, Scene, SceneObject, ground_truth_objects
+from ._trajectory import camera_trajectory
+
+__all__ = [
+    "SCENES", "CameraPath", "GroundTruthBox", "Light", "Material", "Part", "Renderer", "Scene", "SceneObject",
+    "SimFrame", "SimulateOptionError", "UnknownSceneError", "camera_trajectory", "ground_truth_objects",
+    "intrinsics_for", "kinect_noise", "make_scene", "render_frames", "run_simulate", "simulate_log",
+]

@@ -1,0 +1,203 @@
+"""Native CPU rasterizer vs the pure-torch tiled twin: forward+backward time on a realistic room scene.
+
+The scene is a box room (floor, ceiling, four walls) with a few boxes in it, seen from inside. A depth image is
+ray-cast at 4x the render resolution, N of its pixels are back-projected into isotropic Gaussians with
+scale = depth / focal (SplaTAM's seeding), so the overlaps are those of a freshly seeded map. The render pose is
+offset a little from the seeding pose, as in tracking. Both rasterizers run side by side in one process.
+
+    python -m bench.bench_raster_native            # default: 160x120, 20k Gaussians, plus the scaling grid
+    python -m bench.bench_raster_native --quick    # fewer repeats, smaller scaling grid
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+
+import numpy as np
+import torch
+
+from bench._results import write_section
+from mapper.slam import _raster_native
+
+SECTION = "bench_raster_native"
+
+
+def _rot_y(angle_rad: float) -> np.ndarray:
+    c, s = math.cos(angle_rad), math.sin(angle_rad)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+def room_depth(width: int, height: int, fx: float, fy: float, cx: float, cy: float) -> tuple[np.ndarray, np.ndarray]:
+    """Ray-cast a room seen from the camera at the origin (optical frame, y down).
+
+    Returns depth_m (H, W) (camera z, metres) and albedo (H, W, 3) in [0, 1].
+    """
+    v, u = np.meshgrid(np.arange(height, dtype=np.float64), np.arange(width, dtype=np.float64), indexing="ij")
+    dirs = np.stack([(u - cx) / fx, (v - cy) / fy, np.ones_like(u)], axis=-1)  # z = 1: t along ray is camera z
+    dirs = dirs @ _rot_y(0.35).T  # look a bit to the side so two walls and a corner show
+    best = np.full((height, width), np.inf)
+    albedo = np.zeros((height, width, 3))
+    # Axis-aligned room [-2.5, 2.5] x [-1.2 (ceiling), 1.3 (floor)] x [-1, 4.5] around the camera.
+    lo = np.array([-2.5, -1.2, -1.0])
+    hi = np.array([2.5, 1.3, 4.5])
+    palette = np.array([[0.8, 0.75, 0.7], [0.6, 0.6, 0.65], [0.45, 0.35, 0.3], [0.7, 0.8, 0.7], [0.5, 0.55, 0.8],
+                        [0.85, 0.6, 0.5]])
+    for axis in range(3):
+        d = dirs[..., axis]
+        for k, bound in enumerate((lo[axis], hi[axis])):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = bound / d
+            t = np.where(t > 1e-6, t, np.inf)
+            closer = t < best
+            best = np.where(closer, t, best)
+            albedo[closer] = palette[2 * axis + k]
+    # Boxes (furniture): ray/slab intersection from inside-out is skipped, they are in front of the walls.
+    boxes = [((-1.5, 0.5, 2.5), (-0.7, 1.3, 3.3), (0.7, 0.3, 0.2)), ((0.3, 0.2, 3.0), (1.3, 1.3, 3.6), (0.2, 0.4, 0.7)),
+             ((1.6, -0.3, 1.8), (2.2, 1.3, 2.4), (0.3, 0.6, 0.3))]
+    for bmin, bmax, col in boxes:
+        bmin, bmax = np.array(bmin), np.array(bmax)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t1 = bmin / dirs
+            t2 = bmax / dirs
+        tnear = np.nanmax(np.minimum(t1, t2), axis=-1)
+        tfar = np.nanmin(np.maximum(t1, t2), axis=-1)
+        hit = (tnear <= tfar) & (tnear > 1e-6) & (tnear < best)
+        best = np.where(hit, tnear, best)
+        albedo[hit] = col
+    # Camera z of the hit point: dirs were rotated, so z_cam = t * (original z = 1).
+    shade = 0.85 + 0.15 * np.sin(u * 0.21) * np.cos(v * 0.17)  # some texture so colours vary
+    return best.astype(np.float32), np.clip(albedo * shade[..., None], 0, 1).astype(np.float32)
+
+
+def room_scene(num_gaussians: int, *, width: int = 160, height: int = 120, seed: int = 0):
+    """Gaussians seeded from a room depth image, in the render camera frame.
+
+    Returns (means_cam (N, 3), cov_cam (N, 3, 3), colors (N, 3), opacities (N,)) float32 tensors, and the
+    intrinsics dict (fx, fy, cx, cy, width, height) of a width x height render.
+    """
+    rng = np.random.default_rng(seed)
+    fx = fy = 0.8 * width
+    cx, cy = (width - 1) / 2, (height - 1) / 2
+    # Seed from a depth image with at least num_gaussians pixels, 4x the render resolution per axis by default.
+    up = max(4, math.ceil(math.sqrt(num_gaussians / (width * height))) + 1)
+    sw, sh = width * up, height * up
+    depth, albedo = room_depth(sw, sh, fx * up, fy * up, cx * up + (up - 1) / 2, cy * up + (up - 1) / 2)
+    pick = rng.choice(sw * sh, size=num_gaussians, replace=False)
+    vv, uu = np.divmod(pick, sw)
+    d = depth.reshape(-1)[pick].astype(np.float64)
+    rays = np.stack([(uu - (cx * up + (up - 1) / 2)) / (fx * up), (vv - (cy * up + (up - 1) / 2)) / (fy * up),
+                     np.ones_like(d)], axis=-1)
+    means_seed = rays * d[:, None]  # hit points, seeding camera frame (depth is camera z)
+    # SplaTAM: radius = depth / focal (at the render resolution) so a Gaussian covers about one pixel.
+    scale = d / fx
+    colors = albedo.reshape(-1, 3)[pick] + rng.normal(0, 0.03, (num_gaussians, 3))
+    opacities = rng.uniform(0.4, 0.95, num_gaussians)
+    # Render from a pose 5 cm / 2 degrees away from the seeding pose (a tracking iteration).
+    r = _rot_y(math.radians(2.0))
+    means_cam = means_seed @ r.T + np.array([0.05, -0.02, 0.03])
+    cov_cam = (scale**2)[:, None, None] * np.eye(3)[None]
+    tensors = [torch.from_numpy(np.ascontiguousarray(a, dtype=np.float32))
+               for a in (means_cam, cov_cam, np.clip(colors, 0, 1), opacities)]
+    return tensors, dict(fx=fx, fy=fy, cx=cx, cy=cy, width=width, height=height)
+
+
+def scaled_intrinsics(intr: dict, width: int, height: int) -> dict:
+    s = width / intr["width"]
+    return dict(fx=intr["fx"] * s, fy=intr["fy"] * s, cx=(intr["cx"] + 0.5) * s - 0.5, cy=(intr["cy"] + 0.5) * s - 0.5,
+                width=width, height=height)
+
+
+def time_fwd_bwd(fn, tensors, intr, *, repeats: int, warmup: int = 1) -> tuple[float, float]:
+    """Median (forward ms, forward+backward ms) of a loss over all three outputs."""
+    fwd, total = [], []
+    for k in range(warmup + repeats):
+        xs = [t.clone().requires_grad_(True) for t in tensors]
+        t0 = time.perf_counter()
+        color, depth, sil = fn(*xs, **intr)
+        t1 = time.perf_counter()
+        loss = color.abs().sum() + 0.5 * depth.abs().sum() + 0.1 * sil.sum()
+        loss.backward()
+        t2 = time.perf_counter()
+        if k >= warmup:
+            fwd.append((t1 - t0) * 1e3)
+            total.append((t2 - t0) * 1e3)
+    return statistics.median(fwd), statistics.median(total)
+
+
+def _torch_twin():
+    try:
+        from mapper.slam._raster_torch import rasterize_camera_torch
+    except ImportError:
+        return None
+    return rasterize_camera_torch
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repeats and a smaller scaling grid")
+    ap.add_argument("--repeats", type=int, default=None, help="timed repeats per case (median reported)")
+    ap.add_argument("--no-write", action="store_true", help="print only, leave bench/RESULTS.md alone")
+    args = ap.parse_args(argv)
+    if not _raster_native.available():
+        print("native extension not built: pip install --no-build-isolation -e .", file=sys.stderr)
+        return 1
+    repeats = args.repeats or (3 if args.quick else 7)
+    native = _raster_native.rasterize_camera_native
+    twin = _torch_twin()
+    threads = _raster_native.default_num_threads()
+    lines = [f"## Native CPU rasterizer (`python -m bench.bench_raster_native{' --quick' if args.quick else ''}`)", "",
+             f"Machine: {platform.machine()}, {os.cpu_count()} logical CPUs, native kernel on {threads} OpenMP threads, "
+             f"torch {torch.__version__} ({torch.get_num_threads()} intra-op threads). Room scene seeded from a depth "
+             "image (scale = depth / focal), forward + backward of a loss on colour, depth and silhouette; "
+             f"median of {repeats} runs.", ""]
+
+    # Headline: 160x120, 20k Gaussians, native vs the torch twin (or the brute-force reference on a small case).
+    tensors, intr = room_scene(20_000)
+    nf, nt = time_fwd_bwd(native, tensors, intr, repeats=repeats)
+    _, _, _ = native(*tensors, **intr)
+    print(f"native 160x120 20k: forward {nf:.1f} ms, forward+backward {nt:.1f} ms")
+    lines += ["| case | native fwd ms | native fwd+bwd ms | twin | twin fwd ms | twin fwd+bwd ms | speed-up fwd+bwd |",
+              "|---|---|---|---|---|---|---|"]
+    if twin is not None:
+        tf, tt = time_fwd_bwd(twin, tensors, intr, repeats=max(1, repeats // 2))
+        print(f"torch  160x120 20k: forward {tf:.1f} ms, forward+backward {tt:.1f} ms -> native x{tt / nt:.1f}")
+        lines.append(f"| 160x120, 20k Gaussians | {nf:.1f} | {nt:.1f} | torch tiled | {tf:.1f} | {tt:.1f} | "
+                     f"**{tt / nt:.1f}x** |")
+    else:
+        from mapper.slam._raster_ref import rasterize_camera_ref
+
+        small, sintr = room_scene(1_000, width=40, height=30)
+        sf, st = time_fwd_bwd(native, small, sintr, repeats=repeats)
+        rf, rt = time_fwd_bwd(rasterize_camera_ref, small, sintr, repeats=1, warmup=0)
+        print(f"(torch twin missing) reference 40x30 1k: {rt:.0f} ms vs native {st:.2f} ms -> x{rt / st:.0f}")
+        lines.append(f"| 160x120, 20k Gaussians | {nf:.1f} | {nt:.1f} | - (torch twin not built) | | | |")
+        lines.append(f"| 40x30, 1k Gaussians | {sf:.2f} | {st:.2f} | brute-force reference | {rf:.0f} | {rt:.0f} | "
+                     f"**{rt / st:.0f}x** |")
+
+    # Scaling grid, native only (the twin's scaling is its own benchmark's business).
+    counts = (5_000, 20_000) if args.quick else (5_000, 20_000, 80_000)
+    sizes = ((80, 60), (160, 120)) if args.quick else ((80, 60), (160, 120), (320, 240))
+    lines += ["", "Native scaling, forward+backward ms (forward ms in brackets):", "",
+              "| Gaussians | " + " | ".join(f"{w}x{h}" for w, h in sizes) + " |",
+              "|---|" + "---|" * len(sizes)]
+    for n in counts:
+        tensors, intr = room_scene(n)
+        row = []
+        for w, h in sizes:
+            f, t = time_fwd_bwd(native, tensors, scaled_intrinsics(intr, w, h), repeats=repeats)
+            print(f"native {w}x{h} {n // 1000}k: forward {f:.1f} ms, forward+backward {t:.1f} ms")
+            row.append(f"{t:.1f} ({f:.1f})")
+        lines.append(f"| {n // 1000}k | " + " | ".join(row) + " |")
+    if not args.no_write:
+        write_section(SECTION, "\n".join(lines))
+        print("wrote section", SECTION, "of bench/RESULTS.md")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

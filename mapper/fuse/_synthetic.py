@@ -1,0 +1,235 @@
+"""Synthetic RGB-D scenes for testing and benchmarking fusion without the simulator: boxes and spheres in a room.
+
+A numpy ray caster renders depth (metres, z along the optical axis) and instance ids (0 = room) from camera poses;
+detections come from the instance image like the annotations backend, optionally with segmentation bleed and depth
+noise (Gaussian noise and 'flying pixels' at depth discontinuities) so the robustness paths are exercised.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+
+@dataclass(frozen=True)
+class SynthDetection:
+    """Detection-compatible record (mapper.segment.Detection has the same fields)."""
+
+    label: str
+    score: float
+    box_xyxy: np.ndarray
+    mask: np.ndarray
+    instance_id: int = 0
+
+
+@dataclass(frozen=True)
+class SynthIntrinsics:
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    width: int
+    height: int
+
+
+@dataclass(frozen=True)
+class Shape:
+    """A box (lo, hi corners) or a sphere (centre lo, radius hi[0]) of one instance."""
+
+    instance_id: int
+    label: str
+    kind: str
+    lo: tuple
+    hi: tuple
+
+
+@dataclass
+class Scene:
+    shapes: list[Shape]
+    room_min: tuple = (-3.0, -3.0, 0.0)
+    room_max: tuple = (3.0, 3.0, 2.6)
+    labels: dict = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.labels = {s.instance_id: s.label for s in self.shapes}
+
+    def gt_boxes(self) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+        """instance id -> (min, max) of the union of its shapes."""
+        out: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        for s in self.shapes:
+            if s.kind == "box":
+                lo, hi = np.array(s.lo, float), np.array(s.hi, float)
+            else:
+                c, r = np.array(s.lo, float), float(s.hi[0])
+                lo, hi = c - r, c + r
+            if s.instance_id in out:
+                a, b = out[s.instance_id]
+                lo, hi = np.minimum(a, lo), np.maximum(b, hi)
+            out[s.instance_id] = (lo, hi)
+        return out
+
+
+def box(instance_id: int, label: str, lo, hi) -> Shape:
+    return Shape(instance_id, label, "box", tuple(map(float, lo)), tuple(map(float, hi)))
+
+
+def sphere(instance_id: int, label: str, center, radius: float) -> Shape:
+    return Shape(instance_id, label, "sphere", tuple(map(float, center)), (float(radius), 0.0, 0.0))
+
+
+def look_at(eye, target, up=(0.0, 0.0, 1.0)) -> np.ndarray:
+    """(4, 4) world_from_camera of an optical-frame camera at eye looking at target (z-up world)."""
+    eye, target, up = (np.asarray(a, float) for a in (eye, target, up))
+    fwd = target - eye
+    fwd /= np.linalg.norm(fwd)
+    right = np.cross(fwd, up)
+    right /= np.linalg.norm(right)
+    down = np.cross(fwd, right)
+    pose = np.eye(4)
+    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = right, down, fwd, eye
+    return pose
+
+
+def orbit_poses(n: int, *, center=(0.0, 0.0, 0.5), radius: float = 2.5, height: float = 1.4,
+                start_deg: float = 0.0, span_deg: float = 360.0) -> list[np.ndarray]:
+    out = []
+    for i in range(n):
+        a = np.deg2rad(start_deg + span_deg * i / (n if span_deg >= 360 else max(n - 1, 1)))
+        eye = (center[0] + radius * np.cos(a), center[1] + radius * np.sin(a), height)
+        out.append(look_at(eye, center))
+    return out
+
+
+def _ray_box(o, d, lo, hi):
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / np.where(d == 0, 1e-12, d)
+        t1 = (np.asarray(lo) - o) * inv
+        t2 = (np.asarray(hi) - o) * inv
+    tnear = np.minimum(t1, t2).max(axis=1)
+    tfar = np.maximum(t1, t2).min(axis=1)
+    return tnear, tfar
+
+
+def render(scene: Scene, intrinsics, world_from_camera: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Ray-cast depth (H, W) float32 metres along the optical axis and instances (H, W) uint16."""
+    h, w = intrinsics.height, intrinsics.width
+    u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+    dc = np.stack([(u - intrinsics.cx) / intrinsics.fx, (v - intrinsics.cy) / intrinsics.fy, np.ones_like(u)], -1).reshape(-1, 3)
+    d = dc @ world_from_camera[:3, :3].T   # world direction scaled so that t is the optical depth
+    o = world_from_camera[:3, 3]
+    # The room: the camera is inside, so the visible wall / floor / ceiling is where the ray leaves the box.
+    _, tfar = _ray_box(o, d, scene.room_min, scene.room_max)
+    depth = tfar.copy()
+    inst = np.zeros(len(d), np.uint16)
+    for s in scene.shapes:
+        if s.kind == "box":
+            tn, tf = _ray_box(o, d, s.lo, s.hi)
+            hit = (tn <= tf) & (tn > 1e-6)
+            t = tn
+        else:
+            c, r = np.asarray(s.lo), s.hi[0]
+            oc = o - c
+            a = (d * d).sum(1)
+            b = 2 * (d @ oc)
+            cc = oc @ oc - r * r
+            disc = b * b - 4 * a * cc
+            hit = disc >= 0
+            t = (-b - np.sqrt(np.where(hit, disc, 0))) / (2 * a)
+            hit &= t > 1e-6
+        closer = hit & (t < depth)
+        depth[closer] = t[closer]
+        inst[closer] = s.instance_id
+    return depth.reshape(h, w).astype(np.float32), inst.reshape(h, w)
+
+
+def add_depth_noise(depth: np.ndarray, rng: np.random.Generator, *, std_at_1m: float = 0.003,
+                    flying_fraction: float = 0.5) -> np.ndarray:
+    """Depth-proportional Gaussian noise (std grows with depth^2) and flying pixels on discontinuities."""
+    d = depth.astype(np.float64)
+    out = d + rng.normal(size=d.shape) * std_at_1m * d * d
+    if flying_fraction > 0:
+        jump = np.zeros(d.shape, bool)
+        jump[:, 1:] |= np.abs(np.diff(d, axis=1)) > 0.15
+        jump[1:, :] |= np.abs(np.diff(d, axis=0)) > 0.15
+        fly = jump & (rng.random(d.shape) < flying_fraction)
+        # A flying pixel lies somewhere between the two surfaces it straddles.
+        blur = ndimage.uniform_filter(d, size=3)
+        mix = rng.random(d.shape)
+        out[fly] = (mix * d + (1 - mix) * blur)[fly]
+    return np.clip(out, 0, None).astype(np.float32)
+
+
+def detections_from_instances(instances: np.ndarray, labels: dict, *, min_pixels: int = 30, bleed_px: int = 0,
+                              score: float = 1.0) -> list[SynthDetection]:
+    """One detection per instance id with >= min_pixels pixels (the annotations-backend behaviour), ids ascending."""
+    out = []
+    ids, counts = np.unique(instances, return_counts=True)
+    for i, c in zip(ids.tolist(), counts.tolist()):
+        if i == 0 or c < min_pixels or i not in labels:
+            continue
+        m = instances == i
+        if bleed_px:
+            m = ndimage.binary_dilation(m, iterations=bleed_px)
+        vs, us = np.nonzero(m)
+        b = np.array([us.min(), vs.min(), us.max() + 1, vs.max() + 1], np.float32)
+        out.append(SynthDetection(labels[i], score, b, m, i))
+    return out
+
+
+def surface_points(depth: np.ndarray, instances: np.ndarray, intrinsics, world_from_camera: np.ndarray,
+                   stride: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """Back-projected (n, 3) world points of a depth image and their (n,) instance ids (a Gaussian-map stand-in)."""
+    v, u = np.mgrid[0:depth.shape[0]:stride, 0:depth.shape[1]:stride]
+    v, u = v.ravel(), u.ravel()
+    z = depth[v, u].astype(np.float64)
+    ok = z > 0
+    v, u, z = v[ok], u[ok], z[ok]
+    cam = np.stack([(u - intrinsics.cx) * z / intrinsics.fx, (v - intrinsics.cy) * z / intrinsics.fy, z], 1)
+    return cam @ world_from_camera[:3, :3].T + world_from_camera[:3, 3], instances[v, u].astype(np.int64)
+
+
+def voxel_downsample(points: np.ndarray, ids: np.ndarray, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """One point per cell (the first), like a Gaussian map's densification limit."""
+    keys = np.floor(points / cell_m).astype(np.int64)
+    _, first = np.unique(keys, axis=0, return_index=True)
+    first.sort()
+    return points[first].astype(np.float32), ids[first]
+
+
+def make_scene(name: str, seed: int = 0) -> Scene:
+    """Procedural office / living / bedroom scenes; same-label objects side by side are the point."""
+    rng = np.random.default_rng(seed)
+    j = lambda s=0.05: float(rng.uniform(-s, s))  # noqa: E731 - small placement jitter
+    if name == "office":
+        shapes = [box(1, "desk", (-0.8 + j(), 0.6, 0.0), (0.8, 1.3, 0.75)),
+                  box(2, "monitor", (-0.3, 1.0, 0.75), (0.3, 1.1, 1.15)),
+                  box(3, "office chair", (-0.75 + j(), -0.1, 0.0), (-0.25, 0.4, 0.5)),
+                  box(3, "office chair", (-0.75, -0.1, 0.5), (-0.25, -0.02, 1.0)),
+                  box(4, "office chair", (0.25 + j(), -0.1, 0.0), (0.75, 0.4, 0.5)),
+                  box(4, "office chair", (0.25, -0.1, 0.5), (0.75, -0.02, 1.0)),
+                  box(5, "cabinet", (1.6, -1.4, 0.0), (2.2, -0.9, 1.1)),
+                  sphere(6, "trash can", (-1.5 + j(), -1.2, 0.2), 0.2),
+                  box(7, "plant", (1.5, 1.2, 0.0), (1.9, 1.6, 0.9)),
+                  box(8, "mug", (0.45, 0.75, 0.75), (0.55, 0.85, 0.87))]
+    elif name == "living":
+        shapes = [box(1, "sofa", (-1.2, 1.0 + j(), 0.0), (1.2, 1.9, 0.8)),
+                  box(2, "coffee table", (-0.5, 0.0, 0.0), (0.5, 0.6, 0.45)),
+                  box(3, "armchair", (-2.0, -0.6 + j(), 0.0), (-1.3, 0.2, 0.85)),
+                  box(4, "armchair", (1.3, -0.6, 0.0), (2.0, 0.2 + j(), 0.85)),
+                  box(5, "tv stand", (-0.8, -2.2, 0.0), (0.8, -1.8, 0.5)),
+                  box(6, "tv", (-0.6, -2.05, 0.5), (0.6, -1.95, 1.2)),
+                  sphere(7, "ball", (0.9 + j(), -0.8, 0.15), 0.15),
+                  box(8, "lamp", (2.2, 1.8, 0.0), (2.5, 2.1, 1.5))]
+    elif name == "bedroom":
+        shapes = [box(1, "bed", (-1.0, 0.3, 0.0), (1.0, 2.3, 0.55)),
+                  box(2, "nightstand", (-1.6, 1.8, 0.0), (-1.1, 2.3, 0.55)),
+                  box(3, "nightstand", (1.1, 1.8, 0.0), (1.6, 2.3, 0.55)),
+                  box(4, "wardrobe", (1.8, -2.0, 0.0), (2.6, -0.8, 2.0)),
+                  box(5, "desk", (-2.4, -1.8, 0.0), (-1.4, -1.0, 0.75)),
+                  box(6, "chair", (-2.1, -0.8, 0.0), (-1.7, -0.4, 0.9)),
+                  sphere(7, "pillow", (0.0, 2.0, 0.65), 0.12),
+                  box(8, "rug", (-0.8, -1.2, 0.0), (0.8, -0.2, 0.02))]
+    else:
+        raise ValueError(f"unknown synthetic scene {name!r}; known: office, living, bedroom")
+    return Scene(shapes)

@@ -1,0 +1,93 @@
+"""Errors and warnings of log ingest; every error is an InputError (the CLI exits 2) and builds its own message."""
+from __future__ import annotations
+
+from .._errors import InputError
+
+
+class IngestError(InputError):
+    """Root of the ingest errors: something is wrong with a log or a dataset folder."""
+
+
+class NotMcapError(IngestError):
+    def __init__(self, path, detail: str) -> None:
+        self.path = str(path)
+        self.detail = detail
+        super().__init__(f"{path} is not an MCAP log: {detail}")
+
+
+class LogNotFoundError(IngestError):
+    def __init__(self, path) -> None:
+        self.path = str(path)
+        super().__init__(f"log {path} does not exist or is not a file")
+
+
+class MissingTopicError(IngestError):
+    def __init__(self, topic: str, *, what: str = "", hint: str = "") -> None:
+        self.topic = topic
+        msg = f"log has no topic {topic}"
+        if what:
+            msg += f" ({what})"
+        if hint:
+            msg += f"; {hint}"
+        super().__init__(msg)
+
+
+class WrongTopicTypeError(IngestError):
+    def __init__(self, topic: str, *, expected: str, actual: str) -> None:
+        self.topic, self.expected, self.actual = topic, expected, actual
+        super().__init__(f"topic {topic} has type {actual}, expected {expected}")
+
+
+class CorruptLogError(IngestError):
+    def __init__(self, offset: int, detail: str, *, path=None) -> None:
+        self.offset = int(offset)
+        self.detail = detail
+        where = f"{path}: " if path is not None else ""
+        super().__init__(f"{where}corrupt log at byte offset {offset}: {detail}")
+
+
+class UnsupportedEncodingError(IngestError):
+    def __init__(self, topic: str, encoding: str, *, supported=()) -> None:
+        self.topic, self.encoding = topic, encoding
+        msg = f"topic {topic} has unsupported encoding {encoding!r}"
+        if supported:
+            msg += f" (supported: {', '.join(supported)})"
+        super().__init__(msg)
+
+
+class ImageSizeMismatchError(IngestError):
+    def __init__(self, topic_a: str, size_a: tuple[int, int], topic_b: str, size_b: tuple[int, int],
+                 *, detail: str = "") -> None:
+        self.topic_a, self.size_a, self.topic_b, self.size_b = topic_a, tuple(size_a), topic_b, tuple(size_b)
+        msg = (f"image size mismatch: {topic_a} is {size_a[0]}x{size_a[1]} but {topic_b} is "
+               f"{size_b[0]}x{size_b[1]} (width x height)")
+        if detail:
+            msg += f"; {detail}"
+        super().__init__(msg)
+
+
+class BadMessageError(IngestError):
+    """A message that decodes but whose content is unusable (bad JSON, uncalibrated camera_info...)."""
+
+    def __init__(self, topic: str, detail: str) -> None:
+        self.topic, self.detail = topic, detail
+        super().__init__(f"bad message on {topic}: {detail}")
+
+
+class BadOptionError(IngestError):
+    def __init__(self, name: str, value, reason: str) -> None:
+        self.name, self.value = name, value
+        super().__init__(f"bad {name} {value!r}: {reason}")
+
+
+class DatasetError(IngestError):
+    """A dataset folder (TUM, Replica) that lacks a file or holds a malformed one."""
+
+    def __init__(self, path, detail: str) -> None:
+        self.path = str(path)
+        self.detail = detail
+        super().__init__(f"{path}: {detail}")
+
+
+class LogDamageWarning(UserWarning):
+    """The log is truncated or holds a corrupt record; the frames before the damage are still used."""

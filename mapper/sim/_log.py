@@ -1,0 +1,85 @@
+"""`mapper simulate`: render a scene and write every contract topic through mapper.ingest.LogWriter."""
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from ._errors import SimulateOptionError
+from ._layouts import make_scene
+from ._render import intrinsics_for, render_frames
+from ._scene import ground_truth_objects
+
+COLOR_FORMATS = ("rgb8", "bgr8", "jpeg", "png")
+DEPTH_FORMATS = ("16UC1", "32FC1")
+MAX_SIDE = 4096
+
+
+def check_options(*, frames: int, width: int, height: int, color_format: str = "rgb8",
+                  depth_format: str = "16UC1") -> None:
+    """Raise SimulateOptionError (an InputError) for an option out of range."""
+    if not isinstance(frames, int) or frames < 1:
+        raise SimulateOptionError("frames", frames, "need an integer >= 1")
+    for name, v in (("width", width), ("height", height)):
+        if not isinstance(v, int) or not 8 <= v <= MAX_SIDE:
+            raise SimulateOptionError(name, v, f"need an integer in [8, {MAX_SIDE}]")
+    if color_format not in COLOR_FORMATS:
+        raise SimulateOptionError("color_format", color_format, f"choose one of {', '.join(COLOR_FORMATS)}")
+    if depth_format not in DEPTH_FORMATS:
+        raise SimulateOptionError("depth_format", depth_format, f"choose one of {', '.join(DEPTH_FORMATS)}")
+
+
+def simulate_log(name: str, out, *, frames: int = 300, width: int = 160, height: int = 120, seed: int = 0,
+                 depth_noise: bool = False, color_format: str = "rgb8", depth_format: str = "16UC1",
+                 progress: bool | None = None) -> Path:
+    """Render scene `name` and write it to the MCAP log `out` (atomically: temp file + os.replace).
+
+    Topics: colour (`color_format`), depth (`depth_format`, 16UC1 millimetres by default), camera_info per frame,
+    /tf map -> camera_color_optical_frame ground-truth poses, instance images, labels JSON per frame and
+    /groundtruth/objects once. `progress=None` shows a bar only when stderr is a terminal.
+    Returns the written path.
+    """
+    check_options(frames=frames, width=width, height=height, color_format=color_format, depth_format=depth_format)
+    scene = make_scene(name, seed=seed)     # raises UnknownSceneError before any file is touched
+    from mapper.ingest import GroundTruthObject, LogWriter
+
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    intr = intrinsics_for(width=width, height=height)
+    gt = [GroundTruthObject(b.id, b.label, b.min.copy(), b.max.copy()) for b in ground_truth_objects(scene)]
+    show = sys.stderr.isatty() if progress is None else progress
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=".tmp.mcap")
+    os.close(fd)
+    try:
+        from tqdm import tqdm
+
+        with LogWriter(tmp) as writer:
+            it = render_frames(scene, frames=frames, width=width, height=height, seed=seed, depth_noise=depth_noise)
+            bar = tqdm(it, total=frames, desc=f"simulate {name}", unit="frame", disable=not show)
+            for k, f in enumerate(bar):
+                if k == 0:
+                    writer.write_ground_truth(gt, stamp_ns=f.stamp_ns)
+                writer.write_camera_info(intr, stamp_ns=f.stamp_ns)
+                writer.write_frame(stamp_ns=f.stamp_ns, rgb=f.rgb, depth_m=f.depth_m,
+                                   world_from_camera=f.world_from_camera, instances=f.instances,
+                                   labels=dict(f.labels), color_format=color_format, depth_format=depth_format)
+        os.replace(tmp, out)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return out
+
+
+def run_simulate(args) -> int:
+    """CLI entry: `mapper simulate --scene NAME --out LOG.mcap [...]` (argparse namespace from mapper.cli)."""
+    out = simulate_log(args.scene, args.out, frames=args.frames, width=args.width, height=args.height,
+                       seed=args.seed, depth_noise=bool(getattr(args, "depth_noise", False)),
+                       color_format=getattr(args, "color_format", "rgb8"))
+    if not sys.stderr.isatty():
+        return 0
+    print(f"wrote {out}", file=sys.stderr)
+    return 0

@@ -1,0 +1,189 @@
+"""CPU ray casting of a Scene with open3d's RaycastingScene: colour, depth, instance ids per pixel.
+
+One `cast_rays` call per frame covers every pixel. Ray directions are built in the camera optical frame as
+`((u - cx) / fx, (v - cy) / fy, 1)` (pixel centres at integer (u, v)), rotated into the world, *not* normalised:
+RaycastingScene measures `t_hit` in units of the direction's length, so `t_hit` is directly the optical-axis
+depth z (the ray distance would be `t_hit * |d|`).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import open3d as o3d
+
+from mapstore import Intrinsics
+
+from ._scene import Scene, SceneMesh, build_mesh
+from ._texture import albedo
+from ._trajectory import camera_trajectory, stamps_ns
+
+HFOV_DEG = 62.0
+DEPTH_RANGE_M = (0.35, 5.0)     # Kinect-like valid range, applied only with depth noise
+
+
+def intrinsics_for(*, width: int, height: int) -> Intrinsics:
+    """Pinhole intrinsics with a 62 degree horizontal FOV, square pixels, principal point at the image centre
+    ((W - 1) / 2, (H - 1) / 2 with pixel centres at integers)."""
+    fx = (width / 2.0) / math.tan(math.radians(HFOV_DEG) / 2.0)
+    return Intrinsics(fx=fx, fy=fx, cx=(width - 1) / 2.0, cy=(height - 1) / 2.0, width=int(width), height=int(height))
+
+
+@dataclass(frozen=True)
+class SimFrame:
+    """One rendered frame.
+
+    rgb: (H, W, 3) uint8; depth_m: (H, W) float32 optical-axis depth in metres, 0 = invalid;
+    instances: (H, W) uint16 object ids, 0 = room shell / none; world_from_camera: (4, 4) float64, optical frame;
+    labels: instance id -> label of every object in the scene.
+    """
+
+    index: int
+    stamp_ns: int
+    rgb: np.ndarray
+    depth_m: np.ndarray
+    instances: np.ndarray
+    world_from_camera: np.ndarray
+    labels: Mapping[int, str]
+
+
+@dataclass(frozen=True)
+class RayHits:
+    """Per-pixel first hits: depth_m (H, W) float32 (0 = miss), instances (H, W) uint16, points (H, W, 3)
+    float64 world, normals (H, W, 3) float64 world facing the camera, material (H, W) int32 (-1 = miss)."""
+
+    depth_m: np.ndarray
+    instances: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+    material: np.ndarray
+
+
+class Renderer:
+    """Ray casts and shades one Scene; build once, render many poses."""
+
+    def __init__(self, scene: Scene) -> None:
+        self.scene = scene
+        self.mesh: SceneMesh = build_mesh(scene)
+        self._rc = o3d.t.geometry.RaycastingScene()
+        self._rc.add_triangles(o3d.core.Tensor(self.mesh.vertices), o3d.core.Tensor(self.mesh.triangles))
+        self._colors = np.array([m.color for m in self.mesh.materials], dtype=np.float64)
+
+    def cast(self, world_from_camera: np.ndarray, intrinsics: Intrinsics) -> RayHits:
+        h, w = intrinsics.height, intrinsics.width
+        u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
+        d_cam = np.stack([(u - intrinsics.cx) / intrinsics.fx, (v - intrinsics.cy) / intrinsics.fy,
+                          np.ones_like(u)], axis=-1)
+        rot = np.asarray(world_from_camera[:3, :3], dtype=np.float64)
+        origin = np.asarray(world_from_camera[:3, 3], dtype=np.float64)
+        d_world = d_cam @ rot.T
+        rays = np.concatenate([np.broadcast_to(origin, d_world.shape), d_world], axis=-1).astype(np.float32)
+        res = self._rc.cast_rays(o3d.core.Tensor(rays))
+        t = res["t_hit"].numpy()
+        prim = res["primitive_ids"].numpy()
+        hit = np.isfinite(t)
+        prim_safe = np.where(hit, prim, 0).astype(np.int64)
+        depth = np.where(hit, t, 0.0).astype(np.float32)
+        inst = np.where(hit, self.mesh.tri_instance[prim_safe], 0).astype(np.uint16)
+        mat = np.where(hit, self.mesh.tri_material[prim_safe], -1).astype(np.int32)
+        points = origin + d_world * np.where(hit, t, 0.0)[..., None]
+        n = res["primitive_normals"].numpy().astype(np.float64)
+        n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
+        # Closed surfaces are only ever seen from outside, so turning the normal towards the viewer equals the
+        # outward normal and keeps shading view-independent (and makes winding order irrelevant).
+        flip = np.sum(n * d_world, axis=-1) > 0
+        n[flip] *= -1
+        return RayHits(depth, inst, points, n, mat)
+
+    def shade(self, hits: RayHits) -> np.ndarray:
+        """(H, W, 3) uint8 colour: textured albedo times (ambient + Lambert of each light)."""
+        scene = self.scene
+        h, w = hits.depth_m.shape
+        pts = hits.points.reshape(-1, 3)
+        nrm = hits.normals.reshape(-1, 3)
+        mat = hits.material.reshape(-1)
+        alb = np.zeros((h * w, 3))
+        for m in np.unique(mat[mat >= 0]):
+            sel = np.nonzero(mat == m)[0]
+            material = self.mesh.materials[int(m)]
+            alb[sel] = albedo(material.texture, pts[sel], np.asarray(material.color), material.color2,
+                              material.scale, scene.texture_seed * 1009 + _kind_salt(material.texture))
+        light = np.full(h * w, scene.ambient)
+        for lt in scene.lights:
+            if lt.position is not None:
+                to = np.asarray(lt.position) - pts
+                dist = np.linalg.norm(to, axis=1)
+                lam = np.sum(nrm * to, axis=1) / np.maximum(dist, 1e-9)
+                light += lt.intensity * np.clip(lam, 0, None) / (1.0 + (dist / lt.falloff_m) ** 2)
+            else:
+                d = -np.asarray(lt.direction, dtype=np.float64)
+                d /= np.linalg.norm(d)
+                light += lt.intensity * np.clip(nrm @ d, 0, None)
+        rgb = np.clip(alb * light[:, None], 0.0, 1.0)
+        rgb[mat < 0] = 0.0
+        return np.round(rgb * 255.0).astype(np.uint8).reshape(h, w, 3)
+
+
+def _kind_salt(kind: str) -> int:
+    # Stable across processes (str hash is salted per process).
+    return sum((i + 1) * ord(ch) for i, ch in enumerate(kind))
+
+
+def kinect_noise(depth_m: np.ndarray, normals: np.ndarray, rays_cos: np.ndarray, rng: np.random.Generator
+                 ) -> np.ndarray:
+    """Kinect-like corruption of a clean depth image (H, W) float32 metres.
+
+    Axial Gaussian noise sigma = 0.0012 + 0.0019 (z - 0.4)^2 m; disparity quantisation (1/8 px at a 0.075 m x
+    fx=580 px baseline-focal product); dropouts at depth discontinuities (50 %), at grazing angles (cos < 0.15)
+    and random holes (0.5 % of pixels, grown to 2x2 blobs); zero outside 0.35-5 m.
+    """
+    z = depth_m.astype(np.float64)
+    valid = z > 0
+    sigma = 0.0012 + 0.0019 * (z - 0.4) ** 2
+    zn = z + rng.standard_normal(z.shape) * sigma
+    bf = 0.075 * 580.0
+    disp = np.where(valid, bf / np.maximum(zn, 1e-6), 0.0)
+    disp_q = np.round(disp * 8.0) / 8.0
+    zq = np.where(disp_q > 0, bf / np.maximum(disp_q, 1e-9), 0.0)
+    # depth discontinuities: any 4-neighbour differs by more than 6 % of the depth
+    pad = np.pad(z, 1, mode="edge")
+    jump = np.zeros_like(z, dtype=bool)
+    for dy, dx in ((0, 1), (2, 1), (1, 0), (1, 2)):
+        jump |= np.abs(pad[dy:dy + z.shape[0], dx:dx + z.shape[1]] - z) > 0.06 * z
+    drop = (jump & (rng.random(z.shape) < 0.5)) | (np.abs(rays_cos) < 0.15)
+    seeds = rng.random(z.shape) < 0.005
+    holes = seeds.copy()
+    holes[1:, :] |= seeds[:-1, :]
+    holes[:, 1:] |= seeds[:, :-1]
+    holes[1:, 1:] |= seeds[:-1, :-1]
+    drop |= holes
+    out = np.where(valid & ~drop & (zq >= DEPTH_RANGE_M[0]) & (zq <= DEPTH_RANGE_M[1]), zq, 0.0)
+    return out.astype(np.float32)
+
+
+def render_frames(scene: Scene, *, frames: int = 300, width: int = 160, height: int = 120, seed: int = 0,
+                  depth_noise: bool = False) -> Iterator[SimFrame]:
+    """Render the scene along its camera loop sampled at `frames` poses (30 Hz stamps).
+
+    `seed` drives only the depth noise (per-frame generators, so frame k is the same whether or not the
+    earlier frames were rendered); the scene's own seed is fixed by make_scene.
+    """
+    renderer = Renderer(scene)
+    intr = intrinsics_for(width=width, height=height)
+    poses = camera_trajectory(scene, frames)
+    stamps = stamps_ns(frames)
+    labels = dict(scene.labels)
+    for k in range(frames):
+        pose = poses[k]
+        hits = renderer.cast(pose, intr)
+        rgb = renderer.shade(hits)
+        depth = hits.depth_m
+        if depth_noise:
+            view = hits.points - pose[:3, 3]
+            view /= np.maximum(np.linalg.norm(view, axis=-1, keepdims=True), 1e-12)
+            cos = -np.sum(view * hits.normals, axis=-1)
+            depth = kinect_noise(depth, hits.normals, cos, np.random.default_rng([int(seed) & 0xFFFFFFFF, k, 7]))
+        yield SimFrame(index=k, stamp_ns=int(stamps[k]), rgb=rgb, depth_m=depth, instances=hits.instances,
+                       world_from_camera=pose.copy(), labels=labels)

@@ -1,0 +1,179 @@
+"""SLAM configuration: frozen dataclasses loaded from a TOML preset plus optional user overrides.
+
+Presets live in `mapper/slam/presets/{fast,accurate}.toml`; every key is documented there with its unit.
+`load_config(preset, override_path)` merges the override file (same sections and keys) over the preset; an
+unknown section or key, or a value of the wrong type, is an `InputError` naming it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+from .._errors import InputError
+
+PRESET_DIR = Path(__file__).resolve().parent / "presets"
+PRESETS = ("fast", "accurate")
+
+
+class ConfigError(InputError):
+    """A bad preset name, config file, section, key or value."""
+
+    def __init__(self, where: str, problem: str) -> None:
+        super().__init__(f"config {where}: {problem}")
+
+
+@dataclass(frozen=True)
+class InitConfig:
+    subsample_px: int = 1            # seed a Gaussian at every k-th pixel in u and v
+    opacity_logit: float = 0.0       # initial opacity = sigmoid(logit); 0 -> 0.5 (SplaTAM)
+    scale_factor: float = 1.0        # initial radius = factor * subsample_px * depth / focal (metres)
+    max_depth_m: float = 10.0        # ignore depth beyond this when seeding
+
+
+@dataclass(frozen=True)
+class TrackingConfig:
+    iterations: int = 40             # Adam steps per frame
+    lr_rotation: float = 0.0004      # on the unnormalised quaternion (w, x, y, z) of camera_from_world
+    lr_translation: float = 0.002    # metres per step (roughly)
+    silhouette_threshold: float = 0.99   # pixels used by the loss: rendered silhouette above this ...
+    color_weight: float = 0.5        # loss = L1 depth (m) + color_weight * L1 colour, summed over used pixels
+    constant_velocity: bool = True   # initial guess: previous pose + previous inter-frame motion
+    early_stop_loss_rel: float = 0.0  # stop when the loss improved by less than this fraction over 10 steps (0 off)
+
+
+@dataclass(frozen=True)
+class MappingConfig:
+    every_n_frames: int = 1          # run a mapping round every n frames
+    iterations: int = 30             # Adam steps per mapping round
+    window_size: int = 8             # frames per round: the current one + best-overlap keyframes
+    overlap_samples: int = 1600      # back-projected current-depth points used to score keyframe overlap
+    lr_means: float = 0.0001         # metres per step
+    lr_colors: float = 0.0025
+    lr_opacity_logits: float = 0.05
+    lr_log_scales: float = 0.001
+    color_weight: float = 0.5        # loss = depth L1 (m) + color_weight * ((1 - ssim_weight) L1 + ssim_weight (1 - SSIM))
+    ssim_weight: float = 0.2
+    first_frame_iterations: int = 60  # mapping steps on the first frame (the map starts there)
+
+
+@dataclass(frozen=True)
+class DensifyConfig:
+    silhouette_threshold: float = 0.5   # add Gaussians where the rendered silhouette is below this ...
+    depth_error_factor: float = 50.0    # ... or where |depth error| > factor * median error and the observation is in front
+    subsample_px: int = 1               # ... at every k-th such pixel in u and v
+
+
+@dataclass(frozen=True)
+class PruneConfig:
+    min_opacity: float = 0.005       # remove Gaussians less opaque than this after mapping
+    max_scale_m: float = 0.5         # ... or larger than this radius (metres)
+    max_scale_frac_of_scene: float = 0.1  # ... or than this fraction of the scene radius (half the first frame's max depth)
+
+
+@dataclass(frozen=True)
+class KeyframeConfig:
+    every_n_frames: int = 5          # every n-th processed frame (and the first and last) is a keyframe
+    cache_in_memory: int = 16        # keyframe images held in RAM; older ones spill to a temporary directory
+
+
+@dataclass(frozen=True)
+class SlamConfig:
+    preset: str = "fast"
+    init: InitConfig = field(default_factory=InitConfig)
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    mapping: MappingConfig = field(default_factory=MappingConfig)
+    densify: DensifyConfig = field(default_factory=DensifyConfig)
+    prune: PruneConfig = field(default_factory=PruneConfig)
+    keyframes: KeyframeConfig = field(default_factory=KeyframeConfig)
+    seed: int = 0
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def replace(self, **sections) -> "SlamConfig":
+        """Copy with sections replaced, e.g. cfg.replace(tracking={"iterations": 5})."""
+        out = {}
+        for name, val in sections.items():
+            cur = getattr(self, name)
+            out[name] = dataclasses.replace(cur, **val) if isinstance(val, dict) else val
+        return dataclasses.replace(self, **out)
+
+
+_SECTION_TYPES = {"init": InitConfig, "tracking": TrackingConfig, "mapping": MappingConfig,
+                  "densify": DensifyConfig, "prune": PruneConfig, "keyframes": KeyframeConfig}
+
+
+def _coerce(where: str, value, default):
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ConfigError(where, f"expected true/false, got {value!r}")
+        return value
+    if isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(where, f"expected an integer, got {value!r}")
+        if value < 0:
+            raise ConfigError(where, f"must be >= 0, got {value}")
+        return value
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(where, f"expected a number, got {value!r}")
+        if value < 0:
+            raise ConfigError(where, f"must be >= 0, got {value}")
+        return float(value)
+    return value
+
+
+def _merge(cfg: SlamConfig, data: dict, source: str) -> SlamConfig:
+    top = {}
+    sections = {}
+    for key, value in data.items():
+        if key in ("preset",):
+            continue
+        if key == "seed":
+            top["seed"] = _coerce(f"{source}: seed", value, 0)
+        elif key in _SECTION_TYPES:
+            if not isinstance(value, dict):
+                raise ConfigError(f"{source}: [{key}]", "must be a table")
+            cur = getattr(cfg, key)
+            known = {f.name: getattr(cur, f.name) for f in fields(cur)}
+            upd = {}
+            for k, v in value.items():
+                if k not in known:
+                    raise ConfigError(f"{source}: [{key}] {k}", f"unknown key (known: {', '.join(known)})")
+                upd[k] = _coerce(f"{source}: [{key}] {k}", v, known[k])
+            sections[key] = dataclasses.replace(cur, **upd)
+        else:
+            raise ConfigError(f"{source}: {key}", f"unknown section (known: {', '.join(_SECTION_TYPES)}, seed)")
+    return dataclasses.replace(cfg, **top, **sections)
+
+
+def _read_toml(path: Path) -> dict:
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except FileNotFoundError:
+        raise ConfigError(str(path), "file not found") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(str(path), f"not valid TOML ({exc})") from None
+
+
+def load_config(preset: str = "fast", override_path: str | Path | None = None) -> SlamConfig:
+    """Preset `fast` or `accurate`, with an optional TOML file of overrides on top."""
+    if preset not in PRESETS:
+        raise ConfigError("preset", f"unknown {preset!r}; choose one of {', '.join(PRESETS)}")
+    cfg = _merge(SlamConfig(preset=preset), _read_toml(PRESET_DIR / f"{preset}.toml"), f"preset {preset}")
+    if override_path is not None:
+        cfg = _merge(cfg, _read_toml(Path(override_path)), str(override_path))
+    _validate(cfg)
+    return cfg
+
+
+def _validate(cfg: SlamConfig) -> None:
+    for section, key in (("init", "subsample_px"), ("densify", "subsample_px"), ("mapping", "every_n_frames"),
+                         ("keyframes", "every_n_frames"), ("mapping", "window_size"), ("keyframes", "cache_in_memory")):
+        if getattr(getattr(cfg, section), key) < 1:
+            raise ConfigError(f"[{section}] {key}", "must be >= 1")
+    if not 0 <= cfg.mapping.ssim_weight <= 1:
+        raise ConfigError("[mapping] ssim_weight", "must be in [0, 1]")

@@ -1,0 +1,102 @@
+"""The Gaussian map being optimised: isotropic 3D Gaussians in the world frame (SplaTAM parameterisation).
+
+Parameters (torch, one device, float32):
+    means (N, 3) metres, world; colors (N, 3) RGB (unclamped while optimising, clamped to [0, 1] on export);
+    opacity_logits (N,) (opacity = sigmoid); log_scales (N, 1) log metres (isotropic radius).
+"""
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from ._raster import RenderResult, rasterize
+
+
+class GaussianMap:
+    """Growable set of isotropic Gaussians; `render` goes through `mapper.slam.rasterize`."""
+
+    def __init__(self, *, device: str | torch.device = "cpu", dtype: torch.dtype = torch.float32,
+                 backend: str | None = None) -> None:
+        self.device = torch.device(device)
+        self.dtype = dtype
+        self.backend = backend
+        z = lambda *s: torch.zeros(*s, dtype=dtype, device=self.device)  # noqa: E731
+        self.means, self.colors, self.opacity_logits, self.log_scales = z(0, 3), z(0, 3), z(0), z(0, 1)
+
+    def __len__(self) -> int:
+        return int(self.means.shape[0])
+
+    def parameters(self) -> dict[str, torch.Tensor]:
+        return {"means": self.means, "colors": self.colors, "opacity_logits": self.opacity_logits,
+                "log_scales": self.log_scales}
+
+    def set_parameters(self, params: dict[str, torch.Tensor]) -> None:
+        for k, v in params.items():
+            setattr(self, k, v.detach())
+
+    def add(self, means: torch.Tensor, colors: torch.Tensor, log_scales: torch.Tensor,
+            opacity_logits: torch.Tensor) -> None:
+        """Append Gaussians: means (M, 3), colors (M, 3), log_scales (M, 1), opacity_logits (M,)."""
+        cast = lambda t: t.detach().to(dtype=self.dtype, device=self.device)  # noqa: E731
+        self.means = torch.cat([self.means, cast(means)])
+        self.colors = torch.cat([self.colors, cast(colors)])
+        self.log_scales = torch.cat([self.log_scales, cast(log_scales).reshape(-1, 1)])
+        self.opacity_logits = torch.cat([self.opacity_logits, cast(opacity_logits).reshape(-1)])
+
+    def keep(self, mask: torch.Tensor) -> int:
+        """Keep only Gaussians where mask (N,) bool is true; returns how many were removed."""
+        removed = int((~mask).sum())
+        if removed:
+            for k, v in self.parameters().items():
+                setattr(self, k, v[mask].detach())
+        return removed
+
+    def render(self, camera_from_world: torch.Tensor, intrinsics, *, params: dict | None = None) -> RenderResult:
+        """Render with the stored (or the given, possibly grad-carrying) parameters from camera_from_world (4, 4)."""
+        p = params or self.parameters()
+        return rasterize(p["means"], p["colors"], torch.sigmoid(p["opacity_logits"]), p["log_scales"],
+                         camera_from_world, intrinsics, backend=self.backend)
+
+    def to_splats(self):
+        """Export as `mapstore.Splats` (float32 numpy, colours clamped to [0, 1], identity rotations)."""
+        from mapstore import Splats
+
+        n = len(self)
+        rot = np.zeros((n, 4), dtype=np.float32)
+        rot[:, 0] = 1.0
+        return Splats(
+            means=self.means.detach().cpu().numpy().astype(np.float32),
+            log_scales=self.log_scales.detach().cpu().numpy().astype(np.float32),
+            rotations=rot,
+            colors=self.colors.detach().clamp(0, 1).cpu().numpy().astype(np.float32),
+            opacities=torch.sigmoid(self.opacity_logits.detach()).cpu().numpy().astype(np.float32),
+            object_ids=np.zeros(n, dtype=np.int32),
+        )
+
+
+def seed_gaussians(rgb: torch.Tensor, depth_m: torch.Tensor, world_from_camera: torch.Tensor, intrinsics,
+                   mask: torch.Tensor, *, subsample_px: int, scale_factor: float, opacity_logit: float,
+                   max_depth_m: float):
+    """Back-project masked pixels to new Gaussians (SplaTAM): one per kept pixel, colour from the pixel.
+
+    rgb (H, W, 3) in [0, 1]; depth_m (H, W) metres (0 invalid); world_from_camera (4, 4); mask (H, W) bool.
+    Radius = scale_factor * subsample_px * depth / mean focal (the pixel footprint at that depth).
+    Returns means (M, 3) world, colors (M, 3), log_scales (M, 1), opacity_logits (M,).
+    """
+    h, w = depth_m.shape
+    sel = mask & (depth_m > 0) & (depth_m <= max_depth_m)
+    if subsample_px > 1:
+        grid = torch.zeros_like(sel)
+        grid[::subsample_px, ::subsample_px] = True
+        sel = sel & grid
+    v, u = torch.nonzero(sel, as_tuple=True)
+    z = depth_m[v, u]
+    x = (u.to(z.dtype) - intrinsics.cx) * z / intrinsics.fx
+    y = (v.to(z.dtype) - intrinsics.cy) * z / intrinsics.fy
+    pts_cam = torch.stack([x, y, z], dim=-1)
+    pose = world_from_camera.to(z.dtype)
+    means = pts_cam @ pose[:3, :3].T + pose[:3, 3]
+    focal = 0.5 * (intrinsics.fx + intrinsics.fy)
+    log_scales = torch.log(scale_factor * subsample_px * z / focal)[:, None]
+    logits = torch.full_like(z, opacity_logit)
+    return means, rgb[v, u], log_scales, logits

@@ -1,0 +1,122 @@
+"""Keyframe store with bounded RAM: poses stay in memory, images spill to a temporary directory.
+
+Mapping windows are chosen by overlap among *all* keyframes (poses + a depth sample suffice for that), then only the
+chosen ones' images are loaded; at most `cache_in_memory` keyframes' images are held in RAM at a time.
+"""
+from __future__ import annotations
+
+import shutil
+import tempfile
+from collections import OrderedDict
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+
+@dataclass(frozen=True)
+class KeyframeData:
+    """One keyframe: rgb (H, W, 3) uint8, depth_m (H, W) float32, world_from_camera (4, 4) float64."""
+
+    slot: int                # position in the store (0, 1, ...)
+    frame_index: int
+    stamp_ns: int
+    world_from_camera: np.ndarray
+    rgb: np.ndarray
+    depth_m: np.ndarray
+
+
+class KeyframeStore:
+    def __init__(self, *, cache_in_memory: int = 16) -> None:
+        self.cache_in_memory = max(1, int(cache_in_memory))
+        self.poses: list[np.ndarray] = []       # world_from_camera of every keyframe
+        self.frame_indices: list[int] = []
+        self.stamps_ns: list[int] = []
+        self._cache: OrderedDict[int, KeyframeData] = OrderedDict()
+        self._dir: Path | None = None
+        self._spilled: set[int] = set()
+
+    def __len__(self) -> int:
+        return len(self.poses)
+
+    def add(self, *, frame_index: int, stamp_ns: int, world_from_camera: np.ndarray, rgb: np.ndarray,
+            depth_m: np.ndarray) -> KeyframeData:
+        kf = KeyframeData(len(self.poses), int(frame_index), int(stamp_ns),
+                          np.asarray(world_from_camera, np.float64).copy(), np.ascontiguousarray(rgb),
+                          np.ascontiguousarray(depth_m, dtype=np.float32))
+        self.poses.append(kf.world_from_camera)
+        self.frame_indices.append(kf.frame_index)
+        self.stamps_ns.append(kf.stamp_ns)
+        self._put(kf)
+        return kf
+
+    def _put(self, kf: KeyframeData) -> None:
+        self._cache[kf.slot] = kf
+        self._cache.move_to_end(kf.slot)
+        while len(self._cache) > self.cache_in_memory:
+            slot, old = self._cache.popitem(last=False)
+            if slot not in self._spilled:
+                if self._dir is None:
+                    self._dir = Path(tempfile.mkdtemp(prefix="goslam-keyframes-"))
+                np.savez(self._dir / f"{slot:06d}.npz", rgb=old.rgb, depth_m=old.depth_m)
+                self._spilled.add(slot)
+
+    def get(self, slot: int) -> KeyframeData:
+        if slot in self._cache:
+            self._cache.move_to_end(slot)
+            return self._cache[slot]
+        with np.load(self._dir / f"{slot:06d}.npz") as z:
+            kf = KeyframeData(slot, self.frame_indices[slot], self.stamps_ns[slot], self.poses[slot],
+                              z["rgb"], z["depth_m"])
+        self._put(kf)
+        return kf
+
+    def __iter__(self):
+        for slot in range(len(self)):
+            yield self.get(slot)
+
+    def close(self) -> None:
+        if self._dir is not None:
+            shutil.rmtree(self._dir, ignore_errors=True)
+            self._dir = None
+        self._cache.clear()
+
+    def __del__(self):  # the temp dir must not outlive the build
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    def best_overlap(self, depth_m: torch.Tensor, world_from_camera: np.ndarray, intrinsics, *, k: int,
+                     samples: int, exclude: set[int] = frozenset(), seed: int = 0) -> list[int]:
+        """Slots of the k keyframes that see most of the current view (SplaTAM's overlap selection).
+
+        Back-projects `samples` valid pixels of the current depth (H, W) with its pose into the world, projects them
+        into every keyframe camera and scores the fraction landing inside that image in front of it. Highest first;
+        keyframes with no overlap are never chosen. Deterministic (seeded pixel sample).
+        """
+        if k <= 0 or len(self) == 0:
+            return []
+        d = depth_m.detach().cpu().numpy()
+        v, u = np.nonzero(d > 0)
+        if len(v) == 0:
+            return []
+        rng = np.random.default_rng(seed)
+        pick = rng.choice(len(v), size=min(samples, len(v)), replace=False)
+        v, u = v[pick], u[pick]
+        z = d[v, u].astype(np.float64)
+        pts = np.stack([(u - intrinsics.cx) * z / intrinsics.fx, (v - intrinsics.cy) * z / intrinsics.fy, z], 1)
+        pw = pts @ world_from_camera[:3, :3].T + world_from_camera[:3, 3]
+        poses = np.stack(self.poses)                                   # (K, 4, 4) world_from_camera
+        r_cw = poses[:, :3, :3].transpose(0, 2, 1)
+        t_cw = -np.einsum("kij,kj->ki", r_cw, poses[:, :3, 3])
+        pc = np.einsum("kij,nj->kni", r_cw, pw) + t_cw[:, None, :]    # (K, n, 3)
+        zc = pc[..., 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uc = intrinsics.fx * pc[..., 0] / zc + intrinsics.cx
+            vc = intrinsics.fy * pc[..., 1] / zc + intrinsics.cy
+        inside = (zc > 0) & (uc >= -0.5) & (uc < intrinsics.width - 0.5) & (vc >= -0.5) & (vc < intrinsics.height - 0.5)
+        score = inside.mean(1)
+        order = np.argsort(-score, kind="stable")
+        return [int(s) for s in order if score[s] > 0 and int(s) not in exclude][:k]

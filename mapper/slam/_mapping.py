@@ -1,0 +1,100 @@
+"""Map optimisation, densification and pruning (SplaTAM).
+
+Mapping loss for one view: depth L1 (mean over valid observed depth, metres)
+    + color_weight * ((1 - ssim_weight) * L1(rgb) + ssim_weight * (1 - SSIM(rgb))).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from ._config import DensifyConfig, InitConfig, MappingConfig, PruneConfig
+from ._gaussians import GaussianMap, seed_gaussians
+from ._metrics import ssim
+
+
+@dataclass(frozen=True)
+class View:
+    """A frame used for mapping: rgb (H, W, 3) in [0, 1], depth_m (H, W), camera_from_world (4, 4) on the map device."""
+
+    rgb: torch.Tensor
+    depth_m: torch.Tensor
+    camera_from_world: torch.Tensor
+
+
+def mapping_loss(gmap: GaussianMap, params: dict, view: View, intrinsics, cfg: MappingConfig) -> torch.Tensor:
+    r = gmap.render(view.camera_from_world, intrinsics, params=params)
+    valid = view.depth_m > 0
+    depth_l1 = (r.depth - view.depth_m).abs()[valid].mean() if bool(valid.any()) else r.depth.sum() * 0
+    l1 = (r.color - view.rgb).abs().mean()
+    color = (1 - cfg.ssim_weight) * l1 + cfg.ssim_weight * (1 - ssim(r.color, view.rgb))
+    return depth_l1 + cfg.color_weight * color
+
+
+def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingConfig, *, iterations: int) -> float:
+    """Adam over all Gaussian parameters, cycling through `views` (current view first). Returns the mean loss.
+
+    A fresh optimiser each round, as SplaTAM does: the Gaussian set changes between rounds (densify / prune).
+    """
+    if iterations <= 0 or len(gmap) == 0 or not views:
+        return float("nan")
+    params = {k: v.detach().clone().requires_grad_(True) for k, v in gmap.parameters().items()}
+    lrs = {"means": cfg.lr_means, "colors": cfg.lr_colors, "opacity_logits": cfg.lr_opacity_logits,
+           "log_scales": cfg.lr_log_scales}
+    opt = torch.optim.Adam([{"params": [params[k]], "lr": lrs[k]} for k in params])
+    total = 0.0
+    for it in range(iterations):
+        view = views[it % len(views)]
+        loss = mapping_loss(gmap, params, view, intrinsics, cfg)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        total += float(loss)
+    gmap.set_parameters(params)
+    return total / iterations
+
+
+def densify(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, world_from_camera: torch.Tensor,
+            camera_from_world: torch.Tensor, intrinsics, cfg: DensifyConfig, init_cfg: InitConfig) -> int:
+    """Add Gaussians where the map does not explain the frame; returns how many were added.
+
+    New Gaussians go where the rendered silhouette < silhouette_threshold, or where the depth error exceeds
+    depth_error_factor x its median and the observed surface is in front of the rendered one (SplaTAM).
+    """
+    with torch.no_grad():
+        if len(gmap):
+            r = gmap.render(camera_from_world, intrinsics)
+            err = (r.depth - depth_m).abs()
+            valid = depth_m > 0
+            med = err[valid].median() if bool(valid.any()) else err.new_tensor(0.0)
+            mask = (r.silhouette < cfg.silhouette_threshold) | (
+                (err > cfg.depth_error_factor * med) & (r.depth > depth_m))
+        else:
+            mask = torch.ones_like(depth_m, dtype=torch.bool)
+        new = seed_gaussians(rgb, depth_m, world_from_camera, intrinsics, mask, subsample_px=cfg.subsample_px,
+                             scale_factor=init_cfg.scale_factor, opacity_logit=init_cfg.opacity_logit,
+                             max_depth_m=init_cfg.max_depth_m)
+        gmap.add(*new)
+        return int(new[0].shape[0])
+
+
+def prune(gmap: GaussianMap, cfg: PruneConfig, *, scene_radius_m: float) -> int:
+    """Remove nearly transparent and oversized Gaussians; returns how many were removed."""
+    if len(gmap) == 0:
+        return 0
+    with torch.no_grad():
+        max_scale = min(cfg.max_scale_m, cfg.max_scale_frac_of_scene * scene_radius_m) if scene_radius_m > 0 \
+            else cfg.max_scale_m
+        keep = (torch.sigmoid(gmap.opacity_logits) >= cfg.min_opacity) & (
+            torch.exp(gmap.log_scales).amax(dim=1) <= max_scale) & torch.isfinite(gmap.means).all(dim=1)
+        return gmap.keep(keep)
+
+
+def frame_tensors(rgb: np.ndarray, depth_m: np.ndarray, *, device, dtype=torch.float32):
+    """uint8 (H, W, 3) rgb, float (H, W) depth -> torch rgb in [0, 1] and depth in metres on `device`."""
+    t_rgb = torch.from_numpy(np.ascontiguousarray(rgb)).to(device=device, dtype=dtype) / 255.0
+    t_depth = torch.from_numpy(np.ascontiguousarray(depth_m, dtype=np.float32)).to(device=device, dtype=dtype)
+    t_depth = torch.where(torch.isfinite(t_depth) & (t_depth > 0), t_depth, torch.zeros_like(t_depth))
+    return t_rgb, t_depth

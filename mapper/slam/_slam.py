@@ -1,0 +1,163 @@
+"""SplaTAM-style RGB-D SLAM over a stream of frames: init, track, densify, map, prune, keyframes.
+
+    slam = SplatSlam(intrinsics, config, device="cpu")
+    for f in frames:
+        stats = slam.process(index=f.index, stamp_ns=f.stamp_ns, rgb=f.rgb, depth_m=f.depth_m,
+                             world_from_camera=f.world_from_camera)   # the log pose: anchor / --poses log
+    slam.poses  # list of (4, 4) world_from_camera, one per processed frame
+    slam.gaussians.to_splats()
+
+Per frame (after the first): constant-velocity guess -> tracking (or the log pose with use_log_poses) ->
+densification at that pose -> every `mapping.every_n_frames` a mapping round over the current frame, the last
+keyframe and the best-overlap keyframes -> pruning. Every `keyframes.every_n_frames`-th frame becomes a keyframe;
+`on_keyframe(KeyframeData)` is called once per keyframe (the build streams it to the map writer).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+import torch
+
+from mapstore import invert_pose
+
+from .._errors import InputError
+from ._config import SlamConfig
+from ._gaussians import GaussianMap
+from ._keyframes import KeyframeData, KeyframeStore
+from ._mapping import View, densify, frame_tensors, optimise_map, prune
+from ._tracking import constant_velocity_guess, track_frame
+
+
+class MissingPoseError(InputError):
+    def __init__(self, index: int) -> None:
+        super().__init__(f"frame {index} has no /tf pose, but --poses log needs one for every frame")
+
+
+@dataclass(frozen=True)
+class FrameStats:
+    index: int
+    stamp_ns: int
+    world_from_camera: np.ndarray     # (4, 4) float64
+    tracking_loss: float              # nan when not tracked (first frame, --poses log)
+    mapping_loss: float               # nan when no mapping round ran
+    gaussians: int
+    added: int
+    pruned: int
+    keyframe_slot: int | None
+    tracking_s: float
+    mapping_s: float
+
+
+class SplatSlam:
+    def __init__(self, intrinsics, config: SlamConfig, *, device: str | torch.device = "cpu",
+                 backend: str | None = None, use_log_poses: bool = False,
+                 on_keyframe: Callable[[KeyframeData], None] | None = None) -> None:
+        self.intrinsics = intrinsics
+        self.config = config
+        self.device = torch.device(device)
+        self.use_log_poses = use_log_poses
+        self.on_keyframe = on_keyframe
+        self.gaussians = GaussianMap(device=self.device, backend=backend)
+        self.keyframes = KeyframeStore(cache_in_memory=config.keyframes.cache_in_memory)
+        self.poses: list[np.ndarray] = []
+        self.stamps_ns: list[int] = []
+        self.frame_indices: list[int] = []
+        self.scene_radius_m = 0.0
+        torch.manual_seed(config.seed)
+
+    def _t(self, pose: np.ndarray) -> torch.Tensor:
+        return torch.as_tensor(pose, dtype=self.gaussians.dtype, device=self.device)
+
+    def _view(self, rgb: np.ndarray, depth: np.ndarray, world_from_camera: np.ndarray) -> View:
+        t_rgb, t_depth = frame_tensors(rgb, depth, device=self.device)
+        return View(t_rgb, t_depth, self._t(invert_pose(world_from_camera)))
+
+    def process(self, *, index: int, stamp_ns: int, rgb: np.ndarray, depth_m: np.ndarray,
+                world_from_camera: np.ndarray | None = None) -> FrameStats:
+        """Add one frame. rgb (H, W, 3) uint8, depth_m (H, W) float metres (0 invalid), at the intrinsics' size.
+
+        world_from_camera: the log's pose if it has one (anchors frame 0; is the pose with use_log_poses).
+        """
+        cfg = self.config
+        h, w = self.intrinsics.height, self.intrinsics.width
+        if rgb.shape != (h, w, 3) or depth_m.shape != (h, w):
+            raise InputError(f"frame {index}: rgb {rgb.shape} / depth {depth_m.shape} do not match the "
+                             f"{w}x{h} intrinsics")
+        n = len(self.poses)
+        t_rgb, t_depth = frame_tensors(rgb, depth_m, device=self.device)
+        track_loss = map_loss = float("nan")
+        t0 = time.perf_counter()
+        pruned = 0
+        if n == 0:
+            pose = np.asarray(world_from_camera, np.float64).copy() if world_from_camera is not None else np.eye(4)
+            valid = t_depth[t_depth > 0]
+            self.scene_radius_m = float(valid.max()) / 2 if valid.numel() else 0.0
+        elif self.use_log_poses:
+            if world_from_camera is None:
+                raise MissingPoseError(index)
+            pose = np.asarray(world_from_camera, np.float64).copy()
+        else:
+            guess = constant_velocity_guess(self.poses) if cfg.tracking.constant_velocity else self.poses[-1].copy()
+            tr = track_frame(self.gaussians, t_rgb, t_depth, guess, self.intrinsics, cfg.tracking)
+            pose, track_loss = tr.world_from_camera, tr.loss
+        t1 = time.perf_counter()
+        if self.use_log_poses and world_from_camera is None:
+            raise MissingPoseError(index)
+
+        cam_from_world = self._t(invert_pose(pose))
+        if n == 0:
+            from ._gaussians import seed_gaussians
+
+            ic = cfg.init
+            new = seed_gaussians(t_rgb, t_depth, self._t(pose), self.intrinsics, torch.ones_like(t_depth, dtype=torch.bool),
+                                 subsample_px=ic.subsample_px, scale_factor=ic.scale_factor,
+                                 opacity_logit=ic.opacity_logit, max_depth_m=ic.max_depth_m)
+            self.gaussians.add(*new)
+            added = int(new[0].shape[0])
+            views = [View(t_rgb, t_depth, cam_from_world)]
+            map_loss = optimise_map(self.gaussians, views, self.intrinsics, cfg.mapping,
+                                    iterations=cfg.mapping.first_frame_iterations)
+            pruned = prune(self.gaussians, cfg.prune, scene_radius_m=self.scene_radius_m)
+        else:
+            added = densify(self.gaussians, t_rgb, t_depth, self._t(pose), cam_from_world, self.intrinsics,
+                            cfg.densify, cfg.init)
+            if n % cfg.mapping.every_n_frames == 0:
+                views = [View(t_rgb, t_depth, cam_from_world)]
+                chosen: list[int] = []
+                if len(self.keyframes):
+                    chosen.append(len(self.keyframes) - 1)           # the latest keyframe always takes part
+                chosen += self.keyframes.best_overlap(
+                    t_depth, pose, self.intrinsics, k=cfg.mapping.window_size - 1 - len(chosen),
+                    samples=cfg.mapping.overlap_samples, exclude=set(chosen), seed=cfg.seed + n)
+                for slot in chosen:
+                    kf = self.keyframes.get(slot)
+                    views.append(self._view(kf.rgb, kf.depth_m, kf.world_from_camera))
+                map_loss = optimise_map(self.gaussians, views, self.intrinsics, cfg.mapping,
+                                        iterations=cfg.mapping.iterations)
+                pruned = prune(self.gaussians, cfg.prune, scene_radius_m=self.scene_radius_m)
+        t2 = time.perf_counter()
+
+        slot = None
+        if n % cfg.keyframes.every_n_frames == 0:
+            kf = self.keyframes.add(frame_index=index, stamp_ns=stamp_ns, world_from_camera=pose, rgb=rgb,
+                                    depth_m=depth_m)
+            slot = kf.slot
+            if self.on_keyframe is not None:
+                self.on_keyframe(kf)
+        self.poses.append(pose)
+        self.stamps_ns.append(int(stamp_ns))
+        self.frame_indices.append(int(index))
+        return FrameStats(index=index, stamp_ns=int(stamp_ns), world_from_camera=pose, tracking_loss=track_loss,
+                          mapping_loss=map_loss, gaussians=len(self.gaussians), added=added, pruned=pruned,
+                          keyframe_slot=slot, tracking_s=t1 - t0, mapping_s=t2 - t1)
+
+    def render_keyframe(self, kf: KeyframeData):
+        """Render the current map from a keyframe's pose (no grad); returns RenderResult."""
+        with torch.no_grad():
+            return self.gaussians.render(self._t(invert_pose(kf.world_from_camera)), self.intrinsics)
+
+    def close(self) -> None:
+        self.keyframes.close()

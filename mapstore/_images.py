@@ -1,0 +1,91 @@
+"""Keyframe images: RGB PNG, 16-bit depth PNG in millimetres (0 = invalid), optional 16-bit instance PNG."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from ._errors import CorruptMapError, InputError
+
+DEPTH_SCALE_MM_PER_M = 1000.0
+MAX_DEPTH_MM = 65535
+_PNG_LEVEL = 3   # zlib level: level 9 costs ~5x the time for ~10% smaller keyframes
+
+
+def _save_png(img: Image.Image, path: Path) -> None:
+    with open(path, "wb") as f:
+        img.save(f, format="PNG", compress_level=_PNG_LEVEL)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def write_rgb(path: Path, rgb: np.ndarray) -> None:
+    """rgb: (H, W, 3) uint8."""
+    a = np.asarray(rgb)
+    if a.ndim != 3 or a.shape[2] != 3 or a.dtype != np.uint8:
+        raise InputError(f"keyframe rgb must be (H, W, 3) uint8, got {a.shape} {a.dtype}")
+    _save_png(Image.fromarray(np.ascontiguousarray(a)), path)
+
+
+def depth_to_mm(depth_m: np.ndarray) -> np.ndarray:
+    """(H, W) float metres -> uint16 millimetres; invalid (<= 0, non-finite, beyond 65.535 m) -> 0."""
+    d = np.asarray(depth_m, dtype=np.float64)
+    mm = np.rint(np.where(np.isfinite(d), d, 0.0) * DEPTH_SCALE_MM_PER_M)
+    mm[(mm <= 0) | (mm > MAX_DEPTH_MM)] = 0
+    return mm.astype(np.uint16)
+
+
+def mm_to_depth(mm: np.ndarray) -> np.ndarray:
+    """uint16 millimetres -> (H, W) float32 metres (0 stays 0)."""
+    return np.asarray(mm, dtype=np.float32) / np.float32(DEPTH_SCALE_MM_PER_M)
+
+
+def _write_u16(path: Path, a: np.ndarray) -> None:
+    _save_png(Image.fromarray(np.ascontiguousarray(a.astype("<u2", copy=False))), path)
+
+
+def write_depth(path: Path, depth_m: np.ndarray) -> None:
+    a = np.asarray(depth_m)
+    if a.ndim != 2 or not np.issubdtype(a.dtype, np.floating):
+        raise InputError(f"keyframe depth_m must be (H, W) float metres, got {a.shape} {a.dtype}")
+    _write_u16(path, depth_to_mm(a))
+
+
+def write_instances(path: Path, instances: np.ndarray) -> None:
+    a = np.asarray(instances)
+    if a.ndim != 2 or a.dtype not in (np.uint16, np.int32, np.int64, np.uint8, np.uint32):
+        raise InputError(f"keyframe instances must be (H, W) uint16, got {a.shape} {a.dtype}")
+    if a.size and (a.min() < 0 or a.max() > 65535):
+        raise InputError("keyframe instance ids must fit in uint16 (0..65535)")
+    _write_u16(path, a.astype(np.uint16))
+
+
+def _open(path: Path, name: str) -> Image.Image:
+    try:
+        img = Image.open(path)
+        img.load()
+        return img
+    except FileNotFoundError:
+        raise CorruptMapError(name, "is missing") from None
+    except Exception as e:  # Pillow raises many kinds for damaged PNGs
+        raise CorruptMapError(name, f"cannot be decoded as PNG ({e})") from None
+
+
+def read_rgb(path: Path, name: str) -> np.ndarray:
+    img = _open(path, name)
+    if img.mode != "RGB":
+        raise CorruptMapError(name, f"is a {img.mode} PNG, expected RGB")
+    return np.asarray(img, dtype=np.uint8)
+
+
+def read_u16(path: Path, name: str) -> np.ndarray:
+    img = _open(path, name)
+    if img.mode not in ("I;16", "I;16L", "I;16B", "I"):
+        raise CorruptMapError(name, f"is a {img.mode} PNG, expected 16-bit greyscale")
+    return np.asarray(img).astype(np.uint16)
+
+
+def read_depth(path: Path, name: str) -> np.ndarray:
+    return mm_to_depth(read_u16(path, name))

@@ -1,0 +1,269 @@
+"""open_map: the read-only view of a committed map (splats memory-mapped, tables read on first use)."""
+from __future__ import annotations
+
+import json
+import sqlite3
+import threading
+from functools import cached_property
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import numpy as np
+
+from . import _db, _images, _manifest as mf, _ply
+from ._camera import Intrinsics
+from ._errors import CorruptMapError, InputError, MapstoreError
+from ._types import ClassEntry, FramePoses, Keyframe, MapObject, Observation, Splats
+
+
+def _pose(row: Sequence[float]) -> np.ndarray:
+    return np.asarray(row, dtype=np.float64).reshape(4, 4)
+
+
+class Map:
+    """A committed map, opened read-only. Use `open_map(path)`.
+
+    Thread-safe for reads (queryd serves from several threads): sqlite access is serialised by a lock.
+    """
+
+    def __init__(self, path: Path, manifest: dict, conn: sqlite3.Connection, splats, *,
+                 class_source=None) -> None:
+        self.path = path
+        self.manifest = manifest
+        self.format_version = int(manifest["format_version"])
+        self.intrinsics = Intrinsics.from_dict(manifest["intrinsics"])
+        self._conn = conn
+        self._lock = threading.Lock()
+        self.splats = splats   # LazySplats (v2) or Splats (v1): same attributes
+        self._class_source = class_source  # v1: (embeddings, embedder) kept in memory
+
+    # -- plumbing -----------------------------------------------------------------------------------------------
+    def _rows(self, sql: str, args: tuple = ()) -> list[tuple]:
+        try:
+            with self._lock:
+                return self._conn.execute(sql, args).fetchall()
+        except sqlite3.DatabaseError as e:
+            raise CorruptMapError(mf.SQLITE, f"query failed ({e})") from None
+
+    def close(self) -> None:
+        with self._lock:
+            self._conn.close()
+        verts = getattr(self.splats, "vertices", None)
+        mm = getattr(verts, "_mmap", None)
+        if mm is not None:
+            try:
+                mm.close()
+            except (BufferError, ValueError):
+                pass   # an array view is still alive; the mapping goes when it does
+
+    def __enter__(self) -> "Map":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        c = self.manifest.get("counts", {})
+        return (f"Map({str(self.path)!r}, v{self.format_version}, {len(self.splats)} splats, "
+                f"{len(self.objects)} objects, {len(self.keyframes)} keyframes)")
+
+    # -- tables -------------------------------------------------------------------------------------------------
+    @cached_property
+    def keyframes(self) -> list[Keyframe]:
+        cols = ", ".join(_db.POSE_COLUMNS)
+        rows = self._rows(f"SELECT id, frame_index, stamp_ns, rgb_file, depth_file, instances_file, {cols} "
+                          f"FROM keyframes ORDER BY id")
+        return [Keyframe(id=r[0], frame_index=r[1], stamp_ns=r[2], world_from_camera=_pose(r[6:22]), rgb_file=r[3],
+                         depth_file=r[4], instances_file=r[5]) for r in rows]
+
+    @cached_property
+    def _keyframe_by_id(self) -> dict[int, Keyframe]:
+        return {k.id: k for k in self.keyframes}
+
+    @cached_property
+    def objects(self) -> list[MapObject]:
+        rows = self._rows("SELECT id, label, min_x, min_y, min_z, max_x, max_y, max_z, splat_count, centroid_x, "
+                          "centroid_y, centroid_z FROM objects ORDER BY id")
+        return [MapObject(id=r[0], label=r[1], bbox_min=np.array(r[2:5]), bbox_max=np.array(r[5:8]),
+                          splat_count=r[8], centroid=np.array(r[9:12])) for r in rows]
+
+    @cached_property
+    def _object_by_id(self) -> dict[int, MapObject]:
+        return {o.id: o for o in self.objects}
+
+    def object(self, object_id: int) -> MapObject:
+        try:
+            return self._object_by_id[int(object_id)]
+        except KeyError:
+            raise InputError(f"map {self.path.name} has no object {object_id}") from None
+
+    @cached_property
+    def observations(self) -> list[Observation]:
+        rows = self._rows("SELECT keyframe_id, object_id, x0, y0, x1, y1, pixel_count FROM observations "
+                          "ORDER BY rowid")
+        return [Observation(keyframe_id=r[0], object_id=r[1], box_xyxy=r[2:6], pixel_count=r[6]) for r in rows]
+
+    @cached_property
+    def classes(self) -> list[ClassEntry]:
+        rows = self._rows("SELECT row, label, object_count FROM classes ORDER BY row")
+        return [ClassEntry(row=r[0], label=r[1], object_count=r[2]) for r in rows]
+
+    @cached_property
+    def metrics(self) -> dict:
+        return {k: json.loads(v) for k, v in self._rows("SELECT key, value FROM metrics ORDER BY key")}
+
+    @cached_property
+    def config(self) -> dict:
+        rows = self._rows("SELECT json FROM config")
+        return json.loads(rows[0][0]) if rows else {}
+
+    def frame_poses(self) -> FramePoses:
+        """The estimated camera trajectory, ordered by frame index."""
+        cols = ", ".join(_db.POSE_COLUMNS)
+        rows = self._rows(f"SELECT frame_index, stamp_ns, {cols} FROM frame_poses ORDER BY frame_index")
+        if not rows:
+            return FramePoses(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 4, 4)))
+        a = np.asarray(rows, dtype=object)
+        return FramePoses(frame_indices=a[:, 0].astype(np.int64), stamps_ns=a[:, 1].astype(np.int64),
+                          world_from_camera=a[:, 2:].astype(np.float64).reshape(-1, 4, 4))
+
+    # -- spatial queries ----------------------------------------------------------------------------------------
+    def splats_in_box(self, lo, hi) -> np.ndarray:
+        """Indices (int64, ascending) of splats whose mean lies in the closed box [lo, hi] (metres, world)."""
+        lo = np.asarray(lo, dtype=np.float32).reshape(3)
+        hi = np.asarray(hi, dtype=np.float32).reshape(3)
+        m = self.splats.means
+        inside = np.all((m >= lo) & (m <= hi), axis=1)
+        return np.flatnonzero(inside).astype(np.int64)
+
+    def splats_of_objects(self, object_ids: Iterable[int]) -> np.ndarray:
+        """Indices (int64, ascending) of the splats assigned to any of `object_ids`."""
+        ids = np.asarray(list(object_ids), dtype=np.int32)
+        return np.flatnonzero(np.isin(self.splats.object_ids, ids)).astype(np.int64)
+
+    def keyframes_showing(self, object_ids: Iterable[int], *, order: str = "id") -> list[int]:
+        """Keyframe ids with an observation of any of `object_ids`.
+
+        order="id": ascending id; order="pixels": most observed pixels (summed over the objects) first.
+        """
+        ids = [int(i) for i in object_ids]
+        if not ids:
+            return []
+        marks = ",".join("?" * len(ids))
+        rows = self._rows(f"SELECT keyframe_id, SUM(pixel_count) FROM observations WHERE object_id IN ({marks}) "
+                          f"GROUP BY keyframe_id", tuple(ids))
+        if order == "id":
+            return sorted(int(r[0]) for r in rows)
+        if order == "pixels":
+            return [int(r[0]) for r in sorted(rows, key=lambda r: (-r[1], r[0]))]
+        raise InputError(f"keyframes_showing order must be 'id' or 'pixels', got {order!r}")
+
+    # -- keyframes ----------------------------------------------------------------------------------------------
+    def keyframe(self, k: int) -> Keyframe:
+        try:
+            return self._keyframe_by_id[int(k)]
+        except KeyError:
+            raise InputError(f"map {self.path.name} has no keyframe {k} (it has {len(self.keyframes)})") from None
+
+    def keyframe_pose(self, k: int) -> np.ndarray:
+        """world_from_camera (4, 4) float64 of keyframe k."""
+        return self.keyframe(k).world_from_camera.copy()
+
+    def keyframe_rgb(self, k: int) -> np.ndarray:
+        """(H, W, 3) uint8."""
+        kf = self.keyframe(k)
+        return _images.read_rgb(self.path / kf.rgb_file, kf.rgb_file)
+
+    def keyframe_depth(self, k: int) -> np.ndarray:
+        """(H, W) float32 metres, 0 = invalid (millimetre resolution)."""
+        kf = self.keyframe(k)
+        return _images.read_depth(self.path / kf.depth_file, kf.depth_file)
+
+    def keyframe_instances(self, k: int) -> np.ndarray | None:
+        """(H, W) uint16 instance ids, or None when the keyframe has none."""
+        kf = self.keyframe(k)
+        if kf.instances_file is None:
+            return None
+        return _images.read_u16(self.path / kf.instances_file, kf.instances_file)
+
+    # -- classes ------------------------------------------------------------------------------------------------
+    @property
+    def embedder(self) -> str | None:
+        meta = self.manifest.get("classes")
+        if self.format_version == 1:
+            return meta.get("embedder") if meta else None
+        return meta["embedder"] if meta else None
+
+    @cached_property
+    def class_index(self):
+        """faiss IndexFlatIP over the unit class embeddings (row i = classes[i]); None when the map has none."""
+        import faiss
+
+        if self._class_source is not None:
+            emb = self._class_source
+            index = faiss.IndexFlatIP(emb.shape[1])
+            index.add(np.ascontiguousarray(emb, dtype=np.float32))
+            return index
+        meta = self.manifest.get("classes")
+        if not meta:
+            return None
+        try:
+            index = faiss.read_index(str(self.path / meta["file"]))
+        except Exception as e:  # faiss raises RuntimeError with a C++ message
+            raise CorruptMapError(meta["file"], f"cannot be read by faiss ({str(e).splitlines()[0]})") from None
+        if index.ntotal != len(self.classes) or index.d != meta["dim"]:
+            raise CorruptMapError(meta["file"], f"holds {index.ntotal} x {index.d} vectors but the map has "
+                                                f"{len(self.classes)} classes of dim {meta['dim']}")
+        return index
+
+    def search_classes(self, vec: np.ndarray, k: int = 5) -> list[tuple[str, float]]:
+        """The k classes closest to `vec` ((D,) float, normalised here) as [(label, cosine score)], best first."""
+        index = self.class_index
+        if index is None or index.ntotal == 0:
+            return []
+        q = np.asarray(vec, dtype=np.float32).reshape(1, -1)
+        if q.shape[1] != index.d:
+            raise InputError(f"query embedding has dim {q.shape[1]} but the class index has dim {index.d}")
+        n = float(np.linalg.norm(q))
+        if not np.isfinite(n) or n == 0:
+            raise InputError("query embedding is zero or not finite")
+        scores, rows = index.search(q / n, min(int(k), index.ntotal))
+        labels = [c.label for c in self.classes]
+        return [(labels[r], float(s)) for s, r in zip(scores[0], rows[0]) if r >= 0]
+
+
+def open_map(path: str | Path) -> Map:
+    """Open the committed map at `path` read-only.
+
+    Checks cheaply: manifest schema and version, every listed file present with the recorded size, the PLY header.
+    `verify(path)` checks everything (hashes, sqlite integrity). Raises NotAMapError, UnsupportedVersionError,
+    CorruptMapError.
+    """
+    path = Path(path)
+    manifest = mf.load_manifest(path)
+    if manifest["format_version"] == 1:
+        from ._legacy import open_v1
+
+        return open_v1(path, manifest)
+    for rel, meta in manifest["files"].items():
+        p = path / rel
+        try:
+            size = p.stat().st_size
+        except FileNotFoundError:
+            raise CorruptMapError(rel, "is listed in the manifest but missing") from None
+        if size != meta["size"]:
+            raise CorruptMapError(rel, f"is {size} bytes but the manifest records {meta['size']}")
+    splats = _ply.LazySplats(path / mf.PLY, isotropic=manifest["splats"]["isotropic"])
+    if splats.count != manifest["counts"]["splats"]:
+        raise CorruptMapError(mf.PLY, f"holds {splats.count} splats but the manifest records "
+                                      f"{manifest['counts']['splats']}")
+    try:
+        conn = _db.connect_readonly(path / mf.SQLITE)
+        version = _db.schema_version(conn)
+    except sqlite3.DatabaseError as e:
+        raise CorruptMapError(mf.SQLITE, f"cannot be opened ({e})") from None
+    if version != manifest["format_version"]:
+        conn.close()
+        raise CorruptMapError(mf.SQLITE, f"schema version {version} does not match manifest format version "
+                                         f"{manifest['format_version']}")
+    return Map(path, manifest, conn, splats)

@@ -1,0 +1,163 @@
+"""Value types of a map: splats, objects, observations, keyframes (frames and units in the field docs)."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._errors import InputError
+
+
+@dataclass(frozen=True, eq=False)
+class Splats:
+    """N Gaussians in the world frame.
+
+    means: (N, 3) float32, metres, world
+    log_scales: (N, 1) isotropic or (N, 3) anisotropic, float32, log metres
+    rotations: (N, 4) float32 unit quaternions (w, x, y, z)
+    colors: (N, 3) float32 RGB in [0, 1]
+    opacities: (N,) float32 in (0, 1)
+    object_ids: (N,) int32, 0 = no object
+    """
+
+    means: np.ndarray
+    log_scales: np.ndarray
+    rotations: np.ndarray
+    colors: np.ndarray
+    opacities: np.ndarray
+    object_ids: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = np.shape(self.means)[0] if np.ndim(self.means) == 2 else -1
+        checks = [
+            ("means", self.means, (n, 3)),
+            ("rotations", self.rotations, (n, 4)),
+            ("colors", self.colors, (n, 3)),
+            ("opacities", self.opacities, (n,)),
+            ("object_ids", self.object_ids, (n,)),
+        ]
+        if n < 0:
+            raise InputError(f"Splats.means must be (N, 3), got shape {np.shape(self.means)}")
+        for name, arr, shape in checks:
+            if np.shape(arr) != shape:
+                raise InputError(f"Splats.{name} must have shape {shape}, got {np.shape(arr)}")
+        if np.ndim(self.log_scales) != 2 or np.shape(self.log_scales)[0] != n or np.shape(self.log_scales)[1] not in (1, 3):
+            raise InputError(f"Splats.log_scales must be (N, 1) or (N, 3) with N={n}, got {np.shape(self.log_scales)}")
+
+    @property
+    def count(self) -> int:
+        return int(np.shape(self.means)[0])
+
+    def __len__(self) -> int:
+        return self.count
+
+    @property
+    def isotropic(self) -> bool:
+        return np.shape(self.log_scales)[1] == 1
+
+    def subset(self, idx: np.ndarray) -> "Splats":
+        """The splats at `idx` (indices or a boolean mask), as a new in-memory Splats."""
+        return Splats(
+            means=np.asarray(self.means)[idx], log_scales=np.asarray(self.log_scales)[idx],
+            rotations=np.asarray(self.rotations)[idx], colors=np.asarray(self.colors)[idx],
+            opacities=np.asarray(self.opacities)[idx], object_ids=np.asarray(self.object_ids)[idx],
+        )
+
+    @staticmethod
+    def empty(*, isotropic: bool = True) -> "Splats":
+        return Splats(
+            means=np.zeros((0, 3), np.float32), log_scales=np.zeros((0, 1 if isotropic else 3), np.float32),
+            rotations=np.zeros((0, 4), np.float32), colors=np.zeros((0, 3), np.float32),
+            opacities=np.zeros((0,), np.float32), object_ids=np.zeros((0,), np.int32),
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class MapObject:
+    """One fused object. bbox_min/bbox_max: (3,) float64 metres, world, axis-aligned.
+
+    centroid: (3,) metres, world; None lets the writer compute it (mean of the object's splats, else box centre).
+    """
+
+    id: int
+    label: str
+    bbox_min: np.ndarray
+    bbox_max: np.ndarray
+    splat_count: int
+    centroid: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if int(self.id) <= 0:
+            raise InputError(f"MapObject.id must be a positive int (0 means 'no object'), got {self.id}")
+        if not isinstance(self.label, str) or not self.label:
+            raise InputError(f"MapObject {self.id}: label must be a non-empty string")
+        for name in ("bbox_min", "bbox_max"):
+            if np.shape(getattr(self, name)) != (3,):
+                raise InputError(f"MapObject {self.id}: {name} must be (3,), got {np.shape(getattr(self, name))}")
+        if self.centroid is not None and np.shape(self.centroid) != (3,):
+            raise InputError(f"MapObject {self.id}: centroid must be (3,) or None")
+        if np.any(np.asarray(self.bbox_min) > np.asarray(self.bbox_max)):
+            raise InputError(f"MapObject {self.id}: bbox_min {list(self.bbox_min)} > bbox_max {list(self.bbox_max)}")
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, MapObject):
+            return NotImplemented
+        same_c = (self.centroid is None and other.centroid is None) or (
+            self.centroid is not None and other.centroid is not None
+            and np.array_equal(self.centroid, other.centroid))
+        return (self.id == other.id and self.label == other.label and self.splat_count == other.splat_count
+                and np.array_equal(self.bbox_min, other.bbox_min) and np.array_equal(self.bbox_max, other.bbox_max)
+                and same_c)
+
+
+@dataclass(frozen=True)
+class Observation:
+    """Object `object_id` seen in keyframe `keyframe_id`: box_xyxy (4,) float pixels (x0, y0, x1, y1), pixel_count."""
+
+    keyframe_id: int
+    object_id: int
+    box_xyxy: tuple[float, float, float, float]
+    pixel_count: int
+
+    def __post_init__(self) -> None:
+        box = tuple(float(v) for v in np.asarray(self.box_xyxy, dtype=np.float64).reshape(-1))
+        if len(box) != 4:
+            raise InputError(f"Observation box_xyxy must have 4 numbers, got {len(box)}")
+        object.__setattr__(self, "box_xyxy", box)
+        object.__setattr__(self, "keyframe_id", int(self.keyframe_id))
+        object.__setattr__(self, "object_id", int(self.object_id))
+        object.__setattr__(self, "pixel_count", int(self.pixel_count))
+
+
+@dataclass(frozen=True, eq=False)
+class Keyframe:
+    """A stored keyframe. world_from_camera: (4, 4) float64. File names are relative to the map directory."""
+
+    id: int
+    frame_index: int
+    stamp_ns: int
+    world_from_camera: np.ndarray
+    rgb_file: str
+    depth_file: str
+    instances_file: str | None = None
+
+
+@dataclass(frozen=True)
+class ClassEntry:
+    """One row of the class table: `row` is the row of the faiss index holding this label's embedding."""
+
+    row: int
+    label: str
+    object_count: int
+
+
+@dataclass(frozen=True)
+class FramePoses:
+    """Estimated camera trajectory: frame_indices (F,) int64, stamps_ns (F,) int64, world_from_camera (F, 4, 4)."""
+
+    frame_indices: np.ndarray
+    stamps_ns: np.ndarray
+    world_from_camera: np.ndarray = field(repr=False)
+
+    def __len__(self) -> int:
+        return int(self.stamps_ns.shape[0])

@@ -1,0 +1,273 @@
+"""`mapstore` command line (CONTRACT.md section 2): typed functions behind a thin argparse shell.
+
+Exit status: 0 ok; 2 bad usage or bad input (not a map, damaged or too new a map, bad flag), one line on stderr;
+1 internal failure. `verify` exits 1 when the map is damaged and names each damaged file.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from . import _manifest as mf
+from ._camera import matrix_to_quat
+from ._errors import CorruptMapError, InputError, MapstoreError
+from ._reader import Map, open_map
+
+
+# -- typed functions ------------------------------------------------------------------------------------------------
+def _dir_sizes(path: Path) -> dict[str, int]:
+    sizes = {"sqlite": 0, "splats": 0, "classes": 0, "keyframes": 0, "other": 0}
+    for rel in mf.list_files(path):
+        n = (path / rel).stat().st_size
+        key = ("sqlite" if rel == mf.SQLITE else "splats" if rel in (mf.PLY, "splats.npz")
+               else "classes" if rel in (mf.FAISS, "classes.npy") else "keyframes"
+               if rel.startswith(mf.KEYFRAMES_DIR + "/") else "other")
+        sizes[key] += n
+    sizes["manifest"] = (path / mf.MANIFEST).stat().st_size
+    sizes["total"] = sum(sizes.values())
+    return sizes
+
+
+def inspect_map(m: Map) -> dict:
+    """Summary of an open map: counts, classes, sizes in bytes, metrics."""
+    man = m.manifest
+    fp = m.frame_poses()
+    return {
+        "path": str(m.path),
+        "format_version": m.format_version,
+        "creator": man.get("creator") or man.get("created_by"),
+        "created_utc": man.get("created_utc"),
+        "source_log": man.get("source_log"),
+        "intrinsics": m.intrinsics.to_dict(),
+        "frames": len(fp),
+        "keyframes": len(m.keyframes),
+        "splats": len(m.splats),
+        "isotropic": bool(m.splats.isotropic),
+        "objects": len(m.objects),
+        "observations": len(m.observations),
+        "classes": [{"label": c.label, "objects": c.object_count} for c in m.classes],
+        "embedder": m.embedder,
+        "sizes_bytes": _dir_sizes(m.path),
+        "metrics": m.metrics,
+    }
+
+
+def objects_rows(m: Map) -> list[dict]:
+    """One row per object: id, label, box (metres, world), centroid, splat count, keyframes that show it."""
+    shown: dict[int, set[int]] = {}
+    for ob in m.observations:
+        shown.setdefault(ob.object_id, set()).add(ob.keyframe_id)
+    return [{"id": o.id, "label": o.label, "bbox_min": [float(v) for v in o.bbox_min],
+             "bbox_max": [float(v) for v in o.bbox_max], "center": [float(v) for v in o.centroid],
+             "splat_count": int(o.splat_count), "keyframes": sorted(shown.get(o.id, ()))} for o in m.objects]
+
+
+def _atomic_target(out: Path):
+    if not out.parent.is_dir():
+        raise InputError(f"output directory {out.parent} does not exist")
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
+    return os.fdopen(fd, "wb"), Path(tmp)
+
+
+def export_ply(m: Map, out: Path) -> Path:
+    """Write the map's splats as a 3DGS-convention PLY (with the extra `object_id` property) to `out`, atomically.
+
+    A version-2 map's splats.ply is copied while its sha256 is checked against the manifest.
+    """
+    out = Path(out)
+    f, tmp = _atomic_target(out)
+    try:
+        with f:
+            if m.format_version >= 2:
+                h = hashlib.sha256()
+                with open(m.path / mf.PLY, "rb") as src:
+                    while chunk := src.read(1 << 20):
+                        h.update(chunk)
+                        f.write(chunk)
+                if h.hexdigest() != m.manifest["files"][mf.PLY]["sha256"]:
+                    raise CorruptMapError(mf.PLY, "sha256 does not match the manifest: refusing to export it")
+            else:
+                from ._ply import header_bytes, splats_to_vertices
+
+                s = m.splats
+                f.write(header_bytes(len(s), isotropic=s.isotropic))
+                splats_to_vertices(s).tofile(f)
+        os.replace(tmp, out)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return out
+
+
+def trajectory_tum(m: Map) -> list[str]:
+    """The estimated trajectory as TUM lines `t tx ty tz qx qy qz qw` (t in seconds); keyframe poses when the
+    map stores no per-frame poses."""
+    fp = m.frame_poses()
+    if len(fp):
+        stamps, poses = fp.stamps_ns, fp.world_from_camera
+    else:
+        stamps = np.array([k.stamp_ns for k in m.keyframes], dtype=np.int64)
+        poses = np.array([k.world_from_camera for k in m.keyframes]).reshape(-1, 4, 4)
+    lines = []
+    for s, p in zip(stamps, poses):
+        w, x, y, z = matrix_to_quat(p[:3, :3])
+        t = p[:3, 3]
+        lines.append(f"{int(s) // 10**9}.{int(s) % 10**9:09d} {t[0]:.9f} {t[1]:.9f} {t[2]:.9f} "
+                     f"{x:.9f} {y:.9f} {z:.9f} {w:.9f}")
+    return lines
+
+
+def write_text_atomic(out: Path, text: str) -> Path:
+    f, tmp = _atomic_target(Path(out))
+    try:
+        with f:
+            f.write(text.encode("utf-8"))
+        os.replace(tmp, out)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return Path(out)
+
+
+# -- shell ----------------------------------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="mapstore", description="Inspect, check and export goslam maps.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("inspect", help="summary: frames, keyframes, splats, objects, classes, sizes, metrics")
+    p.add_argument("map_dir", type=Path)
+    p.add_argument("--json", action="store_true")
+    p = sub.add_parser("objects", help="one row per object: id, label, box, splat count, keyframes")
+    p.add_argument("map_dir", type=Path)
+    p.add_argument("--json", action="store_true")
+    p = sub.add_parser("export", help="write the splats as a 3DGS-convention PLY")
+    p.add_argument("map_dir", type=Path)
+    p.add_argument("--ply", required=True, type=Path, metavar="OUT.ply")
+    p = sub.add_parser("render", help="top-down view (default) or a keyframe re-rendered from the map")
+    p.add_argument("map_dir", type=Path)
+    p.add_argument("--out", required=True, type=Path, metavar="OUT.png")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--keyframe", type=int, metavar="K")
+    g.add_argument("--top-down", action="store_true")
+    p.add_argument("--highlight", metavar="TEXT", help="emphasise the objects whose label matches TEXT")
+    p.add_argument("--size", type=int, default=800, help="top-down picture size in pixels (square)")
+    p.add_argument("--max-z", type=float, default=None, metavar="M", help="top-down: drop splats above M metres")
+    p.add_argument("--device", default="cpu", choices=["cpu", "cuda"])
+    p = sub.add_parser("verify", help="integrity check (hashes, sqlite, PLY); exit 1 on damage")
+    p.add_argument("map_dir", type=Path)
+    p.add_argument("--json", action="store_true")
+    p = sub.add_parser("trajectory", help="estimated camera trajectory in TUM format")
+    p.add_argument("map_dir", type=Path)
+    p.add_argument("--out", type=Path, metavar="FILE")
+    p = sub.add_parser("migrate", help="rewrite a version-1 map as the current format (in place or to --out)")
+    p.add_argument("map_dir", type=Path)
+    p.add_argument("--out", type=Path, metavar="MAP_DIR")
+    return parser
+
+
+def _print_inspect(info: dict) -> None:
+    print(f"map          {info['path']}  (format v{info['format_version']})")
+    if info.get("source_log"):
+        src = info["source_log"]
+        print(f"source log   {src['path'] if isinstance(src, dict) else src}")
+    i = info["intrinsics"]
+    print(f"camera       {i['width']}x{i['height']}  fx={i['fx']:.2f} fy={i['fy']:.2f} cx={i['cx']:.2f} cy={i['cy']:.2f}")
+    print(f"frames       {info['frames']}")
+    print(f"keyframes    {info['keyframes']}")
+    print(f"splats       {info['splats']} ({'isotropic' if info['isotropic'] else 'anisotropic'})")
+    print(f"objects      {info['objects']}  ({info['observations']} observations)")
+    labels = ", ".join(f"{c['label']} ({c['objects']})" for c in info["classes"])
+    print(f"classes      {len(info['classes'])}{': ' + labels if labels else ''}"
+          f"{'  [' + info['embedder'] + ']' if info['embedder'] else ''}")
+    s = info["sizes_bytes"]
+    print("sizes        " + "  ".join(f"{k} {v / 1e6:.2f} MB" for k, v in s.items() if v))
+    for k, v in info["metrics"].items():
+        print(f"metric       {k} = {v}")
+
+
+def _run(args) -> int:
+    if args.command == "verify":
+        from ._verify import verify
+
+        rep = verify(args.map_dir)
+        if args.json:
+            print(json.dumps(rep.to_dict(), indent=2))
+        elif rep.ok:
+            print(f"OK {args.map_dir}: format v{rep.format_version}, {rep.files_checked} files checked")
+            for n in rep.notes:
+                print(f"note: {n}")
+        else:
+            for p in rep.problems:
+                print(f"DAMAGED {p.file}: {p.detail}", file=sys.stderr)
+        return 0 if rep.ok else 1
+    if args.command == "migrate":
+        from ._legacy import migrate
+
+        out = migrate(args.map_dir, out=args.out)
+        print(f"migrated {args.map_dir} -> {out} (format v{mf.FORMAT_VERSION})")
+        return 0
+    with open_map(args.map_dir) as m:
+        if args.command == "inspect":
+            info = inspect_map(m)
+            print(json.dumps(info, indent=2)) if args.json else _print_inspect(info)
+        elif args.command == "objects":
+            rows = objects_rows(m)
+            if args.json:
+                print(json.dumps(rows, indent=2))
+            else:
+                print(f"{'id':>5}  {'label':<20} {'splats':>8}  {'box min (m)':<24} {'box max (m)':<24} keyframes")
+                for r in rows:
+                    fmt = lambda v: " ".join(f"{x:7.2f}" for x in v)  # noqa: E731
+                    kfs = ",".join(map(str, r["keyframes"][:12])) + ("..." if len(r["keyframes"]) > 12 else "")
+                    print(f"{r['id']:>5}  {r['label']:<20} {r['splat_count']:>8}  {fmt(r['bbox_min']):<24} "
+                          f"{fmt(r['bbox_max']):<24} {kfs}")
+        elif args.command == "export":
+            out = export_ply(m, args.ply)
+            print(f"wrote {out} ({len(m.splats)} splats)")
+        elif args.command == "trajectory":
+            lines = trajectory_tum(m)
+            text = "# timestamp tx ty tz qx qy qz qw\n" + "".join(l + "\n" for l in lines)
+            if args.out:
+                write_text_atomic(args.out, text)
+            else:
+                sys.stdout.write(text)
+        elif args.command == "render":
+            from ._render import match_objects, render_keyframe, render_top_down
+
+            hot, how = (None, None)
+            if args.highlight:
+                hot, how = match_objects(m, args.highlight, device=args.device)
+                print(f"highlight {args.highlight!r}: objects {hot} ({how})", file=sys.stderr)
+            if args.keyframe is not None:
+                img = render_keyframe(m, args.keyframe, out=args.out, highlight_ids=hot, device=args.device)
+            else:
+                img = render_top_down(m, out=args.out, highlight_ids=hot, size_px=args.size, max_z_m=args.max_z)
+            print(f"wrote {args.out} ({img.width}x{img.height})")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return _run(args)
+    except MapstoreError as e:
+        print(f"mapstore {args.command}: {e}", file=sys.stderr)
+        return 2 if e.input_error else 1
+    except KeyboardInterrupt:
+        print(f"mapstore {args.command}: interrupted", file=sys.stderr)
+        return 1
+    except BrokenPipeError:
+        return 0
+    except Exception as e:  # an internal fault: one line, exit 1
+        print(f"mapstore {args.command}: internal error: {type(e).__name__}: {e}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,316 @@
+"""The open-vocabulary object query (Go-SLAM, "Open-vocabulary object queries"), over one map.
+
+    text --embed--> closest class (faiss) --prune--> keyframes showing that class
+         --re-segment with the full text--> masks (fallback: the other keyframes when none is found)
+         --back-project with depth and pose--> a 3D box per mask
+         --Gaussians inside the box vote--> object IDs --expand--> every Gaussian of those IDs --> boxes, ranked
+
+Frames: every 3D quantity is metres in the world frame `map`.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from concurrent.futures import Future, ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mapstore import Map, backproject, open_map
+
+from ._request import QueryRequest
+
+log = logging.getLogger("queryd")
+
+
+@dataclass(frozen=True)
+class EngineConfig:
+    """Query tuning; defaults are what the benchmarks ran with."""
+
+    min_class_score: float = 0.30     # cosine; below it the query matches no class (still re-segmented as a fallback)
+    class_margin: float = 0.05        # classes within this of the best score are pruned-in too (near-synonyms)
+    keyframes_per_object: int = 3     # keyframes re-segmented per candidate object ...
+    max_keyframes: int = 12           # ... and in all, per pass
+    min_mask_pixels: int = 30         # masks smaller than this are too noisy to back-project
+    box_percentile: float = 2.0       # robust box of the back-projected mask: [p, 100 - p] percentiles per axis
+    box_pad_m: float = 0.03           # padding of that box (depth noise, splat extent)
+    min_coverage: float = 0.40        # an ID is voted in when this share of its Gaussians lies in the box ...
+    min_vote_share: float = 0.05      # ... and it holds this share of the labelled Gaussians in the box
+    min_support: float = 0.34         # groups seen in fewer than this share of the best group's keyframes are dropped
+    robot: str = "aerial"             # planner robot model: aerial | ground
+    robot_radius_m: float = 0.15
+    plan_time_limit_s: float = 0.25
+
+
+@dataclass(frozen=True)
+class ObjectHit:
+    object_ids: tuple[int, ...]
+    label: str
+    score: float
+    bbox_min: np.ndarray          # (3,) metres, world
+    bbox_max: np.ndarray          # (3,)
+    gaussian_count: int
+    keyframes: tuple[int, ...]
+
+    def to_json(self) -> dict:
+        lo, hi = self.bbox_min.astype(float), self.bbox_max.astype(float)
+        return {"object_ids": [int(i) for i in self.object_ids], "label": self.label, "score": round(float(self.score), 4),
+                "bbox_min": [round(v, 4) for v in lo.tolist()], "bbox_max": [round(v, 4) for v in hi.tolist()],
+                "center": [round(v, 4) for v in ((lo + hi) / 2).tolist()],
+                "gaussian_count": int(self.gaussian_count), "keyframes": [int(k) for k in self.keyframes]}
+
+
+@dataclass
+class Localization:
+    matched_class: str | None
+    class_score: float | None
+    objects: list[ObjectHit]
+    timing_ms: dict[str, float] = field(default_factory=dict)
+
+
+# -- planning in worker processes (OMPL's solve() holds the GIL) ----------------------------------------------------
+_WORKER_PLANNER = None
+
+
+def _planner_worker_init(map_dir: str, robot: str, radius_m: float) -> None:
+    global _WORKER_PLANNER
+    from planner import Planner, RobotModel
+
+    m = open_map(map_dir)
+    model = RobotModel.ground(radius_m=radius_m) if robot == "ground" else RobotModel.aerial(radius_m=radius_m)
+    _WORKER_PLANNER = Planner.from_map(m, robot=model)
+
+
+def _planner_worker_plan(start, box_min, box_max, time_limit_s: float) -> dict:
+    result = _WORKER_PLANNER.plan(np.asarray(start, float), np.asarray(box_min, float), np.asarray(box_max, float),
+                                  time_limit_s=time_limit_s)
+    return {"ok": bool(result.ok), "path": result.to_json() if result.ok else None, "reason": result.reason,
+            "start_snapped": bool(getattr(result, "start_snapped", False))}
+
+
+class QueryEngine:
+    """Answers QueryRequests against one map. Thread-safe: the daemon calls answer() from several threads."""
+
+    def __init__(self, m: Map, *, embedder, segmenter, config: EngineConfig = EngineConfig(),
+                 plan: bool = True) -> None:
+        self.map = m
+        self.embedder = embedder
+        self.segmenter = segmenter
+        self.config = config
+        self.intrinsics = m.intrinsics
+        # Decoded once: the lazy PLY columns would otherwise be re-read for every box.
+        self._means = np.ascontiguousarray(np.asarray(m.splats.means, dtype=np.float32))
+        self._ids = np.ascontiguousarray(np.asarray(m.splats.object_ids, dtype=np.int32))
+        self._objects = {o.id: o for o in m.objects}
+        max_id = max(self._objects, default=0)
+        self._id_counts = np.bincount(self._ids[self._ids > 0], minlength=max_id + 1) if max_id else np.zeros(1, int)
+        self._class_labels = [c.label for c in m.classes]
+        self._objects_by_label: dict[str, list[int]] = {}
+        for o in self._objects.values():
+            self._objects_by_label.setdefault(o.label, []).append(o.id)
+        self._instance_labels = {int(k): str(v) for k, v in (m.config.get("instance_labels") or {}).items()}
+        self._all_keyframes = [k.id for k in m.keyframes]
+        fp = m.frame_poses()
+        if len(fp.world_from_camera):
+            self.default_start = fp.world_from_camera[0][:3, 3].copy()
+        elif self._all_keyframes:
+            self.default_start = m.keyframe_pose(self._all_keyframes[0])[:3, 3].copy()
+        else:
+            self.default_start = np.zeros(3)
+        self._plan_pool: ProcessPoolExecutor | None = None
+        if plan:
+            import multiprocessing as mp
+
+            self._plan_pool = ProcessPoolExecutor(
+                max_workers=1, mp_context=mp.get_context("spawn"), initializer=_planner_worker_init,
+                initargs=(str(m.path), config.robot, config.robot_radius_m))
+            # Warm the worker (map, occupancy, roadmap) before the daemon says it is ready.
+            self._plan_pool.submit(_noop).result()
+
+    @classmethod
+    def from_map_dir(cls, map_dir: str | Path, *, segmenter: str | None = None, config: EngineConfig = EngineConfig(),
+                     plan: bool = True) -> "QueryEngine":
+        from mapper.embed import make_embedder
+        from mapper.segment import make_segmenter
+
+        m = open_map(map_dir)
+        embedder = make_embedder(m.embedder_spec if hasattr(m, "embedder_spec") else "minilm")
+        name = segmenter or m.config.get("segmenter") or "annotations"
+        seg = make_segmenter(name, m.config.get("segmenter_config") or {}, embedder=embedder)
+        return cls(m, embedder=embedder, segmenter=seg, config=config, plan=plan)
+
+    def close(self) -> None:
+        if self._plan_pool is not None:
+            self._plan_pool.shutdown(wait=True, cancel_futures=True)
+            self._plan_pool = None
+
+    # -- info -------------------------------------------------------------------------------------------------
+    def info(self) -> dict:
+        m = self.map
+        return {"manifest": m.manifest,
+                "objects": [{"id": o.id, "label": o.label, "bbox_min": np.asarray(o.bbox_min).tolist(),
+                             "bbox_max": np.asarray(o.bbox_max).tolist(), "splat_count": int(o.splat_count)}
+                            for o in m.objects],
+                "classes": self._class_labels, "segmenter": getattr(self.segmenter, "name", "?"),
+                "embedder": getattr(self.embedder, "name", "?")}
+
+    # -- the query --------------------------------------------------------------------------------------------
+    def answer(self, request: QueryRequest) -> dict:
+        t0 = time.perf_counter()
+        loc = self.localize(request.text, max_results=request.max_results)
+        timing = dict(loc.timing_ms)
+        path = None
+        t_plan = time.perf_counter()
+        if request.plan and loc.objects and self._plan_pool is not None:
+            start = np.asarray(request.start if request.start is not None else self.default_start, float)
+            best = loc.objects[0]
+            fut: Future = self._plan_pool.submit(_planner_worker_plan, start.tolist(), best.bbox_min.tolist(),
+                                                 best.bbox_max.tolist(), self.config.plan_time_limit_s)
+            planned = fut.result(timeout=30.0)
+            path = planned["path"]
+            if path is None:
+                timing_reason = planned.get("reason") or "no path"
+                loc_reason = {"no_path_reason": timing_reason}
+            else:
+                loc_reason = {"start_snapped": planned["start_snapped"]} if planned["start_snapped"] else {}
+        else:
+            loc_reason = {}
+        timing["plan"] = (time.perf_counter() - t_plan) * 1e3
+        timing["total"] = (time.perf_counter() - t0) * 1e3
+        reply = {"query": request.text, "matched_class": loc.matched_class,
+                 "class_score": None if loc.class_score is None else round(float(loc.class_score), 4),
+                 "objects": [o.to_json() for o in loc.objects], "path": path,
+                 "timing_ms": {k: round(v, 3) for k, v in timing.items()}}
+        reply.update(loc_reason)
+        return reply
+
+    def localize(self, text: str, *, max_results: int = 5) -> Localization:
+        cfg = self.config
+        timing: dict[str, float] = {}
+        t = time.perf_counter()
+        vec = self.embedder.embed([text])[0]
+        ranked = self.map.search_classes(vec, k=max(1, min(8, len(self._class_labels))))
+        timing["match"] = (time.perf_counter() - t) * 1e3
+
+        t = time.perf_counter()
+        matched_class, class_score = (ranked[0] if ranked else (None, None))
+        classes = [lab for lab, s in ranked
+                   if class_score is not None and s >= cfg.min_class_score and s >= class_score - cfg.class_margin]
+        candidate_ids = [oid for lab in classes for oid in self._objects_by_label.get(lab, [])]
+        pruned = self._pick_keyframes(candidate_ids)
+        timing["prune"] = (time.perf_counter() - t) * 1e3
+
+        t = time.perf_counter()
+        detections = self._segment(pruned, text)
+        searched = list(pruned)
+        if not detections:
+            rest = [k for k in self._all_keyframes if k not in set(pruned)]
+            fallback = _spread(rest, cfg.max_keyframes * 2)
+            detections = self._segment(fallback, text)
+            searched += fallback
+        timing["segment"] = (time.perf_counter() - t) * 1e3
+
+        t = time.perf_counter()
+        hits = self._localize(detections)[:max_results]
+        timing["localize"] = (time.perf_counter() - t) * 1e3
+        return Localization(matched_class if class_score is not None and class_score >= cfg.min_class_score else None,
+                            class_score, hits, timing)
+
+    # -- steps ------------------------------------------------------------------------------------------------
+    def _pick_keyframes(self, object_ids: list[int]) -> list[int]:
+        """The keyframes that show each candidate object best, a few per object so every instance is looked at."""
+        cfg = self.config
+        chosen: list[int] = []
+        for oid in object_ids:
+            for k in self.map.keyframes_showing([oid], order="pixels")[: cfg.keyframes_per_object]:
+                if k not in chosen:
+                    chosen.append(k)
+        return chosen[: max(cfg.max_keyframes, len(object_ids))]
+
+    def _segment(self, keyframes: list[int], text: str) -> list[tuple[int, object, np.ndarray]]:
+        """Re-segment keyframes with the full query text -> [(keyframe, detection, world points (M, 3))]."""
+        out = []
+        for k in keyframes:
+            rgb = self.map.keyframe_rgb(k)
+            depth = self.map.keyframe_depth(k)
+            instances = self.map.keyframe_instances(k)
+            dets = self.segmenter.segment(rgb, depth_m=depth, prompts=[text], instances=instances,
+                                          labels=self._instance_labels or None)
+            if not dets:
+                continue
+            pts_cam = backproject(depth, self.intrinsics)
+            pose = self.map.keyframe_pose(k)
+            for d in dets:
+                mask = np.asarray(d.mask, bool) & (depth > 0)
+                if np.count_nonzero(mask) < self.config.min_mask_pixels:
+                    continue
+                p = pts_cam[mask].astype(np.float64)
+                world = p @ pose[:3, :3].T + pose[:3, 3]
+                out.append((k, d, world))
+        return out
+
+    def _vote(self, world: np.ndarray) -> list[int]:
+        """Object IDs voted in by the Gaussians inside the robust 3D box of one back-projected mask."""
+        cfg = self.config
+        lo = np.percentile(world, cfg.box_percentile, axis=0) - cfg.box_pad_m
+        hi = np.percentile(world, 100 - cfg.box_percentile, axis=0) + cfg.box_pad_m
+        inside = np.all((self._means >= lo.astype(np.float32)) & (self._means <= hi.astype(np.float32)), axis=1)
+        ids = self._ids[inside]
+        ids = ids[ids > 0]
+        if ids.size == 0:
+            return []
+        counts = np.bincount(ids, minlength=len(self._id_counts))
+        present = np.flatnonzero(counts)
+        coverage = counts[present] / np.maximum(self._id_counts[present], 1)
+        share = counts[present] / ids.size
+        keep = present[(coverage >= cfg.min_coverage) & (share >= cfg.min_vote_share)]
+        return [int(i) for i in keep if int(i) in self._objects]
+
+    def _localize(self, detections) -> list[ObjectHit]:
+        """Group detections that vote for the same IDs into instances, expand each to all its Gaussians."""
+        cfg = self.config
+        groups: list[dict] = []  # {"ids": set, "keyframes": set, "scores": list, "labels": list}
+        for k, det, world in detections:
+            ids = set(self._vote(world))
+            if not ids:
+                continue
+            merged = [g for g in groups if g["ids"] & ids]
+            g = {"ids": set(ids), "keyframes": {k}, "scores": [float(det.score)], "labels": [det.label]}
+            for other in merged:
+                g["ids"] |= other["ids"]
+                g["keyframes"] |= other["keyframes"]
+                g["scores"] += other["scores"]
+                g["labels"] += other["labels"]
+                groups.remove(other)
+            groups.append(g)
+        if not groups:
+            return []
+        best_support = max(len(g["keyframes"]) for g in groups)
+        hits = []
+        for g in groups:
+            support = len(g["keyframes"])
+            if support < cfg.min_support * best_support:
+                continue
+            objs = [self._objects[i] for i in sorted(g["ids"])]
+            lo = np.min([np.asarray(o.bbox_min, float) for o in objs], axis=0)
+            hi = np.max([np.asarray(o.bbox_max, float) for o in objs], axis=0)
+            count = int(sum(int(self._id_counts[o.id]) if o.id < len(self._id_counts) else 0 for o in objs))
+            main = max(objs, key=lambda o: self._id_counts[o.id] if o.id < len(self._id_counts) else 0)
+            score = float(np.mean(g["scores"])) * min(1.0, support / max(1, best_support)) ** 0.5
+            hits.append(ObjectHit(tuple(sorted(g["ids"])), main.label, score, lo, hi, count,
+                                  tuple(sorted(g["keyframes"]))))
+        hits.sort(key=lambda h: (-h.score, -h.gaussian_count, h.object_ids))
+        return hits
+
+
+def _noop() -> None:
+    return None
+
+
+def _spread(items: list[int], n: int) -> list[int]:
+    """Up to n items evenly spread over the list (keyframes are in time order)."""
+    if len(items) <= n:
+        return list(items)
+    idx = np.linspace(0, len(items) - 1, n).round().astype(int)
+    return [items[i] for i in sorted(set(idx.tolist()))]

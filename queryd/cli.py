@@ -1,0 +1,170 @@
+"""`queryd` command line: serve a map over zenoh, ask a daemon, evaluate a map (CONTRACT.md sections 2-4).
+
+Exit status: 0 ok, 2 bad usage or bad input (one-line reason on stderr), 1 internal failure.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import signal
+import sys
+import threading
+from pathlib import Path
+
+from ._errors import NoDaemonError, QuerydError, RemoteError
+from ._zconfig import DEFAULT_ENDPOINT
+
+
+def _parse_xyz(text: str) -> tuple[float, float, float]:
+    try:
+        parts = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y,Z in metres, got {text!r}") from None
+    if len(parts) != 3:
+        raise argparse.ArgumentTypeError(f"expected 3 comma-separated numbers, got {text!r}")
+    return tuple(parts)  # type: ignore[return-value]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="queryd", description="Open-vocabulary object queries over goslam maps.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("serve", help="serve a map on zenoh")
+    p.add_argument("map_dir", type=Path)
+    p.add_argument("--key", help="key prefix (default goslam/<map name>)")
+    p.add_argument("--listen", action="append", help=f"zenoh endpoint to listen on (default {DEFAULT_ENDPOINT})")
+    p.add_argument("--connect", action="append", help="zenoh endpoint to connect to (a router or another peer)")
+    p.add_argument("--config", type=Path, help="zenoh JSON5 config file (for real networks)")
+    p.add_argument("--workers", type=int, default=4, help="query worker threads")
+    p.add_argument("--segmenter", choices=["annotations", "grounded"], help="default: the one the map was built with")
+    p.add_argument("--robot", choices=["aerial", "ground"], default="aerial")
+    p.add_argument("--robot-radius", type=float, default=0.15, help="metres")
+    p.add_argument("--no-plan", action="store_true", help="never plan (no planner worker)")
+
+    p = sub.add_parser("ask", help="ask the daemon(s) for an object")
+    p.add_argument("text")
+    p.add_argument("--key", default="goslam/*", help="a daemon's key, or a wildcard for a fleet (default goslam/*)")
+    p.add_argument("--connect", action="append", help=f"zenoh endpoint (default {DEFAULT_ENDPOINT})")
+    p.add_argument("--start", type=_parse_xyz, help="X,Y,Z start of the path, metres (default: first camera position)")
+    p.add_argument("--no-plan", action="store_true")
+    p.add_argument("--max-results", type=int, default=5)
+    p.add_argument("--timeout", type=float, default=10.0, help="seconds")
+    p.add_argument("--json", action="store_true", help="print exactly the reply object (one per daemon and line)")
+    p.add_argument("--png", type=Path, help="also draw the answer and path over the map (needs the map locally)")
+    p.add_argument("--map", type=Path, help="the map directory for --png (default: the daemon's info)")
+
+    p = sub.add_parser("eval", help="precision / recall / IoU of the Go-SLAM query and two baselines")
+    p.add_argument("map_dir", type=Path)
+    p.add_argument("--log", required=True, type=Path, help="the log with /groundtruth/objects")
+    p.add_argument("--queries", type=Path, help='JSON [{"text": ..., "targets": [gt ids]}]')
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--out", type=Path, help="also write the JSON results here")
+    return parser
+
+
+def run_serve(args: argparse.Namespace) -> int:
+    from mapstore import open_map
+
+    from ._engine import EngineConfig, QueryEngine
+    from ._server import QueryServer
+    from ._zconfig import make_config
+
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s queryd %(levelname)s %(message)s")
+    map_dir: Path = args.map_dir
+    key = args.key or f"goslam/{map_dir.resolve().name}"
+    open_map(map_dir)  # fail fast (exit 2) on a missing or damaged map, before models load
+    config = EngineConfig(robot=args.robot, robot_radius_m=args.robot_radius)
+    engine = QueryEngine.from_map_dir(map_dir, segmenter=args.segmenter, config=config, plan=not args.no_plan)
+    listen = args.listen or ([DEFAULT_ENDPOINT] if args.config is None else None)
+    zconf = make_config(listen=listen, connect=args.connect, config_file=args.config)
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    try:
+        with QueryServer(engine, key=key, config=zconf, workers=args.workers):
+            print(f"queryd: serving {map_dir} on {key}/query (listening on {', '.join(listen or ['config'])})",
+                  flush=True)
+            stop.wait()
+            print("queryd: shutting down, answering queries in flight", flush=True)
+    finally:
+        engine.close()
+    return 0
+
+
+def _format_human(key: str, reply: dict) -> str:
+    lines = [f"[{key}] '{reply['query']}' -> class {reply['matched_class']!r} (score {reply['class_score']})"]
+    if not reply["objects"]:
+        lines.append("  no matching object")
+    for i, o in enumerate(reply["objects"], 1):
+        lo = ", ".join(f"{v:.2f}" for v in o["bbox_min"])
+        hi = ", ".join(f"{v:.2f}" for v in o["bbox_max"])
+        lines.append(f"  {i}. {o['label']} ids={o['object_ids']} score={o['score']:.2f} box=[{lo}] .. [{hi}] "
+                     f"gaussians={o['gaussian_count']} keyframes={o['keyframes'][:8]}")
+    path = reply.get("path")
+    if path:
+        lines.append(f"  path ({path['planner']}): {len(path['waypoints'])} waypoints, {path['length_m']:.2f} m, "
+                     f"start {[round(v, 2) for v in path['start']]} -> goal {[round(v, 2) for v in path['goal']]}")
+    elif reply.get("no_path_reason"):
+        lines.append(f"  no path: {reply['no_path_reason']}")
+    t = reply.get("timing_ms", {})
+    lines.append("  timing " + " ".join(f"{k}={v:.1f}ms" for k, v in t.items()))
+    return "\n".join(lines)
+
+
+def run_ask(args: argparse.Namespace) -> int:
+    from ._client import Client
+    from ._request import QueryRequest
+
+    request = QueryRequest(text=args.text, start=args.start, plan=not args.no_plan, max_results=args.max_results)
+    with Client(connect=args.connect or [DEFAULT_ENDPOINT]) as client:
+        answers = client.ask(request, key=args.key, timeout_s=args.timeout)
+        for a in answers:
+            print(json.dumps(a.reply) if args.json else _format_human(a.key, a.reply))
+        if args.png:
+            from ._draw import draw_answer
+
+            map_dir = args.map
+            if map_dir is None:
+                info = client.info(answers[0].key.removesuffix("/query"))
+                map_dir = Path(next(iter(info.values()))["manifest"].get("path", "")) if info else None
+            if map_dir is None or not Path(map_dir).exists():
+                raise QuerydError("--png needs the map directory: pass --map MAP_DIR")
+            draw_answer(Path(map_dir), answers[0].reply, args.png)
+            if not args.json:
+                print(f"wrote {args.png}")
+    return 0
+
+
+def run_eval(args: argparse.Namespace) -> int:
+    from ._eval import run_eval as impl
+
+    return impl(args)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    from mapstore import MapstoreError
+
+    try:
+        from mapper import InputError
+    except ImportError:  # pragma: no cover
+        InputError = ()  # type: ignore[assignment]
+    try:
+        return {"serve": run_serve, "ask": run_ask, "eval": run_eval}[args.command](args)
+    except (NoDaemonError, RemoteError) as exc:
+        print(f"queryd {args.command}: {exc}", file=sys.stderr)
+        return 2 if isinstance(exc, RemoteError) and exc.kind == "bad_request" else 1
+    except (MapstoreError, InputError) as exc:  # type: ignore[misc]
+        print(f"queryd {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except QuerydError as exc:
+        print(f"queryd {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
