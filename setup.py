@@ -6,7 +6,8 @@ ext = Pybind11Extension(
     "mapper.slam._raster_native_ext",
     ["native/raster.cpp"],
     cxx_std=17,
-    extra_compile_args=["-O3", "-fopenmp", "-fno-math-errno"],
+    # -ffp-contract=off: no FMA contraction, so the avx2 and default clones (and forward vs backward) round alike.
+    extra_compile_args=["-O3", "-fopenmp", "-fno-math-errno", "-ffp-contract=off", "-Wno-psabi"],
     extra_link_args=["-fopenmp"],
 )
 ext.optional = True

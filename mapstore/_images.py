@@ -1,7 +1,6 @@
 """Keyframe images: RGB PNG, 16-bit depth PNG in millimetres (0 = invalid), optional 16-bit instance PNG."""
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -15,10 +14,8 @@ _PNG_LEVEL = 3   # zlib level: level 9 costs ~5x the time for ~10% smaller keyfr
 
 
 def _save_png(img: Image.Image, path: Path) -> None:
-    with open(path, "wb") as f:
-        img.save(f, format="PNG", compress_level=_PNG_LEVEL)
-        f.flush()
-        os.fsync(f.fileno())
+    # no fsync here: the writer fsyncs every file once, at commit, while hashing it
+    img.save(path, format="PNG", compress_level=_PNG_LEVEL)
 
 
 def write_rgb(path: Path, rgb: np.ndarray) -> None:

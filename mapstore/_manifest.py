@@ -27,21 +27,31 @@ def manifest_schema() -> dict:
     return json.loads((Path(schemas.__file__).parent / "manifest.schema.json").read_text())
 
 
+@lru_cache(maxsize=2)
+def _validator(version: int):
+    import jsonschema
+
+    schema = manifest_schema()
+    if version == 1:
+        schema = {**schema["$defs"]["manifest_v1"], "$defs": schema["$defs"]}
+    cls = jsonschema.validators.validator_for(schema)
+    cls.check_schema(schema)
+    return cls(schema)
+
+
 def validate_manifest(manifest: dict) -> None:
     """Raise CorruptMapError(manifest.json, ...) unless `manifest` matches the schema of its format version."""
     import jsonschema
 
-    schema = manifest_schema()
-    if manifest.get("format_version") == 1:
-        schema = {**schema["$defs"]["manifest_v1"], "$defs": schema["$defs"]}
-    try:
-        jsonschema.validate(manifest, schema)
-    except jsonschema.ValidationError as e:
-        where = "/".join(str(p) for p in e.absolute_path) or "(top level)"
-        raise CorruptMapError(MANIFEST, f"does not match the manifest schema at {where}: {e.message}") from None
+    error = jsonschema.exceptions.best_match(_validator(1 if manifest.get("format_version") == 1 else 2)
+                                             .iter_errors(manifest))
+    if error is not None:
+        where = "/".join(str(p) for p in error.absolute_path) or "(top level)"
+        raise CorruptMapError(MANIFEST, f"does not match the manifest schema at {where}: {error.message}")
 
 
-def sha256_file(path: str | Path, *, chunk: int = 1 << 20) -> str:
+def sha256_file(path: str | Path, *, chunk: int = 1 << 20, fsync: bool = False) -> str:
+    """Hex sha256 of a file; fsync=True also flushes it to disk (the writer hashes and syncs in one pass)."""
     h = hashlib.sha256()
     with open(path, "rb") as f:
         while True:
@@ -49,6 +59,8 @@ def sha256_file(path: str | Path, *, chunk: int = 1 << 20) -> str:
             if not b:
                 break
             h.update(b)
+        if fsync:
+            os.fsync(f.fileno())
     return h.hexdigest()
 
 

@@ -11,7 +11,6 @@ the input (|error| < 1e-6); `canonical_colors`/`canonical_opacities` give exactl
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -106,8 +105,6 @@ def write_ply(path: str | Path, splats: Splats, *, chunk: int = 1 << 18) -> int:
         f.write(header_bytes(splats.count, isotropic=splats.isotropic))
         for start in range(0, splats.count, chunk):
             splats_to_vertices(splats.subset(slice(start, start + chunk))).tofile(f)
-        f.flush()
-        os.fsync(f.fileno())
     return path.stat().st_size
 
 

@@ -132,9 +132,18 @@ class Map:
         """Indices (int64, ascending) of splats whose mean lies in the closed box [lo, hi] (metres, world)."""
         lo = np.asarray(lo, dtype=np.float32).reshape(3)
         hi = np.asarray(hi, dtype=np.float32).reshape(3)
-        m = self.splats.means
-        inside = np.all((m >= lo) & (m <= hi), axis=1)
+        cols = self._means_by_axis
+        inside = cols[0] >= lo[0]   # axis by axis on contiguous columns: ~10x faster than an (N, 3) mask
+        for a in range(3):
+            if a:
+                inside &= cols[a] >= lo[a]
+            inside &= cols[a] <= hi[a]
         return np.flatnonzero(inside).astype(np.int64)
+
+    @cached_property
+    def _means_by_axis(self) -> np.ndarray:
+        """(3, N) float32: the means, one contiguous row per axis (x, y, z)."""
+        return np.ascontiguousarray(np.asarray(self.splats.means).T)
 
     def splats_of_objects(self, object_ids: Iterable[int]) -> np.ndarray:
         """Indices (int64, ascending) of the splats assigned to any of `object_ids`."""

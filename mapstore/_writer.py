@@ -324,8 +324,6 @@ class MapWriter:
         db.conn.close()
         if check != "ok":
             raise MapWriteError(self.path, f"map.sqlite failed its integrity check right after writing: {check}")
-        with open(self.tmp_dir / mf.SQLITE, "rb+") as f:
-            os.fsync(f.fileno())
         for suffix in ("-wal", "-shm", "-journal"):
             if (self.tmp_dir / (mf.SQLITE + suffix)).exists():
                 raise MapWriteError(self.path, f"{mf.SQLITE}{suffix} was left behind after the checkpoint")
@@ -342,8 +340,6 @@ class MapWriter:
                 index.add(emb)
             part = self.tmp_dir / f".{mf.FAISS}{mf.TEMP_MARK}"
             faiss.write_index(index, str(part))
-            with open(part, "rb+") as f:
-                os.fsync(f.fileno())
             os.replace(part, self.tmp_dir / mf.FAISS)
             classes_meta = {"file": mf.FAISS, "embedder": name, "dim": int(emb.shape[1]), "count": len(labels),
                             "metric": "inner_product"}
@@ -351,7 +347,7 @@ class MapWriter:
         files = {}
         for rel in mf.list_files(self.tmp_dir):
             p = self.tmp_dir / rel
-            files[rel] = {"sha256": mf.sha256_file(p), "size": p.stat().st_size}
+            files[rel] = {"sha256": mf.sha256_file(p, fsync=True), "size": p.stat().st_size}
         manifest = {
             "format": mf.FORMAT_NAME,
             "format_version": mf.FORMAT_VERSION,

@@ -18,6 +18,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -71,18 +72,64 @@ struct ForwardState {
   std::vector<float> t_final;         // (H W) transmittance after the last contribution
   std::vector<int32_t> last;          // (H W) position in the tile list of the last contribution, -1 = none
   int num_threads = 1;
+  double ms_project = 0, ms_sort_bin = 0, ms_composite = 0;  // forward phase timings, for the benchmark
   int64_t num_pairs() const { return static_cast<int64_t>(pairs.size()); }
 };
 
-// The one place alpha is evaluated, shared by forward and backward so both take identical decisions.
-// Returns false when the reference would skip the (Gaussian, pixel) entry.
-inline bool eval_alpha(const Splat& s, float dx, float dy, float& q, float& gauss, float& alpha) {
-  q = s.ca * dx * dx + 2.0f * s.cb * dx * dy + s.cc * dy * dy;
-  if (!(q <= kMaxQ)) return false;
-  gauss = std::exp(-0.5f * q);
-  alpha = std::min(kMaxAlpha, s.opacity * gauss);
-  return alpha >= kMinAlpha;
+// 8-lane float vectors (GCC vector extensions): AVX in the avx2 clone, SSE pairs in the default one. Compiled
+// with -ffp-contract=off, so every lane of every clone rounds exactly like every other: forward and backward
+// take bit-identical decisions whatever the build picks.
+typedef float v8f __attribute__((vector_size(32), __may_alias__));
+typedef int32_t v8i __attribute__((vector_size(32), __may_alias__));
+
+inline v8f splat8(float x) { return v8f{x, x, x, x, x, x, x, x}; }
+inline v8i splat8i(int32_t x) { return v8i{x, x, x, x, x, x, x, x}; }
+inline v8f select8(v8i m, v8f a, v8f b) { return m ? a : b; }
+inline float hsum8(v8f v) {
+  float s = 0.0f;
+  for (int k = 0; k < 8; ++k) s += v[k];
+  return s;
 }
+
+// exp for x in [-87.3, 88.3] (clamped), about 1 ulp: Cody-Waite range reduction + the Cephes expf polynomial.
+// Our own so forward and backward (and both clones) agree bit for bit; glibc's may vectorise differently.
+inline v8f exp8(v8f x) {
+  x = x < splat8(-87.3f) ? splat8(-87.3f) : x;
+  x = x > splat8(88.3f) ? splat8(88.3f) : x;
+  const v8f magic = splat8(12582912.0f);  // 1.5 * 2^23: adding it rounds to an integer in the low mantissa bits
+  const v8f t = x * splat8(1.44269504088896341f) + magic;
+  const v8f n = t - magic;
+  const v8i ni = (v8i)t - (v8i)magic;
+  const v8f r = (x - n * splat8(0.693359375f)) - n * splat8(-2.12194440e-4f);
+  v8f y = splat8(1.9875691500e-4f);
+  y = y * r + splat8(1.3981999507e-3f);
+  y = y * r + splat8(8.3334519073e-3f);
+  y = y * r + splat8(4.1665795894e-2f);
+  y = y * r + splat8(1.6666665459e-1f);
+  y = y * r + splat8(5.0000001201e-1f);
+  y = y * (r * r) + r + splat8(1.0f);
+  return y * (v8f)((ni + splat8i(127)) << 23);
+}
+
+// The one place alpha is evaluated, shared by forward and backward so both take identical decisions.
+// Lanes are pixels (u0 + lane, v) of one row. ok = entry the reference would draw (q <= 9, alpha >= 1/255).
+struct Alpha8 {
+  v8f dx, q, gauss, alpha;
+  v8i ok;
+};
+inline Alpha8 eval_alpha8(const Splat& s, v8f u, float dy) {
+  Alpha8 a;
+  a.dx = u - splat8(s.mx);
+  const v8f vdy = splat8(dy);
+  a.q = splat8(s.ca) * a.dx * a.dx + splat8(2.0f * s.cb) * a.dx * vdy + splat8(s.cc * dy * dy);
+  a.gauss = exp8(splat8(-0.5f) * a.q);
+  const v8f raw = splat8(s.opacity) * a.gauss;
+  a.alpha = raw < splat8(kMaxAlpha) ? raw : splat8(kMaxAlpha);
+  a.ok = (a.q <= splat8(kMaxQ)) & (a.alpha >= splat8(kMinAlpha));
+  return a;
+}
+
+const v8f kLane = {0, 1, 2, 3, 4, 5, 6, 7};
 
 void check_shape(const farray& a, std::initializer_list<int64_t> shape, const char* name) {
   bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
@@ -166,6 +213,7 @@ bool project_one(const Camera& cam, const float* m, const float* cv, const float
 
 std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, const float* means, const float* cov,
                                                  const float* colors, const float* opac, int threads) {
+  const auto t0 = std::chrono::steady_clock::now();
   auto st = std::make_shared<ForwardState>();
   st->cam = cam;
   st->n = n;
@@ -176,6 +224,7 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
   for (int64_t i = 0; i < n; ++i)
     vis[i] = project_one(cam, means + 3 * i, cov + 9 * i, colors + 3 * i, opac[i], static_cast<int32_t>(i), tmp[i]);
 
+  const auto t1 = std::chrono::steady_clock::now();
   // Depth order, ties by index: z > 0.01 so its float bits order like the value; the index in the low word
   // makes the key unique, hence the same order as the reference's stable sort.
   std::vector<uint64_t> keys;
@@ -210,9 +259,13 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
     for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
       for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) st->pairs[cursor[y * tx + x]++] = static_cast<int32_t>(k);
   }
+  const auto t2 = std::chrono::steady_clock::now();
+  st->ms_project = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  st->ms_sort_bin = std::chrono::duration<double, std::milli>(t2 - t1).count();
   return st;
 }
 
+__attribute__((target_clones("avx2", "default")))
 void composite_forward(ForwardState& st, float* out_color, float* out_depth, float* out_sil) {
   const Camera& cam = st.cam;
   const int W = cam.width, H = cam.height, tx = cam.tiles_x(), ntiles = tx * cam.tiles_y();
@@ -224,9 +277,8 @@ void composite_forward(ForwardState& st, float* out_color, float* out_depth, flo
   for (int t = 0; t < ntiles; ++t) {
     const int px0 = (t % tx) * kTile, py0 = (t / tx) * kTile;
     const int pw = std::min(kTile, W - px0), ph = std::min(kTile, H - py0);
-    float T[kTilePx], cr[kTilePx], cg[kTilePx], cb[kTilePx], cd[kTilePx], cs[kTilePx];
-    int32_t last[kTilePx];
-    uint8_t done[kTilePx];
+    alignas(32) float T[kTilePx], cr[kTilePx], cg[kTilePx], cb[kTilePx], cd[kTilePx], cs[kTilePx];
+    alignas(32) int32_t last[kTilePx], done[kTilePx];
     for (int p = 0; p < kTilePx; ++p) {
       T[p] = 1.0f;
       cr[p] = cg[p] = cb[p] = cd[p] = cs[p] = 0.0f;
@@ -237,30 +289,35 @@ void composite_forward(ForwardState& st, float* out_color, float* out_depth, flo
     const int64_t begin = st.tile_offsets[t], end = st.tile_offsets[t + 1];
     for (int64_t k = begin; k < end && active > 0; ++k) {
       const Splat& s = splats[pairs[k]];
-      const int pos = static_cast<int>(k - begin);
+      const v8i vpos = splat8i(static_cast<int32_t>(k - begin));
       const int u0 = std::max(s.u0, px0), u1 = std::min(s.u1, px0 + pw - 1);
       const int v0 = std::max(s.v0, py0), v1 = std::min(s.v1, py0 + ph - 1);
-      for (int v = v0; v <= v1; ++v) {
-        const float dy = static_cast<float>(v) - s.my;
-        for (int u = u0; u <= u1; ++u) {
-          const int p = (v - py0) * kTile + (u - px0);
-          if (done[p]) continue;
-          float q, gauss, alpha;
-          if (!eval_alpha(s, static_cast<float>(u) - s.mx, dy, q, gauss, alpha)) continue;
-          const float tn = T[p] * (1.0f - alpha);
-          if (tn < kMinT) {  // stop before this Gaussian, for good
-            done[p] = 1;
-            --active;
-            continue;
-          }
-          const float w = alpha * T[p];
-          cr[p] += w * s.r;
-          cg[p] += w * s.g;
-          cb[p] += w * s.b;
-          cd[p] += w * s.z;
-          cs[p] += w;
-          T[p] = tn;
-          last[p] = pos;
+      const v8f c_r = splat8(s.r), c_g = splat8(s.g), c_b = splat8(s.b), c_z = splat8(s.z);
+      for (int c0 = (u0 - px0) & ~7; c0 <= u1 - px0; c0 += 8) {  // 8-pixel column chunks of the tile
+        const v8f u = splat8(static_cast<float>(px0 + c0)) + kLane;
+        const v8i inspan = (u >= splat8(static_cast<float>(u0))) & (u <= splat8(static_cast<float>(u1)));
+        for (int v = v0; v <= v1; ++v) {
+          const int p = (v - py0) * kTile + c0;
+          v8i& dn = *reinterpret_cast<v8i*>(done + p);
+          const v8i live = inspan & ~dn;
+          if (!(live[0] | live[1] | live[2] | live[3] | live[4] | live[5] | live[6] | live[7])) continue;
+          const Alpha8 a = eval_alpha8(s, u, static_cast<float>(v) - s.my);
+          v8f& vt = *reinterpret_cast<v8f*>(T + p);
+          const v8f tn = vt * (splat8(1.0f) - a.alpha);
+          v8i draw = live & a.ok;
+          const v8i stop = draw & (tn < splat8(kMinT));  // stop before this Gaussian, for good
+          dn |= stop;
+          for (int l = 0; l < 8; ++l) active += stop[l];  // stop lanes are -1
+          draw &= ~stop;
+          const v8f w = select8(draw, a.alpha * vt, splat8(0.0f));
+          *reinterpret_cast<v8f*>(cr + p) += w * c_r;
+          *reinterpret_cast<v8f*>(cg + p) += w * c_g;
+          *reinterpret_cast<v8f*>(cb + p) += w * c_b;
+          *reinterpret_cast<v8f*>(cd + p) += w * c_z;
+          *reinterpret_cast<v8f*>(cs + p) += w;
+          vt = select8(draw, tn, vt);
+          v8i& vl = *reinterpret_cast<v8i*>(last + p);
+          vl = draw ? vpos : vl;
         }
       }
     }
@@ -282,6 +339,7 @@ void composite_forward(ForwardState& st, float* out_color, float* out_depth, flo
 // Per-Gaussian gradient w.r.t. the 2D quantities, accumulated per thread.
 enum : int { kGMx, kGMy, kGA, kGB, kGC, kGOp, kGR, kGG, kGBl, kGZ, kG2D };
 
+__attribute__((target_clones("avx2", "default")))
 void composite_backward(const ForwardState& st, const float* g_color, const float* g_depth, const float* g_sil,
                         std::vector<double>& grad2d) {
   const Camera& cam = st.cam;
@@ -293,7 +351,6 @@ void composite_backward(const ForwardState& st, const float* g_color, const floa
   grad2d.assign(nv * kG2D, 0.0);
   const Splat* splats = st.splats.data();
   const int32_t* pairs = st.pairs.data();
-  (void)H;
 #pragma omp parallel num_threads(threads)
   {
     const int tid = omp_get_thread_num();
@@ -307,21 +364,22 @@ void composite_backward(const ForwardState& st, const float* g_color, const floa
 #pragma omp for schedule(dynamic, 1)
     for (int t = 0; t < ntiles; ++t) {
       const int px0 = (t % tx) * kTile, py0 = (t / tx) * kTile;
-      const int pw = std::min(kTile, W - px0), ph = std::min(kTile, st.cam.height - py0);
+      const int pw = std::min(kTile, W - px0), ph = std::min(kTile, H - py0);
       // Per pixel: transmittance after the Gaussian being visited (recovered back to front by dividing by
-      // 1 - alpha), and acc = sum over later contributions of w_j (c_j . gC + z_j gD + gS). Double keeps the
-      // division chain and the T f - acc / (1 - alpha) difference accurate.
-      double T[kTilePx], acc[kTilePx];
-      float gr[kTilePx], gg[kTilePx], gb[kTilePx], gd[kTilePx], gs[kTilePx];
-      int32_t last[kTilePx];
+      // 1 - alpha, as 3DGS does), and acc = sum over later contributions of w_j (c_j . gC + z_j gD + gS).
+      alignas(32) float T[kTilePx], acc[kTilePx], gr[kTilePx], gg[kTilePx], gb[kTilePx], gd[kTilePx], gs[kTilePx];
+      alignas(32) int32_t last[kTilePx];
+      for (int p = 0; p < kTilePx; ++p) {
+        T[p] = 1.0f;
+        acc[p] = gr[p] = gg[p] = gb[p] = gd[p] = gs[p] = 0.0f;
+        last[p] = -1;
+      }
       int max_last = -1;
-      for (int p = 0; p < kTilePx; ++p) last[p] = -1;
       for (int v = 0; v < ph; ++v)
         for (int u = 0; u < pw; ++u) {
           const int p = v * kTile + u;
           const int64_t o = static_cast<int64_t>(py0 + v) * W + (px0 + u);
           T[p] = st.t_final[o];
-          acc[p] = 0.0;
           gr[p] = g_color[3 * o];
           gg[p] = g_color[3 * o + 1];
           gb[p] = g_color[3 * o + 2];
@@ -331,59 +389,74 @@ void composite_backward(const ForwardState& st, const float* g_color, const floa
           max_last = std::max(max_last, last[p]);
         }
       const int64_t begin = st.tile_offsets[t];
+      const v8f zero = splat8(0.0f), one = splat8(1.0f);
       for (int pos = max_last; pos >= 0; --pos) {
         const int32_t rank = pairs[begin + pos];
         const Splat& s = splats[rank];
+        const v8i vpos = splat8i(pos);
         const int u0 = std::max(s.u0, px0), u1 = std::min(s.u1, px0 + pw - 1);
         const int v0 = std::max(s.v0, py0), v1 = std::min(s.v1, py0 + ph - 1);
-        double g_mx = 0, g_my = 0, g_a = 0, g_b = 0, g_c = 0, g_op = 0, g_r = 0, g_g = 0, g_bl = 0, g_z = 0;
-        bool any = false;
-        for (int v = v0; v <= v1; ++v) {
-          const float dy = static_cast<float>(v) - s.my;
-          for (int u = u0; u <= u1; ++u) {
-            const int p = (v - py0) * kTile + (u - px0);
-            if (pos > last[p]) continue;  // after this pixel's stop, or nothing contributed here
-            const float dx = static_cast<float>(u) - s.mx;
-            float q, gauss, alpha;
-            if (!eval_alpha(s, dx, dy, q, gauss, alpha)) continue;
-            any = true;
-            const double oma = 1.0 - static_cast<double>(alpha);
-            const double t_before = T[p] / oma;
-            const double w = static_cast<double>(alpha) * t_before;
-            const double f = s.r * gr[p] + s.g * gg[p] + s.b * gb[p] + static_cast<double>(s.z) * gd[p] + gs[p];
-            const double d_alpha = t_before * f - acc[p] / oma;
-            acc[p] += w * f;
-            T[p] = t_before;
-            g_r += w * gr[p];
-            g_g += w * gg[p];
-            g_bl += w * gb[p];
-            g_z += w * gd[p];
-            if (s.opacity * gauss < kMaxAlpha) {  // clamped alpha carries no gradient (torch.clamp)
-              g_op += d_alpha * gauss;
-              const double d_q = -0.5 * d_alpha * alpha;
-              g_mx -= d_q * (2.0 * s.ca * dx + 2.0 * s.cb * dy);
-              g_my -= d_q * (2.0 * s.cb * dx + 2.0 * s.cc * dy);
-              g_a += d_q * dx * dx;
-              g_b += d_q * 2.0 * dx * dy;
-              g_c += d_q * dy * dy;
-            }
+        const v8f c_r = splat8(s.r), c_g = splat8(s.g), c_b = splat8(s.b), c_z = splat8(s.z);
+        const v8f ca2 = splat8(2.0f * s.ca), cb2 = splat8(2.0f * s.cb), cc2 = splat8(2.0f * s.cc);
+        v8f g_mx = zero, g_my = zero, g_a = zero, g_b = zero, g_c = zero, g_op = zero;
+        v8f g_r = zero, g_g = zero, g_bl = zero, g_z = zero;
+        v8i any = splat8i(0);
+        for (int c0 = (u0 - px0) & ~7; c0 <= u1 - px0; c0 += 8) {
+          const v8f u = splat8(static_cast<float>(px0 + c0)) + kLane;
+          const v8i inspan = (u >= splat8(static_cast<float>(u0))) & (u <= splat8(static_cast<float>(u1)));
+          for (int v = v0; v <= v1; ++v) {
+            const int p = (v - py0) * kTile + c0;
+            const v8i& vl = *reinterpret_cast<const v8i*>(last + p);
+            // Contributed in the forward: before (or at) this pixel's last contribution and drawn.
+            const v8i cand = inspan & (vpos <= vl);
+            if (!(cand[0] | cand[1] | cand[2] | cand[3] | cand[4] | cand[5] | cand[6] | cand[7])) continue;
+            const float dy = static_cast<float>(v) - s.my;
+            const Alpha8 a = eval_alpha8(s, u, dy);
+            const v8i m = cand & a.ok;
+            any |= m;
+            v8f& vt = *reinterpret_cast<v8f*>(T + p);
+            v8f& va = *reinterpret_cast<v8f*>(acc + p);
+            const v8f pgr = *reinterpret_cast<const v8f*>(gr + p), pgg = *reinterpret_cast<const v8f*>(gg + p);
+            const v8f pgb = *reinterpret_cast<const v8f*>(gb + p), pgd = *reinterpret_cast<const v8f*>(gd + p);
+            const v8f pgs = *reinterpret_cast<const v8f*>(gs + p);
+            const v8f oma = one - a.alpha;
+            const v8f t_before = vt / oma;
+            const v8f w = select8(m, a.alpha * t_before, zero);
+            const v8f f = c_r * pgr + c_g * pgg + c_b * pgb + c_z * pgd + pgs;
+            const v8f d_alpha = t_before * f - va / oma;
+            va = select8(m, va + w * f, va);
+            vt = select8(m, t_before, vt);
+            g_r += w * pgr;
+            g_g += w * pgg;
+            g_bl += w * pgb;
+            g_z += w * pgd;
+            // A clamped alpha carries no gradient (torch.clamp).
+            const v8f da = select8(m & (splat8(s.opacity) * a.gauss < splat8(kMaxAlpha)), d_alpha, zero);
+            g_op += da * a.gauss;
+            const v8f d_q = splat8(-0.5f) * da * a.alpha;
+            const v8f vdy = splat8(dy);
+            g_mx -= d_q * (ca2 * a.dx + cb2 * vdy);
+            g_my -= d_q * (cb2 * a.dx + cc2 * vdy);
+            g_a += d_q * a.dx * a.dx;
+            g_b += d_q * splat8(2.0f) * a.dx * vdy;
+            g_c += d_q * vdy * vdy;
           }
         }
-        if (!any) continue;
+        if (!(any[0] | any[1] | any[2] | any[3] | any[4] | any[5] | any[6] | any[7])) continue;
         double* g = buf + static_cast<size_t>(rank) * kG2D;
-        g[kGMx] += g_mx;
-        g[kGMy] += g_my;
-        g[kGA] += g_a;
-        g[kGB] += g_b;
-        g[kGC] += g_c;
-        g[kGOp] += g_op;
-        g[kGR] += g_r;
-        g[kGG] += g_g;
-        g[kGBl] += g_bl;
-        g[kGZ] += g_z;
+        g[kGMx] += hsum8(g_mx);
+        g[kGMy] += hsum8(g_my);
+        g[kGA] += hsum8(g_a);
+        g[kGB] += hsum8(g_b);
+        g[kGC] += hsum8(g_c);
+        g[kGOp] += hsum8(g_op);
+        g[kGR] += hsum8(g_r);
+        g[kGG] += hsum8(g_g);
+        g[kGBl] += hsum8(g_bl);
+        g[kGZ] += hsum8(g_z);
       }
     }
-    // Implicit barrier of omp for: every buffer is complete. Reduce into thread 0's buffer, split by rank.
+    // Implicit barrier of omp for: every buffer is complete. Reduce into thread 0's buffer.
 #pragma omp for schedule(static)
     for (int64_t k = 0; k < static_cast<int64_t>(nv * kG2D); ++k)
       for (const auto& e : extra)
@@ -493,7 +566,9 @@ py::tuple forward(const farray& means, const farray& cov, const farray& colors, 
   {
     py::gil_scoped_release nogil;
     st = preprocess_and_bin(cam, n, means.data(), cov.data(), colors.data(), opac.data(), threads);
+    const auto t0 = std::chrono::steady_clock::now();
     composite_forward(*st, out_color.mutable_data(), out_depth.mutable_data(), out_sil.mutable_data());
+    st->ms_composite = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
   return py::make_tuple(out_color, out_depth, out_sil, st);
 }
@@ -531,7 +606,14 @@ PYBIND11_MODULE(_raster_native_ext, mod) {
   py::class_<ForwardState, std::shared_ptr<ForwardState>>(mod, "ForwardState")
       .def_property_readonly("num_visible", [](const ForwardState& s) { return s.splats.size(); })
       .def_property_readonly("num_pairs", &ForwardState::num_pairs)
-      .def_readonly("num_threads", &ForwardState::num_threads);
+      .def_readonly("num_threads", &ForwardState::num_threads)
+      .def_property_readonly("timings_ms", [](const ForwardState& s) {
+        py::dict d;
+        d["project"] = s.ms_project;
+        d["sort_bin"] = s.ms_sort_bin;
+        d["composite"] = s.ms_composite;
+        return d;
+      });
   mod.def("forward", &forward, py::arg("means_cam"), py::arg("cov_cam"), py::arg("colors"), py::arg("opacities"),
           py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"), py::arg("width"), py::arg("height"),
           py::arg("num_threads") = 0,

@@ -135,7 +135,7 @@ class QueryEngine:
         from mapper.segment import make_segmenter
 
         m = open_map(map_dir)
-        embedder = make_embedder(m.embedder_spec if hasattr(m, "embedder_spec") else "minilm")
+        embedder = make_embedder(m.embedder or "minilm")
         name = segmenter or m.config.get("segmenter") or "annotations"
         seg = make_segmenter(name, m.config.get("segmenter_config") or {}, embedder=embedder)
         return cls(m, embedder=embedder, segmenter=seg, config=config, plan=plan)

@@ -147,20 +147,23 @@ class ObjectFuser:
         """Compact label image: candidate ids on mask pixels whose depth fits the detection's 3D points.
 
         Mask pixels at another depth (the mask bled onto the background) vote background; the 1-pixel band around
-        each mask and depth discontinuities are IGNORE (no vote either way), so silhouette errors cost nothing.
+        each mask (inside only where the mask is thick) and the far side of depth discontinuities are IGNORE
+        (no vote either way), so silhouette errors cost little.
         Large masks are painted first so small objects lying on large ones stay visible.
         """
         cfg = self.config
         s = self._stride
         dl = downsample(depth, s)
         labels = np.zeros(dl.shape, np.uint16)
-        ignore = geo.depth_jumps(dl, cfg.depth_edge_rel, cfg.depth_edge_abs_m)
+        ignore = geo.depth_jumps(dl, cfg.depth_edge_rel, cfg.depth_edge_abs_m, far_side_only=True)
         order = sorted(range(len(geoms)), key=lambda i: (-geoms[i].pixel_count, i))
         for i in order:
             ml = downsample(np.asarray(detections[i].mask, bool), s)
             if not ml.any():
                 continue
-            ignore |= ndimage.binary_dilation(ml) & ~ndimage.binary_erosion(ml)
+            # Uncertain band: one pixel outside the mask, and the inner border of its thick parts (thin parts
+            # are all border and would never vote otherwise).
+            ignore |= (ndimage.binary_dilation(ml) & ~ml) | (ml & ~geo.erode_keep_thin(ml, 1))
             cid, g = assigned[i], geoms[i]
             if cid > 0:
                 zlo, zhi = g.depth_range

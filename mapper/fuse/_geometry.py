@@ -131,31 +131,52 @@ def boxes_touch(amin, amax, bmin, bmax, margin_m: float) -> bool:
     return bool(np.all(np.asarray(amin) - margin_m <= np.asarray(bmax)) and np.all(np.asarray(bmin) - margin_m <= np.asarray(amax)))
 
 
+def erode_keep_thin(mask: np.ndarray, iterations: int) -> np.ndarray:
+    """Erode the thick parts of a mask, keep its thin parts (poles, legs, cables) whole.
+
+    Thick parts lose their border band (where segmentation bleeds); parts thinner than 2 * iterations + 1 px
+    have no interior to fall back on and would vanish, so they are kept: pixels outside the opening of the mask.
+    """
+    if iterations <= 0 or not mask.any():
+        return mask.copy()
+    st = np.ones((3, 3), bool)
+    eroded = ndimage.binary_erosion(mask, structure=st, iterations=iterations, border_value=0)
+    opening = ndimage.binary_dilation(eroded, structure=st, iterations=iterations)
+    return eroded | (mask & ~opening)
+
+
 def clean_mask_pixels(mask: np.ndarray, depth_m: np.ndarray, *, erosion_px: int, edge_rel: float, edge_abs_m: float,
                       min_depth_m: float, max_depth_m: float) -> np.ndarray:
     """(H, W) bool: mask pixels trusted for back-projection.
 
-    Drops pixels near the mask border (segmentation bleed), with invalid / out-of-range depth, and on depth
-    discontinuities (the 'flying pixels' between foreground and background).
+    Drops the border band of thick mask parts (segmentation bleed), pixels with invalid / out-of-range depth, and
+    pixels lying behind a neighbour across a depth discontinuity (background the mask bled onto, 'flying pixels'
+    between foreground and background). The near side of a discontinuity is kept: it is the object's silhouette.
     """
-    m = mask.copy()
-    if erosion_px > 0:
-        eroded = ndimage.binary_erosion(m, structure=np.ones((3, 3), bool), iterations=erosion_px, border_value=0)
-        # Thin objects would vanish entirely: keep the raw mask then and let the depth tests do the work.
-        if eroded.any():
-            m = eroded
+    m = erode_keep_thin(mask, erosion_px)
     d = depth_m
     m &= (d > min_depth_m) & (d < max_depth_m) & np.isfinite(d)
     if not m.any():
         return m
-    return m & ~depth_jumps(d, edge_rel, edge_abs_m)
+    return m & ~depth_jumps(d, edge_rel, edge_abs_m, far_side_only=True)
 
 
-def depth_jumps(depth_m: np.ndarray, edge_rel: float, edge_abs_m: float) -> np.ndarray:
-    """(H, W) bool: pixels whose depth differs from a 4-neighbour by more than abs + rel * depth (either side)."""
+def depth_jumps(depth_m: np.ndarray, edge_rel: float, edge_abs_m: float, *, far_side_only: bool = False) -> np.ndarray:
+    """(H, W) bool: pixels whose depth differs from a 4-neighbour by more than abs + rel * depth.
+
+    far_side_only: flag only the pixel that lies behind (the neighbour is nearer by more than the tolerance);
+    invalid (0) neighbours never count as nearer.
+    """
     d = depth_m.astype(np.float32, copy=False)
     tol = edge_abs_m + edge_rel * d
     jump = np.zeros(d.shape, bool)
+    if far_side_only:
+        n = np.where(d > 0, d, np.inf)
+        jump[1:, :] |= d[1:, :] - n[:-1, :] > tol[1:, :]
+        jump[:-1, :] |= d[:-1, :] - n[1:, :] > tol[:-1, :]
+        jump[:, 1:] |= d[:, 1:] - n[:, :-1] > tol[:, 1:]
+        jump[:, :-1] |= d[:, :-1] - n[:, 1:] > tol[:, :-1]
+        return jump
     dv = np.abs(np.diff(d, axis=0))
     dh = np.abs(np.diff(d, axis=1))
     jump[1:, :] |= dv > tol[1:, :]

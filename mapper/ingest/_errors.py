@@ -66,6 +66,13 @@ class ImageSizeMismatchError(IngestError):
         super().__init__(msg)
 
 
+class NoPairedFramesError(IngestError):
+    def __init__(self, color_topic: str, color_count: int, depth_topic: str, depth_count: int, tol_ms: float) -> None:
+        self.color_topic, self.depth_topic = color_topic, depth_topic
+        super().__init__(f"no colour image on {color_topic} ({color_count} messages) has a depth image on "
+                         f"{depth_topic} ({depth_count} messages) within {tol_ms:g} ms of its header.stamp")
+
+
 class BadMessageError(IngestError):
     """A message that decodes but whose content is unusable (bad JSON, uncalibrated camera_info...)."""
 

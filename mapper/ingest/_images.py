@@ -24,6 +24,9 @@ class CdrError(ValueError):
     pass
 
 
+_STRUCTS = {e + f: struct.Struct(e + f) for e in "<>" for f in "iIBd"}
+
+
 class _Cdr:
     """Minimal CDR (XCDR1 / plain XCDR2) reader for fields of at most 4-byte alignment."""
 
@@ -41,11 +44,11 @@ class _Cdr:
         self.pos = 4
 
     def _take(self, fmt: str, size: int, align: int):
-        self.pos += (-(self.pos - 4)) % align
-        if self.pos + size > len(self.buf):
+        pos = self.pos + (-(self.pos - 4)) % align
+        if pos + size > len(self.buf):
             raise CdrError("message ends early")
-        (v,) = struct.unpack_from(self.end + fmt, self.buf, self.pos)
-        self.pos += size
+        (v,) = _STRUCTS[self.end + fmt].unpack_from(self.buf, pos)
+        self.pos = pos + size
         return v
 
     def i32(self) -> int:

@@ -24,7 +24,7 @@ from mapstore import Intrinsics
 
 from . import _msgdefs as md
 from ._errors import (BadMessageError, BadOptionError, CorruptLogError, ImageSizeMismatchError, IngestError,
-                      LogDamageWarning, MissingTopicError, UnsupportedEncodingError, WrongTopicTypeError)
+                      LogDamageWarning, MissingTopicError, NoPairedFramesError, UnsupportedEncodingError, WrongTopicTypeError)
 from ._images import (COLOR_ENCODINGS, COMPRESSED_FORMATS, DEPTH_ENCODINGS, INSTANCE_ENCODINGS, CdrError,
                       compressed_kind, compressed_size, decode_color, decode_depth, decode_instances, parse_compressed,
                       parse_image, parse_tf_message)
@@ -108,9 +108,9 @@ class LogReader:
                 c = chans[raw.channel.topic]
                 try:
                     self._index_one(c, raw, tf_samples)
-                except (CdrError, UnicodeDecodeError, ValueError, OSError, IndexError) as exc:
-                    if isinstance(exc, IngestError):
-                        raise
+                except IngestError:
+                    raise
+                except Exception as exc:  # CdrError, struct.error, mcap_ros2 decode errors: a corrupt message
                     scan.damage = Damage(scan.offset, f"message on {c.topic} does not decode ({exc})")
                     break
         finally:
@@ -138,7 +138,7 @@ class LogReader:
         if self.damage is not None:
             msg = (f"{self.path}: log damaged at byte offset {self.damage.offset}: {self.damage.detail}; "
                    f"using the {len(self._stamps)} frames before it")
-            log.warning(msg)
+            log.debug(msg)
             warnings.warn(LogDamageWarning(msg), stacklevel=3)
 
     def _index_one(self, c: _Chan, raw, tf_samples: dict) -> None:
@@ -311,7 +311,7 @@ class LogReader:
         # sizes: colour (first image) is the reference
         size = cc.size
         for topic, c in ((depth, dc), (inst, ic)):
-            if c is None:
+            if c is None or c.size is None:   # no message on the topic: nothing to compare
                 continue
             if c.size != size:
                 raise ImageSizeMismatchError(color, size, topic, c.size)
@@ -344,6 +344,9 @@ class LogReader:
         for topic in tf_topics:
             static = topic.endswith("tf_static")
             for parent, child, stamp, tr, q in tf_samples.get(topic, ()):
+                if not all(math.isfinite(v) for v in (*tr, *q)) or sum(v * v for v in q) < 1e-12:
+                    raise BadMessageError(topic, f"transform {parent} <- {child} at stamp {stamp} ns is not finite "
+                                                 f"or has a zero quaternion")
                 tf.add(parent, child, tr, q, stamp_ns=stamp, static=static)
         self._tf = tf
 
@@ -363,9 +366,7 @@ class LogReader:
         keep = np.flatnonzero(d_idx >= 0)
         keep = keep[np.argsort(c_stamps[keep], kind="stable")]
         if len(keep) == 0:
-            err = IngestError(f"no colour image on {color} ({len(cc.stamps)}) has a depth image on {depth} "
-                              f"({len(dc.stamps)}) within {PAIR_TOLERANCE_NS / 1e6:g} ms of its header.stamp")
-            raise _NoFrames(err)
+            raise _NoFrames(NoPairedFramesError(color, len(cc.stamps), depth, len(dc.stamps), PAIR_TOLERANCE_NS / 1e6))
         self._color_ord = keep
         self._depth_ord = d_idx[keep]
         self._stamps = c_stamps[keep]
@@ -516,7 +517,7 @@ class LogReader:
             msg = f"{self.path}: only {next_slot} of {len(picked)} frames could be read"
             if scan.damage is not None:
                 msg += f" (damage at byte offset {scan.damage.offset}: {scan.damage.detail})"
-            log.warning(msg)
+            log.debug(msg)
             warnings.warn(LogDamageWarning(msg), stacklevel=2)
 
     def _complete(self, f: int, parts: dict) -> bool:

@@ -8,11 +8,12 @@ undirected frame graph, so edges may be walked against their direction (inverted
 from __future__ import annotations
 
 import bisect
+import math
 from collections import defaultdict, deque
 
 import numpy as np
 
-from mapstore import invert_pose, pose_from_quat_trans
+from mapstore import invert_pose
 
 
 def normalise_frame(name: str) -> str:
@@ -21,8 +22,19 @@ def normalise_frame(name: str) -> str:
 
 def transform_matrix(translation_xyz, rotation_xyzw) -> np.ndarray:
     """(4, 4) float64 from a ROS translation and (x, y, z, w) quaternion."""
+    # Scalar arithmetic: this runs once per chain link per frame, where numpy's per-call overhead dominates.
     x, y, z, w = (float(v) for v in rotation_xyzw)
-    return pose_from_quat_trans(np.array([w, x, y, z]), np.asarray(translation_xyz, dtype=np.float64))
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if not n > 0 or not math.isfinite(n):
+        raise ValueError(f"quaternion {(x, y, z, w)} cannot be normalised")
+    x, y, z, w = x / n, y / n, z / n, w / n
+    tx, ty, tz = (float(v) for v in translation_xyz)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), tx],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x), ty],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y), tz],
+        [0.0, 0.0, 0.0, 1.0],
+    ])
 
 
 class TfBuffer:

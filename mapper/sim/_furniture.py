@@ -168,8 +168,8 @@ def backpack(*, m=None, trim=None) -> tuple[Part, ...]:
 
 def sports_bag(*, m=None, trim=None) -> tuple[Part, ...]:
     """Duffel bag lying on the floor, long axis along local x."""
-    return (Part("cylinder", (0.32, 0.32, 0.62), (0, 0, 0.16), (0, P / 2, 0), m),
-            Part("cylinder", (0.33, 0.33, 0.08), (0, 0, 0.16), (0, P / 2, 0), trim),
+    return (Part("cylinder", (0.32, 0.32, 0.62), (0, 0, 0.165), (0, P / 2, 0), m),
+            Part("cylinder", (0.33, 0.33, 0.08), (0, 0, 0.165), (0, P / 2, 0), trim),
             box((0.04, 0.03, 0.14), -0.12, 0, 0.31, m=BLACK), box((0.04, 0.03, 0.14), 0.12, 0, 0.31, m=BLACK),
             box((0.28, 0.03, 0.03), 0, 0, 0.44, m=BLACK))
 

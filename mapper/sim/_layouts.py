@@ -45,9 +45,9 @@ def _office(rng) -> Scene:
         ("bookshelf", F.bookshelf(rng, w=1.0), (1.05, 0.18, 0), 0.0, F.WOOD),
         ("backpack", F.backpack(m=_fabric((0.75, 0.12, 0.10)), trim=_fabric((0.2, 0.2, 0.22))),
          (3.45, 4.65, 0), P + 0.3, _fabric((0.75, 0.12, 0.10))),
-        ("water bottle", F.water_bottle(m=Material((0.1, 0.55, 0.85), "plain")), (2.8, 4.5, 0.75), 0.0,
+        ("water bottle", F.water_bottle(m=Material((0.1, 0.55, 0.85), "plain")), (3.1, 4.55, 0.75), 0.0,
          Material((0.1, 0.55, 0.85), "plain")),
-        ("tablet", F.tablet(), (1.65, 4.38, 0.75), P + 0.35, F.BLACK),
+        ("tablet", F.tablet(), (2.85, 4.4, 0.75), P - 0.3, F.BLACK),
         ("plant", F.plant(rng, height=1.3), (5.55, 4.55, 0), 0.0, F.GREEN_LEAVES),
         ("lamp", F.floor_lamp(shade_m=_fabric((0.92, 0.85, 0.65))), (0.35, 4.6, 0), 0.0, F.METAL),
         ("table", F.table(1.3, 0.85, 0.74, m=F.WOOD), (5.2, 2.6, 0), P / 2, F.WOOD),
@@ -85,7 +85,7 @@ def _living(rng) -> Scene:
         ("guitar", F.guitar(m=Material((0.80, 0.50, 0.20), "wood", 0.6)), (6.88, 3.9, 0), P / 2,
          Material((0.80, 0.50, 0.20), "wood", 0.6)),
         ("lamp", F.floor_lamp(shade_m=_fabric((0.95, 0.9, 0.75))), (0.4, 5.1, 0), 0.0, F.METAL),
-        ("plant", F.plant(rng, height=1.4, pot_r=0.2), (6.6, 0.45, 0), 0.0, F.GREEN_LEAVES),
+        ("plant", F.plant(rng, height=1.4, pot_r=0.2), (6.55, 0.45, 0), 0.0, F.GREEN_LEAVES),
         ("bookshelf", F.bookshelf(rng, w=1.2, h=1.8), (0.18, 2.3, 0), -P / 2, F.DARK_WOOD),
         ("armchair", F.armchair(m=_fabric((0.55, 0.25, 0.2))), (0.95, 0.85, 0), -P / 4, _fabric((0.55, 0.25, 0.2))),
         ("side table", F.round_table(0.24, 0.55, m=F.LIGHT_WOOD), (5.05, 0.45, 0), 0.0, F.LIGHT_WOOD),
@@ -111,7 +111,7 @@ def _bedroom(rng) -> Scene:
     lx, ly, lz = 5.5, 4.5, 2.6
     specs = [
         ("bed", F.bed(m=F.WOOD, sheet_m=_fabric((0.92, 0.92, 0.95)), blanket_m=_fabric((0.25, 0.35, 0.6))),
-         (1.07, 2.25, 0), -P / 2, F.WOOD),
+         (1.115, 2.25, 0), -P / 2, F.WOOD),
         ("pillow", F.pillow(m=_fabric((0.95, 0.93, 0.88))), (0.35, 1.88, 0.5), P / 2, _fabric((0.95, 0.93, 0.88))),
         ("pillow", F.pillow(m=_fabric((0.85, 0.8, 0.9))), (0.35, 2.62, 0.5), P / 2, _fabric((0.85, 0.8, 0.9))),
         ("nightstand", F.cabinet(0.45, 0.4, 0.55, drawers=2, m=F.LIGHT_WOOD), (0.24, 0.95, 0), -P / 2, F.LIGHT_WOOD),
@@ -129,7 +129,7 @@ def _bedroom(rng) -> Scene:
          Material((0.85, 0.3, 0.6), "plain")),
         ("laptop", F.laptop(m=Material((0.7, 0.7, 0.72), "plain")), (3.75, 0.35, 0.75), 0.0,
          Material((0.7, 0.7, 0.72), "plain")),
-        ("plant", F.plant(rng, height=1.0, pot_r=0.15, pot_h=0.3), (5.2, 0.35, 0), 0.0, F.GREEN_LEAVES),
+        ("plant", F.plant(rng, height=1.0, pot_r=0.15, pot_h=0.3), (5.1, 0.4, 0), 0.0, F.GREEN_LEAVES),
         ("mirror", F.mirror(), (2.75, 4.5, 0), P, F.LIGHT_WOOD),
         ("laundry basket", F.basket(m=Material((0.75, 0.62, 0.4), "stripes", 0.5, (0.6, 0.45, 0.28))),
          (3.7, 4.15, 0), 0.0, Material((0.75, 0.62, 0.4), "stripes", 0.5)),
@@ -142,7 +142,7 @@ def _bedroom(rng) -> Scene:
         wall_materials=(Material((0.62, 0.66, 0.78), "plaster"), Material((0.85, 0.82, 0.86), "plaster"),
                         Material((0.85, 0.82, 0.86), "plaster"), Material((0.85, 0.82, 0.86), "plaster")),
         objects=_objects(specs), lights=_lights(lx, ly, lz), ambient=0.35,
-        path=CameraPath(center=(2.9, 2.3), radii=(1.1, 0.75), height_m=1.45),
+        path=CameraPath(center=(2.85, 2.3), radii=(0.9, 0.55), height_m=1.45),
         texture_seed=0,
     )
 

@@ -1,9 +1,7 @@
 """`mapper simulate`: render a scene and write every contract topic through mapper.ingest.LogWriter."""
 from __future__ import annotations
 
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 from ._errors import SimulateOptionError
@@ -33,7 +31,7 @@ def check_options(*, frames: int, width: int, height: int, color_format: str = "
 def simulate_log(name: str, out, *, frames: int = 300, width: int = 160, height: int = 120, seed: int = 0,
                  depth_noise: bool = False, color_format: str = "rgb8", depth_format: str = "16UC1",
                  progress: bool | None = None) -> Path:
-    """Render scene `name` and write it to the MCAP log `out` (atomically: temp file + os.replace).
+    """Render scene `name` and write it to the MCAP log `out` (atomically: LogWriter renames a temp file).
 
     Topics: colour (`color_format`), depth (`depth_format`, 16UC1 millimetres by default), camera_info per frame,
     /tf map -> camera_color_optical_frame ground-truth poses, instance images, labels JSON per frame and
@@ -49,28 +47,18 @@ def simulate_log(name: str, out, *, frames: int = 300, width: int = 160, height:
     intr = intrinsics_for(width=width, height=height)
     gt = [GroundTruthObject(b.id, b.label, b.min.copy(), b.max.copy()) for b in ground_truth_objects(scene)]
     show = sys.stderr.isatty() if progress is None else progress
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.stem}.", suffix=".tmp.mcap")
-    os.close(fd)
-    try:
-        from tqdm import tqdm
+    from tqdm import tqdm
 
-        with LogWriter(tmp) as writer:
-            it = render_frames(scene, frames=frames, width=width, height=height, seed=seed, depth_noise=depth_noise)
-            bar = tqdm(it, total=frames, desc=f"simulate {name}", unit="frame", disable=not show)
-            for k, f in enumerate(bar):
-                if k == 0:
-                    writer.write_ground_truth(gt, stamp_ns=f.stamp_ns)
-                writer.write_camera_info(intr, stamp_ns=f.stamp_ns)
-                writer.write_frame(stamp_ns=f.stamp_ns, rgb=f.rgb, depth_m=f.depth_m,
-                                   world_from_camera=f.world_from_camera, instances=f.instances,
-                                   labels=dict(f.labels), color_format=color_format, depth_format=depth_format)
-        os.replace(tmp, out)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    # LogWriter is atomic (temp file renamed on a clean exit, removed on an exception).
+    with LogWriter(out) as writer:
+        it = render_frames(scene, frames=frames, width=width, height=height, seed=seed, depth_noise=depth_noise)
+        for k, f in enumerate(tqdm(it, total=frames, desc=f"simulate {name}", unit="frame", disable=not show)):
+            if k == 0:
+                writer.write_ground_truth(gt, stamp_ns=f.stamp_ns)
+            writer.write_camera_info(intr, stamp_ns=f.stamp_ns)
+            writer.write_frame(stamp_ns=f.stamp_ns, rgb=f.rgb, depth_m=f.depth_m,
+                               world_from_camera=f.world_from_camera, instances=f.instances,
+                               labels=dict(f.labels), color_format=color_format, depth_format=depth_format)
     return out
 
 

@@ -72,15 +72,22 @@ class Renderer:
         self._colors = np.array([m.color for m in self.mesh.materials], dtype=np.float64)
 
     def cast(self, world_from_camera: np.ndarray, intrinsics: Intrinsics) -> RayHits:
+        """First hits of every pixel's ray (one batched cast); depth is the optical-axis z."""
         h, w = intrinsics.height, intrinsics.width
         u, v = np.meshgrid(np.arange(w, dtype=np.float64), np.arange(h, dtype=np.float64))
         d_cam = np.stack([(u - intrinsics.cx) / intrinsics.fx, (v - intrinsics.cy) / intrinsics.fy,
                           np.ones_like(u)], axis=-1)
         rot = np.asarray(world_from_camera[:3, :3], dtype=np.float64)
         origin = np.asarray(world_from_camera[:3, 3], dtype=np.float64)
-        d_world = d_cam @ rot.T
-        rays = np.concatenate([np.broadcast_to(origin, d_world.shape), d_world], axis=-1).astype(np.float32)
-        res = self._rc.cast_rays(o3d.core.Tensor(rays))
+        return self.cast_rays(np.broadcast_to(origin, d_cam.shape), d_cam @ rot.T)
+
+    def cast_rays(self, origins: np.ndarray, directions: np.ndarray) -> RayHits:
+        """First hits of arbitrary rays: origins, directions (..., 3) world. `depth_m` is the hit parameter t in
+        units of each direction's length (the optical z when directions have unit camera-z component)."""
+        d_world = np.asarray(directions, dtype=np.float64)
+        origins = np.broadcast_to(np.asarray(origins, dtype=np.float64), d_world.shape)
+        rays = np.concatenate([origins, d_world], axis=-1).astype(np.float32)
+        res = self._rc.cast_rays(o3d.core.Tensor(np.ascontiguousarray(rays)))
         t = res["t_hit"].numpy()
         prim = res["primitive_ids"].numpy()
         hit = np.isfinite(t)
@@ -88,7 +95,7 @@ class Renderer:
         depth = np.where(hit, t, 0.0).astype(np.float32)
         inst = np.where(hit, self.mesh.tri_instance[prim_safe], 0).astype(np.uint16)
         mat = np.where(hit, self.mesh.tri_material[prim_safe], -1).astype(np.int32)
-        points = origin + d_world * np.where(hit, t, 0.0)[..., None]
+        points = origins + d_world * np.where(hit, t, 0.0)[..., None]
         n = res["primitive_normals"].numpy().astype(np.float64)
         n /= np.maximum(np.linalg.norm(n, axis=-1, keepdims=True), 1e-12)
         # Closed surfaces are only ever seen from outside, so turning the normal towards the viewer equals the
@@ -98,9 +105,10 @@ class Renderer:
         return RayHits(depth, inst, points, n, mat)
 
     def shade(self, hits: RayHits) -> np.ndarray:
-        """(H, W, 3) uint8 colour: textured albedo times (ambient + Lambert of each light)."""
+        """(..., 3) uint8 colour of the hits (..., ): textured albedo times (ambient + Lambert of each light)."""
         scene = self.scene
-        h, w = hits.depth_m.shape
+        shape = hits.depth_m.shape
+        h, w = int(np.prod(shape[:-1])) if len(shape) > 1 else 1, shape[-1]
         pts = hits.points.reshape(-1, 3)
         nrm = hits.normals.reshape(-1, 3)
         mat = hits.material.reshape(-1)
@@ -123,7 +131,7 @@ class Renderer:
                 light += lt.intensity * np.clip(nrm @ d, 0, None)
         rgb = np.clip(alb * light[:, None], 0.0, 1.0)
         rgb[mat < 0] = 0.0
-        return np.round(rgb * 255.0).astype(np.uint8).reshape(h, w, 3)
+        return np.round(rgb * 255.0).astype(np.uint8).reshape(shape + (3,))
 
 
 def _kind_salt(kind: str) -> int:

@@ -51,7 +51,7 @@ def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingC
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
-        total += float(loss)
+        total += float(loss.detach())
     gmap.set_parameters(params)
     return total / iterations
 

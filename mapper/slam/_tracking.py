@@ -1,6 +1,9 @@
 """Camera tracking against the Gaussian map (SplaTAM): Adam on the pose, Gaussians fixed.
 
-The pose is camera_from_world as an unnormalised quaternion (w, x, y, z) + translation. Loss over pixels whose
+The unknown is a correction applied in the camera frame of the initial guess, camera_from_world = delta @ guess, with
+delta an unnormalised quaternion (w, x, y, z) + translation (SplaTAM optimises camera_from_world directly, which
+is only well conditioned while the camera sits near the world origin; the map frame here is the log's, so a
+rotation update would swing the camera about a distant origin). Loss over pixels whose
 rendered silhouette exceeds `silhouette_threshold` (the map is trusted there) and whose observed depth is valid:
 sum |depth - rendered depth| + color_weight * sum |rgb - rendered rgb|. The best-loss pose seen is returned.
 """
@@ -50,27 +53,36 @@ def tracking_loss(gmap: GaussianMap, params: dict, camera_from_world: torch.Tens
     return loss, int(mask.sum())
 
 
+def _pose_f64(q: torch.Tensor, t: torch.Tensor, guess_cam_from_world: np.ndarray) -> np.ndarray:
+    """The float64 camera_from_world of the current correction (keeps the guess at full precision)."""
+    with torch.no_grad():
+        delta = pose_from_quat_trans_t(q.detach().double().cpu(), t.detach().double().cpu()).numpy()
+    return delta @ guess_cam_from_world
+
+
 def track_frame(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, guess_world_from_camera: np.ndarray,
                 intrinsics, cfg: TrackingConfig) -> TrackResult:
     """Estimate world_from_camera of a frame (rgb (H, W, 3) in [0, 1], depth (H, W) m) starting from a guess."""
     dtype, device = gmap.dtype, gmap.device
     cam_from_world = invert_pose(guess_world_from_camera)
-    q = torch.tensor(matrix_to_quat(cam_from_world[:3, :3]), dtype=dtype, device=device, requires_grad=True)
-    t = torch.tensor(cam_from_world[:3, 3], dtype=dtype, device=device, requires_grad=True)
+    guess_t = torch.as_tensor(cam_from_world, dtype=dtype, device=device)
+    q = torch.tensor([1.0, 0.0, 0.0, 0.0], dtype=dtype, device=device, requires_grad=True)
+    t = torch.zeros(3, dtype=dtype, device=device, requires_grad=True)
     opt = torch.optim.Adam([{"params": [q], "lr": cfg.lr_rotation}, {"params": [t], "lr": cfg.lr_translation}])
+    pose_of = lambda: pose_from_quat_trans_t(q, t) @ guess_t  # noqa: E731
     params = {k: v.detach() for k, v in gmap.parameters().items()}
     best = (float("inf"), cam_from_world, 0)
     initial = None
     history: list[float] = []
     it = 0
     for it in range(1, cfg.iterations + 1):
-        pose = pose_from_quat_trans_t(q, t)
+        pose = pose_of()
         loss, used = tracking_loss(gmap, params, pose, rgb, depth_m, intrinsics, cfg)
         value = float(loss)
         if initial is None:
             initial = value
         if value < best[0] and used > 0:
-            best = (value, pose.detach().double().cpu().numpy(), used)
+            best = (value, _pose_f64(q, t, cam_from_world), used)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
@@ -81,13 +93,10 @@ def track_frame(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, gue
     if cfg.iterations > 0:
         # The pose after the last step was never scored: score it too so the best one really is the best.
         with torch.no_grad():
-            pose = pose_from_quat_trans_t(q, t)
+            pose = pose_of()
             loss, used = tracking_loss(gmap, params, pose, rgb, depth_m, intrinsics, cfg)
         if float(loss) < best[0] and used > 0:
-            best = (float(loss), pose.double().cpu().numpy(), used)
-    cam = best[1].copy()
-    u, _, vt = np.linalg.svd(cam[:3, :3])      # float32 rendering of the matrix: snap back to a rotation
-    cam[:3, :3] = u @ vt
-    return TrackResult(world_from_camera=invert_pose(cam), loss=best[0] if best[0] < float("inf") else float("nan"),
+            best = (float(loss), _pose_f64(q, t, cam_from_world), used)
+    return TrackResult(world_from_camera=invert_pose(best[1]), loss=best[0] if best[0] < float("inf") else float("nan"),
                        initial_loss=initial if initial is not None else float("nan"), iterations=it,
                        used_pixels=best[2])

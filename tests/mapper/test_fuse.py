@@ -186,12 +186,14 @@ def test_partial_views_of_one_object_merge_at_the_end():
         fuser.add_keyframe(k, dets, sensed, pose)
     result = fuser.finalize(means)
     assert [o.label for o in result.objects] == ["table"]
-    assert np.mean(result.splat_object_ids[gt == TABLE] == 1) >= 0.9
+    assert result.stats["merges"] >= 1
+    # The two half masks vote "not table" on the other half in two of six views, so a few Gaussians lose.
+    assert np.mean(result.splat_object_ids[gt == TABLE] == 1) >= 0.8
 
 
 def test_label_embedder_lets_synonyms_associate():
     scene = S.Scene([S.box(1, "office chair", (-0.25, -0.25, 0.0), (0.25, 0.25, 0.9))])
-    views = _views(scene, n=6, noise=False)
+    views = _views(scene, n=12, noise=False)
     means, _ = _gaussians(views)
 
     class Embedder:
@@ -237,9 +239,9 @@ def test_fuse_objects_streams_keyframes_from_a_generator_and_low_res_votes_still
         for k, pose, _, sensed, inst in views:
             yield 10 + k, S.detections_from_instances(inst, scene.labels), sensed, pose
 
-    cfg = FuseConfig(vote_max_width_px=40)   # stride 4: (24, 32) label images
+    cfg = FuseConfig(vote_max_width_px=64)   # stride 2: (48, 64) label images
     result = fuse_objects(keyframes=keyframes(), splat_means=means, intrinsics=K, config=cfg)
-    assert result.stats["vote_memory_bytes"] == 8 * 24 * 32 * 4
+    assert result.stats["vote_memory_bytes"] == 8 * 48 * 64 * 4
     by_inst = _by_instance(result)
     assert sorted(by_inst) == [CHAIR_A, CHAIR_B, TABLE, BALL]
     for inst, objs in by_inst.items():
@@ -263,9 +265,11 @@ def test_renderer_visibility_replaces_the_depth_test():
 def test_vote_kernel_matches_its_slow_reference():
     scene = _scene()
     views = _views(scene, n=5, noise=False)
-    means, _ = _gaussians(views, cell_m=0.15)
+    means, gt = _gaussians(views, cell_m=0.05)
     rng = np.random.default_rng(1)
-    means = np.concatenate([means[:400], rng.uniform(-2.5, 2.5, (100, 3)).astype(np.float32)]).astype(np.float64)
+    on_objects = rng.choice(np.nonzero(gt > 0)[0], 300, replace=False)
+    anywhere = rng.choice(len(means), 200, replace=False)
+    means = np.concatenate([means[on_objects], means[anywhere], rng.uniform(-2.5, 2.5, (100, 3))]).astype(np.float64)
     cfg = FuseConfig(vote_max_width_px=50)
     fuser = ObjectFuser(K, config=cfg)
     for k, pose, _, sensed, inst in views:
@@ -303,16 +307,23 @@ def test_voxel_overlap_matches_its_slow_reference():
 def test_noisy_mask_edges_and_flying_pixels_do_not_leak_into_the_object():
     # A mask bleeding 3 px onto the wall far behind, and flying pixels: the fused points stay on the box.
     scene = S.Scene([S.box(1, "cabinet", (-0.3, -0.3, 0.0), (0.3, 0.3, 1.0))])
-    views = _views(scene, n=4, noise=True)
+    views = _views(scene, n=8, noise=True)
     fuser = ObjectFuser(K)
     for k, pose, _, sensed, inst in views:
         fuser.add_keyframe(k, S.detections_from_instances(inst, scene.labels, bleed_px=3), sensed, pose)
-    c = fuser._candidates[0]
-    pts = c.centroids()
+    assert len(fuser._candidates) == 1
+    pts = fuser._candidates[0].centroids()
     lo, hi = np.array([-0.3, -0.3, 0.0]), np.array([0.3, 0.3, 1.0])
     outside = np.maximum(np.maximum(lo - pts, pts - hi), 0).max(axis=1)
-    assert len(fuser._candidates) == 1
     assert np.mean(outside < 0.05) >= 0.99
+    # Without the cleaning (no erosion, no discontinuity test, no outlier or component filtering) it leaks.
+    raw = ObjectFuser(K, config=FuseConfig(edge_erosion_px=0, depth_edge_abs_m=100.0, outlier_neighbors=0,
+                                           component_min_share=0.0))
+    for k, pose, _, sensed, inst in views:
+        raw.add_keyframe(k, S.detections_from_instances(inst, scene.labels, bleed_px=3), sensed, pose)
+    pts = np.concatenate([c.centroids() for c in raw._candidates])
+    outside = np.maximum(np.maximum(lo - pts, pts - hi), 0).max(axis=1)
+    assert np.mean(outside < 0.05) < 0.95
 
 
 def test_bad_input_gets_a_clear_error():

@@ -1,0 +1,153 @@
+"""Amodal box completion: grow each object's box into space that no camera has seen, up to the next surface.
+
+A map only holds the surfaces a camera saw: a coffee table seen from above is a flat top, a television against a
+wall is its front face. Their boxes are far thinner than the objects, so 3D IoU against the true extent collapses.
+The space behind and under such surfaces is *unobserved*, not free. We therefore push every face of an object's box
+outwards in small steps while the slab it sweeps is
+
+- not observed free: few of its sample points lie in front of the measured depth in some keyframe (a ray passed
+  through them), and
+- not another surface: few of its sample points fall in a voxel holding Gaussians of the room or of another object,
+  or inside another object's box (the unseen underside of a laptop is the desk),
+- inside the room (the percentile box of all Gaussians),
+
+and stop at the first slab that fails either test (the floor under a table, the wall behind a TV) or at
+`max_grow_m`. Objects seen from all sides do not grow: the space around them is observed free.
+
+Frames: metres, world. Keyframe depth is optical-axis depth (camera frame z), 0 = invalid.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class AmodalConfig:
+    step_m: float = 0.02            # slab thickness per growth step
+    max_grow_down_m: float = 1.5    # towards the floor: down to whatever supports the object
+    max_grow_side_m: float = 0.25   # sideways: behind an object against a wall, never across the room
+    room_percentile: float = 0.5    # the room is the [p, 100 - p] percentile box of all Gaussians; never grow out
+    samples_per_axis: int = 7       # slab samples: a samples x samples grid on the face
+    face_shrink: float = 0.15       # shrink the face's extent by this share per side (neighbours touch corners)
+    free_tolerance_m: float = 0.04  # a point is observed free when it is this much in front of the measured depth
+    max_free_share: float = 0.25    # stop when more of the slab than this was seen free ...
+    max_surface_share: float = 0.25  # ... or holds other surfaces
+    surface_voxel_m: float = 0.04
+    directions: tuple[str, ...] = ("-z", "+x", "-x", "+y", "-y")   # never up: nothing rests upside down
+
+
+@dataclass(frozen=True)
+class View:
+    """A keyframe for free-space tests. depth_m (h, w); K for that resolution; camera_from_world (4, 4)."""
+
+    depth_m: np.ndarray
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+    camera_from_world: np.ndarray
+
+
+def _observed_free(points: np.ndarray, views: Sequence[View], tol_m: float) -> np.ndarray:
+    """(M, 3) world points -> (M,) bool: some view's ray passed through the point (it lies in front of the depth)."""
+    free = np.zeros(len(points), bool)
+    for v in views:
+        pc = points @ v.camera_from_world[:3, :3].T + v.camera_from_world[:3, 3]
+        z = pc[:, 2]
+        ok = z > 0.05
+        u = np.full(len(points), -1, np.int64)
+        w = np.full(len(points), -1, np.int64)
+        u[ok] = np.round(v.fx * pc[ok, 0] / z[ok] + v.cx).astype(np.int64)
+        w[ok] = np.round(v.fy * pc[ok, 1] / z[ok] + v.cy).astype(np.int64)
+        h, wd = v.depth_m.shape
+        ok &= (u >= 0) & (u < wd) & (w >= 0) & (w < h)
+        d = np.zeros(len(points), np.float32)
+        d[ok] = v.depth_m[w[ok], u[ok]]
+        free |= ok & (d > 0) & (z < d - tol_m)
+    return free
+
+
+def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: Sequence[int],
+                   splat_means: np.ndarray, splat_ids: np.ndarray, views: Sequence[View],
+                   config: AmodalConfig = AmodalConfig()) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Grown boxes, one per input box. splat_means (N, 3) world; splat_ids (N,) object id per Gaussian (0 = room)."""
+    cfg = config
+    room_lo = np.percentile(splat_means, cfg.room_percentile, axis=0)
+    room_hi = np.percentile(splat_means, 100 - cfg.room_percentile, axis=0)
+    vox = np.floor(np.asarray(splat_means, np.float64) / cfg.surface_voxel_m).astype(np.int64)
+    ids = np.asarray(splat_ids)
+    # One hash per occupied voxel and owner, so "another surface" excludes the object's own Gaussians.
+    keys = _hash(vox)
+    order = np.argsort(keys, kind="stable")
+    keys_sorted, ids_sorted = keys[order], ids[order]
+    others_lo = np.array([np.asarray(b[0], np.float64) for b in boxes]).reshape(-1, 3)
+    others_hi = np.array([np.asarray(b[1], np.float64) for b in boxes]).reshape(-1, 3)
+    out = []
+    for j, ((lo, hi), oid) in enumerate(zip(boxes, object_ids)):
+        lo = np.asarray(lo, np.float64).copy()
+        hi = np.asarray(hi, np.float64).copy()
+        for direction in cfg.directions:
+            axis = "xyz".index(direction[1])
+            sign = 1 if direction[0] == "+" else -1
+            grown = 0.0
+            limit = cfg.max_grow_down_m if direction == "-z" else cfg.max_grow_side_m
+            while grown + cfg.step_m <= limit + 1e-9:
+                face = hi[axis] if sign > 0 else lo[axis]
+                if (sign > 0 and face + cfg.step_m > room_hi[axis]) or (sign < 0 and face - cfg.step_m < room_lo[axis]):
+                    break
+                mid = face + sign * cfg.step_m * 0.5
+                pts = _slab_samples(lo, hi, axis, mid, cfg)
+                if _surface_share(pts, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m) > cfg.max_surface_share:
+                    break
+                # The unseen underside of a laptop is the desk it stands on, not more laptop.
+                if _inside_share(pts, others_lo, others_hi, j) > cfg.max_surface_share:
+                    break
+                if np.mean(_observed_free(pts, views, cfg.free_tolerance_m)) > cfg.max_free_share:
+                    break
+                if sign > 0:
+                    hi[axis] += cfg.step_m
+                else:
+                    lo[axis] -= cfg.step_m
+                grown += cfg.step_m
+        out.append((lo, hi))
+    return out
+
+
+def _inside_share(pts, los, his, skip: int) -> float:
+    inside = np.zeros(len(pts), bool)
+    for i in range(len(los)):
+        if i != skip:
+            inside |= np.all((pts >= los[i]) & (pts <= his[i]), axis=1)
+    return float(inside.mean())
+
+
+def _hash(vox: np.ndarray) -> np.ndarray:
+    v = vox.astype(np.int64) + (1 << 20)
+    return (v[:, 0] << 42) | (v[:, 1] << 21) | v[:, 2]
+
+
+def _slab_samples(lo, hi, axis, mid, cfg: AmodalConfig) -> np.ndarray:
+    others = [a for a in range(3) if a != axis]
+    grids = []
+    for a in others:
+        span = hi[a] - lo[a]
+        grids.append(np.linspace(lo[a] + cfg.face_shrink * span, hi[a] - cfg.face_shrink * span, cfg.samples_per_axis))
+    ga, gb = np.meshgrid(*grids, indexing="ij")
+    pts = np.empty((ga.size, 3))
+    pts[:, axis] = mid
+    pts[:, others[0]] = ga.ravel()
+    pts[:, others[1]] = gb.ravel()
+    return pts
+
+
+def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m) -> float:
+    k = _hash(np.floor(pts / voxel_m).astype(np.int64))
+    left = np.searchsorted(keys_sorted, k, side="left")
+    right = np.searchsorted(keys_sorted, k, side="right")
+    hit = np.zeros(len(k), bool)
+    for i in np.flatnonzero(right > left):
+        hit[i] = np.any(ids_sorted[left[i]:right[i]] != oid)
+    return float(hit.mean())

@@ -1,0 +1,156 @@
+"""Every kind of damage is found by verify (report + `mapstore verify` exit 1 naming the file)."""
+from __future__ import annotations
+
+import json
+import sqlite3
+from pathlib import Path
+
+import pytest
+
+import mapstore as ms
+from mapstore import cli
+from mapstore._manifest import sha256_file
+
+
+def _flip(path: Path, offset: int | None = None) -> None:
+    b = bytearray(path.read_bytes())
+    i = len(b) // 2 if offset is None else offset
+    b[i] ^= 0x40
+    path.write_bytes(bytes(b))
+
+
+def _rehash(map_dir: Path, rel: str) -> None:
+    """Make the manifest agree with a changed file, so only deeper checks can find the damage."""
+    man = json.loads((map_dir / "manifest.json").read_text())
+    p = map_dir / rel
+    man["files"][rel] = {"sha256": sha256_file(p), "size": p.stat().st_size}
+    (map_dir / "manifest.json").write_text(json.dumps(man))
+
+
+def _cli_verify(map_dir: Path, capsys) -> tuple[int, str]:
+    capsys.readouterr()
+    rc = cli.main(["verify", str(map_dir)])
+    cap = capsys.readouterr()
+    return rc, cap.err
+
+
+def test_intact_map_verifies(built_map, capsys):
+    rep = ms.verify(built_map)
+    assert rep.ok and rep.problems == () and rep.format_version == 2 and rep.files_checked == 11
+    rc, _ = _cli_verify(built_map, capsys)
+    assert rc == 0
+
+
+@pytest.mark.parametrize("rel", [
+    "map.sqlite", "splats.ply", "classes.faiss", "keyframes/000000_rgb.png", "keyframes/000001_depth.png",
+    "keyframes/000002_instances.png",
+])
+def test_flipped_byte_detected(map_copy, rel, capsys):
+    _flip(map_copy / rel)
+    rep = ms.verify(map_copy)
+    assert not rep.ok
+    assert rel in {p.file for p in rep.problems}
+    assert any("sha256" in p.detail for p in rep.problems if p.file == rel)
+    rc, err = _cli_verify(map_copy, capsys)
+    assert rc == 1 and rel in err
+
+
+def test_flipped_manifest_byte_detected(map_copy, capsys):
+    _flip(map_copy / "manifest.json", offset=0)     # '{' -> ';': no longer JSON
+    rep = ms.verify(map_copy)
+    assert [p.file for p in rep.problems] == ["manifest.json"]
+    rc, err = _cli_verify(map_copy, capsys)
+    assert rc == 1 and "manifest.json" in err
+    with pytest.raises(ms.CorruptMapError, match="manifest.json"):
+        ms.open_map(map_copy)
+
+
+def test_missing_file(map_copy, capsys):
+    (map_copy / "keyframes/000001_rgb.png").unlink()
+    rep = ms.verify(map_copy)
+    assert any(p.file == "keyframes/000001_rgb.png" and "missing" in p.detail for p in rep.problems)
+    rc, err = _cli_verify(map_copy, capsys)
+    assert rc == 1 and "keyframes/000001_rgb.png" in err
+    with pytest.raises(ms.CorruptMapError, match="000001_rgb.png.*missing"):   # open_map's cheap check
+        ms.open_map(map_copy)
+
+
+def test_extra_file(map_copy, capsys):
+    (map_copy / "keyframes" / "stray.png").write_bytes(b"x")
+    rep = ms.verify(map_copy)
+    assert [(p.file, "extra" in p.detail) for p in rep.problems] == [("keyframes/stray.png", True)]
+    rc, err = _cli_verify(map_copy, capsys)
+    assert rc == 1 and "stray.png" in err
+
+
+def test_truncated_ply_refused_by_open(map_copy):
+    p = map_copy / "splats.ply"
+    p.write_bytes(p.read_bytes()[:-76])
+    with pytest.raises(ms.CorruptMapError, match="splats.ply.*bytes"):
+        ms.open_map(map_copy)
+    _rehash(map_copy, "splats.ply")     # even with an agreeing manifest, the header promises more
+    with pytest.raises(ms.CorruptMapError, match="splats.ply.*header promises"):
+        ms.open_map(map_copy)
+    assert any(p.file == "splats.ply" and "header" in p.detail for p in ms.verify(map_copy).problems)
+
+
+def test_sqlite_integrity_failure(map_copy, capsys):
+    # Forget an index in the schema without freeing its pages: a real inconsistency integrity_check reports.
+    conn = sqlite3.connect(map_copy / "map.sqlite")
+    conn.execute("PRAGMA writable_schema = ON")
+    conn.execute("DELETE FROM sqlite_master WHERE type = 'index' AND name = 'observations_object'")
+    conn.commit()
+    conn.close()
+    _rehash(map_copy, "map.sqlite")
+    rep = ms.verify(map_copy)
+    assert [p.file for p in rep.problems] == ["map.sqlite"]
+    assert "integrity" in rep.problems[0].detail
+    rc, err = _cli_verify(map_copy, capsys)
+    assert rc == 1 and "map.sqlite" in err and "integrity" in err
+
+
+def test_sqlite_version_mismatch(map_copy, capsys):
+    conn = sqlite3.connect(map_copy / "map.sqlite")
+    conn.execute("UPDATE schema_version SET version = 1")
+    conn.commit()
+    conn.close()
+    _rehash(map_copy, "map.sqlite")
+    rep = ms.verify(map_copy)
+    assert any(p.file == "map.sqlite" and "schema version 1" in p.detail for p in rep.problems)
+    with pytest.raises(ms.CorruptMapError, match="schema version 1 does not match"):
+        ms.open_map(map_copy)
+    rc, err = _cli_verify(map_copy, capsys)
+    assert rc == 1 and "map.sqlite" in err
+
+
+def test_table_count_mismatch(map_copy):
+    conn = sqlite3.connect(map_copy / "map.sqlite")
+    conn.execute("DELETE FROM objects WHERE id = 3")
+    conn.commit()
+    conn.close()
+    _rehash(map_copy, "map.sqlite")
+    rep = ms.verify(map_copy)
+    assert any(p.file == "map.sqlite" and "objects" in p.detail for p in rep.problems)
+
+
+def test_newer_version_refused(map_copy, capsys):
+    man = json.loads((map_copy / "manifest.json").read_text())
+    man["format_version"] = 3
+    (map_copy / "manifest.json").write_text(json.dumps(man))
+    with pytest.raises(ms.UnsupportedVersionError) as e:
+        ms.open_map(map_copy)
+    assert "version 3" in str(e.value) and "1..2" in str(e.value)
+    rc, err = _cli_verify(map_copy, capsys)
+    assert rc == 1 and "manifest.json" in err and "3" in err
+    capsys.readouterr()
+    assert cli.main(["inspect", str(map_copy)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "format version 3" in err
+
+
+def test_schema_violation(map_copy):
+    man = json.loads((map_copy / "manifest.json").read_text())
+    del man["counts"]["splats"]
+    (map_copy / "manifest.json").write_text(json.dumps(man))
+    with pytest.raises(ms.CorruptMapError, match="manifest.json.*schema.*counts"):
+        ms.open_map(map_copy)

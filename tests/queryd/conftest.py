@@ -1,0 +1,64 @@
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from ._oracle_map import build_oracle_map
+
+
+@pytest.fixture(scope="session")
+def embedder():
+    from mapper.embed import make_embedder
+
+    return make_embedder("minilm")
+
+
+@pytest.fixture(scope="session")
+def office_map(tmp_path_factory, embedder) -> Path:
+    return build_oracle_map(tmp_path_factory.mktemp("maps") / "office", scene="office", embedder=embedder)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Daemon:
+    def __init__(self, map_dir: Path, key: str, *, extra: list[str] | None = None, port: int | None = None) -> None:
+        self.port = port or free_port()
+        self.endpoint = f"tcp/127.0.0.1:{self.port}"
+        self.key = key
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "queryd.cli", "serve", str(map_dir), "--key", key, "--listen", self.endpoint,
+             *(extra or [])],
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+
+    def wait_ready(self, timeout_s: float = 90.0) -> None:
+        """Poll the liveliness token until the daemon says it is ready."""
+        from queryd import Client
+
+        deadline = time.monotonic() + timeout_s
+        with Client(connect=[self.endpoint]) as c:
+            while time.monotonic() < deadline:
+                if self.proc.poll() is not None:
+                    raise AssertionError(f"daemon exited early:\n{self.proc.stdout.read()}")
+                if self.key in c.alive(self.key, timeout_s=0.5):
+                    return
+                time.sleep(0.1)
+        raise AssertionError("daemon not ready in time")
+
+    def stop(self) -> int:
+        if self.proc.poll() is None:
+            self.proc.terminate()
+        try:
+            return self.proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            return -9
