@@ -106,53 +106,92 @@ def evaluate_scene(scene: str, args, workdir: Path) -> dict:
     result = fuser.finalize(means)
     t_fin = time.perf_counter() - t0
 
-    sid = result.splat_object_ids
-    # Each map object stands for the GT instance most of its Gaussians come from (0 = none / background).
+    out = dict(scene=scene, keyframes=n_kf, splats=int(len(means)), add_ms_per_kf=1000 * t_add / max(n_kf, 1),
+               finalize_s=t_fin, vote_memory_mb=result.stats["vote_memory_bytes"] / 1e6)
+    objects = [(o.id, o.label, o.bbox_min, o.bbox_max) for o in result.objects]
+    out.update(_score(gt, max_px, objects, result.splat_object_ids, gt_of_splat))
+    return out
+
+
+def _score(gt: dict, max_px: dict, objects, sid: np.ndarray, gt_of_splat: np.ndarray) -> dict:
+    """Targets and diagnostics of one scene. objects: (id, label, bbox_min, bbox_max); gt_of_splat: (N,) ids."""
     obj_gt = {}
-    for o in result.objects:
-        g = gt_of_splat[sid == o.id]
+    for oid, _, bmin, bmax in objects:
+        g = gt_of_splat[sid == oid]
         g = g[g > 0]
         if len(g):
-            obj_gt[o.id] = int(np.bincount(g).argmax())
+            obj_gt[oid] = int(np.bincount(g).argmax())
         else:  # no Gaussians: the GT box it overlaps most
-            best = max(gt, key=lambda j: _iou(o.bbox_min, o.bbox_max, gt[j][1], gt[j][2]), default=0)
-            obj_gt[o.id] = best if best and _iou(o.bbox_min, o.bbox_max, gt[best][1], gt[best][2]) > 0 else 0
+            best = max(gt, key=lambda j: _iou(bmin, bmax, gt[j][1], gt[j][2]), default=0)
+            obj_gt[oid] = best if best and _iou(bmin, bmax, gt[best][1], gt[best][2]) > 0 else 0
     visible = sorted(j for j in gt if max_px.get(j, 0) >= MIN_VISIBLE_PX)
-    rows = []
-    found = 0
-    splits = 0
-    worst_split = 0
-    covered = on_surface = 0
-    ious = []
+    rows, ious = [], []
+    found = splits = worst_split = covered = on_surface = 0
     for j in visible:
         label, lo, hi = gt[j]
-        objs = [o for o in result.objects if obj_gt[o.id] == j]
-        right = [o for o in objs if o.label == label]
-        found += bool(right)
+        objs = [o for o in objects if obj_gt[o[0]] == j]
+        found += any(o[1] == label for o in objs)
         worst_split = max(worst_split, len(objs))
         splits += len(objs) > 2
         mine = gt_of_splat == j
-        ok = np.isin(sid[mine], [o.id for o in objs]) if objs else np.zeros(int(mine.sum()), bool)
+        ok = np.isin(sid[mine], [o[0] for o in objs]) if objs else np.zeros(int(mine.sum()), bool)
         covered += int(ok.sum())
         on_surface += int(mine.sum())
-        iou = max((_iou(o.bbox_min, o.bbox_max, lo, hi) for o in objs), default=0.0)
+        iou = max((_iou(o[2], o[3], lo, hi) for o in objs), default=0.0)
         ious.append(iou)
-        rows.append((j, label, max_px[j], [o.id for o in objs], float(ok.mean()) if len(ok) else 0.0, iou))
+        rows.append((j, label, max_px[j], [o[0] for o in objs], float(ok.mean()) if len(ok) else 0.0, iou))
     labelled = sid > 0
     correct = np.array([obj_gt.get(int(o), -1) for o in sid[labelled]]) == gt_of_splat[labelled]
-    false_objects = [o for o in result.objects
-                     if obj_gt[o.id] == 0 or o.label != gt.get(obj_gt[o.id], ("",))[0]]
-    # Another object of the same label counts as a duplicate, not a false object.
+    false_objects = [o for o in objects if obj_gt[o[0]] == 0 or o[1] != gt.get(obj_gt[o[0]], ("",))[0]]
     return dict(
-        scene=scene, keyframes=n_kf, splats=int(len(means)), gt_objects=len(gt), gt_visible=len(visible),
-        found=found, recall=found / max(len(visible), 1), worst_split=worst_split, objects_split_gt2=splits,
-        splat_coverage=covered / max(on_surface, 1), splat_precision=float(correct.mean()) if len(correct) else 0.0,
-        box_iou=float(np.mean(ious)) if ious else 0.0, map_objects=len(result.objects),
-        false_objects=len(false_objects), add_ms_per_kf=1000 * t_add / max(n_kf, 1), finalize_s=t_fin,
-        vote_memory_mb=result.stats["vote_memory_bytes"] / 1e6, rows=rows,
-        missed=[(j, gt[j][0], max_px[j]) for j, _, _, objs, _, _ in rows if not any(
-            o.label == gt[j][0] for o in result.objects if o.id in objs)],
+        gt_objects=len(gt), gt_visible=len(visible), found=found, recall=found / max(len(visible), 1),
+        worst_split=worst_split, objects_split_gt2=splits, splat_coverage=covered / max(on_surface, 1),
+        splat_precision=float(correct.mean()) if len(correct) else 0.0,
+        box_iou=float(np.mean(ious)) if ious else 0.0, map_objects=len(objects), false_objects=len(false_objects),
+        rows=rows, missed=[(j, label, px) for j, label, px, objs, _, _ in rows
+                           if not any(o[1] == label for o in objects if o[0] in objs)],
     )
+
+
+def evaluate_map(map_dir: str, log: str, args) -> dict:
+    """Score the objects of a map built by `mapper build` (SLAM Gaussians and all) against its log.
+
+    A Gaussian's ground truth is the instance of the nearest back-projected log pixel (object or background)
+    within 5 cm: the Gaussians "within 5 cm of an object's surface" of the target.
+    """
+    from scipy.spatial import cKDTree
+
+    from mapper.ingest import LogReader
+    from mapstore import open_map
+
+    m = open_map(map_dir)
+    reader = LogReader(log)
+    gt = {o.id: (o.label, np.asarray(o.min, float), np.asarray(o.max, float)) for o in reader.ground_truth_objects()}
+    pts, ids = [], []
+    for f in reader.frames(stride=args.stride):
+        if f.world_from_camera is None or f.instances is None:
+            continue
+        p, g = S.surface_points(f.depth_m, f.instances, reader.intrinsics, f.world_from_camera, stride=1)
+        pts.append(p)
+        ids.append(g)
+    surf, surf_id = S.voxel_downsample(np.concatenate(pts), np.concatenate(ids), 0.01)
+    max_px: dict[int, int] = {}
+    for k in m.keyframes:
+        inst = m.keyframe_instances(k.id)
+        if inst is None:
+            continue
+        counts = np.bincount(np.asarray(inst).ravel().astype(np.int64))
+        for i in np.nonzero(counts)[0]:
+            if i:
+                max_px[int(i)] = max(max_px.get(int(i), 0), int(counts[i]))
+    means = np.asarray(m.splats.means, np.float64)
+    dist, nn = cKDTree(surf).query(means, k=1, distance_upper_bound=0.05)
+    gt_of_splat = np.where(np.isfinite(dist), surf_id[np.minimum(nn, len(surf_id) - 1)], 0)
+    objects = [(o.id, o.label, np.asarray(o.bbox_min), np.asarray(o.bbox_max)) for o in m.objects]
+    out = dict(scene=Path(map_dir).name, keyframes=len(m.keyframes), splats=int(len(means)), add_ms_per_kf=float("nan"),
+               finalize_s=float("nan"), vote_memory_mb=float("nan"))
+    out.update(_score(gt, max_px, objects, np.asarray(m.splats.object_ids), gt_of_splat))
+    return out
 
 
 def scale_test(n_splats: int, n_keyframes: int, seed: int = 0) -> dict:
@@ -162,14 +201,14 @@ def scale_test(n_splats: int, n_keyframes: int, seed: int = 0) -> dict:
     poses = S.orbit_poses(n_keyframes, center=(0.0, 0.0, 0.6), radius=2.2, height=1.5)
     fuser = ObjectFuser(k)
     pts = []
-    t0 = time.perf_counter()
+    t_add = 0.0
     for i, pose in enumerate(poses):
         depth, inst = S.render(sc, k, pose)
-        t1 = time.perf_counter()
-        fuser.add_keyframe(i, S.detections_from_instances(inst, sc.labels), depth, pose)
-        t0 -= time.perf_counter() - t1  # count only fusion time, not rendering
+        dets = S.detections_from_instances(inst, sc.labels)
+        t0 = time.perf_counter()   # fusion only, not rendering
+        fuser.add_keyframe(i, dets, depth, pose)
+        t_add += time.perf_counter() - t0
         pts.append(S.surface_points(depth, inst, k, pose, stride=4)[0])
-    t_add = time.perf_counter() - t0
     base = np.concatenate(pts)
     rng = np.random.default_rng(seed)
     means = (base[rng.integers(0, len(base), n_splats)] + rng.normal(0, 0.005, (n_splats, 3))).astype(np.float32)
@@ -199,6 +238,9 @@ def main(argv=None) -> int:
     ap.add_argument("--scale-splats", type=int, default=0, help="also time finalize with this many Gaussians")
     ap.add_argument("--scale-keyframes", type=int, default=60)
     ap.add_argument("--workdir", default=None, help="where simulated logs are kept (default: a temp dir)")
+    ap.add_argument("--map", action="append", default=[], metavar="MAP_DIR",
+                    help="score a map built by `mapper build` instead (repeatable; needs --log per map)")
+    ap.add_argument("--log", action="append", default=[], metavar="LOG", help="the log each --map was built from")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--no-write", action="store_true", help="do not update bench/RESULTS.md")
     args = ap.parse_args(argv)
@@ -217,20 +259,32 @@ def main(argv=None) -> int:
     else:
         tmp = tempfile.TemporaryDirectory(prefix="bench_objects_")
         workdir = Path(tmp.name)
-    results = [evaluate_scene(s.strip(), args, workdir) for s in args.scenes.split(",") if s.strip()]
+    if args.map:
+        if len(args.log) != len(args.map):
+            ap.error("give one --log per --map")
+        results = [evaluate_map(mp, lg, args) for mp, lg in zip(args.map, args.log)]
+    else:
+        results = [evaluate_scene(s.strip(), args, workdir) for s in args.scenes.split(",") if s.strip()]
     scale = scale_test(args.scale_splats, args.scale_keyframes, args.seed) if args.scale_splats else None
     if tmp:
         tmp.cleanup()
 
     if args.json:
         print(json.dumps({"scenes": results, "scale": scale}, default=str, indent=1))
+    machine = f"Machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, CPU only."
+    if args.map:
+        source = (f"Maps built by `mapper build` ({', '.join(args.map)}): their SLAM Gaussians and fused objects; a "
+                  f"Gaussian's ground truth is the instance of the nearest log pixel within 5 cm (log stride "
+                  f"{args.stride}). {machine}")
+    else:
+        source = (f"Source: {args.source}, {args.frames} frames at {args.width}x{args.height}, keyframe stride "
+                  f"{args.stride}, {'noise-free' if args.no_depth_noise else 'noisy'} depth, ground-truth poses, "
+                  f"annotations detections; Gaussians: keyframe depth back-projected, one per "
+                  f"{args.splat_cell_m * 100:.0f} cm cell. {machine}")
     lines = [
-        "## Object fusion (`python -m bench.bench_objects`)",
+        "## Object fusion (`python -m bench.bench_objects" + (" --map ..." if args.map else "") + "`)",
         "",
-        f"Source: {args.source}, {args.frames} frames at {args.width}x{args.height}, keyframe stride {args.stride}, "
-        f"{'noise-free' if args.no_depth_noise else 'noisy'} depth, ground-truth poses, annotations detections; "
-        f"Gaussians: keyframe depth back-projected, one per {args.splat_cell_m * 100:.0f} cm cell. "
-        f"Machine: {platform.machine()}, {platform.python_implementation()} {platform.python_version()}, CPU only.",
+        source,
         "",
         "| scene | KF | Gaussians | GT vis>=200px | found w/ label | worst split | Gaussian coverage | Gaussian precision | box IoU | map objects | false objects | add ms/KF | finalize s |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
@@ -255,7 +309,7 @@ def main(argv=None) -> int:
     if not args.no_write:
         from bench._results import write_section
 
-        write_section("bench_objects", md)
+        write_section("bench_objects_map" if args.map else "bench_objects", md)
     return 0
 
 

@@ -34,28 +34,29 @@ def main(argv: list[str] | None = None) -> int:
             for _ in render_frames(scene, frames=args.frames, width=args.width, height=args.height):
                 pass
             render_s = time.perf_counter() - t0
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             out = simulate_log(name, Path(tmp) / f"{name}.mcap", frames=args.frames, width=args.width,
                                height=args.height, progress=False)
-            log_s = time.perf_counter() - t0
+            log_s, log_cpu = time.perf_counter() - t0, time.process_time() - c0
             size_mib = out.stat().st_size / 2**20
             t0 = time.perf_counter()
             simulate_log(name, Path(tmp) / f"{name}_noise.mcap", frames=args.frames, width=args.width,
                          height=args.height, depth_noise=True, progress=False)
             noise_s = time.perf_counter() - t0
-            rows.append((name, len(scene.objects), render_s, log_s, noise_s, size_mib))
-            print(f"{name:8s} objects={len(scene.objects):2d} render={render_s:6.2f}s simulate_log={log_s:6.2f}s "
+            rows.append((name, len(scene.objects), render_s, log_s, log_cpu, noise_s, size_mib))
+            print(f"{name:8s} objects={len(scene.objects):2d} render={render_s:6.2f}s simulate_log={log_s:6.2f}s (cpu {log_cpu:5.2f}s) "
                   f"with --depth-noise={noise_s:6.2f}s  log={size_mib:.1f} MiB  "
                   f"({args.frames / log_s:.0f} frames/s)")
     md = [f"## sim: `mapper simulate`, {args.frames} frames at {args.width}x{args.height}",
           "",
           f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs "
-          f"(shared; figures are wall-clock seconds of one run, open3d RaycastingScene on the CPU).",
+          f"(shared by several engineers: wall-clock seconds of one run, plus the process CPU seconds, which load"
+          f" from others inflates less; open3d RaycastingScene on the CPU).",
           "",
-          "| scene | objects | render only (s) | simulate_log (s) | with --depth-noise (s) | log size (MiB) |",
-          "|---|---|---|---|---|---|"]
-    for name, n, r, s, z, mib in rows:
-        md.append(f"| {name} | {n} | {r:.2f} | {s:.2f} | {z:.2f} | {mib:.1f} |")
+          "| scene | objects | render only (s) | simulate_log (s) | simulate_log CPU (s) | with --depth-noise (s) | log (MiB) |",
+          "|---|---|---|---|---|---|---|"]
+    for name, n, r, s, c, z, mib in rows:
+        md.append(f"| {name} | {n} | {r:.2f} | {s:.2f} | {c:.2f} | {z:.2f} | {mib:.1f} |")
     if not args.no_write:
         from bench._results import write_section
 

@@ -42,6 +42,8 @@ class Map:
         try:
             with self._lock:
                 return self._conn.execute(sql, args).fetchall()
+        except sqlite3.ProgrammingError:
+            raise MapstoreError(f"map {self.path} is closed") from None
         except sqlite3.DatabaseError as e:
             raise CorruptMapError(mf.SQLITE, f"query failed ({e})") from None
 

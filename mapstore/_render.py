@@ -41,7 +41,9 @@ def _font(size: int):
 
 def save_png_atomic(img: Image.Image, out: str | Path) -> Path:
     out = Path(out)
-    fd, tmp = tempfile.mkstemp(dir=out.parent if str(out.parent) else ".", prefix=f".{out.name}.", suffix=".tmp")
+    if not out.parent.is_dir():
+        raise InputError(f"output directory {out.parent} does not exist")
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
             img.save(f, format="PNG")

@@ -96,6 +96,10 @@ class MapObject:
                 raise InputError(f"MapObject {self.id}: {name} must be (3,), got {np.shape(getattr(self, name))}")
         if self.centroid is not None and np.shape(self.centroid) != (3,):
             raise InputError(f"MapObject {self.id}: centroid must be (3,) or None")
+        for name in ("bbox_min", "bbox_max", "centroid"):
+            v = getattr(self, name)
+            if v is not None and not np.all(np.isfinite(np.asarray(v, dtype=np.float64))):
+                raise InputError(f"MapObject {self.id}: {name} is not finite ({list(np.asarray(v))})")
         if np.any(np.asarray(self.bbox_min) > np.asarray(self.bbox_max)):
             raise InputError(f"MapObject {self.id}: bbox_min {list(self.bbox_min)} > bbox_max {list(self.bbox_max)}")
 
@@ -121,8 +125,8 @@ class Observation:
 
     def __post_init__(self) -> None:
         box = tuple(float(v) for v in np.asarray(self.box_xyxy, dtype=np.float64).reshape(-1))
-        if len(box) != 4:
-            raise InputError(f"Observation box_xyxy must have 4 numbers, got {len(box)}")
+        if len(box) != 4 or not all(np.isfinite(box)):
+            raise InputError(f"Observation box_xyxy must be 4 finite numbers, got {box}")
         object.__setattr__(self, "box_xyxy", box)
         object.__setattr__(self, "keyframe_id", int(self.keyframe_id))
         object.__setattr__(self, "object_id", int(self.object_id))

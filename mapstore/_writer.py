@@ -354,7 +354,8 @@ class MapWriter:
             "creator": {"name": "goslam", "version": _creator_version()},
             "created_utc": _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%S.%fZ"),
             "source_log": self._source_log,
-            "intrinsics": self.intrinsics.to_dict(),
+            "intrinsics": {k: (int(v) if k in ("width", "height") else float(v))
+                           for k, v in self.intrinsics.to_dict().items()},
             "counts": {"frames": 0 if self._frame_poses is None else int(len(self._frame_poses[1])),
                        "keyframes": len(self._keyframe_ids), "splats": splats.count, "objects": len(self._objects),
                        "observations": len(self._observations),
@@ -375,7 +376,10 @@ class MapWriter:
         if path.exists():
             backup = Path(tempfile.mkdtemp(prefix=f".{path.name}{mf.BACKUP_MARK}", dir=path.parent))
             os.rmdir(backup)   # we only needed a unique name
-            os.replace(path, backup)
+            try:
+                os.replace(path, backup)
+            except FileNotFoundError:   # another writer replaced it meanwhile: nothing to keep
+                backup = None
         try:
             os.replace(self.tmp_dir, path)
         except BaseException:

@@ -265,16 +265,16 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
   return st;
 }
 
+// Per-tile kernels carry the SIMD clones; the OpenMP loops stay in plain functions, because GCC mis-handles
+// target_clones on functions that contain OpenMP regions (the outlined region is cloned too and the -O2 build
+// rendered nothing).
 __attribute__((target_clones("avx2", "default")))
-void composite_forward(ForwardState& st, float* out_color, float* out_depth, float* out_sil) {
+void forward_tile(ForwardState& st, int t, float* out_color, float* out_depth, float* out_sil) {
   const Camera& cam = st.cam;
-  const int W = cam.width, H = cam.height, tx = cam.tiles_x(), ntiles = tx * cam.tiles_y();
-  st.t_final.assign(static_cast<size_t>(W) * H, 1.0f);
-  st.last.assign(static_cast<size_t>(W) * H, -1);
+  const int W = cam.width, H = cam.height, tx = cam.tiles_x();
   const Splat* splats = st.splats.data();
   const int32_t* pairs = st.pairs.data();
-#pragma omp parallel for num_threads(st.num_threads) schedule(dynamic, 1)
-  for (int t = 0; t < ntiles; ++t) {
+  {
     const int px0 = (t % tx) * kTile, py0 = (t / tx) * kTile;
     const int pw = std::min(kTile, W - px0), ph = std::min(kTile, H - py0);
     alignas(32) float T[kTilePx], cr[kTilePx], cg[kTilePx], cb[kTilePx], cd[kTilePx], cs[kTilePx];
@@ -336,33 +336,26 @@ void composite_forward(ForwardState& st, float* out_color, float* out_depth, flo
   }
 }
 
+void composite_forward(ForwardState& st, float* out_color, float* out_depth, float* out_sil) {
+  const Camera& cam = st.cam;
+  const int ntiles = cam.tiles_x() * cam.tiles_y();
+  st.t_final.assign(static_cast<size_t>(cam.width) * cam.height, 1.0f);
+  st.last.assign(static_cast<size_t>(cam.width) * cam.height, -1);
+#pragma omp parallel for num_threads(st.num_threads) schedule(dynamic, 1)
+  for (int t = 0; t < ntiles; ++t) forward_tile(st, t, out_color, out_depth, out_sil);
+}
+
 // Per-Gaussian gradient w.r.t. the 2D quantities, accumulated per thread.
 enum : int { kGMx, kGMy, kGA, kGB, kGC, kGOp, kGR, kGG, kGBl, kGZ, kG2D };
 
 __attribute__((target_clones("avx2", "default")))
-void composite_backward(const ForwardState& st, const float* g_color, const float* g_depth, const float* g_sil,
-                        std::vector<double>& grad2d) {
+void backward_tile(const ForwardState& st, int t, const float* g_color, const float* g_depth, const float* g_sil,
+                   double* buf) {
   const Camera& cam = st.cam;
-  const int W = cam.width, H = cam.height, tx = cam.tiles_x(), ntiles = tx * cam.tiles_y();
-  const size_t nv = st.splats.size();
-  const int threads = st.num_threads;
-  // One buffer per thread, each nv x kG2D doubles; thread 0 writes straight into grad2d.
-  std::vector<std::vector<double>> extra(static_cast<size_t>(std::max(threads - 1, 0)));
-  grad2d.assign(nv * kG2D, 0.0);
+  const int W = cam.width, H = cam.height, tx = cam.tiles_x();
   const Splat* splats = st.splats.data();
   const int32_t* pairs = st.pairs.data();
-#pragma omp parallel num_threads(threads)
   {
-    const int tid = omp_get_thread_num();
-    double* buf;
-    if (tid == 0) {
-      buf = grad2d.data();
-    } else {
-      extra[tid - 1].assign(nv * kG2D, 0.0);
-      buf = extra[tid - 1].data();
-    }
-#pragma omp for schedule(dynamic, 1)
-    for (int t = 0; t < ntiles; ++t) {
       const int px0 = (t % tx) * kTile, py0 = (t / tx) * kTile;
       const int pw = std::min(kTile, W - px0), ph = std::min(kTile, H - py0);
       // Per pixel: transmittance after the Gaussian being visited (recovered back to front by dividing by
@@ -456,6 +449,28 @@ void composite_backward(const ForwardState& st, const float* g_color, const floa
         g[kGZ] += hsum8(g_z);
       }
     }
+}
+
+void composite_backward(const ForwardState& st, const float* g_color, const float* g_depth, const float* g_sil,
+                        std::vector<double>& grad2d) {
+  const int ntiles = st.cam.tiles_x() * st.cam.tiles_y();
+  const size_t nv = st.splats.size();
+  const int threads = st.num_threads;
+  // One buffer per thread, each nv x kG2D doubles; thread 0 writes straight into grad2d.
+  std::vector<std::vector<double>> extra(static_cast<size_t>(std::max(threads - 1, 0)));
+  grad2d.assign(nv * kG2D, 0.0);
+#pragma omp parallel num_threads(threads)
+  {
+    const int tid = omp_get_thread_num();
+    double* buf;
+    if (tid == 0) {
+      buf = grad2d.data();
+    } else {
+      extra[tid - 1].assign(nv * kG2D, 0.0);
+      buf = extra[tid - 1].data();
+    }
+#pragma omp for schedule(dynamic, 1)
+    for (int t = 0; t < ntiles; ++t) backward_tile(st, t, g_color, g_depth, g_sil, buf);
     // Implicit barrier of omp for: every buffer is complete. Reduce into thread 0's buffer.
 #pragma omp for schedule(static)
     for (int64_t k = 0; k < static_cast<int64_t>(nv * kG2D); ++k)

@@ -6,6 +6,7 @@ Conventions: a grid has `origin` (D,) float64 metres, world = the min corner of 
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -110,6 +111,7 @@ def carve_observed(grid: VoxelGrid, occupied: np.ndarray, cameras_xyz: np.ndarra
     cams = np.asarray(cameras_xyz, np.float64).reshape(-1, 3)
     targets = np.asarray(targets_xyz, np.float64).reshape(-1, 3)
     shape = np.asarray(grid.shape)
+    strides = [grid.shape[1] * grid.shape[2], grid.shape[2], 1]
     cam_idx = grid.index_of(cams)
     ok = grid.in_range(cam_idx)
     observed[grid.flat(cam_idx[ok])] = True
@@ -134,16 +136,20 @@ def carve_observed(grid: VoxelGrid, occupied: np.ndarray, cameras_xyz: np.ndarra
             sel = order[start:start + lo_r]
             start += lo_r
             s_max = max(1, int(n_steps[sel].max()))
-            k = np.arange(s_max, dtype=np.float64)
-            t = (k[None, :] * step_m) / np.maximum(length[sel, None], 1e-12)      # (R, S) fraction of the ray
-            inside_ray = t < 1.0
-            pts = cam + t[..., None] * d[sel, None, :]                             # (R, S, 3)
-            idx = np.floor((pts - grid.origin) / grid.resolution_m).astype(np.int64)
-            in_grid = np.all((idx >= 0) & (idx < shape), axis=-1)
-            flat = np.where(in_grid, np.ravel_multi_index(tuple(np.clip(idx, 0, shape - 1).transpose(2, 0, 1)), grid.shape), 0)
-            stop = (~in_grid) | occ_flat[flat] | ~inside_ray
+            k = np.arange(s_max, dtype=np.float32)
+            # Work in voxel units, float32: the (R, S) blocks dominate the build time.
+            u0 = ((cam - grid.origin) / grid.resolution_m).astype(np.float32)
+            du = (d[sel] / np.maximum(length[sel, None], 1e-12) * (step_m / grid.resolution_m)).astype(np.float32)
+            inside_ray = k[None, :] < (length[sel, None] / step_m).astype(np.float32)
+            stop = ~inside_ray
+            flat = np.zeros(stop.shape, np.int64)
+            for ax in range(3):
+                c = np.floor(u0[ax] + k[None, :] * du[:, ax:ax + 1]).astype(np.int64)
+                stop |= (c < 0) | (c >= shape[ax])
+                flat += np.clip(c, 0, shape[ax] - 1) * strides[ax]
+            stop |= occ_flat[flat]
             first_stop = np.where(stop.any(axis=1), stop.argmax(axis=1), s_max)
-            seen = k[None, :] < first_stop[:, None]
+            seen = np.arange(s_max)[None, :] < first_stop[:, None]
             observed[flat[seen]] = True
     return observed.reshape(grid.shape)
 
@@ -221,12 +227,14 @@ def segment_voxels(grid: VoxelGrid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     for ax in range(a.shape[0]):
         if d[ax] == 0.0:
             continue
-        lo, hi = sorted((ua[ax], ub[ax]))
-        planes = np.arange(np.floor(lo) + 1.0, np.ceil(hi), dtype=np.float64)
-        if planes.size:
-            ts.append((planes - ua[ax]) / (ub[ax] - ua[ax]))
-    t = np.unique(np.clip(np.concatenate(ts), 0.0, 1.0))
-    mids = np.concatenate([[0.0], 0.5 * (t[:-1] + t[1:]), [1.0]])
+        lo, hi = (ua[ax], ub[ax]) if ua[ax] <= ub[ax] else (ub[ax], ua[ax])
+        first, last = math.floor(lo) + 1.0, math.ceil(hi)
+        if last > first:
+            ts.append((np.arange(first, last) - ua[ax]) / (ub[ax] - ua[ax]))
+    t = np.sort(np.concatenate(ts)) if len(ts) > 1 else ts[0]
+    mids = np.empty(len(t) + 1)
+    mids[0], mids[-1] = 0.0, 1.0
+    mids[1:-1] = 0.5 * (t[:-1] + t[1:])
     pts = a + mids[:, None] * d
     return grid.index_of(pts)
 
@@ -234,9 +242,12 @@ def segment_voxels(grid: VoxelGrid, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def segment_is_free(grid: VoxelGrid, valid: np.ndarray, a: np.ndarray, b: np.ndarray) -> bool:
     """True when every voxel the segment a -> b passes through is inside the grid and `valid`."""
     idx = segment_voxels(grid, a, b)
-    if not np.all(grid.in_range(idx)):
-        return False
-    return bool(np.all(valid[tuple(idx.T)]))
+    shape = valid.shape
+    for ax in range(idx.shape[1]):
+        col = idx[:, ax]
+        if col.min() < 0 or col.max() >= shape[ax]:
+            return False
+    return bool(valid[tuple(idx.T)].all())
 
 
 def segment_is_free_ref(grid: VoxelGrid, valid: np.ndarray, a: np.ndarray, b: np.ndarray, *, step_m: float) -> bool:

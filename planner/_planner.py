@@ -23,6 +23,8 @@ from ._errors import PlannerError, PlannerInputError
 from ._grid import VoxelGrid, carve_observed, clearance_m, make_grid, opacity_sum, segment_is_free
 from ._robot import RobotModel
 
+_SEEDED = False
+
 
 @dataclass(frozen=True)
 class PlannerConfig:
@@ -37,7 +39,9 @@ class PlannerConfig:
     roadmap_time_s: PRM roadmap construction time, spent once per map (on the first query or `build_roadmap`).
     simplify_time_s: OMPL path simplification budget per query.
     carve_step_m: ray sampling step (None = half a voxel). max_carve_cameras / max_carve_targets: subsampling caps.
-    goal_candidates: how many of the nearest goal voxels the PRM may connect to.
+    goal_candidates: how many of the nearest goal voxels the PRM may try (one solve each, in turn).
+    astar_fallback: when the PRM misses within the time limit although the grid shows start and goal connected,
+    answer with the shortcut grid A* path (planner="A*") instead of "goal unreachable within time limit".
     seed: OMPL's and our sampler's random seed (per process).
     """
 
@@ -51,9 +55,10 @@ class PlannerConfig:
     roadmap_time_s: float = 1.0
     simplify_time_s: float = 0.05
     carve_step_m: float | None = None
-    max_carve_cameras: int = 64
-    max_carve_targets: int = 200_000
+    max_carve_cameras: int = 16
+    max_carve_targets: int = 60_000
     goal_candidates: int = 4
+    astar_fallback: bool = True
     max_nearest_neighbors: int = 10
     seed: int = 0
 
@@ -164,14 +169,16 @@ class Planner:
 
     @classmethod
     def from_points(cls, means, opacities, bounds_min=None, bounds_max=None, first_camera_xyz=None, *,
-                    camera_xyz=None, robot: RobotModel | None = None,
-                    config: PlannerConfig | None = None) -> "Planner":
+                    camera_xyz=None, camera_poses=None, camera_fov_deg: tuple[float, float] | None = None,
+                    robot: RobotModel | None = None, config: PlannerConfig | None = None) -> "Planner":
         """Build from plain arrays.
 
         means: (N, 3) float32 metres, world (Gaussian centres). opacities: (N,) in (0, 1].
         bounds_min/bounds_max: (3,) metres, world; None = the centres' (and cameras') extents padded by padding_m.
         first_camera_xyz: (3,) the default start. camera_xyz: (C, 3) camera positions used to carve observed free
         space; None = everything inside the bounds counts as observed.
+        camera_poses: (C, 4, 4) world_from_camera (optical frame) instead of camera_xyz; with camera_fov_deg
+        (horizontal, vertical full angles, degrees) a camera only carves towards what was in its view frustum.
         """
         robot = RobotModel.aerial() if robot is None else robot
         config = PlannerConfig() if config is None else config
@@ -183,6 +190,17 @@ class Planner:
             raise PlannerInputError("opacities", f"must have shape ({len(means)},), got {np.shape(opacities)}")
         if not np.all(np.isfinite(opac)) or np.any(opac < 0):
             raise PlannerInputError("opacities", "must be finite and >= 0")
+        poses = None
+        if camera_poses is not None:
+            poses = np.asarray(camera_poses, np.float64)
+            if poses.ndim != 3 or poses.shape[1:] != (4, 4) or not np.all(np.isfinite(poses)):
+                raise PlannerInputError("camera_poses", f"must be finite (C, 4, 4) world_from_camera, got {poses.shape}")
+            if camera_xyz is None:
+                camera_xyz = poses[:, :3, 3]
+        if camera_fov_deg is not None:
+            fov = tuple(float(v) for v in camera_fov_deg)
+            if len(fov) != 2 or not all(0 < v < 180 for v in fov):
+                raise PlannerInputError("camera_fov_deg", f"must be (horizontal, vertical) in (0, 180), got {camera_fov_deg}")
         cams = None if camera_xyz is None else _as_points("camera_xyz", np.asarray(camera_xyz).reshape(-1, 3))
         first = None if first_camera_xyz is None else _as_vec3("first_camera_xyz", first_camera_xyz)
         if first is None and cams is not None and len(cams):
@@ -197,7 +215,8 @@ class Planner:
         grid3 = make_grid(lo, hi, config.resolution_m)
         occupied = opacity_sum(grid3, means, opac) >= config.occupancy_threshold
         if cams is not None and len(cams) and config.unobserved_blocked:
-            observed = cls._carve(grid3, occupied, cams, config)
+            observed = cls._carve(grid3, occupied, cams, config,
+                                  poses=poses if camera_fov_deg is not None else None, fov_deg=camera_fov_deg)
         else:
             observed = np.ones(grid3.shape, bool)
         floor = None
@@ -208,12 +227,20 @@ class Planner:
 
     @classmethod
     def from_map(cls, m, *, robot: RobotModel | None = None, config: PlannerConfig | None = None) -> "Planner":
-        """Build from an open map (mapstore.open_map): splat centres/opacities, keyframe and frame camera positions."""
+        """Build from an open map (mapstore.open_map): splat centres/opacities, keyframe and frame camera poses.
+
+        With `m.intrinsics` (fx, fy, width, height) each camera carves only inside its view frustum.
+        """
         splats = m.splats
         poses = _camera_poses_of(m)
-        cams = poses[:, :3, 3] if len(poses) else None
+        fov = None
+        intr = getattr(m, "intrinsics", None)
+        if intr is not None and all(hasattr(intr, a) for a in ("fx", "fy", "width", "height")):
+            fov = (float(np.degrees(2 * np.arctan(intr.width / (2.0 * intr.fx)))),
+                   float(np.degrees(2 * np.arctan(intr.height / (2.0 * intr.fy)))))
         return cls.from_points(np.asarray(splats.means), np.asarray(splats.opacities),
-                               first_camera_xyz=None if cams is None else cams[0], camera_xyz=cams,
+                               first_camera_xyz=poses[0, :3, 3] if len(poses) else None,
+                               camera_poses=poses if len(poses) else None, camera_fov_deg=fov,
                                robot=robot, config=config)
 
     def with_robot(self, robot: RobotModel) -> "Planner":
@@ -225,15 +252,34 @@ class Planner:
                        config=self.config, first_camera_xyz=self.first_camera_xyz, floor_z_m=floor)
 
     @staticmethod
-    def _carve(grid3: VoxelGrid, occupied: np.ndarray, cams: np.ndarray, config: PlannerConfig) -> np.ndarray:
+    def _carve(grid3: VoxelGrid, occupied: np.ndarray, cams: np.ndarray, config: PlannerConfig, *,
+               poses: np.ndarray | None = None, fov_deg: tuple[float, float] | None = None) -> np.ndarray:
+        chosen = np.arange(len(cams))
         if len(cams) > config.max_carve_cameras:
-            cams = cams[np.linspace(0, len(cams) - 1, config.max_carve_cameras).round().astype(int)]
+            # Farthest-point selection spreads the carving viewpoints over the trajectory.
+            chosen = [0]
+            d = np.linalg.norm(cams - cams[0], axis=1)
+            for _ in range(config.max_carve_cameras - 1):
+                chosen.append(int(np.argmax(d)))
+                d = np.minimum(d, np.linalg.norm(cams - cams[chosen[-1]], axis=1))
+            cams = cams[chosen]
         targets = grid3.centre_of(np.argwhere(occupied))
         if len(targets) > config.max_carve_targets:
             rng = np.random.default_rng(config.seed)
             targets = targets[rng.choice(len(targets), config.max_carve_targets, replace=False)]
         step = config.carve_step_m if config.carve_step_m is not None else 0.5 * config.resolution_m
-        return carve_observed(grid3, occupied, cams, targets, step_m=step)
+        if poses is None or fov_deg is None:
+            # Positions only: every direction counts as seen (a 360-degree sensor; over-carves what no camera faced).
+            return carve_observed(grid3, occupied, cams, targets, step_m=step)
+        tan_h, tan_v = (np.tan(np.radians(v) / 2.0) for v in fov_deg)
+        observed = np.zeros(grid3.shape, bool)
+        for pose in np.asarray(poses)[chosen]:
+            # Only targets inside this camera's frustum (optical frame: z forward, x right, y down).
+            pc = (targets - pose[:3, 3]) @ pose[:3, :3]
+            z = pc[:, 2]
+            seen = (z > 0.05) & (np.abs(pc[:, 0]) <= z * tan_h) & (np.abs(pc[:, 1]) <= z * tan_v)
+            observed |= carve_observed(grid3, occupied, pose[None, :3, 3], targets[seen], step_m=step)
+        return observed
 
     def _floor_from_grid(self) -> float:
         counts = self.occupied.sum(axis=(0, 1))
@@ -255,7 +301,9 @@ class Planner:
         else:
             z_lo = self.floor_z_m + robot.z_min_m
             z_hi = self.floor_z_m + robot.z_max_m
-            k_lo = int(np.floor((z_lo - g3.origin[2]) / g3.resolution_m))
+            # Bottom: the first layer whose centre is at or above z_lo (so the floor's own layer is not in the band
+            # even when a voxel is thicker than z_min_m); top: the layer holding z_hi (conservative).
+            k_lo = int(np.ceil((z_lo - g3.origin[2]) / g3.resolution_m - 0.5))
             k_hi = int(np.floor((z_hi - g3.origin[2]) / g3.resolution_m))
             nz = g3.shape[2]
             if k_hi < 0 or k_lo >= nz:
@@ -340,8 +388,12 @@ class Planner:
             return self._ompl
         from ompl import base as ob, geometric as og, util as ou
 
+        global _SEEDED
         ou.setLogLevel(ou.LOG_WARN)
-        ou.RNG.setSeed(int(self.config.seed) + 1)
+        if not _SEEDED:
+            # OMPL's seed is per process and only settable before its first random number.
+            ou.RNG.setSeed(int(self.config.seed) + 1)
+            _SEEDED = True
         dim = self.robot.dim
         space = ob.RealVectorStateSpace(dim)
         bounds = ob.RealVectorBounds(dim)
@@ -542,33 +594,51 @@ class Planner:
         o = self._ensure_ompl()
         if not o["built"]:
             self._build_roadmap(None)
+        # The time limit is the query's own budget; a first-query roadmap build counts in planning_ms only.
+        tq = time.perf_counter()
         ob, si, prm, pdef = o["ob"], o["si"], o["prm"], o["pdef"]
-        prm.clearQuery()
-        pdef.clearSolutionPaths()
-        pdef.clearStartStates()
-        pdef.clearGoal()
         st = si.allocState()
         for i, v in enumerate(s):
             st[i] = float(v)
-        goal = ob.GoalStates(si)
-        gstates = []
-        for gp in goals:
+        # One goal state per solve: PRM adds any further goal states from its solution-checking std::thread, which
+        # would call our Python validators without the GIL (solve() holds it) and deadlock. Try candidates in turn.
+        status = None
+        for n_try, gp in enumerate(goals):
+            remaining = time_limit_s - (time.perf_counter() - tq)
+            if n_try and remaining <= 0:
+                break
+            prm.clearQuery()
+            pdef.clearSolutionPaths()
+            pdef.clearStartStates()
+            pdef.clearGoal()
             gs = si.allocState()
             for i, v in enumerate(gp):
                 gs[i] = float(v)
-            goal.addState(gs)
-            gstates.append(gs)
-        pdef.addStartState(st)
-        pdef.setGoal(goal)
-        remaining = time_limit_s - (time.perf_counter() - t0)
-        status = prm.solve(ob.timedPlannerTerminationCondition(max(remaining, 1e-3)))
+            pdef.setStartAndGoalStates(st, gs)
+            # The first candidate gets most of the budget; later ones (rarely needed) what is left.
+            share = remaining if n_try or len(goals) == 1 else 0.7 * remaining
+            status = prm.solve(ob.timedPlannerTerminationCondition(max(share, 1e-3)))
+            if status == ob.PlannerStatus.EXACT_SOLUTION and pdef.hasExactSolution():
+                break
         if status != ob.PlannerStatus.EXACT_SOLUTION or not pdef.hasExactSolution():
+            if self.config.astar_fallback:
+                # The grid says start and goal are connected (same component), the roadmap just missed a narrow
+                # passage: answer with the grid A* path, shortcut on the same occupancy.
+                from ._astar import astar
+
+                a = tuple(self.grid.index_of(s[None])[0])
+                b = tuple(self.grid.index_of(goals[0][None])[0])
+                length, cells = astar(self.valid, a, b, return_path=True)
+                if np.isfinite(length) and len(cells) >= 1:
+                    states = np.concatenate([s[None], self.grid.centre_of(cells)])
+                    if self._states_free(states):
+                        return self._ok(self._shortcut(states), snapped, snap_m, t0, planner="A*")
             return self._fail(f"goal unreachable within time limit ({time_limit_s:.3g} s)", s, self.to_xyz(goals[0]),
                               t0, snapped, snap_m)
         path = pdef.getSolutionPath()
         raw = np.array([[p[i] for i in range(self.robot.dim)] for p in path.getStates()], np.float64)
         states = raw
-        budget = min(self.config.simplify_time_s, max(0.0, time_limit_s - (time.perf_counter() - t0)))
+        budget = min(self.config.simplify_time_s, max(0.0, time_limit_s - (time.perf_counter() - tq)))
         if budget > 0 and len(raw) > 2:
             o["og"].PathSimplifier(si).simplify(path, budget)
             simp = np.array([[p[i] for i in range(self.robot.dim)] for p in path.getStates()], np.float64)
@@ -577,12 +647,14 @@ class Planner:
         if not self._states_free(states):
             # OMPL's raw solution is built from edges our own validator accepted; reaching this means a bug.
             raise PlannerError("internal: the PRM solution failed the planner's own collision re-check")
-        states = self._shortcut(states)
+        return self._ok(self._shortcut(states), snapped, snap_m, t0)
+
+    def _ok(self, states: np.ndarray, snapped: bool, snap_m: float, t0: float, planner: str = "PRM") -> PlanResult:
         waypoints = self.to_xyz(states)
         length = float(np.linalg.norm(np.diff(waypoints, axis=0), axis=1).sum())
         return PlanResult(ok=True, waypoints=waypoints, length_m=length, start=waypoints[0].copy(),
                           goal=waypoints[-1].copy(), start_snapped=snapped, reason=None,
-                          planning_ms=(time.perf_counter() - t0) * 1e3, start_snap_m=snap_m)
+                          planning_ms=(time.perf_counter() - t0) * 1e3, planner=planner, start_snap_m=snap_m)
 
     def _states_free(self, states: np.ndarray) -> bool:
         if len(states) < 2 or not all(self._state_free(p) for p in states):

@@ -148,7 +148,7 @@ class QueryEngine:
     # -- info -------------------------------------------------------------------------------------------------
     def info(self) -> dict:
         m = self.map
-        return {"manifest": m.manifest,
+        return {"map_dir": str(m.path.resolve()), "manifest": m.manifest,
                 "objects": [{"id": o.id, "label": o.label, "bbox_min": np.asarray(o.bbox_min).tolist(),
                              "bbox_max": np.asarray(o.bbox_max).tolist(), "splat_count": int(o.splat_count)}
                             for o in m.objects],

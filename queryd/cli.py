@@ -127,7 +127,7 @@ def run_ask(args: argparse.Namespace) -> int:
             map_dir = args.map
             if map_dir is None:
                 info = client.info(answers[0].key.removesuffix("/query"))
-                map_dir = Path(next(iter(info.values()))["manifest"].get("path", "")) if info else None
+                map_dir = Path(next(iter(info.values())).get("map_dir", "")) if info else None
             if map_dir is None or not Path(map_dir).exists():
                 raise QuerydError("--png needs the map directory: pass --map MAP_DIR")
             draw_answer(Path(map_dir), answers[0].reply, args.png)

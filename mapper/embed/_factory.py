@@ -9,11 +9,12 @@ from ._protocol import TextEmbedder
 SPECS = ("minilm", "all-MiniLM-L6-v2", "clip-onnx:MODEL.onnx")
 
 
-def make_embedder(spec: str = "minilm", *, device: str = "cpu", tokenizer_path: str | Path | None = None
-                  ) -> TextEmbedder:
+def make_embedder(spec: str = "minilm", *, device: str = "cpu", tokenizer_path: str | Path | None = None,
+                  backend: str = "numpy") -> TextEmbedder:
     """spec: "minilm" (default; also its embedder name "all-MiniLM-L6-v2") or "clip-onnx:PATH" (a CLIP text
     encoder in ONNX; its tokenizer is `tokenizer_path` or tokenizer.json next to the model). An embedder's `name` is
-    a valid spec again, so a map's stored embedder name recreates the embedder that built it.
+    a valid spec again, so a map's stored embedder name recreates the embedder that built it. backend: the MiniLM
+    backend ("numpy", fast to load, or "sentence-transformers", which runs on `device`).
     """
     if not isinstance(spec, str) or not spec.strip():
         raise ModelConfigError("embedder", f"empty embedder spec; expected one of {list(SPECS)}")
@@ -23,7 +24,7 @@ def make_embedder(spec: str = "minilm", *, device: str = "cpu", tokenizer_path: 
 
         if tokenizer_path is not None:
             raise ModelConfigError("embedder", "tokenizer_path is only for clip-onnx embedders")
-        return MiniLMEmbedder(device=device)
+        return MiniLMEmbedder(device=device, backend=backend)
     if spec.startswith("clip-onnx:"):
         path = spec[len("clip-onnx:"):].strip()
         if not path:

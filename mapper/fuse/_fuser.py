@@ -12,7 +12,7 @@ from scipy.spatial import cKDTree
 
 from . import _geometry as geo
 from ._types import FuseConfig, FusedObject, FusedObservation, FuseInputError, FusionResult, SplatVotes
-from ._votes import IGNORE, VoteAccumulator, VoteImage, decide, downsample, project_keyframe, vote_stride
+from ._votes import IGNORE, VoteAccumulator, VoteImage, as_columns, decide, downsample, project_keyframe, vote_stride
 
 _MAX_CANDIDATES = IGNORE - 1  # candidate ids live in uint16 label images, IGNORE is reserved
 
@@ -93,6 +93,7 @@ class ObjectFuser:
         self._candidates: list[_Candidate] = []          # index cid - 1
         self._observations: list[tuple[int, int, np.ndarray, int]] = []
         self._images: list[VoteImage] = []
+        self._image_of: dict[int, VoteImage] = {}
         self._keyframe_ids: set[int] = set()
         self._embeddings: dict[str, np.ndarray] = {}
         self._stride = vote_stride(int(intrinsics.width), config.vote_max_width_px)
@@ -117,7 +118,6 @@ class ObjectFuser:
         depth_m: (H, W) float32 metres, 0 = invalid. world_from_camera: (4, 4) camera pose.
         Returns the candidate id each detection was fused into (0 when it had no usable 3D points).
         """
-        cfg = self.config
         if isinstance(keyframe_id, bool) or not isinstance(keyframe_id, (int, np.integer)):
             raise FuseInputError("keyframe_id", f"must be an int, got {keyframe_id!r}")
         keyframe_id = int(keyframe_id)
@@ -134,12 +134,14 @@ class ObjectFuser:
         r = pose[:3, :3]
         if not np.allclose(r.T @ r, np.eye(3), atol=1e-4):
             raise FuseInputError(f"keyframe {keyframe_id} world_from_camera", "rotation block is not orthonormal")
-        self._keyframe_ids.add(keyframe_id)
-
+        detections = list(detections)
+        # Validates every detection before any state changes, so a bad keyframe leaves the fuser as it was.
         geoms = [self._detection_geometry(keyframe_id, i, d, depth, pose) for i, d in enumerate(detections)]
         assigned = self._associate(geoms, keyframe_id)
 
         self._images.append(self._vote_image(keyframe_id, pose, depth, detections, geoms, assigned))
+        self._image_of[keyframe_id] = self._images[-1]
+        self._keyframe_ids.add(keyframe_id)
         self.stats["keyframes"] += 1
         return assigned
 
@@ -206,7 +208,8 @@ class ObjectFuser:
             return g
         pts = geo.backproject_pixels(v, u, depth, self.intrinsics, pose)
         z = depth[v, u].astype(np.float64)
-        keep_pts = geo.remove_statistical_outliers(pts, k=cfg.outlier_neighbors, std_ratio=cfg.outlier_std_ratio)
+        keep_pts = geo.remove_statistical_outliers(pts, k=cfg.outlier_neighbors, std_ratio=cfg.outlier_std_ratio,
+                                                   min_distance_m=cfg.outlier_min_distance_m)
         pts, z = pts[keep_pts], z[keep_pts]
         keep_pts = geo.keep_main_components(pts, cfg.voxel_m, cfg.component_min_share)
         pts, z = pts[keep_pts], z[keep_pts]
@@ -313,35 +316,75 @@ class ObjectFuser:
 
     # ------------------------------------------------------------------ finalize
     def _merge_duplicates(self) -> dict[int, "_Group"]:
-        """Union same-label candidates that overlap strongly; returns root cid -> merged group."""
+        """Union same-label candidates that are one object; returns root cid -> merged group (root = smallest cid).
+
+        Passes repeat until nothing merges (a merge grows a group, which can make it meet another). Pairs found
+        distinct are cached by their member sets, so each pair is tested once per composition.
+        """
         cfg = self.config
         groups = {c.cid: _Group.of(c) for c in self._candidates}
+        margin = max(cfg.voxel_m, cfg.merge_gap_m)
+        distinct: set = set()
         changed = True
-        while changed:
+        while changed and len(groups) > 1:
             changed = False
             roots = sorted(groups)
+            lo = np.stack([groups[r].bbox_min for r in roots]) - margin
+            hi = np.stack([groups[r].bbox_max for r in roots]) + margin
+            alive = np.ones(len(roots), bool)
             for i, a in enumerate(roots):
-                if a not in groups:
+                if not alive[i]:
                     continue
-                for b in roots[i + 1:]:
-                    if b not in groups or a not in groups:
+                near = np.nonzero(alive & np.all(lo <= hi[i], axis=1) & np.all(lo[i] <= hi, axis=1))[0]
+                for j in near[near > i]:
+                    if not alive[j]:
                         continue
-                    ga, gb = groups[a], groups[b]
-                    if not geo.boxes_touch(ga.bbox_min, ga.bbox_max, gb.bbox_min, gb.bbox_max, cfg.voxel_m):
+                    ga, gb = groups[a], groups[roots[j]]
+                    key = (tuple(ga.members), tuple(gb.members))
+                    if key in distinct:
                         continue
-                    if not self._labels_compatible(ga.label, gb.label):
-                        continue
-                    shared = len(ga.keyframes & gb.keyframes)
-                    if shared > cfg.merge_max_codetected_share * min(len(ga.keyframes), len(gb.keyframes)):
-                        continue
-                    ov = geo.overlap_smaller(ga.voxels, gb.voxels)
-                    box = geo.box_overlap_smaller(ga.bbox_min, ga.bbox_max, gb.bbox_min, gb.bbox_max, cfg.voxel_m / 2)
-                    if ov >= cfg.merge_overlap or box >= cfg.merge_box_overlap:
+                    if self._same_object(ga, gb):
                         groups[a] = ga.merged(gb, cfg)
-                        del groups[b]
+                        del groups[roots[j]]
+                        alive[j] = False
                         changed = True
                         self.stats["merges"] += 1
+                    else:
+                        distinct.add(key)
         return groups
+
+    def _same_object(self, ga: "_Group", gb: "_Group") -> bool:
+        cfg = self.config
+        if not self._labels_compatible(ga.label, gb.label):
+            return False
+        # Detected side by side in the same keyframes: two objects, however close (two chairs at a table).
+        shared = len(ga.keyframes & gb.keyframes)
+        if shared > cfg.merge_max_codetected_share * min(len(ga.keyframes), len(gb.keyframes)):
+            return False
+        if geo.overlap_smaller(ga.voxels, gb.voxels) >= cfg.merge_overlap:
+            return True
+        if geo.box_overlap_smaller(ga.bbox_min, ga.bbox_max, gb.bbox_min, gb.bbox_max, cfg.voxel_m / 2) >= cfg.merge_box_overlap:
+            return True
+        if cfg.merge_mask_support > 0:
+            # Parts seen in different keyframes (a desk's two ends): merge when the keyframes that detected one
+            # part painted the other part's visible points with the same mask.
+            return max(self._mask_support(ga, gb), self._mask_support(gb, ga)) >= cfg.merge_mask_support
+        return False
+
+    def _mask_support(self, ga: "_Group", gb: "_Group", max_points: int = 1500, min_visible: int = 30) -> float:
+        """Share of gb's fused points, visible in the keyframes that detected ga, that land on ga's mask there."""
+        cfg = self.config
+        pts = gb.centroids()
+        if len(pts) > max_points:
+            pts = pts[:: int(np.ceil(len(pts) / max_points))]
+        members = np.asarray(ga.members, np.int64)
+        on = seen = 0
+        for kf in sorted(ga.keyframes):
+            vi = self._image_of[kf]
+            _, labs = project_keyframe(pts, vi, self.intrinsics, cfg.depth_tolerance_abs_m, cfg.depth_tolerance_rel)
+            seen += len(labs)
+            on += int(np.isin(labs, members).sum())
+        return on / seen if seen >= min_visible else 0.0
 
     def finalize(self, splat_means: np.ndarray, *, splat_keyframe_visibility=None, progress: bool = False) -> FusionResult:
         """Close fusion: merge duplicates, prune, vote Gaussian ids and compute boxes.
@@ -359,7 +402,10 @@ class ObjectFuser:
         n = len(means)
         vis_lookup = self._visibility_lookup(splat_keyframe_visibility, n)
 
+        for key in ("merges", "dropped_tiny", "dropped_one_off", "splats_votes_withdrawn"):
+            self.stats[key] = 0   # finalize may run more than once (e.g. with other Gaussians); count this run
         groups = self._merge_duplicates()
+        image_px = int(self.intrinsics.width) * int(self.intrinsics.height)
         kept = []
         for root in sorted(groups):
             gr = groups[root]
@@ -367,7 +413,8 @@ class ObjectFuser:
             if cells < cfg.min_object_cells:
                 self.stats["dropped_tiny"] += 1
                 continue
-            if len(gr.keyframes) < cfg.min_keyframes and gr.max_pixels < cfg.one_off_min_pixels and cells < cfg.one_off_min_cells:
+            large = (gr.max_pixels >= cfg.one_off_min_image_fraction * image_px) or cells >= cfg.one_off_min_cells
+            if len(gr.keyframes) < cfg.min_keyframes and not large:
                 self.stats["dropped_one_off"] += 1
                 continue
             kept.append(gr)
@@ -385,9 +432,11 @@ class ObjectFuser:
             from tqdm import tqdm
 
             it = tqdm(images, desc="fuse: voting", unit="kf", leave=False)
+        columns = as_columns(means)
         for k, vi in enumerate(it):
             vis = vis_lookup(k, vi.keyframe_id)
-            idx, cands = project_keyframe(means, vi, self.intrinsics, cfg.depth_tolerance_abs_m, cfg.depth_tolerance_rel, vis)
+            idx, cands = project_keyframe(means, vi, self.intrinsics, cfg.depth_tolerance_abs_m, cfg.depth_tolerance_rel,
+                                          vis, columns=columns)
             obj = cand_to_obj[cands]
             acc.add(idx, obj)
             background[idx[obj == 0]] += 1
@@ -444,15 +493,17 @@ class ObjectFuser:
                             votes=votes, stats=stats)
 
     def _object_box(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Outlier-robust AABB: drop isolated points (< box_min_neighbors others within box_support_radius_m),
-        then the [p, 100 - p] percentile box.
+        """Outlier-robust AABB of (n, 3) points, world metres.
 
+        The points are thinned to one per surface_voxel_m cell (so dense and sparse parts weigh by area, and the
+        cost is bounded by surface area, not Gaussian count); cells with fewer than box_min_neighbors other cells
+        within box_support_radius_m are dropped as isolated strays; then the [p, 100 - p] percentile box.
         A neighbour count, not statistical outlier removal: SOR also strips the sparse points of surfaces seen at
-        grazing angles, which are real extent; isolated stray votes are what must go.
+        grazing angles, which are real extent.
         """
         cfg = self.config
-        if len(points) > 50_000:  # a regular subsample keeps big objects cheap; the box barely moves
-            points = points[:: int(np.ceil(len(points) / 50_000))]
+        _, first = np.unique(geo.pack(geo.cell_coords(points, cfg.surface_voxel_m)), return_index=True)
+        points = points[np.sort(first)]
         if cfg.box_min_neighbors > 0 and len(points) > cfg.box_min_neighbors:
             n = cKDTree(points).query_ball_point(points, r=cfg.box_support_radius_m, return_length=True)
             keep = n > cfg.box_min_neighbors   # the count includes the point itself

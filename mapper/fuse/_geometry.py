@@ -200,30 +200,39 @@ def subsample_pixels(keep: np.ndarray, max_points: int) -> tuple[np.ndarray, np.
     return v, u
 
 
-def remove_statistical_outliers(points: np.ndarray, *, k: int, std_ratio: float) -> np.ndarray:
-    """(N,) bool keep-mask: mean distance to the k nearest neighbours within mean + std_ratio * std."""
+def remove_statistical_outliers(points: np.ndarray, *, k: int, std_ratio: float, min_distance_m: float = 0.0) -> np.ndarray:
+    """(N,) bool keep-mask: mean distance to the k nearest neighbours within max(mean + std_ratio * std, floor).
+
+    The floor (min_distance_m) keeps sparse but real structure (a lamp pole is a line of points, whose
+    neighbour distances are larger than a patch's) unless it is really far from everything else.
+    """
     n = len(points)
     if k <= 0 or n <= k + 1:
         return np.ones(n, bool)
     dist, _ = cKDTree(points).query(points, k=k + 1)
     mean_d = dist[:, 1:].mean(axis=1)
     mu, sd = mean_d.mean(), mean_d.std()
-    return mean_d <= mu + std_ratio * sd + 1e-9
+    return mean_d <= max(mu + std_ratio * sd, min_distance_m) + 1e-9
 
 
 def keep_main_components(points: np.ndarray, cell_m: float, min_share: float, max_cells: int = 8_000_000) -> np.ndarray:
-    """(N,) bool keep-mask: points in 26-connected voxel components with >= min_share of the largest's points."""
+    """(N,) bool keep-mask: points in voxel components (26-connected, one-cell gaps bridged) with >= min_share of
+    the largest component's points."""
     n = len(points)
     if n == 0 or min_share <= 0:
         return np.ones(n, bool)
     ijk = cell_coords(points, cell_m)
     lo = ijk.min(axis=0)
     shape = ijk.max(axis=0) - lo + 1
-    if np.prod(shape.astype(np.float64)) > max_cells:
+    if np.prod(shape.astype(np.float64) + 2) > max_cells:
         return np.ones(n, bool)
     rel = ijk - lo
-    grid = np.zeros(tuple(shape), bool)
+    grid = np.zeros(tuple(shape + 2), bool)
+    rel = rel + 1
     grid[rel[:, 0], rel[:, 1], rel[:, 2]] = True
+    # Dilating by one cell bridges one-cell gaps: thin structures whose depth has holes (lamp poles, legs)
+    # stay one component; background the mask bled onto is usually much farther away.
+    grid = ndimage.binary_dilation(grid, structure=np.ones((3, 3, 3), bool))
     labels, count = ndimage.label(grid, structure=np.ones((3, 3, 3), bool))
     if count <= 1:
         return np.ones(n, bool)

@@ -31,8 +31,8 @@ class FuseConfig:
         abs + rel * depth sits on a depth discontinuity (flying pixels) and is not back-projected.
       min_depth_m / max_depth_m: depth range trusted.
       max_points_per_detection: the eroded mask is subsampled on a regular pixel grid down to about this many points.
-      outlier_neighbors / outlier_std_ratio: statistical outlier removal (mean distance to k neighbours above
-        mean + ratio * std is dropped).
+      outlier_neighbors / outlier_std_ratio / outlier_min_distance_m: statistical outlier removal (a mean distance
+        to the k neighbours above max(mean + ratio * std, outlier_min_distance_m) is dropped).
       component_min_share: after voxelising, 26-connected voxel components holding less than this share of the
         largest one are dropped (background the mask bled onto).
       min_detection_points: detections with fewer surviving points are ignored for geometry (still observed? no).
@@ -45,8 +45,11 @@ class FuseConfig:
       label_similarity_min: cosine similarity of label embeddings counted as the same label (embedder given).
     End merge: same-label objects with voxel overlap >= merge_overlap or box overlap >= merge_box_overlap merge,
       unless they were detected separately in the same keyframe more than merge_max_codetected_share of the time.
+      Parts with boxes within merge_gap_m also merge when >= merge_mask_support of one part's fused points,
+      where visible in the keyframes that detected the other part, fell on that part's mask (0 disables).
     Pruning: objects with fewer than min_object_cells surface cells are dropped; objects detected in fewer than
-      min_keyframes keyframes are dropped unless large (>= one_off_min_pixels in a mask or >= one_off_min_cells).
+      min_keyframes keyframes are dropped unless large (a mask covering >= one_off_min_image_fraction of the image,
+      or >= one_off_min_cells surface cells).
     Per-Gaussian votes:
       vote_max_width_px: the compact per-keyframe label/depth images are stored at most this wide (integer stride).
       depth_tolerance_abs_m / depth_tolerance_rel: a Gaussian at camera depth z votes in a keyframe only when
@@ -72,6 +75,7 @@ class FuseConfig:
     max_points_per_detection: int = 3000
     outlier_neighbors: int = 8
     outlier_std_ratio: float = 2.5
+    outlier_min_distance_m: float = 0.1
     component_min_share: float = 0.2
     min_detection_points: int = 12
 
@@ -86,10 +90,12 @@ class FuseConfig:
     merge_overlap: float = 0.5
     merge_box_overlap: float = 0.6
     merge_max_codetected_share: float = 0.2
+    merge_gap_m: float = 0.1
+    merge_mask_support: float = 0.5
 
     min_object_cells: int = 8
     min_keyframes: int = 2
-    one_off_min_pixels: int = 2000
+    one_off_min_image_fraction: float = 0.05
     one_off_min_cells: int = 400
 
     vote_max_width_px: int = 240
@@ -116,7 +122,8 @@ class FuseConfig:
         for name in ("voxel_m", "surface_voxel_m", "max_points_per_detection", "vote_max_width_px"):
             if getattr(self, name) <= 0:
                 raise FuseInputError(f"FuseConfig.{name}", f"must be > 0, got {getattr(self, name)!r}")
-        for name in ("min_vote_share", "background_share", "component_min_share", "merge_max_codetected_share"):
+        for name in ("min_vote_share", "background_share", "component_min_share", "merge_max_codetected_share",
+                     "one_off_min_image_fraction"):
             if getattr(self, name) > 1:
                 raise FuseInputError(f"FuseConfig.{name}", f"is a share and must be <= 1, got {getattr(self, name)!r}")
         if self.box_percentile >= 50:

@@ -49,36 +49,46 @@ def downsample(img: np.ndarray, stride: int) -> np.ndarray:
     return np.ascontiguousarray(img[o::stride, o::stride][:hl, :wl])
 
 
+def as_columns(means_world: np.ndarray) -> np.ndarray:
+    """(N, 3) -> contiguous (3, N) float64: per-axis rows make the per-keyframe transform three fused mul-adds
+    (numpy's (N, 3) @ (3, 3) matmul is ~30x slower than this for large N)."""
+    return np.ascontiguousarray(np.asarray(means_world, dtype=np.float64).T)
+
+
 def project_keyframe(means_world: np.ndarray, vi: VoteImage, intrinsics, tol_abs_m: float, tol_rel: float,
-                     visibility: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                     visibility: np.ndarray | None = None, *, columns: np.ndarray | None = None
+                     ) -> tuple[np.ndarray, np.ndarray]:
     """Gaussians visible in one keyframe and the candidate label they land on.
 
-    means_world: (N, 3). Returns (indices (n,) int64 of visible Gaussians, labels (n,) int64 candidate ids, 0 = none).
+    means_world: (N, 3) (or pass columns=as_columns(means_world), reused across keyframes).
+    Returns (indices (n,) int64 of visible Gaussians, labels (n,) int64 candidate ids, 0 = none).
     Visible: inside the image, z > NEAR_M, valid depth at the pixel and |z - depth| < max(tol_abs, tol_rel * depth)
     (when `visibility` ((N,) bool from the renderer) is given it replaces the depth test), and the pixel is not IGNORE.
     """
+    c = as_columns(means_world) if columns is None else columns
     r = vi.camera_from_world[:3, :3]
     t = vi.camera_from_world[:3, 3]
-    cam = means_world @ r.T + t
-    z = cam[:, 2]
+    x0, x1, x2 = c[0], c[1], c[2]
+    z = r[2, 0] * x0 + r[2, 1] * x1 + r[2, 2] * x2 + t[2]
+    idx = np.nonzero(z > NEAR_M)[0]
+    if len(idx) < len(z):
+        z, x0, x1, x2 = z[idx], x0[idx], x1[idx], x2[idx]
+    x = r[0, 0] * x0 + r[0, 1] * x1 + r[0, 2] * x2 + t[0]
+    y = r[1, 0] * x0 + r[1, 1] * x1 + r[1, 2] * x2 + t[1]
     s = vi.stride
     h, w = vi.labels.shape
-    front = z > NEAR_M
-    idx = np.nonzero(front)[0]
-    cz = z[idx]
-    u = intrinsics.fx * cam[idx, 0] / cz + intrinsics.cx
-    v = intrinsics.fy * cam[idx, 1] / cz + intrinsics.cy
-    ul = np.floor((u + 0.5) / s)
-    vl = np.floor((v + 0.5) / s)
-    inside = (ul >= 0) & (ul < w) & (vl >= 0) & (vl < h)
-    idx, cz, ul, vl = idx[inside], cz[inside], ul[inside].astype(np.int64), vl[inside].astype(np.int64)
+    ul = np.floor((intrinsics.fx * x / z + intrinsics.cx + 0.5) / s)
+    vl = np.floor((intrinsics.fy * y / z + intrinsics.cy + 0.5) / s)
+    inside = np.nonzero((ul >= 0) & (ul < w) & (vl >= 0) & (vl < h))[0]
+    idx, z = idx[inside], z[inside]
+    flat = vl[inside].astype(np.int64) * w + ul[inside].astype(np.int64)
     if visibility is not None:
         ok = visibility[idx]
     else:
-        d = vi.depth_m[vl, ul].astype(np.float64)
-        ok = (d > 0) & (np.abs(cz - d) < np.maximum(tol_abs_m, tol_rel * d))
-    idx, ul, vl = idx[ok], ul[ok], vl[ok]
-    lab = vi.labels[vl, ul]
+        d = vi.depth_m.reshape(-1)[flat].astype(np.float64)
+        ok = (d > 0) & (np.abs(z - d) < np.maximum(tol_abs_m, tol_rel * d))
+    idx, flat = idx[ok], flat[ok]
+    lab = vi.labels.reshape(-1)[flat]
     sure = lab != IGNORE
     return idx[sure], lab[sure].astype(np.int64)
 

@@ -23,7 +23,8 @@ def run_import(args) -> int:
     fn = {"tum": import_tum, "replica": import_replica}[args.format]
     res = fn(args.src_dir, args.out)
     summary = {"out": str(res.out), "frames": res.frame_count, "posed_frames": res.posed_frame_count,
-               "skipped": res.skipped, "intrinsics": res.intrinsics.to_dict(), "intrinsics_source": res.intrinsics_source}
+               "skipped": res.skipped, "intrinsics": res.intrinsics.to_dict(),
+               "intrinsics_source": res.intrinsics_source}
     if getattr(args, "json", False):
         print(json.dumps(summary))
     else:

@@ -42,8 +42,8 @@ def replica_intrinsics(src_dir) -> tuple[Intrinsics, float, str]:
                               width=int(cam["w"]), height=int(cam["h"]))
             scale = float(cam.get("scale", REPLICA_DEPTH_SCALE))
         except (json.JSONDecodeError, KeyError, TypeError, ValueError) as exc:
-            raise DatasetError(path, f'expected {{"camera": {{"w", "h", "fx", "fy", "cx", "cy", "scale"}}}} ({exc!r})') \
-                from None
+            raise DatasetError(
+                path, f'expected {{"camera": {{"w", "h", "fx", "fy", "cx", "cy", "scale"}}}} ({exc!r})') from None
         if intr.fx <= 0 or intr.fy <= 0 or intr.width <= 0 or intr.height <= 0 or scale <= 0:
             raise DatasetError(path, "camera values must be positive")
         return intr, scale, str(path.name if path.parent == src else f"../{path.name}")

@@ -11,7 +11,6 @@ import bisect
 import json
 import logging
 import math
-import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,8 +23,9 @@ from mapstore import Intrinsics
 
 from . import _msgdefs as md
 from ._errors import (BadMessageError, BadOptionError, CorruptLogError, ImageSizeMismatchError, IngestError,
-                      LogDamageWarning, MissingTopicError, NoPairedFramesError, UnsupportedEncodingError, WrongTopicTypeError)
-from ._images import (COLOR_ENCODINGS, COMPRESSED_FORMATS, DEPTH_ENCODINGS, INSTANCE_ENCODINGS, CdrError,
+                      LogDamageWarning, LogNotFoundError, MissingTopicError, NoPairedFramesError,
+                      UnsupportedEncodingError, WrongTopicTypeError)
+from ._images import (COLOR_ENCODINGS, COMPRESSED_FORMATS, DEPTH_ENCODINGS, INSTANCE_ENCODINGS,
                       compressed_kind, compressed_size, decode_color, decode_depth, decode_instances, parse_compressed,
                       parse_image, parse_tf_message)
 from ._pairing import pair_nearest
@@ -74,7 +74,7 @@ class LogReader:
     """
 
     def __init__(self, path, *, topics: Topics = Topics()) -> None:
-        self.path = Path(path)
+        self.path = _resolve_log_path(Path(path))
         self.topics = topics
         check_magic(self.path)
         self.damage: Damage | None = None
@@ -529,6 +529,18 @@ class LogReader:
         return Frame(index=slot, stamp_ns=stamp, rgb=parts["rgb"], depth_m=parts["depth"],
                      world_from_camera=None if pose is None else pose.copy(),
                      instances=parts.get("inst"), labels=self.labels_at(stamp))
+
+
+def _resolve_log_path(path: Path) -> Path:
+    """A file, or a `ros2 bag record -s mcap` folder holding one .mcap file (split bags are not supported)."""
+    if path.is_dir():
+        logs = sorted(path.glob("*.mcap"))
+        if len(logs) == 1:
+            return logs[0]
+        if not logs:
+            raise LogNotFoundError(f"{path}/*.mcap")
+        raise BadOptionError("log folder", str(path), f"holds {len(logs)} .mcap files (a split bag); pass one file")
+    return path
 
 
 class _NoFrames(Exception):

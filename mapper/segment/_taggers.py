@@ -69,6 +69,7 @@ _LIST_KEYS = ("objects", "labels", "items", "tags", "classes", "object_labels", 
               "results")
 _NAME_KEYS = ("label", "name", "object", "class", "category", "tag")
 _FENCE = re.compile(r"```[a-zA-Z0-9_-]*\s*\n?(.*?)```", re.S)
+_MAX_PLAIN_WORDS = 4
 _BULLET = re.compile(r"^\s*(?:[-*+\u2022]|\d+[.)]|\(\d+\))\s*")
 
 
@@ -118,13 +119,19 @@ def _split_plain(text: str) -> list[str]:
         line = line.strip()
         if not line or line.endswith(":"):
             continue
+        if ":" in line:                       # "Objects I see: chair, table" -> the part after the colon
+            line = line.rsplit(":", 1)[1]
         line = _BULLET.sub("", line)
         parts = re.split(r"[,;]", line)
         if len(parts) > 1:
             # "a chair, a table and a lamp": the last item carries the conjunction.
             last = re.split(r"\s+(?:and|&)\s+", parts[-1])
             parts = parts[:-1] + last
-        items.extend(p for p in parts if p.strip())
+        parts = [p for p in parts if p.strip()]
+        # A line with a long clause is prose ("I'm sorry, I cannot see any objects."), not a list.
+        if any(len(p.split()) > _MAX_PLAIN_WORDS for p in parts):
+            continue
+        items.extend(parts)
     return items
 
 
@@ -145,4 +152,4 @@ def parse_labels(text: str, *, max_labels: int | None = None) -> list[str]:
         if got is not None:
             return clean_labels(got, max_labels=max_labels)
     body = sources[0] if len(sources) > 1 else text
-    return clean_labels(_split_plain(body), max_words=4, max_labels=max_labels)
+    return clean_labels(_split_plain(body), max_words=_MAX_PLAIN_WORDS, max_labels=max_labels)

@@ -2,7 +2,10 @@
 
 Rooms are composed of open3d primitive meshes (one instance id per object, 0 for floor/walls/ceiling), ray cast
 on the CPU with `open3d.t.geometry.RaycastingScene`, coloured with view-consistent procedural textures and
-Lambertian light, along a smooth hand-held loop. `simulate_log` writes every contract topic through
+Lambertian light, along a smooth hand-held loop.
+
+Instance ids: objects are 1..N (per scene, in `Scene.objects` order); floor, walls and ceiling are 0 ("none"),
+so they carry no label and are not in the ground truth. World frame: z-up metres, origin at a floor corner. `simulate_log` writes every contract topic through
 `mapper.ingest.LogWriter`.
 """
 from ._errors import SimulateOptionError, UnknownSceneError

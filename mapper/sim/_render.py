@@ -139,9 +139,9 @@ def _kind_salt(kind: str) -> int:
     return sum((i + 1) * ord(ch) for i, ch in enumerate(kind))
 
 
-def kinect_noise(depth_m: np.ndarray, normals: np.ndarray, rays_cos: np.ndarray, rng: np.random.Generator
-                 ) -> np.ndarray:
-    """Kinect-like corruption of a clean depth image (H, W) float32 metres.
+def kinect_noise(depth_m: np.ndarray, view_cos: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Kinect-like corruption of a clean depth image (H, W) float32 metres; view_cos (H, W): cosine between
+    each pixel's ray and the surface normal.
 
     Axial Gaussian noise sigma = 0.0012 + 0.0019 (z - 0.4)^2 m; disparity quantisation (1/8 px at a 0.075 m x
     fx=580 px baseline-focal product); dropouts at depth discontinuities (50 %), at grazing angles (cos < 0.15)
@@ -160,7 +160,7 @@ def kinect_noise(depth_m: np.ndarray, normals: np.ndarray, rays_cos: np.ndarray,
     jump = np.zeros_like(z, dtype=bool)
     for dy, dx in ((0, 1), (2, 1), (1, 0), (1, 2)):
         jump |= np.abs(pad[dy:dy + z.shape[0], dx:dx + z.shape[1]] - z) > 0.06 * z
-    drop = (jump & (rng.random(z.shape) < 0.5)) | (np.abs(rays_cos) < 0.15)
+    drop = (jump & (rng.random(z.shape) < 0.5)) | (np.abs(view_cos) < 0.15)
     seeds = rng.random(z.shape) < 0.005
     holes = seeds.copy()
     holes[1:, :] |= seeds[:-1, :]
@@ -192,6 +192,6 @@ def render_frames(scene: Scene, *, frames: int = 300, width: int = 160, height: 
             view = hits.points - pose[:3, 3]
             view /= np.maximum(np.linalg.norm(view, axis=-1, keepdims=True), 1e-12)
             cos = -np.sum(view * hits.normals, axis=-1)
-            depth = kinect_noise(depth, hits.normals, cos, np.random.default_rng([int(seed) & 0xFFFFFFFF, k, 7]))
+            depth = kinect_noise(depth, cos, np.random.default_rng([int(seed) & 0xFFFFFFFF, k, 7]))
         yield SimFrame(index=k, stamp_ns=int(stamps[k]), rgb=rgb, depth_m=depth, instances=hits.instances,
                        world_from_camera=pose.copy(), labels=labels)

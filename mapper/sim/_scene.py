@@ -106,7 +106,7 @@ class Scene:
         return {o.id: o.label for o in self.objects}
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GroundTruthBox:
     """An object's axis-aligned world box: `min`, `max` (3,) float64 metres, map frame."""
 
@@ -114,6 +114,11 @@ class GroundTruthBox:
     label: str
     min: np.ndarray
     max: np.ndarray
+
+    def to_dict(self) -> dict:
+        """The contract's /groundtruth/objects entry."""
+        return {"id": int(self.id), "label": str(self.label),
+                "min": [float(v) for v in self.min], "max": [float(v) for v in self.max]}
 
 
 # ---------------------------------------------------------------------------------------------- geometry

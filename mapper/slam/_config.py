@@ -49,7 +49,7 @@ class MappingConfig:
     iterations: int = 30             # Adam steps per mapping round
     window_size: int = 8             # frames per round: the current one + best-overlap keyframes
     overlap_samples: int = 1600      # back-projected current-depth points used to score keyframe overlap
-    lr_means: float = 0.0001         # metres per step
+    lr_means: float = 0.001          # metres per step
     lr_colors: float = 0.0025
     lr_opacity_logits: float = 0.05
     lr_log_scales: float = 0.001
@@ -74,7 +74,7 @@ class PruneConfig:
 
 @dataclass(frozen=True)
 class KeyframeConfig:
-    every_n_frames: int = 5          # every n-th processed frame (and the first and last) is a keyframe
+    every_n_frames: int = 5          # every n-th processed frame (the first included) is a keyframe
     cache_in_memory: int = 16        # keyframe images held in RAM; older ones spill to a temporary directory
 
 

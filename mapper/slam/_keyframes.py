@@ -8,7 +8,7 @@ from __future__ import annotations
 import shutil
 import tempfile
 from collections import OrderedDict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +25,8 @@ class KeyframeData:
     world_from_camera: np.ndarray
     rgb: np.ndarray
     depth_m: np.ndarray
+    instances: np.ndarray | None = None   # (H, W) uint16 simulator ids, kept for segmentation at the end
+    labels: dict = field(default_factory=dict)
 
 
 class KeyframeStore:
@@ -36,15 +38,17 @@ class KeyframeStore:
         self._cache: OrderedDict[int, KeyframeData] = OrderedDict()
         self._dir: Path | None = None
         self._spilled: set[int] = set()
+        self._labels: dict[int, dict] = {}
 
     def __len__(self) -> int:
         return len(self.poses)
 
     def add(self, *, frame_index: int, stamp_ns: int, world_from_camera: np.ndarray, rgb: np.ndarray,
-            depth_m: np.ndarray) -> KeyframeData:
+            depth_m: np.ndarray, instances: np.ndarray | None = None, labels=None) -> KeyframeData:
         kf = KeyframeData(len(self.poses), int(frame_index), int(stamp_ns),
                           np.asarray(world_from_camera, np.float64).copy(), np.ascontiguousarray(rgb),
-                          np.ascontiguousarray(depth_m, dtype=np.float32))
+                          np.ascontiguousarray(depth_m, dtype=np.float32),
+                          None if instances is None else np.ascontiguousarray(instances), dict(labels or {}))
         self.poses.append(kf.world_from_camera)
         self.frame_indices.append(kf.frame_index)
         self.stamps_ns.append(kf.stamp_ns)
@@ -59,7 +63,9 @@ class KeyframeStore:
             if slot not in self._spilled:
                 if self._dir is None:
                     self._dir = Path(tempfile.mkdtemp(prefix="goslam-keyframes-"))
-                np.savez(self._dir / f"{slot:06d}.npz", rgb=old.rgb, depth_m=old.depth_m)
+                extra = {} if old.instances is None else {"instances": old.instances}
+                np.savez(self._dir / f"{slot:06d}.npz", rgb=old.rgb, depth_m=old.depth_m, **extra)
+                self._labels[slot] = old.labels
                 self._spilled.add(slot)
 
     def get(self, slot: int) -> KeyframeData:
@@ -68,7 +74,8 @@ class KeyframeStore:
             return self._cache[slot]
         with np.load(self._dir / f"{slot:06d}.npz") as z:
             kf = KeyframeData(slot, self.frame_indices[slot], self.stamps_ns[slot], self.poses[slot],
-                              z["rgb"], z["depth_m"])
+                              z["rgb"], z["depth_m"], z["instances"] if "instances" in z.files else None,
+                              self._labels.get(slot, {}))
         self._put(kf)
         return kf
 

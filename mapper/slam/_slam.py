@@ -76,10 +76,12 @@ class SplatSlam:
         return View(t_rgb, t_depth, self._t(invert_pose(world_from_camera)))
 
     def process(self, *, index: int, stamp_ns: int, rgb: np.ndarray, depth_m: np.ndarray,
-                world_from_camera: np.ndarray | None = None) -> FrameStats:
+                world_from_camera: np.ndarray | None = None, instances: np.ndarray | None = None,
+                labels=None) -> FrameStats:
         """Add one frame. rgb (H, W, 3) uint8, depth_m (H, W) float metres (0 invalid), at the intrinsics' size.
 
         world_from_camera: the log's pose if it has one (anchors frame 0; is the pose with use_log_poses).
+        instances / labels: optional simulator annotations, kept with the frame if it becomes a keyframe.
         """
         cfg = self.config
         h, w = self.intrinsics.height, self.intrinsics.width
@@ -143,7 +145,7 @@ class SplatSlam:
         slot = None
         if n % cfg.keyframes.every_n_frames == 0:
             kf = self.keyframes.add(frame_index=index, stamp_ns=stamp_ns, world_from_camera=pose, rgb=rgb,
-                                    depth_m=depth_m)
+                                    depth_m=depth_m, instances=instances, labels=labels)
             slot = kf.slot
             if self.on_keyframe is not None:
                 self.on_keyframe(kf)

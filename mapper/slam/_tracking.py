@@ -78,7 +78,7 @@ def track_frame(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, gue
     for it in range(1, cfg.iterations + 1):
         pose = pose_of()
         loss, used = tracking_loss(gmap, params, pose, rgb, depth_m, intrinsics, cfg)
-        value = float(loss)
+        value = float(loss.detach())
         if initial is None:
             initial = value
         if value < best[0] and used > 0:

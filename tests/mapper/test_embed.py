@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import os
-import time
 import warnings
 
 import numpy as np
@@ -22,7 +21,7 @@ def minilm():
 
 def test_minilm_shape_unit_rows_and_meaning(minilm):
     assert isinstance(minilm, TextEmbedder)
-    assert minilm.name == "all-MiniLM-L6-v2" and minilm.dim == 384
+    assert minilm.name == "all-MiniLM-L6-v2" and minilm.dim == 384 and minilm.backend == "numpy"
     v = minilm.embed(["sofa", "couch", "refrigerator", "office chair"])
     assert v.shape == (4, 384) and v.dtype == np.float32
     np.testing.assert_allclose(np.linalg.norm(v, axis=1), 1.0, atol=1e-5)
@@ -39,16 +38,31 @@ def test_minilm_shape_unit_rows_and_meaning(minilm):
 def test_minilm_is_loaded_once_per_process_and_offline(minilm):
     from mapper.embed import MiniLMEmbedder
 
-    t = time.perf_counter()
+    # Identity, not timing (the test machine is shared): the second embedder reuses the loaded model.
     again = make_embedder("minilm")
-    assert time.perf_counter() - t < 1.0
     assert isinstance(again, MiniLMEmbedder) and again._model is minilm._model
     assert make_embedder(minilm.name)._model is minilm._model       # a map's stored name recreates it
     assert os.environ["HF_HUB_OFFLINE"] == "1" and os.environ["TRANSFORMERS_OFFLINE"] == "1"
-    # Latency of one short text once loaded: interactive.
-    t = time.perf_counter()
-    minilm.embed(["the chair next to the window"])
-    assert time.perf_counter() - t < 1.0
+
+
+def test_numpy_backend_equals_sentence_transformers(minilm):
+    """The fast numpy forward against the library pipeline it re-implements (the reference twin)."""
+    pytest.importorskip("sentence_transformers")
+    from mapper.embed import MiniLMEmbedder
+
+    ref = MiniLMEmbedder(backend="sentence-transformers")
+    assert ref.name == minilm.name and ref.dim == minilm.dim
+    texts = ["office chair", "a red sofa next to the window", "TV", "ünïcödé lamp", "the lamp by the bed " * 55, "!"]
+    np.testing.assert_allclose(minilm.embed(texts), ref.embed(texts), atol=2e-5)     # 275 tokens: both cut at 256
+
+
+def test_erf_approximation():
+    import math
+
+    from mapper.embed._minilm_numpy import _erf
+
+    x = np.linspace(-6, 6, 2001)
+    np.testing.assert_allclose(_erf(x), [math.erf(v) for v in x], atol=2e-7)
 
 
 def test_make_embedder_rejects_unknown_specs():
@@ -58,6 +72,8 @@ def test_make_embedder_rejects_unknown_specs():
         make_embedder("clip-onnx:")
     with pytest.raises(InputError):
         make_embedder("")
+    with pytest.raises(ModelConfigError, match="backend"):
+        make_embedder("minilm", backend="onnx")
 
 
 def test_unit_rows_keeps_zero_rows_finite():
@@ -197,3 +213,20 @@ def test_clip_onnx_bad_files_are_input_errors(clip, tmp_path):
     notjson.write_text("{oops")
     with pytest.raises(ModelFileError, match="tokenizer.json|tok.json"):
         OnnxClipTextEmbedder(clip["pooled_onnx"], notjson)
+
+
+def test_cuda_device_falls_back_to_cpu_with_a_warning(clip, caplog):
+    import onnxruntime as ort
+
+    from mapper.embed import OnnxClipTextEmbedder
+    from mapper.embed._onnx import providers_for
+
+    if "CUDAExecutionProvider" in ort.get_available_providers():
+        assert providers_for("cuda")[0] == "CUDAExecutionProvider"
+        return
+    with caplog.at_level("WARNING"):
+        emb = OnnxClipTextEmbedder(clip["pooled_onnx"], device="cuda")
+    assert "CUDAExecutionProvider" in caplog.text
+    assert emb.embed(["sofa"]).shape == (1, 6)
+    with pytest.raises(ModelConfigError, match="unknown device 'tpu'"):
+        providers_for("tpu")

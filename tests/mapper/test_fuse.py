@@ -353,3 +353,29 @@ def test_bad_input_gets_a_clear_error():
     assert isinstance(err, InputError) and isinstance(err, MapperError)
     empty = ObjectFuser(K).finalize(np.zeros((0, 3), np.float32))
     assert empty.objects == [] and empty.splat_object_ids.shape == (0,)
+
+
+def test_same_label_objects_a_hand_apart_stay_apart_when_seen_together():
+    # Two stools 0.12 m apart: within the merge gap, but every keyframe detects them separately.
+    scene = S.Scene([S.box(1, "stool", (-0.42, -0.2, 0.0), (-0.06, 0.2, 0.45)),
+                     S.box(2, "stool", (0.06, -0.2, 0.0), (0.42, 0.2, 0.45))])
+    views = _views(scene, n=8)
+    means, gt = _gaussians(views)
+    result = _run(views, scene, means)
+    by_inst = _by_instance(result)
+    assert sorted(by_inst) == [1, 2] and all(len(v) == 1 for v in by_inst.values())
+    for inst, (o,) in by_inst.items():
+        assert np.mean(result.splat_object_ids[gt == inst] == o.id) >= 0.9
+
+
+def test_a_single_view_object_is_kept_only_when_large():
+    scene = S.Scene([S.box(1, "cabinet", (-0.3, -0.3, 0.0), (0.3, 0.3, 1.0)),
+                     S.sphere(2, "ball", (0.0, -1.2, 0.15), 0.15)])
+    views = _views(scene, n=6, noise=False)
+    means, _ = _gaussians(views)
+    fuser = ObjectFuser(K)
+    for k, pose, _, sensed, inst in views:
+        dets = S.detections_from_instances(inst, scene.labels) if k == 0 else []
+        fuser.add_keyframe(k, dets, sensed, pose)
+    labels = [o.label for o in fuser.finalize(means).objects]
+    assert labels == ["cabinet"]    # the cabinet covers > 5% of the image once; the ball is a one-off

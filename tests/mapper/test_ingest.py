@@ -524,6 +524,16 @@ def test_log_corrupt_from_the_start(tmp_path):
     with pytest.raises(CorruptLogError) as ei:
         LogReader(bad)
     assert ei.value.offset == 8 and "byte offset 8" in str(ei.value)
+    # truncated after the header and camera_info but before any depth image: nothing usable -> an error too
+    with LogWriter(tmp_path / "small.mcap", chunk_size=512) as w:
+        w.write_camera_info(INTR, stamp_ns=0)
+        for k in range(3):
+            w.write_frame(stamp_ns=k * 33 * MS, rgb=_rgb(k), depth_m=_depth_mm(k))
+    early = tmp_path / "early.mcap"
+    early.write_bytes((tmp_path / "small.mcap").read_bytes()[:1200])
+    with pytest.raises(CorruptLogError, match="nothing usable") as ei:
+        LogReader(early)
+    assert 8 < ei.value.offset < 1200
     only_magic = tmp_path / "m.mcap"
     only_magic.write_bytes(data[:8] + b"\x01")
     with pytest.raises(CorruptLogError):

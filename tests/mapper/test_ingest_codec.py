@@ -116,3 +116,63 @@ def test_scan_matches_mcap_reader(tmp_path):
     with open(path, "rb") as f:
         ref = [(c.topic, m.log_time, m.data) for _, c, m in make_reader(f).iter_messages(log_time_order=False)]
     assert got == ref
+
+
+def test_unchunked_and_lz4_logs(tmp_path):
+    """Messages outside chunks (mcap use_chunking=False) and lz4 chunks read like the default zstd log."""
+    from mcap.well_known import SchemaEncoding
+    from mcap.writer import Writer
+    from mcap_ros2._dynamic import serialize_dynamic
+
+    from mapper.ingest import LogReader
+
+    rgb = np.arange(7 * 9 * 3, dtype=np.uint8).reshape(7, 9, 3)
+    mm = np.arange(63, dtype=np.uint16).reshape(7, 9) * 10
+    path = tmp_path / "flat.mcap"
+    with open(path, "wb") as f:
+        w = Writer(f, use_chunking=False)
+        w.start(profile="ros2")
+        ids = {}
+        for type_name in (md.IMAGE, md.CAMERA_INFO):
+            text = md.schema_text(type_name)
+            sid = w.register_schema(type_name, SchemaEncoding.ROS2, text.encode())
+            ids[type_name] = (sid, serialize_dynamic(type_name, text)[type_name])
+
+        def put(topic, type_name, msg):
+            sid, enc = ids[type_name]
+            cid = ids.setdefault(topic, w.register_channel(topic, "cdr", sid))
+            w.add_message(cid, log_time=0, data=enc(msg), publish_time=0)
+
+        hdr = {"stamp": {"sec": 3, "nanosec": 5}, "frame_id": "cam"}
+        put("/camera/color/camera_info", md.CAMERA_INFO, {"header": hdr, "height": 7, "width": 9,
+                                                          "k": [10.0, 0, 4, 0, 10.0, 3, 0, 0, 1]})
+        put("/camera/color/image_raw", md.IMAGE, {"header": hdr, "height": 7, "width": 9, "encoding": "rgb8",
+                                                  "step": 27, "data": rgb.tobytes()})
+        put("/camera/depth/image_raw", md.IMAGE, {"header": hdr, "height": 7, "width": 9, "encoding": "16UC1",
+                                                  "step": 18, "data": mm.tobytes()})
+        w.finish()
+    (f,) = LogReader(path).frames()
+    assert f.stamp_ns == 3_000_000_005
+    np.testing.assert_array_equal(f.rgb, rgb)
+    np.testing.assert_array_equal(f.depth_m, mm / np.float32(1000))
+
+    lz = tmp_path / "lz4.mcap"
+    with LogWriter(lz, compression="lz4") as w:
+        w.write_camera_info(Intrinsics(10.0, 10.0, 4.0, 3.0, 9, 7), stamp_ns=0)
+        w.write_frame(stamp_ns=7, rgb=rgb, depth_m=mm / np.float32(1000))
+    (g,) = LogReader(lz).frames()
+    np.testing.assert_array_equal(g.rgb, rgb)
+
+
+def test_ros2_bag_folder(tmp_path):
+    """`ros2 bag record -s mcap` writes a folder with one .mcap (and metadata.yaml): the folder is accepted."""
+    from mapper.ingest import LogReader
+
+    bag = tmp_path / "rosbag2_2026_01_01"
+    bag.mkdir()
+    (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: {}\n")
+    _log_path = _log(tmp_path)
+    _log_path.rename(bag / "rosbag2_2026_01_01_0.mcap")
+    # _log writes two frames raw (rgb8, bgr8) and two compressed: the raw colour topic wins, 2 frames
+    r = LogReader(bag)
+    assert len(r) == 2 and r.info().used_topics["color"] == "/camera/color/image_raw"

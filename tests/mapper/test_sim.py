@@ -262,9 +262,8 @@ def test_kinect_noise_statistics_holes_and_range():
     rng = np.random.default_rng(1)
     depth = np.full((60, 80), 2.0, np.float32)
     depth[:, 40:] = 3.0                               # a depth edge at column 40
-    normals = np.zeros((60, 80, 3))
     cos = np.ones((60, 80))
-    noisy = kinect_noise(depth, normals, cos, rng)
+    noisy = kinect_noise(depth, cos, rng)
     valid = noisy > 0
     left = noisy[:, :38][valid[:, :38]] - 2.0
     sigma = 0.0012 + 0.0019 * (2.0 - 0.4) ** 2
@@ -273,9 +272,9 @@ def test_kinect_noise_statistics_holes_and_range():
     assert len(np.unique(noisy[:, :38][valid[:, :38]])) < 12   # quantised to a few disparity levels
     assert 0.002 < 1 - valid[:, :38].mean() < 0.06    # random holes
     assert 1 - valid[:, 39:41].mean() > 0.3           # dropouts along the edge
-    far = kinect_noise(np.full((10, 10), 6.0, np.float32), normals[:10, :10], cos[:10, :10], rng)
+    far = kinect_noise(np.full((10, 10), 6.0, np.float32), cos[:10, :10], rng)
     assert np.all(far == 0)
-    grazing = kinect_noise(np.full((10, 10), 2.0, np.float32), normals[:10, :10], np.full((10, 10), 0.05), rng)
+    grazing = kinect_noise(np.full((10, 10), 2.0, np.float32), np.full((10, 10), 0.05), rng)
     assert np.all(grazing == 0)
 
 

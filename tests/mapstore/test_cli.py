@@ -168,3 +168,17 @@ def test_highlight_uses_the_class_index(built_map, content, monkeypatch):
     assert seen == ["test-embedder"] and ids == [2] and "class 'table'" in how
     ids, how = match_objects(m, "lamp")     # substring hits are kept too
     assert ids == [2, 3]
+
+
+def test_trajectory_falls_back_to_keyframes(tmp_path, capsys):
+    from ._helpers import INTR, make_content
+
+    c = make_content(seed=9, n_splats=8, n_keyframes=2)
+    with ms.MapWriter.create(tmp_path / "m", intrinsics=INTR) as w:   # no set_frame_poses
+        for kf in c["keyframes"]:
+            w.add_keyframe(**kf)
+    rc, out, _ = run(capsys, "trajectory", tmp_path / "m")
+    lines = [l.split() for l in out.splitlines() if not l.startswith("#")]
+    assert rc == 0 and len(lines) == 2
+    np.testing.assert_allclose(np.array(lines[1][1:4], float), c["keyframes"][1]["world_from_camera"][:3, 3],
+                               atol=1e-8)

@@ -149,18 +149,61 @@ def test_fleet_wildcard_and_clean_shutdown(office_map, daemon):
     other = Daemon(office_map, "goslam/office-b", extra=["--connect", daemon.endpoint, "--no-plan"])
     try:
         other.wait_ready()
+        # Peers learn of each other by gossip through the first daemon: poll until both answer.
+        import time
+
+        keys = set()
+        deadline = time.monotonic() + 30
         with Client(connect=[daemon.endpoint]) as c:
-            answers = c.ask(QueryRequest("tablet", plan=False), key="goslam/*", timeout_s=30)
-            assert {a.key for a in answers} == {"goslam/office-b/query", "goslam/office-test/query"}
-            # Shut one down while queries are in flight: they are still answered.
-            results = []
-            t = threading.Thread(target=lambda: results.append(
-                c.ask(QueryRequest("desktop monitor", plan=False), key="goslam/office-b", timeout_s=30)))
-            t.start()
-            other.proc.send_signal(signal.SIGTERM)
-            t.join()
-            assert other.proc.wait(timeout=30) == 0
+            while keys != {"goslam/office-b/query", "goslam/office-test/query"} and time.monotonic() < deadline:
+                keys = {a.key for a in c.ask(QueryRequest("tablet", plan=False), key="goslam/*", timeout_s=30)}
+        assert keys == {"goslam/office-b/query", "goslam/office-test/query"}
+        other.proc.send_signal(signal.SIGTERM)
+        assert other.proc.wait(timeout=30) == 0
     finally:
         other.stop()
-    out = other.proc.stdout.read()
-    assert "shutting down" in out
+    assert "shutting down" in other.proc.stdout.read()
+    # The first daemon is unaffected.
+    with Client(connect=[daemon.endpoint]) as c:
+        assert c.ask(QueryRequest("tablet", plan=False), key="goslam/*", timeout_s=30)[0].key == "goslam/office-test/query"
+
+
+class SlowEngine:
+    def __init__(self):
+        self.started = threading.Event()
+
+    def answer(self, request):
+        self.started.set()
+        import time
+
+        time.sleep(1.0)
+        return {"query": request.text, "matched_class": None, "class_score": None, "objects": [], "path": None,
+                "timing_ms": {"total": 1000.0}}
+
+    def info(self):
+        return {}
+
+    def close(self):
+        pass
+
+
+def test_stop_answers_queries_in_flight():
+    from queryd import QueryServer
+
+    port = free_port()
+    engine = SlowEngine()
+    server = QueryServer(engine, key="goslam/slow", config=make_config(listen=[f"tcp/127.0.0.1:{port}"])).start()
+    try:
+        with Client(connect=[f"tcp/127.0.0.1:{port}"]) as c:
+            for _ in range(100):
+                if c.alive("goslam/slow"):
+                    break
+            results = []
+            t = threading.Thread(target=lambda: results.append(c.ask(QueryRequest("x"), key="goslam/slow", timeout_s=20)))
+            t.start()
+            assert engine.started.wait(10)
+            server.stop()          # while the query sleeps in the engine
+            t.join(20)
+            assert results and results[0][0].reply["query"] == "x"
+    finally:
+        server.stop()

@@ -1,0 +1,190 @@
+"""SLAM core on in-memory frames: tracking accuracy, a short SLAM run, config loading, metrics, keyframe store."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from mapper import InputError
+from mapper.slam._config import ConfigError, load_config
+from mapper.slam._gaussians import GaussianMap, seed_gaussians
+from mapper.slam._keyframes import KeyframeStore
+from mapper.slam._mapping import frame_tensors
+from mapper.slam._metrics import align_rigid, ate_rmse_cm, depth_l1_cm, psnr_db, ssim
+from mapper.slam._pose import rotation_angle_deg
+from mapper.slam._slam import SplatSlam
+from mapper.slam._synthetic import default_intrinsics, render_frame, trajectory
+from mapper.slam._tracking import constant_velocity_guess, track_frame
+from mapstore import invert_pose, pose_from_quat_trans
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _one_thread():
+    # The test machine's cores are shared: one torch thread avoids OpenMP oversubscription (10x slowdowns).
+    old = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(old)
+
+
+def _perturb(pose: np.ndarray, *, trans_m: float, rot_deg: float) -> np.ndarray:
+    axis = np.array([0.3, -0.5, 0.8])
+    axis /= np.linalg.norm(axis)
+    half = math.radians(rot_deg) / 2
+    d = pose_from_quat_trans(np.r_[math.cos(half), math.sin(half) * axis], trans_m * np.array([0.6, -0.5, 0.62]) / np.linalg.norm([0.6, -0.5, 0.62]))
+    return pose @ d
+
+
+def test_tracking_recovers_perturbed_pose_on_rendered_scene():
+    """A 2 cm / 1.5 deg error on a frame rendered from the map itself comes back to < 5 mm / 0.5 deg."""
+    intr = default_intrinsics(48, 36)
+    poses = trajectory(6, step_m=0.02)
+    rgb0, depth0 = render_frame(poses[0], intr)
+    t_rgb, t_depth = frame_tensors(rgb0, depth0, device="cpu")
+    gmap = GaussianMap(backend="torch")
+    gmap.add(*seed_gaussians(t_rgb, t_depth, torch.tensor(poses[0], dtype=torch.float32), intr, t_depth > 0,
+                             subsample_px=1, scale_factor=1.0, opacity_logit=3.0, max_depth_m=10.0))
+    # The observed frame: the map rendered from a nearby true pose (silhouette-normalised depth).
+    true_pose = poses[4]
+    with torch.no_grad():
+        r = gmap.render(torch.tensor(invert_pose(true_pose), dtype=torch.float32), intr)
+    obs_rgb = r.color.clamp(0, 1)
+    obs_depth = torch.where(r.silhouette > 0.5, r.depth / r.silhouette.clamp_min(1e-6), torch.zeros_like(r.depth))
+    guess = _perturb(true_pose, trans_m=0.02, rot_deg=1.5)
+    assert np.linalg.norm(guess[:3, 3] - true_pose[:3, 3]) == pytest.approx(0.02, abs=1e-6)
+    cfg = load_config("fast").replace(tracking={"iterations": 80, "lr_translation": 0.001}).tracking
+    res = track_frame(gmap, obs_rgb, obs_depth, guess, intr, cfg)
+    err_mm = 1000 * np.linalg.norm(res.world_from_camera[:3, 3] - true_pose[:3, 3])
+    err_deg = rotation_angle_deg(res.world_from_camera[:3, :3], true_pose[:3, :3])
+    assert err_mm < 5.0 and err_deg < 0.5, (err_mm, err_deg)
+    assert res.loss < res.initial_loss
+
+
+def test_constant_velocity_guess_extrapolates_motion():
+    p = trajectory(3, step_m=0.03)
+    motion = invert_pose(p[0]) @ p[1]
+    g = constant_velocity_guess([p[0], p[1]])
+    np.testing.assert_allclose(g, p[1] @ motion, atol=1e-9)
+    np.testing.assert_allclose(constant_velocity_guess([p[0]]), p[0])
+
+
+def test_short_slam_run_tracks_within_bound():
+    """SLAM on ray-cast frames of a textured room (not rendered by the map): ATE stays within 1.5 cm."""
+    intr = default_intrinsics(40, 30)
+    poses = trajectory(6, step_m=0.01)
+    cfg = load_config("fast").replace(
+        tracking={"iterations": 30}, mapping={"iterations": 6, "first_frame_iterations": 30, "every_n_frames": 2},
+        keyframes={"every_n_frames": 2, "cache_in_memory": 2})
+    seen = []
+    slam = SplatSlam(intr, cfg, backend="torch", on_keyframe=lambda kf: seen.append(kf.frame_index))
+    for i, pose in enumerate(poses):
+        rgb, depth = render_frame(pose, intr)
+        st = slam.process(index=i, stamp_ns=i * 33_000_000, rgb=rgb, depth_m=depth,
+                          world_from_camera=pose if i == 0 else None)
+        assert st.gaussians > 0
+    np.testing.assert_array_equal(slam.poses[0], poses[0])          # the first pose anchors the map
+    ate = ate_rmse_cm(np.stack(slam.poses), np.stack(poses))
+    assert ate < 1.5, ate
+    assert seen == [0, 2, 4] and len(slam.keyframes) == 3
+    # Keyframe images spilled beyond the cache come back intact.
+    kf0 = slam.keyframes.get(0)
+    np.testing.assert_array_equal(kf0.rgb, render_frame(poses[0], intr)[0])
+    slam.close()
+
+
+def test_log_poses_are_used_exactly_and_missing_ones_are_an_input_error():
+    intr = default_intrinsics(32, 24)
+    poses = trajectory(3, step_m=0.02)
+    cfg = load_config("fast").replace(mapping={"iterations": 2, "first_frame_iterations": 2})
+    slam = SplatSlam(intr, cfg, backend="torch", use_log_poses=True)
+    for i, pose in enumerate(poses):
+        rgb, depth = render_frame(pose, intr)
+        slam.process(index=i, stamp_ns=i, rgb=rgb, depth_m=depth, world_from_camera=pose)
+    for a, b in zip(slam.poses, poses):
+        assert np.array_equal(a, b)
+    rgb, depth = render_frame(poses[-1], intr)
+    with pytest.raises(InputError, match="frame 3 has no /tf pose"):
+        slam.process(index=3, stamp_ns=3, rgb=rgb, depth_m=depth, world_from_camera=None)
+    with pytest.raises(InputError, match="do not match"):
+        slam.process(index=4, stamp_ns=4, rgb=rgb[:, :5], depth_m=depth, world_from_camera=poses[0])
+
+
+def test_densify_fills_unseen_pixels_and_prune_drops_transparent():
+    from mapper.slam._mapping import densify, prune
+
+    intr = default_intrinsics(32, 24)
+    cfg = load_config("fast")
+    pose = trajectory(1)[0]
+    rgb, depth = render_frame(pose, intr)
+    t_rgb, t_depth = frame_tensors(rgb, depth, device="cpu")
+    gmap = GaussianMap(backend="torch")
+    left = torch.zeros_like(t_depth, dtype=torch.bool)
+    left[:, :16] = True
+    gmap.add(*seed_gaussians(t_rgb, t_depth, torch.tensor(pose, dtype=torch.float32), intr, left, subsample_px=1,
+                             scale_factor=1.0, opacity_logit=3.0, max_depth_m=10.0))
+    n0 = len(gmap)
+    added = densify(gmap, t_rgb, t_depth, torch.tensor(pose, dtype=torch.float32),
+                    torch.tensor(invert_pose(pose), dtype=torch.float32), intr,
+                    cfg.densify.__class__(subsample_px=1), cfg.init)
+    assert 0.3 * n0 < added < 1.2 * n0          # about the right half of the image, not the covered left half
+    gmap.opacity_logits[:10] = -8.0             # opacity 3e-4 < 0.005
+    assert prune(gmap, cfg.prune, scene_radius_m=2.0) == 10
+
+
+def test_keyframe_overlap_selection_prefers_overlapping_views():
+    intr = default_intrinsics(32, 24)
+    poses = trajectory(40, step_m=0.04)
+    store = KeyframeStore(cache_in_memory=2)
+    for i in (0, 10, 20, 30, 39):
+        rgb, depth = render_frame(poses[i], intr)
+        store.add(frame_index=i, stamp_ns=i, world_from_camera=poses[i], rgb=rgb, depth_m=depth)
+    _, depth = render_frame(poses[38], intr)
+    best = store.best_overlap(torch.from_numpy(depth), poses[38], intr, k=2, samples=500)
+    assert best[0] == 4 and len(best) == 2      # the keyframe at frame 39 overlaps most with frame 38
+    assert store.best_overlap(torch.from_numpy(depth), poses[38], intr, k=2, samples=500, exclude={4})[0] != 4
+    store.close()
+
+
+def test_config_presets_and_overrides(tmp_path):
+    fast, acc = load_config("fast"), load_config("accurate")
+    assert acc.tracking.iterations > fast.tracking.iterations and acc.mapping.iterations > fast.mapping.iterations
+    f = tmp_path / "o.toml"
+    f.write_text("[tracking]\niterations = 7\n[mapping]\nssim_weight = 0.5\n")
+    cfg = load_config("accurate", f)
+    assert cfg.tracking.iterations == 7 and cfg.mapping.ssim_weight == 0.5 and cfg.mapping.iterations == acc.mapping.iterations
+    with pytest.raises(AttributeError):
+        cfg.tracking.iterations = 3  # frozen
+    for text, match in (("[tracking]\niterashuns = 3\n", "iterashuns"), ("[nope]\na = 1\n", "nope"),
+                        ("[tracking]\niterations = 'x'\n", "integer"), ("[tracking\n", "TOML")):
+        f.write_text(text)
+        with pytest.raises(ConfigError, match=match):
+            load_config("fast", f)
+    with pytest.raises(ConfigError, match="medium"):
+        load_config("medium")
+    with pytest.raises(ConfigError, match="not found"):
+        load_config("fast", tmp_path / "missing.toml")
+
+
+def test_metrics():
+    rng = np.random.default_rng(0)
+    gt = np.tile(np.eye(4), (20, 1, 1))
+    gt[:, :3, 3] = rng.normal(size=(20, 3))
+    # A rigidly moved copy has zero ATE; noise of 1 cm per axis gives about sqrt(3) cm.
+    t = pose_from_quat_trans(np.array([0.9, 0.1, 0.3, -0.2]), np.array([1.0, -2.0, 0.5]))
+    est = np.einsum("ij,njk->nik", t, gt)
+    assert ate_rmse_cm(est, gt) < 1e-9
+    est[:, :3, 3] += rng.normal(scale=0.01, size=(20, 3))
+    assert 1.0 < ate_rmse_cm(est, gt) < 2.5
+    r, tr = align_rigid(gt[:, :3, 3], gt[:, :3, 3] @ t[:3, :3].T + t[:3, 3])
+    np.testing.assert_allclose(r, t[:3, :3], atol=1e-9)
+    img = rng.random((12, 16, 3))
+    assert psnr_db(img, img) == float("inf")
+    assert psnr_db(np.clip(img + 0.1, 0, 1), img) < 21
+    d = np.ones((4, 4), np.float32)
+    d[0, 0] = 0
+    assert depth_l1_cm(d + 0.02, d) == pytest.approx(2.0, abs=1e-4)
+    a = torch.rand(20, 20, 3, dtype=torch.float64)
+    assert float(ssim(a, a)) == pytest.approx(1.0)
+    assert float(ssim(a, torch.rand(20, 20, 3, dtype=torch.float64))) < 0.5

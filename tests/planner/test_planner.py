@@ -1,0 +1,259 @@
+"""The PRM planner on synthetic rooms: paths avoid obstacles, use doors, give clear failures, stay near-optimal."""
+import json
+import pickle
+import time
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from planner import Planner, PlannerConfig, PlannerInputError, PlanResult, RobotModel, render_plan_png
+from planner._grid import segment_is_free_ref
+from planner._synthetic import door_room, pillar_room, sealed_room
+
+FAST = PlannerConfig(resolution_m=0.1, roadmap_time_s=0.4, seed=3)
+
+
+def build(scene, robot=None, config=FAST, cameras=True):
+    return Planner.from_points(scene.means, scene.opacities, scene.bounds_min, scene.bounds_max,
+                               camera_xyz=scene.cameras_xyz if cameras else None,
+                               first_camera_xyz=scene.cameras_xyz[0], robot=robot or RobotModel.aerial(), config=config)
+
+
+@pytest.fixture(scope="module")
+def door():
+    return door_room(spacing_m=0.05)
+
+
+@pytest.fixture(scope="module")
+def door_planner(door):
+    p = build(door)
+    p.build_roadmap()
+    return p
+
+
+@pytest.fixture(scope="module")
+def pillar():
+    return pillar_room(spacing_m=0.05)
+
+
+@pytest.fixture(scope="module")
+def pillar_planner(pillar):
+    p = build(pillar)
+    p.build_roadmap()
+    return p
+
+
+def assert_collision_free(planner, result):
+    """Every segment, sampled 10x finer than a voxel, lies in valid (inflated) cells only."""
+    assert result.ok, result.reason
+    w = planner.to_state(result.waypoints)
+    for a, b in zip(w[:-1], w[1:]):
+        assert segment_is_free_ref(planner.grid, planner.valid, a, b, step_m=planner.resolution_m / 10)
+
+
+def test_path_goes_through_the_door_not_the_wall(door, door_planner):
+    lo, hi = door.objects["crate"]
+    r = door_planner.plan(door.cameras_xyz[0], lo, hi, time_limit_s=0.5)
+    assert_collision_free(door_planner, r)
+    w = r.waypoints
+    # Where the path crosses the wall plane x = 3, it is inside the door opening (y in 1.5..2.5, z < 2).
+    crossings = 0
+    for a, b in zip(w[:-1], w[1:]):
+        if (a[0] - 3.0) * (b[0] - 3.0) < 0:
+            p = a + (b - a) * (3.0 - a[0]) / (b[0] - a[0])
+            assert 1.5 + 0.15 <= p[1] <= 2.5 - 0.15 and p[2] <= 2.0 - 0.15, f"crossed the wall at {p}"
+            crossings += 1
+    assert crossings == 1
+    # Ends within the stand-off of the crate, outside the inflated obstacle, and stays away from the true walls.
+    d_box = np.linalg.norm(np.maximum(np.maximum(lo - r.goal, r.goal - hi), 0))
+    assert d_box <= door_planner.config.standoff_m + 1e-9
+    dense = np.concatenate([a + np.linspace(0, 1, 50)[:, None] * (b - a) for a, b in zip(w[:-1], w[1:])])
+    assert door.distance_to_solids(dense).min() >= 0.15 - 0.05       # radius minus half a voxel
+    assert r.to_json()["planner"] == "PRM" and not r.start_snapped and r.reason is None
+
+
+@pytest.mark.parametrize("case", ["door", "pillar_stool", "pillar_across"])
+def test_path_length_close_to_grid_astar(case, door, door_planner, pillar, pillar_planner):
+    if case == "door":
+        planner, start, (lo, hi) = door_planner, door.cameras_xyz[0], door.objects["crate"]
+    elif case == "pillar_stool":
+        planner, start, (lo, hi) = pillar_planner, np.array([0.8, 2.0, 0.6]), pillar.objects["stool"]
+    else:
+        planner, start, (lo, hi) = pillar_planner, np.array([1.0, 2.0, 1.5]), (np.array([4.2, 1.9, 1.4]), np.array([4.4, 2.1, 1.6]))
+    r = planner.plan(start, lo, hi, time_limit_s=0.5)
+    assert_collision_free(planner, r)
+    ref = planner.astar_length_m(r.start, r.goal)
+    assert np.isfinite(ref)
+    assert r.length_m <= 1.2 * ref, f"PRM {r.length_m:.2f} m vs grid A* {ref:.2f} m"
+
+
+def test_path_around_the_pillar_never_enters_it(pillar, pillar_planner):
+    r = pillar_planner.plan(np.array([1.0, 2.0, 1.0]), np.array([3.9, 1.9, 0.9]), np.array([4.1, 2.1, 1.1]), time_limit_s=0.5)
+    assert_collision_free(pillar_planner, r)
+    w = r.waypoints
+    dense = np.concatenate([a + np.linspace(0, 1, 100)[:, None] * (b - a) for a, b in zip(w[:-1], w[1:])])
+    inside = np.all((dense[:, :2] > [2.2 - 0.15, 1.7 - 0.15]) & (dense[:, :2] < [2.8 + 0.15, 2.3 + 0.15]), axis=1)
+    assert not inside.any()
+
+
+def test_sealed_room_is_unreachable_with_a_clear_reason():
+    sc = sealed_room(spacing_m=0.05)
+    lo, hi = sc.objects["safe"]
+    # Everything observed: the closet's inside is free but not connected to the start.
+    p = build(sc, cameras=False)
+    r = p.plan(sc.cameras_xyz[0], lo, hi, time_limit_s=0.3)
+    assert not r.ok and "unreachable" in r.reason and r.to_json() is None
+    assert r.waypoints.shape == (0, 3)
+    # Carved from the cameras: no camera saw inside, so there is no known free space near the safe.
+    p2 = build(sc)
+    r2 = p2.plan(sc.cameras_xyz[0], lo, hi, time_limit_s=0.3)
+    assert not r2.ok and r2.reason.startswith("no free space near goal")
+
+
+def test_blocked_start_is_snapped_and_reported(pillar, pillar_planner):
+    inside_pillar = np.array([2.5, 2.0, 1.0])
+    r = pillar_planner.plan(inside_pillar, *pillar.objects["stool"], time_limit_s=0.5)
+    assert_collision_free(pillar_planner, r)
+    assert r.start_snapped and 0.3 < r.start_snap_m <= pillar_planner.config.max_snap_m
+    assert np.linalg.norm(r.start - inside_pillar) == pytest.approx(r.start_snap_m)
+    assert pillar_planner.is_valid(r.start[None])[0]
+
+
+def test_blocked_start_without_free_space_nearby_and_outside_start(pillar):
+    p = build(pillar, config=PlannerConfig(resolution_m=0.1, roadmap_time_s=0.2, max_snap_m=0.2))
+    r = p.plan(np.array([2.5, 2.0, 1.0]), *pillar.objects["stool"], time_limit_s=0.2)
+    assert not r.ok and r.reason.startswith("no free space near start")
+    r = p.plan(np.array([50.0, 2.0, 1.0]), *pillar.objects["stool"], time_limit_s=0.2)
+    assert not r.ok and r.reason == "start outside map bounds"
+
+
+def test_ground_robot_stays_on_the_floor_band(door):
+    robot = RobotModel.ground(radius_m=0.2, z_min_m=0.05, z_max_m=1.5)
+    p = build(door, robot=robot)
+    assert abs(p.floor_z_m) < 0.05, p.floor_z_m          # the floor sheet is at z = 0
+    lo, hi = door.objects["crate"]
+    r = p.plan(np.array([1.0, 1.0, 1.2]), lo, hi, time_limit_s=0.8)
+    assert_collision_free(p, r)
+    z = r.waypoints[:, 2]
+    assert np.all(z >= p.floor_z_m + robot.z_min_m - 1e-9) and np.all(z <= p.floor_z_m + robot.z_max_m)
+    assert np.ptp(z) == 0.0
+    # Through the door (a ground robot cannot go over the 2 m high door lintel anyway; make sure it used the door).
+    w = r.waypoints
+    for a, b in zip(w[:-1], w[1:]):
+        if (a[0] - 3.0) * (b[0] - 3.0) < 0:
+            y = a[1] + (b[1] - a[1]) * (3.0 - a[0]) / (b[0] - a[0])
+            assert 1.5 + 0.2 <= y <= 2.5 - 0.2
+    ref = p.astar_length_m(r.start, r.goal)
+    assert r.length_m <= 1.2 * ref
+
+
+def test_ground_robot_blocked_by_a_low_obstacle_an_aerial_robot_flies_over():
+    # A 0.5 m high barrier across the whole room: the ground robot cannot pass, the aerial one flies over it.
+    sc = door_room(spacing_m=0.05, door_y=(0.0, 4.0))
+    lo, hi = sc.objects["crate"]
+    bar = np.stack(np.meshgrid(np.arange(2.97, 3.05, 0.05), np.arange(0.0, 4.0, 0.05), np.arange(0.0, 0.5, 0.05),
+                               indexing="ij"), -1).reshape(-1, 3)
+    means = np.concatenate([sc.means, bar.astype(np.float32)])
+    opac = np.concatenate([sc.opacities, np.full(len(bar), 0.9, np.float32)])
+    ground = Planner.from_points(means, opac, sc.bounds_min, sc.bounds_max, camera_xyz=sc.cameras_xyz,
+                                 robot=RobotModel.ground(), config=FAST)
+    r = ground.plan(np.array([1.0, 1.0, 0.0]), lo, hi, time_limit_s=0.3)
+    assert not r.ok and "unreachable" in r.reason
+    aerial = ground.with_robot(RobotModel.aerial())
+    r2 = aerial.plan(np.array([1.0, 1.0, 1.2]), lo, hi, time_limit_s=0.5)
+    assert_collision_free(aerial, r2)
+
+
+def test_roadmap_reuse_makes_the_second_query_faster(pillar):
+    p = build(pillar, config=PlannerConfig(resolution_m=0.1, roadmap_time_s=0.5, seed=5))
+    lo, hi = pillar.objects["stool"]
+    t0 = time.perf_counter()
+    r1 = p.plan(np.array([0.8, 2.0, 1.0]), lo, hi, time_limit_s=0.5)
+    first = time.perf_counter() - t0
+    n1 = p.roadmap_size[0]
+    t0 = time.perf_counter()
+    r2 = p.plan(np.array([0.8, 1.0, 1.0]), lo, hi, time_limit_s=0.5)
+    second = time.perf_counter() - t0
+    assert r1.ok and r2.ok
+    assert second < 0.5 * first, (first, second)
+    assert p.roadmap_size[0] >= n1            # the roadmap was kept (start/goal milestones only add to it)
+
+
+def test_to_json_matches_the_contract_path_schema(door_planner, door):
+    import jsonschema
+
+    schema = json.load(open(__import__("pathlib").Path(__file__).resolve().parents[2] / "schemas" / "query_reply.schema.json"))
+    r = door_planner.plan(None, *door.objects["crate"], time_limit_s=0.5)   # default start: the first camera
+    assert r.ok and np.allclose(r.start, door.cameras_xyz[0])
+    path = json.loads(json.dumps(r.to_json()))
+    jsonschema.validate(path, {"$defs": schema["$defs"], "$ref": "#/$defs/path"})
+    assert path["length_m"] == pytest.approx(np.linalg.norm(np.diff(r.waypoints, axis=0), axis=1).sum())
+    assert isinstance(r, PlanResult)
+    with pytest.raises(Exception):
+        r.ok = False                              # frozen
+
+
+def test_pickled_planner_plans_in_another_process_state(pillar, pillar_planner):
+    clone = pickle.loads(pickle.dumps(pillar_planner))
+    assert clone.roadmap_size == (0, 0)           # OMPL state is rebuilt, not pickled
+    np.testing.assert_array_equal(clone.valid, pillar_planner.valid)
+    r = clone.plan(np.array([0.8, 2.0, 1.0]), *pillar.objects["stool"], time_limit_s=0.5)
+    assert_collision_free(clone, r)
+
+
+def test_from_map_uses_splats_and_camera_poses(pillar):
+    poses = np.tile(np.eye(4), (len(pillar.cameras_xyz), 1, 1))
+    poses[:, :3, 3] = pillar.cameras_xyz
+    fake = SimpleNamespace(
+        splats=SimpleNamespace(means=pillar.means, opacities=pillar.opacities),
+        keyframes=[SimpleNamespace(id=i, world_from_camera=poses[i]) for i in range(0, len(poses), 2)],
+        frame_poses=lambda: (np.arange(len(poses)) * 10, poses))
+    p = Planner.from_map(fake, robot=RobotModel.aerial(), config=FAST)
+    np.testing.assert_allclose(p.first_camera_xyz, pillar.cameras_xyz[0])
+    # Same as building from the arrays with bounds from the data and the same camera positions.
+    ref = Planner.from_points(pillar.means, pillar.opacities, camera_xyz=pillar.cameras_xyz, config=FAST)
+    np.testing.assert_array_equal(p.bounds_min, ref.bounds_min)
+    np.testing.assert_array_equal(p.occupied, ref.occupied)
+    np.testing.assert_array_equal(p.observed, ref.observed)
+    assert p.bounds_min[0] == pytest.approx(pillar.means[:, 0].min() - FAST.padding_m, abs=1e-6)
+    r = p.plan(None, *pillar.objects["stool"], time_limit_s=0.5)
+    assert_collision_free(p, r)
+
+
+def test_render_plan_png_draws_the_path(tmp_path, door_planner, door):
+    r = door_planner.plan(door.cameras_xyz[0], *door.objects["crate"], time_limit_s=0.5)
+    out = tmp_path / "plan.png"
+    img = render_plan_png(door_planner, r, out, goal_box=door.objects["crate"])
+    back = np.asarray(Image.open(out).convert("RGB"))
+    assert back.shape == img.shape and back.shape[0] >= 200
+    red = (back[..., 0] > 200) & (back[..., 1] < 40) & (back[..., 2] < 40)
+    assert red.sum() > 50
+
+
+def test_bad_input_raises_named_errors(door_planner, door):
+    lo, hi = door.objects["crate"]
+    with pytest.raises(PlannerInputError, match="goal box"):
+        door_planner.plan(door.cameras_xyz[0], hi, lo)
+    with pytest.raises(PlannerInputError, match="start_xyz"):
+        door_planner.plan([1.0, float("nan"), 1.0], lo, hi)
+    with pytest.raises(PlannerInputError, match="means"):
+        Planner.from_points(np.zeros((5, 2)), np.ones(5))
+    with pytest.raises(PlannerInputError, match="opacities"):
+        Planner.from_points(np.zeros((5, 3)), np.ones(4))
+    with pytest.raises(PlannerInputError, match="RobotModel"):
+        RobotModel.ground(z_min_m=1.0, z_max_m=0.5)
+
+
+def test_astar_fallback_when_the_roadmap_misses_the_door(door):
+    lo, hi = door.objects["crate"]
+    tiny = dict(resolution_m=0.1, roadmap_time_s=0.005, seed=9)
+    no_fb = build(door, config=PlannerConfig(**tiny, astar_fallback=False))
+    r = no_fb.plan(door.cameras_xyz[0], lo, hi, time_limit_s=0.002)
+    assert not r.ok and "within time limit" in r.reason
+    fb = build(door, config=PlannerConfig(**tiny))
+    r = fb.plan(door.cameras_xyz[0], lo, hi, time_limit_s=0.002)
+    assert r.ok and r.planner == "A*" and r.to_json()["planner"] == "A*"
+    assert_collision_free(fb, r)
+    assert r.length_m <= 1.2 * fb.astar_length_m(r.start, r.goal)
