@@ -42,12 +42,14 @@ class Readiness:
 class Daemon:
     """`python -m queryd.cli serve MAP --key KEY --listen tcp/127.0.0.1:P --connect <watcher>`; a context manager."""
 
-    def __init__(self, map_dir: Path, key: str, *, extra: list[str] | None = None) -> None:
+    def __init__(self, map_dir: Path, key: str, *, extra: list[str] | None = None,
+                 env: dict[str, str] | None = None) -> None:
         self.map_dir = Path(map_dir)
         self.key = key
         self.port = free_port()
         self.endpoint = f"tcp/127.0.0.1:{self.port}"
         self.extra = list(extra or [])
+        self.env = dict(env or {})
         self.proc: subprocess.Popen | None = None
         self.lines: list[tuple[float, str]] = []     # (seconds since start, line)
         self._t0 = 0.0
@@ -74,7 +76,7 @@ class Daemon:
                    "--listen", self.endpoint, "--connect", watch, *self.extra]
             self._t0 = time.monotonic()
             self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                         env={**os.environ, "PYTHONUNBUFFERED": "1"})
+                                         env={**os.environ, "PYTHONUNBUFFERED": "1", **self.env})
             self._reader = threading.Thread(target=self._read, daemon=True)
             self._reader.start()
             deadline = self._t0 + timeout_s
@@ -88,6 +90,10 @@ class Daemon:
             sub.undeclare()
         finally:
             session.close()
+        # The "serving" line is printed right after the token is declared: give the reader a moment to see it.
+        wait_until = time.monotonic() + 2.0
+        while time.monotonic() < wait_until and not any(l.startswith("queryd: serving") for _, l in self.lines):
+            time.sleep(0.02)
         first = self.lines[0][0] if self.lines else None
         serving = next((t for t, l in self.lines if l.startswith("queryd: serving")), None)
         return Readiness(t_alive[0] - self._t0, first, serving)
@@ -132,6 +138,7 @@ class LatencyRun:
     found: int = 0          # replies with at least one object
     paths: int = 0          # replies with a path
     errors: list[str] = field(default_factory=list)
+    no_path: dict[str, int] = field(default_factory=dict)   # no_path_reason -> count (plan requested, none found)
 
     def add(self, wall_ms: float, reply: dict) -> None:
         self.wall_ms.append(wall_ms)
@@ -139,6 +146,9 @@ class LatencyRun:
             self.stages_ms.setdefault(k, []).append(float(v))
         self.found += bool(reply.get("objects"))
         self.paths += reply.get("path") is not None
+        if self.plan and reply.get("objects") and reply.get("path") is None:
+            why = str(reply.get("no_path_reason") or "no reason given")[:120]
+            self.no_path[why] = self.no_path.get(why, 0) + 1
 
     def pct(self, q: float) -> float:
         return float(np.percentile(self.wall_ms, q)) if self.wall_ms else float("nan")

@@ -51,8 +51,14 @@ def _wrap(obj, name: str, bucket: str, acc: dict, state: threading.local, *, ins
     setattr(obj, name, timed)
 
 
-def split(engine, texts: list[str], *, repeats: int = 2, warm: bool = True) -> Split:
-    """Mean per-query time of each bucket over `repeats` passes of `texts` (after one warm pass when `warm`)."""
+def split(engine, texts: list[str], *, repeats: int = 2, warm: bool = True, blas: int | None = None) -> Split:
+    """Mean per-query time of each bucket over `repeats` passes of `texts` (after one warm pass when `warm`), with
+    the BLAS pools capped at `blas` threads (None: as they are)."""
+    with blas_limit(blas):
+        return _split(engine, texts, repeats=repeats, warm=warm)
+
+
+def _split(engine, texts: list[str], *, repeats: int, warm: bool) -> Split:
     if warm:
         for t in texts:
             engine.localize(t)
@@ -93,23 +99,43 @@ def split(engine, texts: list[str], *, repeats: int = 2, warm: bool = True) -> S
                  top)
 
 
-def embed_threads(embedder, texts: list[str], *, repeats: int = 3) -> dict[str, tuple[float, float]]:
-    """Query-text embedding p50/p95 ms with torch's default intra-op threads and with one thread (side by side).
-    Each text is new to the model's input (no cache exists in the embedder, so repeats are real forwards)."""
+def blas_limit(n: int | None):
+    """A context that caps the BLAS (OpenBLAS / MKL) thread pools of this process at n (None: leave them)."""
+    import contextlib
+
+    if n is None:
+        return contextlib.nullcontext()
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=n, user_api="blas")
+
+
+def blas_threads() -> int | None:
     try:
-        import torch
+        from threadpoolctl import threadpool_info
+    except ImportError:
+        return None
+    counts = [i["num_threads"] for i in threadpool_info() if i.get("user_api") == "blas"]
+    return max(counts) if counts else None
+
+
+def embed_threads(embedder, texts: list[str], *, repeats: int = 3) -> dict[str, tuple[float, float]]:
+    """Query-text embedding p50/p95 ms with the BLAS pool's default thread count and with one thread, side by side
+    (the numpy MiniLM is a chain of tiny GEMMs; a multi-threaded OpenBLAS spins on a busy machine). The embedder keeps
+    no cache, so every call is a real forward pass."""
+    try:
+        import threadpoolctl  # noqa: F401
     except ImportError:
         return {}
-    default = torch.get_num_threads()
+    default = blas_threads()
     out = {}
-    for label, n in ((f"torch {default} threads (default)", default), ("torch 1 thread", 1)):
-        torch.set_num_threads(n)
+    for label, n in ((f"BLAS {default} threads (default)", None), ("BLAS 1 thread", 1)):
         ts = []
-        for _ in range(repeats):
-            for t in texts:
-                t0 = time.perf_counter()
-                embedder.embed([t])
-                ts.append((time.perf_counter() - t0) * 1e3)
+        with blas_limit(n):
+            for _ in range(repeats):
+                for t in texts:
+                    t0 = time.perf_counter()
+                    embedder.embed([t])
+                    ts.append((time.perf_counter() - t0) * 1e3)
         out[label] = (float(np.percentile(ts, 50)), float(np.percentile(ts, 95)))
-    torch.set_num_threads(default)
     return out

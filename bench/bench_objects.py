@@ -90,9 +90,9 @@ def evaluate_scene(scene: str, args, workdir: Path) -> dict:
     t_add = 0.0
     n_kf = 0
     for kf, dets, depth, pose, inst in frames:
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fuser.add_keyframe(kf, dets, depth, pose)
-        t_add += time.perf_counter() - t0
+        t_add += time.process_time() - t0
         n_kf += 1
         counts = np.bincount(inst.ravel().astype(np.int64))
         for i in np.nonzero(counts)[0]:
@@ -102,9 +102,9 @@ def evaluate_scene(scene: str, args, workdir: Path) -> dict:
         pts.append(p)
         ids.append(g)
     means, gt_of_splat = S.voxel_downsample(np.concatenate(pts), np.concatenate(ids), args.splat_cell_m)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     result = fuser.finalize(means)
-    t_fin = time.perf_counter() - t0
+    t_fin = time.process_time() - t0
 
     out = dict(scene=scene, keyframes=n_kf, splats=int(len(means)), add_ms_per_kf=1000 * t_add / max(n_kf, 1),
                finalize_s=t_fin, vote_memory_mb=result.stats["vote_memory_bytes"] / 1e6)
@@ -205,9 +205,9 @@ def scale_test(n_splats: int, n_keyframes: int, seed: int = 0) -> dict:
     for i, pose in enumerate(poses):
         depth, inst = S.render(sc, k, pose)
         dets = S.detections_from_instances(inst, sc.labels)
-        t0 = time.perf_counter()   # fusion only, not rendering
+        t0 = time.process_time()   # fusion only, not rendering
         fuser.add_keyframe(i, dets, depth, pose)
-        t_add += time.perf_counter() - t0
+        t_add += time.process_time() - t0
         pts.append(S.surface_points(depth, inst, k, pose, stride=4)[0])
     base = np.concatenate(pts)
     rng = np.random.default_rng(seed)
@@ -215,9 +215,9 @@ def scale_test(n_splats: int, n_keyframes: int, seed: int = 0) -> dict:
     import tracemalloc
 
     tracemalloc.start()
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     result = fuser.finalize(means)
-    t_fin = time.perf_counter() - t0
+    t_fin = time.process_time() - t0
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     return dict(splats=n_splats, keyframes=n_keyframes, add_s=t_add, finalize_s=t_fin, peak_mb=peak / 1e6,
@@ -286,7 +286,7 @@ def main(argv=None) -> int:
         "",
         source,
         "",
-        "| scene | KF | Gaussians | GT vis>=200px | found w/ label | worst split | Gaussian coverage | Gaussian precision | box IoU | map objects | false objects | add ms/KF | finalize s |",
+        "| scene | KF | Gaussians | GT vis>=200px | found w/ label | worst split | Gaussian coverage | Gaussian precision | box IoU | map objects | false objects | add_keyframe CPU ms/KF | finalize CPU s |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in results:
@@ -294,12 +294,13 @@ def main(argv=None) -> int:
                      f"{r['worst_split']} | {r['splat_coverage']:.1%} | {r['splat_precision']:.1%} | {r['box_iou']:.2f} | "
                      f"{r['map_objects']} | {r['false_objects']} | {r['add_ms_per_kf']:.1f} | {r['finalize_s']:.2f} |")
     missed = [f"{r['scene']}: {label} (GT {j}, max {px} px)" for r in results for j, label, px in r["missed"]]
-    lines += ["", "Targets: found >= 95%, worst split <= 2, Gaussian coverage >= 90%.",
+    lines += ["", "Targets: found >= 95%, worst split <= 2, Gaussian coverage >= 90%. Times are process CPU time "
+              "(the machine is shared, wall time is not comparable between runs).",
               "Missed: " + ("; ".join(missed) if missed else "none") + "."]
     if scale:
         lines += ["", f"Scale: finalize with {scale['splats']} Gaussians x {scale['keyframes']} keyframes (320x240): "
-                  f"{scale['finalize_s']:.2f} s, peak traced memory {scale['peak_mb']:.0f} MB, vote images "
-                  f"{scale['vote_memory_mb']:.1f} MB; add_keyframe total {scale['add_s']:.2f} s."]
+                  f"{scale['finalize_s']:.2f} CPU s, peak traced memory {scale['peak_mb']:.0f} MB, vote images "
+                  f"{scale['vote_memory_mb']:.1f} MB; add_keyframe {1000 * scale['add_s'] / scale['keyframes']:.0f} CPU ms per keyframe."]
     md = "\n".join(lines)
     if not args.json:
         print(md)

@@ -44,10 +44,17 @@ def lap(k):
     t = time.perf_counter(); out[k] = t - T; T = t
 import zenoh, numpy; lap("import zenoh + numpy")
 import mapstore; m = mapstore.open_map(sys.argv[1]); lap("import mapstore + open_map")
-from mapper.embed import make_embedder; e = make_embedder(m.embedder or "minilm"); lap("make_embedder (torch + sentence-transformers import, weights)")
-e.embed(["warm up"]); lap("first embed")
-from queryd import QueryEngine; lap("import queryd")
-eng = QueryEngine(m, embedder=e, segmenter=None, plan=True); lap("planner worker: spawn + Planner.from_map (warm)")
+from mapper.embed import make_embedder; e = make_embedder(m.embedder or "minilm"); lap("make_embedder (MiniLM weights)")
+from mapper.segment import make_segmenter
+seg = make_segmenter(m.config.get("segmenter") or "annotations", m.config.get("segmenter_config") or {}, embedder=e)
+lap("make_segmenter")
+from queryd import QueryEngine, QueryRequest; lap("import queryd")
+eng = QueryEngine(m, embedder=e, segmenter=seg, plan=True); lap("QueryEngine: spawn planner worker + Planner.from_map")
+out["  = before KEY/alive (sum)"] = sum(out.values())
+T = time.perf_counter()
+text = sys.argv[2]
+r = eng.answer(QueryRequest(text, plan=True)); lap("after ready: 1st answer with plan (faiss load, PRM roadmap build)")
+r = eng.answer(QueryRequest(text, plan=True)); lap("after ready: 2nd answer, same text")
 eng.close()
 print(json.dumps(out))
 """
@@ -101,14 +108,18 @@ def prepare_maps(args) -> tuple[list[BenchMap], list[BenchMap], dict[str, float]
     return [out[s] for s in daemon_scenes], list(out.values()), built
 
 
-def bench_daemon(bm: BenchMap, args) -> dict:
+BLAS_ONE = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def bench_daemon(bm: BenchMap, args, *, variant: str = "as shipped", env: dict | None = None) -> dict:
     from ._queryd_daemon import Daemon, latency, throughput
 
     texts = query_texts(bm)
     key = f"goslam/bench-{bm.scene or bm.map_dir.resolve().name}"
-    res: dict = {"scene": bm.scene or bm.map_dir.name, "map": str(bm.map_dir), "source": bm.source,
-                 "queries": len(texts)}
-    d = Daemon(bm.map_dir, key)
+    res: dict = {"scene": bm.scene or bm.map_dir.name, "variant": variant, "map": str(bm.map_dir),
+                 "source": bm.source, "queries": len(texts)}
+    _log(f"[{res['scene']}] daemon, {variant} ...")
+    d = Daemon(bm.map_dir, key, env=env)
     try:
         load0 = os.getloadavg()[0]
         r = d.start(timeout_s=args.ready_timeout)
@@ -116,7 +127,7 @@ def bench_daemon(bm: BenchMap, args) -> dict:
         res["load_at_start"] = load0
         _log(f"[{res['scene']}] ready in {r.ready_s:.2f} s (first output {r.first_output_s or float('nan'):.2f} s, "
              f"'serving' line {r.serving_line_s or float('nan'):.2f} s)")
-        rep_np, rep_p = (3, 1) if args.quick else (10, 3)
+        rep_np, rep_p = (5, 2) if args.quick else (10, 4)
         if args.repeats:
             rep_np = rep_p = args.repeats
         cold = latency(d.endpoint, key, texts, plan=False, repeats=1, progress=_progress())
@@ -126,13 +137,16 @@ def bench_daemon(bm: BenchMap, args) -> dict:
             res[name] = {"n": len(run.wall_ms), "p50_ms": run.pct(50), "p95_ms": run.pct(95),
                          "mean_ms": float(np.mean(run.wall_ms)) if run.wall_ms else float("nan"),
                          "stages_ms": run.stage_median(), "found": run.found, "paths": run.paths,
-                         "errors": run.errors[:5]}
+                         "first_ms": run.wall_ms[0] if run.wall_ms else float("nan"),
+                         "errors": run.errors[:5], "no_path": run.no_path}
             _log(f"[{res['scene']}] latency {name:8}: p50 {run.pct(50):8.1f} ms  p95 {run.pct(95):8.1f} ms  "
-                 f"(n={len(run.wall_ms)}, with objects {run.found}, with path {run.paths}, errors {len(run.errors)}) "
-                 f"stages p50 " + " ".join(f"{k}={v:.1f}" for k, v in run.stage_median().items()))
+                 f"first {res[name]['first_ms']:7.1f} ms (n={len(run.wall_ms)}, with objects {run.found}, "
+                 f"with path {run.paths}, errors {len(run.errors)}) "
+                 f"stages p50 " + " ".join(f"{k}={v:.1f}" for k, v in run.stage_median().items())
+                 + (f"; no path: {run.no_path}" if run.no_path else ""))
         if not args.no_throughput:
             tp = throughput(d.endpoint, key, texts, clients=args.clients, duration_s=args.duration or
-                            (8.0 if args.quick else 20.0))
+                            (10.0 if args.quick else 20.0))
             res["throughput"] = {"clients": tp.clients, "duration_s": tp.duration_s, "completed": tp.completed,
                                  "errors": tp.errors, "qps": tp.qps,
                                  "p50_ms": float(np.percentile(tp.wall_ms, 50)) if tp.wall_ms else float("nan"),
@@ -153,7 +167,8 @@ def readiness_split(bm: BenchMap) -> dict[str, float]:
     """The daemon's start-up steps, timed in a fresh process (nothing imported yet, like `queryd serve`)."""
     import subprocess
 
-    out = subprocess.run([sys.executable, "-c", _SPLIT_CHILD, str(bm.map_dir)], capture_output=True, text=True,
+    out = subprocess.run([sys.executable, "-c", _SPLIT_CHILD, str(bm.map_dir), query_texts(bm)[0]],
+                         capture_output=True, text=True,
                          timeout=300, env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])})
     if out.returncode != 0:
         _log(f"readiness split failed:\n{out.stderr[-2000:]}")
@@ -165,7 +180,7 @@ def bench_eval_and_profile(eval_maps: list[BenchMap], args) -> tuple[dict, dict]
     from queryd import QueryEngine
     from queryd._eval import default_query_file, evaluate
 
-    from ._queryd_profile import embed_threads, split
+    from ._queryd_profile import blas_limit, embed_threads, split
 
     evals, profiles = {}, {}
     for bm in eval_maps:
@@ -173,7 +188,8 @@ def bench_eval_and_profile(eval_maps: list[BenchMap], args) -> tuple[dict, dict]
         t0 = time.perf_counter()
         engine = QueryEngine.from_map_dir(bm.map_dir, plan=False)
         qf = default_query_file(bm.scene) if bm.scene else None
-        evals[name] = evaluate(bm.map_dir, bm.log, queries_file=qf, engine=engine)
+        with blas_limit(1):  # scores do not depend on it; it only makes the eval faster on a busy machine
+            evals[name] = evaluate(bm.map_dir, bm.log, queries_file=qf, engine=engine)
         evals[name]["seconds"] = time.perf_counter() - t0
         m = evals[name]["methods"]
         _log(f"[{name}] eval ({len(evals[name]['queries'])} queries, {evals[name]['seconds']:.1f} s): " + "  ".join(
@@ -187,14 +203,17 @@ def bench_eval_and_profile(eval_maps: list[BenchMap], args) -> tuple[dict, dict]
         engine = QueryEngine.from_map_dir(bm.map_dir, plan=False)
         cold = split(engine, texts, repeats=1, warm=False)
         warm = split(engine, texts, repeats=1 if args.quick else 3, warm=False)
-        profiles[name] = {"cold": asdict(cold), "warm": asdict(warm)}
+        warm1 = split(engine, texts, repeats=1 if args.quick else 3, warm=False, blas=1)
+        profiles[name] = {"cold": asdict(cold), "warm": asdict(warm), "warm_blas1": asdict(warm1)}
         if name == (eval_maps[0].scene or eval_maps[0].map_dir.name):
             profiles[name]["embed_threads"] = embed_threads(engine.embedder, [f"{t} {i}" for i, t in enumerate(texts)],
                                                             repeats=1 if args.quick else 3)
         engine.close()
-        _log(f"[{name}] localize in-process: cold {cold.total_ms:.1f} ms/query, warm {warm.total_ms:.1f} ms/query")
+        _log(f"[{name}] localize in-process: cold {cold.total_ms:.1f} ms/query, warm {warm.total_ms:.1f} ms/query, "
+             f"warm with BLAS at 1 thread {warm1.total_ms:.1f} ms/query")
         for b in cold.per_query_ms:
-            _log(f"    {b:36} cold {cold.per_query_ms[b]:8.2f} ms   warm {warm.per_query_ms[b]:8.2f} ms")
+            _log(f"    {b:36} cold {cold.per_query_ms[b]:8.2f}   warm {warm.per_query_ms[b]:8.2f}   "
+                 f"warm BLAS 1 thread {warm1.per_query_ms[b]:8.2f} ms")
         for k, (p50, p95) in profiles[name].get("embed_threads", {}).items():
             _log(f"    embed one text, {k:28}: p50 {p50:7.1f} ms  p95 {p95:7.1f} ms")
         if args.verbose:
@@ -229,34 +248,35 @@ def markdown(results: dict) -> str:
         "liveliness subscriber the daemon --connects to. Latency: one sequential client over the scene's default "
         "query set (queryd/queries/<scene>.json); 'cold' is the first pass (texts the daemon has not seen yet).",
         "",
-        "| scene | splats | readiness s (<= 15) | cold p50 / p95 ms | no-plan p50 / p95 ms (p50 <= 50) | "
-        "plan p50 / p95 ms (p50 <= 500) | 4 clients q/s (>= 20) | 1 client q/s | shutdown s |",
-        "|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| scene | daemon | splats | readiness s (<= 15) | cold p50 / p95 ms | no-plan p50 / p95 ms (p50 <= 50) | "
+        "plan p50 / p95 ms (p50 <= 500; 1st plan query) | 4 clients q/s (>= 20) | 1 client q/s | shutdown s |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for d in results["daemons"]:
         r, c, n, p = d["readiness"]["ready_s"], d["cold"], d["no_plan"], d["plan"]
         tp = d.get("throughput")
         lines.append(
-            f"| {d['scene']} | {d.get('splats', '?'):,} | {r:.1f} {_ok(r, TARGETS['ready_s'], less=True)} | "
+            f"| {d['scene']} | {d['variant']} | {d.get('splats', '?'):,} | {r:.1f} {_ok(r, TARGETS['ready_s'], less=True)} | "
             f"{c['p50_ms']:.0f} / {c['p95_ms']:.0f} | "
             f"{n['p50_ms']:.1f} / {n['p95_ms']:.1f} {_ok(n['p50_ms'], TARGETS['noplan_p50_ms'], less=True)} | "
             f"{p['p50_ms']:.0f} / {p['p95_ms']:.0f} {_ok(p['p50_ms'], TARGETS['plan_p50_ms'], less=True)} "
-            f"({p['paths']}/{p['n']} with a path) | "
+            f"({p['paths']}/{p['n']} with a path; 1st {p['first_ms']:.0f}) | "
             + (f"{tp['qps']:.1f} {_ok(tp['qps'], TARGETS['qps'], less=False)} | {tp['one_client_qps']:.1f} | "
                if tp else "- | - | ")
             + f"{d['shutdown']['seconds']:.1f} |")
     lines += ["", "Daemon stage medians (the reply's `timing_ms`), ms:", "",
-              "| scene | run | match | prune | segment | localize | plan | total | client wall |",
-              "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+              "| scene | daemon | run | match | prune | segment | localize | plan | total | client wall |",
+              "|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
     for d in results["daemons"]:
         for run in ("cold", "no_plan", "plan"):
             s = d[run]["stages_ms"]
-            lines.append(f"| {d['scene']} | {run} | " + " | ".join(
+            lines.append(f"| {d['scene']} | {d['variant']} | {run} | " + " | ".join(
                 f"{s.get(k, float('nan')):.1f}" for k in ("match", "prune", "segment", "localize", "plan", "total"))
                 + f" | {d[run]['p50_ms']:.1f} |")
     if results.get("readiness_split"):
-        lines += ["", "Start-up split, timed in a fresh process (what `queryd serve` does before it declares "
-                      "KEY/alive), s:", "", "| step | s |", "|---|---:|"]
+        lines += ["", "Start-up split, timed in a fresh process: the steps `queryd serve` takes before it declares "
+                      "KEY/alive, then its first two answers (same text, with planning), s:", "", "| step | s |",
+                  "|---|---:|"]
         lines += [f"| {k} | {v:.2f} |" for k, v in results["readiness_split"].items()]
     if results["eval"]:
         from queryd._eval import format_table
@@ -265,16 +285,25 @@ def markdown(results: dict) -> str:
                       "daemon's QueryEngine.localize, baseline1 = COCO-80 closed set, baseline2 = label string match):",
                   "", format_table(results["eval"])]
     for scene, prof in results["profiles"].items():
-        cold, warm = prof["cold"], prof["warm"]
+        cold, warm, w1 = prof["cold"], prof["warm"], prof["warm_blas1"]
         lines += ["", f"Where localize() time goes ({scene}, in-process, mean ms per query; cold = a fresh engine's "
-                      f"first pass, warm = later passes):", "", "| part | cold | warm |", "|---|---:|---:|"]
+                      f"first pass over the set, warm = later passes; the last column caps the BLAS pool at one "
+                      f"thread with threadpoolctl):", "", "| part | cold | warm | warm, BLAS 1 thread |",
+                  "|---|---:|---:|---:|"]
         for b in cold["per_query_ms"]:
-            lines.append(f"| {b.strip()} | {cold['per_query_ms'][b]:.2f} | {warm['per_query_ms'][b]:.2f} |")
-        lines.append(f"| **localize() total** | {cold['total_ms']:.2f} | {warm['total_ms']:.2f} |")
+            lines.append(f"| {b.strip()} | {cold['per_query_ms'][b]:.2f} | {warm['per_query_ms'][b]:.2f} | "
+                         f"{w1['per_query_ms'][b]:.2f} |")
+        lines.append(f"| **localize() total** | {cold['total_ms']:.2f} | {warm['total_ms']:.2f} | "
+                     f"{w1['total_ms']:.2f} |")
         if prof.get("embed_threads"):
-            lines += ["", "Query embedding (one new text, all-MiniLM-L6-v2 on torch CPU), side by side:", "",
-                      "| torch threads | p50 ms | p95 ms |", "|---|---:|---:|"]
+            lines += ["", "Query embedding (one new text, the default numpy all-MiniLM-L6-v2), side by side:", "",
+                      "| BLAS threads | p50 ms | p95 ms |", "|---|---:|---:|"]
             lines += [f"| {k} | {a:.1f} | {b:.1f} |" for k, (a, b) in prof["embed_threads"].items()]
+    for d in results["daemons"]:
+        if d["plan"].get("no_path"):
+            results.setdefault("notes", []).append(
+                f"{d['scene']} ({d['variant']}): plan requested and an object found but no path: " + "; ".join(
+                    f"{n}x {why}" for why, n in d["plan"]["no_path"].items()))
     if results.get("notes"):
         lines += [""] + [f"- {n}" for n in results["notes"]]
     return "\n".join(lines)
@@ -292,13 +321,14 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--frames", type=int, help="oracle map frames (default 60 with --quick, else 90)")
     ap.add_argument("--cache", type=Path, default=DEFAULT_CACHE, help=f"oracle map cache (default {DEFAULT_CACHE})")
     ap.add_argument("--rebuild", action="store_true", help="rebuild cached oracle maps")
-    ap.add_argument("--repeats", type=int, help="passes over the query set per latency run (default 3/1 quick, 10/3)")
+    ap.add_argument("--repeats", type=int, help="passes over the query set per latency run, no plan / plan (default 5/2 quick, 10/4)")
     ap.add_argument("--clients", type=int, default=4, help="concurrent clients for throughput (default 4)")
-    ap.add_argument("--duration", type=float, help="throughput seconds (default 8 quick, 20 full)")
+    ap.add_argument("--duration", type=float, help="throughput seconds (default 10 quick, 20 full)")
     ap.add_argument("--ready-timeout", type=float, default=240.0, help="seconds to wait for KEY/alive")
     ap.add_argument("--no-throughput", action="store_true")
     ap.add_argument("--no-eval", action="store_true")
     ap.add_argument("--no-profile", action="store_true")
+    ap.add_argument("--no-blas-ab", action="store_true", help="skip the second daemon run with OPENBLAS_NUM_THREADS=1")
     ap.add_argument("--readiness-split", action="store_true", help="time the start-up steps in a fresh process "
                     "(default on in full runs)")
     ap.add_argument("--no-results", action="store_true", help="do not write bench/RESULTS.md")
@@ -341,6 +371,11 @@ def main(argv: list[str] | None = None) -> int:
     for bm in daemon_maps:
         res = bench_daemon(bm, args)
         res["splats"] = int(open_map(bm.map_dir).manifest["counts"]["splats"])
+        results["daemons"].append(res)
+    if daemon_maps and not args.no_blas_ab:
+        # Side by side in the same run: the same daemon with its BLAS pools at one thread (env read at numpy import).
+        res = bench_daemon(daemon_maps[0], args, variant="OPENBLAS_NUM_THREADS=1", env=BLAS_ONE)
+        res["splats"] = results["daemons"][0]["splats"]
         results["daemons"].append(res)
     if args.readiness_split or (not args.quick and daemon_maps):
         results["readiness_split"] = readiness_split(daemon_maps[0])

@@ -64,8 +64,12 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help="fewer sizes and repeats (a few seconds)")
     p.add_argument("--device", default="cpu", choices=["cpu", "cuda"])
     p.add_argument("--repeats", type=int, default=None)
+    p.add_argument("--threads", type=int, default=None,
+                   help="torch intra-op threads (default: torch's); 1 is steadier on a shared, busy machine")
     p.add_argument("--no-write", action="store_true", help="print only, leave bench/RESULTS.md alone")
     args = p.parse_args(argv)
+    if args.threads:
+        torch.set_num_threads(args.threads)
     repeats = args.repeats or (2 if args.quick else 5)
     backends = {"torch": rasterize_camera_torch}
     if native_available() and args.device == "cpu":

@@ -79,13 +79,17 @@ struct ForwardState {
 // 8-lane float vectors (GCC vector extensions): AVX in the avx2 clone, SSE pairs in the default one. Compiled
 // with -ffp-contract=off, so every lane of every clone rounds exactly like every other: forward and backward
 // take bit-identical decisions whatever the build picks.
+// Every helper taking or returning a vector is force-inlined: an out-of-line call from the avx2 clone into a
+// default-target helper would pass 32-byte vectors under two different ABIs (what -Wpsabi warns about); the -O1/-O2
+// build rendered garbage before this.
+#define VINLINE inline __attribute__((always_inline))
 typedef float v8f __attribute__((vector_size(32), __may_alias__));
 typedef int32_t v8i __attribute__((vector_size(32), __may_alias__));
 
-inline v8f splat8(float x) { return v8f{x, x, x, x, x, x, x, x}; }
-inline v8i splat8i(int32_t x) { return v8i{x, x, x, x, x, x, x, x}; }
-inline v8f select8(v8i m, v8f a, v8f b) { return m ? a : b; }
-inline float hsum8(v8f v) {
+VINLINE v8f splat8(float x) { return v8f{x, x, x, x, x, x, x, x}; }
+VINLINE v8i splat8i(int32_t x) { return v8i{x, x, x, x, x, x, x, x}; }
+VINLINE v8f select8(v8i m, v8f a, v8f b) { return m ? a : b; }
+VINLINE float hsum8(v8f v) {
   float s = 0.0f;
   for (int k = 0; k < 8; ++k) s += v[k];
   return s;
@@ -93,7 +97,7 @@ inline float hsum8(v8f v) {
 
 // exp for x in [-87.3, 88.3] (clamped), about 1 ulp: Cody-Waite range reduction + the Cephes expf polynomial.
 // Our own so forward and backward (and both clones) agree bit for bit; glibc's may vectorise differently.
-inline v8f exp8(v8f x) {
+VINLINE v8f exp8(v8f x) {
   x = x < splat8(-87.3f) ? splat8(-87.3f) : x;
   x = x > splat8(88.3f) ? splat8(88.3f) : x;
   const v8f magic = splat8(12582912.0f);  // 1.5 * 2^23: adding it rounds to an integer in the low mantissa bits
@@ -117,7 +121,7 @@ struct Alpha8 {
   v8f dx, q, gauss, alpha;
   v8i ok;
 };
-inline Alpha8 eval_alpha8(const Splat& s, v8f u, float dy) {
+VINLINE Alpha8 eval_alpha8(const Splat& s, v8f u, float dy) {
   Alpha8 a;
   a.dx = u - splat8(s.mx);
   const v8f vdy = splat8(dy);

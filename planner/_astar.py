@@ -23,10 +23,13 @@ def _octile(d: list[float]) -> float:
     return (d[0] - d[1]) + math.sqrt(2.0) * (d[1] - d[2]) + math.sqrt(3.0) * d[2]
 
 
-def astar(grid: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...], *, return_path: bool = False):
+def astar(grid: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...], *, return_path: bool = False,
+          face_only: bool = False):
     """Shortest 26-connected (3D) / 8-connected (2D) path length between two voxels of a free-space grid.
 
     grid: (nx, ny[, nz]) bool, True = the robot may be here (already inflated). start, goal: voxel index tuples.
+    face_only: 6-connected (3D) / 4-connected (2D) moves only; every step then stays inside its two voxels, so the
+    path passes any exact segment check on the same grid (the planner's fallback uses this, then shortcuts).
     Returns the length in voxel units (multiply by the resolution for metres), math.inf when unreachable;
     with return_path=True, (length, path) where path is a (K, D) int64 array of voxel indices (empty if none).
     """
@@ -46,7 +49,9 @@ def astar(grid: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...], *, re
     shape = padded.shape
     strides = [int(np.prod(shape[i + 1:], dtype=np.int64)) for i in range(free.ndim)]
     ok = bytearray(padded.reshape(-1).astype(np.uint8).tobytes())
-    moves = [m for m in itertools.product((-1, 0, 1), repeat=free.ndim) if any(m)]
+    moves = [m for m in itertools.product((-1, 0, 1), repeat=free.ndim)
+             if any(m) and (not face_only or sum(map(abs, m)) == 1)]
+    heuristic = (lambda d: float(sum(abs(v) for v in d))) if face_only else _octile
     offsets = [(sum(mi * s for mi, s in zip(m, strides)), math.sqrt(sum(mi * mi for mi in m))) for m in moves]
 
     def flat(p):
@@ -66,7 +71,7 @@ def astar(grid: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...], *, re
     parent = array("q", [-1]) * n if return_path else None
     closed = bytearray(n)
     g[s_f] = 0.0
-    heap = [(_octile([a - b for a, b in zip(start, goal_l)]), 0.0, s_f)]
+    heap = [(heuristic([a - b for a, b in zip(start, goal_l)]), 0.0, s_f)]
     while heap:
         _, gc, cur = heapq.heappop(heap)
         if closed[cur]:
@@ -84,7 +89,7 @@ def astar(grid: np.ndarray, start: tuple[int, ...], goal: tuple[int, ...], *, re
                 if parent is not None:
                     parent[nb] = cur
                 p = unflat(nb)
-                heapq.heappush(heap, (ng + _octile([a - b for a, b in zip(p, goal_l)]), ng, nb))
+                heapq.heappush(heap, (ng + heuristic([a - b for a, b in zip(p, goal_l)]), ng, nb))
     length = g[g_f]
     if not return_path:
         return length

@@ -14,13 +14,13 @@ import json
 import math
 import threading
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
 
 from ._errors import PlannerError, PlannerInputError
-from ._grid import VoxelGrid, carve_observed, clearance_m, make_grid, opacity_sum, segment_is_free
+from ._grid import VoxelGrid, carve_observed, clearance_m, make_grid, opacity_sum, segment_voxels
 from ._robot import RobotModel
 
 _SEEDED = False
@@ -39,6 +39,10 @@ class PlannerConfig:
     roadmap_time_s: PRM roadmap construction time, spent once per map (on the first query or `build_roadmap`).
     simplify_time_s: OMPL path simplification budget per query.
     carve_step_m: ray sampling step (None = half a voxel). max_carve_cameras / max_carve_targets: subsampling caps.
+    carried_column_m: radius of the vertical column under each camera (from the map's bottom to this much above
+    the camera) that counts as
+    observed: a hand-held or robot-mounted camera was carried through it, though it rarely looks straight down
+    (0 = off). Occupied voxels in it stay occupied.
     goal_candidates: how many of the nearest goal voxels the PRM may try (one solve each, in turn).
     astar_fallback: when the PRM misses within the time limit although the grid shows start and goal connected,
     answer with the shortcut grid A* path (planner="A*") instead of "goal unreachable within time limit".
@@ -58,6 +62,7 @@ class PlannerConfig:
     max_carve_cameras: int = 16
     max_carve_targets: int = 60_000
     goal_candidates: int = 4
+    carried_column_m: float = 0.0
     astar_fallback: bool = True
     max_nearest_neighbors: int = 10
     seed: int = 0
@@ -268,9 +273,10 @@ class Planner:
             rng = np.random.default_rng(config.seed)
             targets = targets[rng.choice(len(targets), config.max_carve_targets, replace=False)]
         step = config.carve_step_m if config.carve_step_m is not None else 0.5 * config.resolution_m
+        column = Planner._carried_column(grid3, cams, config.carried_column_m)
         if poses is None or fov_deg is None:
             # Positions only: every direction counts as seen (a 360-degree sensor; over-carves what no camera faced).
-            return carve_observed(grid3, occupied, cams, targets, step_m=step)
+            return carve_observed(grid3, occupied, cams, targets, step_m=step) | column
         tan_h, tan_v = (np.tan(np.radians(v) / 2.0) for v in fov_deg)
         observed = np.zeros(grid3.shape, bool)
         for pose in np.asarray(poses)[chosen]:
@@ -279,7 +285,28 @@ class Planner:
             z = pc[:, 2]
             seen = (z > 0.05) & (np.abs(pc[:, 0]) <= z * tan_h) & (np.abs(pc[:, 1]) <= z * tan_v)
             observed |= carve_observed(grid3, occupied, pose[None, :3, 3], targets[seen], step_m=step)
-        return observed
+        return observed | column
+
+    @staticmethod
+    def _carried_column(grid3: VoxelGrid, cams: np.ndarray, radius_m: float) -> np.ndarray:
+        """grid3.shape bool: voxels within radius_m (horizontally) of a camera, from the bottom to radius_m above it."""
+        out = np.zeros(grid3.shape, bool)
+        if radius_m <= 0:
+            return out
+        r = int(np.ceil(radius_m / grid3.resolution_m))
+        cx = grid3.centre_of(np.stack([np.arange(grid3.shape[0])] * 3, axis=1))[:, 0]
+        cy = grid3.centre_of(np.stack([np.arange(grid3.shape[1])] * 3, axis=1))[:, 1]
+        for c in cams:
+            i, j, k = grid3.index_of(c[None])[0]
+            if not grid3.in_range(np.array([[i, j, k]]))[0]:
+                continue
+            i0, i1 = max(0, i - r), min(grid3.shape[0], i + r + 1)
+            j0, j1 = max(0, j - r), min(grid3.shape[1], j + r + 1)
+            disc = (cx[i0:i1, None] - c[0]) ** 2 + (cy[None, j0:j1] - c[1]) ** 2 <= radius_m ** 2
+            # Down to the map's bottom and up by the carrier's head room (the column's radius; the camera rarely
+            # looks straight up either).
+            out[i0:i1, j0:j1, :k + r + 1] |= disc[:, :, None]
+        return out
 
     def _floor_from_grid(self) -> float:
         counts = self.occupied.sum(axis=(0, 1))
@@ -324,6 +351,8 @@ class Planner:
         # component is truly connected for the segment check (diagonal pinches are not).
         self.components, self.n_components = ndimage.label(self.valid)
         self._valid_flat = np.flatnonzero(self.valid)
+        self._origin_t = tuple(float(v) for v in self.grid.origin)
+        self._diag_m = float(self.grid.resolution_m * np.sqrt(self.grid.dim)) * 1.0001
 
     # ------------------------------------------------------------------------------------------ lookups
 
@@ -362,7 +391,7 @@ class Planner:
 
     def segment_is_free(self, a_xyz: np.ndarray, b_xyz: np.ndarray) -> bool:
         """True when the robot can move straight from a to b (3,): every voxel the segment crosses is valid."""
-        return segment_is_free(self.grid, self.valid, self.to_state(a_xyz), self.to_state(b_xyz))
+        return self._segment_free(self.to_state(np.asarray(a_xyz, np.float64)), self.to_state(np.asarray(b_xyz, np.float64)))
 
     def path_is_free(self, waypoints_xyz: np.ndarray) -> bool:
         """True when every segment of the (K, 3) path is free (and K >= 1 points are valid)."""
@@ -370,6 +399,25 @@ class Planner:
         if len(w) == 0 or not self.is_valid(w).all():
             return False
         return all(self.segment_is_free(w[i], w[i + 1]) for i in range(len(w) - 1))
+
+    def _segment_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Exact segment check with an O(1) shortcut: the clearance (distance transform) is 1-Lipschitz over voxel
+        centres, so when both endpoints' clearance exceeds the inflation by half the length plus a voxel diagonal,
+        every voxel the segment crosses is valid without walking it."""
+        g = self.grid
+        # Python scalars: this runs once per PRM edge, where numpy's per-call overhead dominates.
+        o, r, shape = self._origin_t, g.resolution_m, g.shape
+        ia = tuple(math.floor((float(a[k]) - o[k]) / r) for k in range(len(shape)))
+        ib = tuple(math.floor((float(b[k]) - o[k]) / r) for k in range(len(shape)))
+        for k, n in enumerate(shape):
+            if not (0 <= ia[k] < n and 0 <= ib[k] < n):
+                return False
+        slack = min(float(self.clearance_m[ia]), float(self.clearance_m[ib])) - self.inflation_m
+        if slack >= 0.5 * math.dist(a, b) + self._diag_m:
+            return True
+        # Both endpoints are inside the (convex) grid box, so every traversed voxel is too: no range check needed.
+        idx = segment_voxels(g, a, b)
+        return bool(self.valid[tuple(idx.T)].all())
 
     def _state_free(self, s: np.ndarray) -> bool:
         i = np.floor((s - self.grid.origin) / self.grid.resolution_m).astype(np.int64)
@@ -414,7 +462,7 @@ class Planner:
             """Whole-segment check: one exact voxel traversal over the inflated grid per call."""
 
             def checkMotion(self, s1, s2):  # noqa: N802 (OMPL's name)
-                return segment_is_free(planner.grid, planner.valid, read(s1), read(s2))
+                return planner._segment_free(read(s1), read(s2))
 
         class _VoxelSampler(ob.ValidStateSampler):
             """Uniform over valid voxels (then uniform inside the voxel): every sample is valid, no rejection."""
@@ -628,7 +676,7 @@ class Planner:
 
                 a = tuple(self.grid.index_of(s[None])[0])
                 b = tuple(self.grid.index_of(goals[0][None])[0])
-                length, cells = astar(self.valid, a, b, return_path=True)
+                length, cells = astar(self.valid, a, b, return_path=True, face_only=True)
                 if np.isfinite(length) and len(cells) >= 1:
                     states = np.concatenate([s[None], self.grid.centre_of(cells)])
                     if self._states_free(states):
@@ -659,7 +707,7 @@ class Planner:
     def _states_free(self, states: np.ndarray) -> bool:
         if len(states) < 2 or not all(self._state_free(p) for p in states):
             return False
-        return all(segment_is_free(self.grid, self.valid, states[i], states[i + 1]) for i in range(len(states) - 1))
+        return all(self._segment_free(states[i], states[i + 1]) for i in range(len(states) - 1))
 
     def _shortcut(self, states: np.ndarray) -> np.ndarray:
         """Deterministic shortcutting: from each kept vertex jump to the farthest later vertex it sees directly."""
@@ -667,7 +715,7 @@ class Planner:
         i = 0
         while i < len(states) - 1:
             j = len(states) - 1
-            while j > i + 1 and not segment_is_free(self.grid, self.valid, states[i], states[j]):
+            while j > i + 1 and not self._segment_free(states[i], states[j]):
                 j -= 1
             out.append(states[j])
             i = j

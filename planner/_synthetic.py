@@ -22,11 +22,13 @@ class Scene:
     solids: list = field(default_factory=list)     # [(lo (3,), hi (3,))] ground-truth solid boxes
     objects: dict = field(default_factory=dict)    # name -> (lo (3,), hi (3,))
 
-    def distance_to_solids(self, xyz: np.ndarray) -> np.ndarray:
-        """(M, 3) points -> (M,) Euclidean distance (metres) to the nearest ground-truth solid box (0 inside)."""
+    def distance_to_solids(self, xyz: np.ndarray, *, skip_floor: bool = False) -> np.ndarray:
+        """(M, 3) points -> (M,) Euclidean distance (metres) to the nearest ground-truth solid box (0 inside).
+
+        skip_floor: ignore the floor slab (solids[0]), for robots standing on it."""
         p = np.asarray(xyz, np.float64).reshape(-1, 3)
         best = np.full(len(p), np.inf)
-        for lo, hi in self.solids:
+        for lo, hi in self.solids[1 if skip_floor else 0:]:
             d = np.linalg.norm(np.maximum(np.maximum(lo - p, p - hi), 0.0), axis=1)
             best = np.minimum(best, d)
         return best

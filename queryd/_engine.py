@@ -75,11 +75,20 @@ _WORKER_PLANNER = None
 
 def _planner_worker_init(map_dir: str, robot: str, radius_m: float) -> None:
     global _WORKER_PLANNER
+    import atexit
+    import os
+    import sys
+
     from planner import Planner, RobotModel
+
+    # OMPL's nanobind bindings print hundreds of "leaked" lines at interpreter exit; a worker has nothing to
+    # finalise, so it leaves without the interpreter's teardown.
+    atexit.register(lambda: (sys.stdout.flush(), sys.stderr.flush(), os._exit(0)))
 
     m = open_map(map_dir)
     model = RobotModel.ground(radius_m=radius_m) if robot == "ground" else RobotModel.aerial(radius_m=radius_m)
     _WORKER_PLANNER = Planner.from_map(m, robot=model)
+    _WORKER_PLANNER.build_roadmap()
 
 
 def _planner_worker_plan(start, box_min, box_max, time_limit_s: float) -> dict:

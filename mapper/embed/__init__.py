@@ -1,7 +1,8 @@
 """Text embedders: texts -> unit vectors, for class matching at build and query time.
 
     TextEmbedder           the protocol: name, dim, embed(texts) -> (n, dim) float32 unit rows
-    MiniLMEmbedder         default, all-MiniLM-L6-v2 (bundled, offline), dim 384
+    MiniLMEmbedder         default, all-MiniLM-L6-v2 (bundled, offline), dim 384; numpy forward (fast load) or
+                           sentence-transformers (the reference, runs on cuda)
     OnnxClipTextEmbedder   a CLIP text encoder exported to ONNX + its tokenizer.json
     make_embedder(spec)    "minilm" | "clip-onnx:PATH"
 

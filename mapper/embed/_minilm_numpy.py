@@ -10,12 +10,32 @@ and the bundled tokenizer.json. tests/mapper/test_embed.py compares it with sent
 """
 from __future__ import annotations
 
+import contextlib
 import json
+import threading
 from pathlib import Path
 
 import numpy as np
 
 from ._errors import ModelFileError
+
+
+# Below this many tokens the GEMMs are too small to gain from BLAS threads, and on a busy machine OpenBLAS's spinning
+# threads make one short query 10-20x slower (measured 25 ms single-threaded vs 460 ms with 2 threads, load 10).
+_MULTITHREAD_TOKENS = 2048
+_BLAS_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _single_thread_blas():
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:               # optional: without it BLAS keeps its own threading
+        yield
+        return
+    # One limiter at a time: overlapping set/restore pairs from two threads could leave the limit behind.
+    with _BLAS_LOCK, threadpool_limits(limits=1, user_api="blas"):
+        yield
 
 
 def _erf(x: np.ndarray) -> np.ndarray:
@@ -77,8 +97,14 @@ class MiniLMNumpy:
         return ids, mask
 
     def encode(self, texts: list[str]) -> np.ndarray:
-        w = self.w
         ids, mask = self.tokenize(texts)
+        if ids.size > _MULTITHREAD_TOKENS:
+            return self._forward(ids, mask)
+        with _single_thread_blas():
+            return self._forward(ids, mask)
+
+    def _forward(self, ids: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        w = self.w
         b, n = ids.shape
         x = (w["embeddings.word_embeddings.weight"][ids] + w["embeddings.position_embeddings.weight"][:n][None]
              + w["embeddings.token_type_embeddings.weight"][0])

@@ -17,7 +17,7 @@ import numpy as np
 
 NEAR_M = 0.01
 IGNORE = 0xFFFF   # label-image value of uncertain pixels (mask borders, depth edges): no vote either way
-_REDUCE_EVERY = 4_000_000
+_REDUCE_EVERY = 2_000_000
 
 
 @dataclass(frozen=True)

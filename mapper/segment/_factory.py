@@ -1,6 +1,7 @@
 """`make_segmenter(name, config, *, embedder)` and the typed configs behind the `[segment]` TOML table.
 
     [segment]                    # keys here apply to whichever backend is chosen ...
+    segmenter = "grounded"       # (read by the build, passed over here, like `embedder`)
     min_pixels = 20
     [segment.annotations]        # ... and a backend's own table overrides them
     match_threshold = 0.55
@@ -29,6 +30,8 @@ from ._types import Segmenter
 from ._vlm import VlmConfig
 
 SEGMENTERS = ("annotations", "grounded", "none")
+# Keys of the [segment] table that the build reads itself (which backend, which embedder); not backend options.
+PASS_THROUGH_KEYS = ("segmenter", "embedder")
 
 
 @dataclass(frozen=True)
@@ -102,7 +105,7 @@ def _section(config: Mapping[str, Any] | None, name: str, cls) -> tuple[dict, di
         GroundedConfig)})
     merged: dict[str, Any] = {}
     for k, v in config.items():
-        if k in SEGMENTERS or k == "vlm":
+        if k in SEGMENTERS or k == "vlm" or k in PASS_THROUGH_KEYS:
             continue
         if k not in all_keys:
             raise ModelConfigError("[segment]", f"unknown key {k!r}; known: {sorted(all_keys | {'vlm'})} and the "

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..embed._errors import ModelRuntimeError
+from ..embed._errors import ModelRuntimeError, ModelSignatureError
 from ..embed._onnx import TensorSpec, open_onnx
 from ._caption import Caption, CaptionBuilder
 from ._ops import resize_rgb, short_side_size, sigmoid, to_nchw_normalized
@@ -79,7 +79,6 @@ class GroundingDinoDetector:
         self.model = open_onnx(model_path, role=ROLE, device=device, inputs=INPUTS, outputs=OUTPUTS)
         dims = self.model.fixed_dims("image")
         if dims[1] not in (None, 3):
-            from ..embed._errors import ModelSignatureError
             raise ModelSignatureError(ROLE, model_path, kind="image input shape", expected=["(1, 3, H, W)"],
                                       found=[str(self.model.input_shapes[self.model.inputs["image"]])])
         self.fixed_hw = (dims[2], dims[3]) if dims[2] and dims[3] else None

@@ -58,6 +58,7 @@ class VlmRequestError(MapperError):
 
     def __init__(self, url: str, problem: str) -> None:
         self.url = url
+        self.problem = problem
         super().__init__(f"VLM tagger: request to {url} failed: {problem}")
 
 
@@ -209,7 +210,7 @@ class VlmTagger:
             status, body = self._request("GET", "/models", None, retries=1,
                                          timeout_s=min(self.config.timeout_s, 10.0))
         except VlmRequestError as exc:
-            raise VlmUnreachableError(exc.url, str(exc).split(": ", 2)[-1]) from None
+            raise VlmUnreachableError(exc.url, exc.problem) from None
         if status in (404, 405, 501):
             return            # a server without a model list (many local gateways): reachable is all we can check
         if status >= 400:
@@ -234,7 +235,9 @@ class VlmTagger:
                                         timeout_s=c.timeout_s)
         endpoint = f"{self.base_url}/chat/completions"
         if status >= 400:
-            raise VlmRequestError(endpoint, f"HTTP {status}: {' '.join(payload.decode('utf-8', 'replace').split())[:200]}")
+            detail = " ".join(payload.decode("utf-8", "replace").split())[:200]
+            hint = " (is base_url the API root, e.g. https://api.openai.com/v1?)" if status == 404 else ""
+            raise VlmRequestError(endpoint, f"HTTP {status}: {detail}{hint}")
         return parse_labels(self.content_of(payload, endpoint), max_labels=c.max_labels)
 
     @staticmethod

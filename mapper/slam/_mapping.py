@@ -94,7 +94,7 @@ def prune(gmap: GaussianMap, cfg: PruneConfig, *, scene_radius_m: float) -> int:
 
 def frame_tensors(rgb: np.ndarray, depth_m: np.ndarray, *, device, dtype=torch.float32):
     """uint8 (H, W, 3) rgb, float (H, W) depth -> torch rgb in [0, 1] and depth in metres on `device`."""
-    t_rgb = torch.from_numpy(np.ascontiguousarray(rgb)).to(device=device, dtype=dtype) / 255.0
-    t_depth = torch.from_numpy(np.ascontiguousarray(depth_m, dtype=np.float32)).to(device=device, dtype=dtype)
+    t_rgb = torch.tensor(np.asarray(rgb), device=device, dtype=dtype) / 255.0
+    t_depth = torch.tensor(np.asarray(depth_m, dtype=np.float32), device=device, dtype=dtype)
     t_depth = torch.where(torch.isfinite(t_depth) & (t_depth > 0), t_depth, torch.zeros_like(t_depth))
     return t_rgb, t_depth

@@ -144,6 +144,8 @@ def test_make_segmenter_annotations_and_none(minilm):
     assert seg.min_pixels == 70 and seg.matcher.match_threshold == 0.9 and seg.matcher.embedder is minilm
     rgb, inst, labels = _scene({1: "sofa"})
     assert seg.segment(rgb, instances=inst, labels=labels) == []        # 64 px < 70
+    # The build's own keys in [segment] pass through.
+    assert make_segmenter("annotations", {"segmenter": "annotations", "embedder": "minilm", "min_pixels": 5}).min_pixels == 5
     none = make_segmenter("none", None)
     assert none.name == "none" and none.segment(rgb, instances=inst, labels=labels) == []
     with pytest.raises(InputError, match="unknown segmenter 'sam'"):

@@ -71,14 +71,18 @@ def test_constant_velocity_guess_extrapolates_motion():
 
 
 def test_short_slam_run_tracks_within_bound():
-    """SLAM on ray-cast frames of a textured room (not rendered by the map): ATE stays within 1.5 cm."""
-    intr = default_intrinsics(40, 30)
-    poses = trajectory(6, step_m=0.01)
+    """SLAM on ray-cast frames of a textured room (not rendered by the map) moving 2 cm per frame.
+
+    A tracker that did not move the pose would leave ATE ~3.4 cm; at this tiny resolution (pixels ~8 cm at 3 m)
+    tracking gets ~0.6 cm.
+    """
+    intr = default_intrinsics(48, 36)
+    poses = trajectory(6, step_m=0.02)
     cfg = load_config("fast").replace(
-        tracking={"iterations": 30}, mapping={"iterations": 6, "first_frame_iterations": 30, "every_n_frames": 2},
+        tracking={"iterations": 30}, mapping={"iterations": 10, "first_frame_iterations": 60, "every_n_frames": 2},
         keyframes={"every_n_frames": 2, "cache_in_memory": 2})
     seen = []
-    slam = SplatSlam(intr, cfg, backend="torch", on_keyframe=lambda kf: seen.append(kf.frame_index))
+    slam = SplatSlam(intr, cfg, on_keyframe=lambda kf: seen.append(kf.frame_index))
     for i, pose in enumerate(poses):
         rgb, depth = render_frame(pose, intr)
         st = slam.process(index=i, stamp_ns=i * 33_000_000, rgb=rgb, depth_m=depth,
@@ -86,7 +90,7 @@ def test_short_slam_run_tracks_within_bound():
         assert st.gaussians > 0
     np.testing.assert_array_equal(slam.poses[0], poses[0])          # the first pose anchors the map
     ate = ate_rmse_cm(np.stack(slam.poses), np.stack(poses))
-    assert ate < 1.5, ate
+    assert ate < 1.2, ate
     assert seen == [0, 2, 4] and len(slam.keyframes) == 3
     # Keyframe images spilled beyond the cache come back intact.
     kf0 = slam.keyframes.get(0)

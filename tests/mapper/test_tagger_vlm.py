@@ -155,11 +155,11 @@ def test_jitter_and_caps():
 
 
 def test_timeout_is_retried(server):
-    server.script = [{"sleep_s": 1.5, **chat('["late"]')}, chat('["bed"]')]
+    server.script = [{"sleep_s": 3.0, **chat('["late"]')}, chat('["bed"]')]
     sleeps: list[float] = []
     t0 = time.perf_counter()
     assert tagger(server, sleeps=sleeps, timeout_s=0.3).tag(RGB) == ["bed"]
-    assert time.perf_counter() - t0 < 1.4
+    assert time.perf_counter() - t0 < 2.5              # did not wait out the slow reply
     assert len(sleeps) == 1 and len(server.requests) == 2
 
 

@@ -82,6 +82,7 @@ def test_astar_known_lengths_detour_and_unreachable():
     assert np.abs(np.diff(path, axis=0)).max() == 1
     free[10, :] = False
     assert math.isinf(astar(free, (5, 2), (15, 2)))
+    assert astar(np.ones((20, 20), bool), (0, 0), (5, 5), face_only=True) == pytest.approx(10.0)
     cube = np.ones((6, 6, 6), bool)
     assert astar(cube, (0, 0, 0), (5, 5, 5)) == pytest.approx(5 * math.sqrt(3))
 

@@ -246,14 +246,80 @@ def test_bad_input_raises_named_errors(door_planner, door):
         RobotModel.ground(z_min_m=1.0, z_max_m=0.5)
 
 
-def test_astar_fallback_when_the_roadmap_misses_the_door(door):
+def test_astar_fallback_when_the_roadmap_misses(door):
+    """A PRM that finds nothing in time (stubbed to time out) on a connected map: the grid A* path answers."""
+    from dataclasses import replace
+
+    from ompl import base as ob
+
     lo, hi = door.objects["crate"]
-    tiny = dict(resolution_m=0.1, roadmap_time_s=0.005, seed=9)
-    no_fb = build(door, config=PlannerConfig(**tiny, astar_fallback=False))
-    r = no_fb.plan(door.cameras_xyz[0], lo, hi, time_limit_s=0.002)
+    p = build(door)
+    p.build_roadmap(0.05)
+    real = p._ompl["prm"]
+
+    class TimesOut:
+        def clearQuery(self):
+            real.clearQuery()
+
+        def solve(self, ptc):
+            return ob.PlannerStatus.TIMEOUT
+
+    p._ompl["prm"] = TimesOut()
+    p.config = replace(p.config, astar_fallback=False)
+    r = p.plan(door.cameras_xyz[0], lo, hi, time_limit_s=0.05)
     assert not r.ok and "within time limit" in r.reason
-    fb = build(door, config=PlannerConfig(**tiny))
-    r = fb.plan(door.cameras_xyz[0], lo, hi, time_limit_s=0.002)
+    p.config = replace(p.config, astar_fallback=True)
+    r = p.plan(door.cameras_xyz[0], lo, hi, time_limit_s=0.05)
     assert r.ok and r.planner == "A*" and r.to_json()["planner"] == "A*"
-    assert_collision_free(fb, r)
-    assert r.length_m <= 1.2 * fb.astar_length_m(r.start, r.goal)
+    assert_collision_free(p, r)
+    assert r.length_m <= 1.2 * p.astar_length_m(r.start, r.goal)
+
+
+def test_segment_shortcut_agrees_with_the_exact_traversal(pillar_planner):
+    """The O(1) clearance shortcut never calls a segment free that the exact voxel walk rejects."""
+    from planner._grid import segment_is_free
+
+    p = pillar_planner
+    rng = np.random.default_rng(4)
+    pts = p.grid.centre_of(np.argwhere(p.valid))
+    a = pts[rng.integers(0, len(pts), 400)] + rng.uniform(-0.05, 0.05, (400, 3))
+    b = a + rng.normal(0.0, 0.6, (400, 3))
+    agree = [p.segment_is_free(x, y) == segment_is_free(p.grid, p.valid, x, y) for x, y in zip(a, b)]
+    assert all(agree)
+
+
+def test_from_real_mapstore_map(tmp_path, pillar):
+    """A map written with mapstore.MapWriter and read back with open_map plans like the arrays it holds."""
+    mapstore = pytest.importorskip("mapstore")
+    if not hasattr(mapstore, "MapWriter"):
+        pytest.skip("mapstore.MapWriter not available yet")
+    n = len(pillar.means)
+    splats = mapstore.Splats(means=pillar.means, log_scales=np.full((n, 1), np.log(0.02), np.float32),
+                             rotations=np.tile(np.array([1, 0, 0, 0], np.float32), (n, 1)),
+                             colors=np.full((n, 3), 0.5, np.float32), opacities=pillar.opacities,
+                             object_ids=np.zeros(n, np.int32))
+    intr = mapstore.Intrinsics(fx=20.0, fy=20.0, cx=15.5, cy=11.5, width=32, height=24)
+    poses = np.tile(np.eye(4), (len(pillar.cameras_xyz), 1, 1))
+    poses[:, :3, 3] = pillar.cameras_xyz
+    with mapstore.MapWriter.create(tmp_path / "m", intrinsics=intr) as w:
+        for i, pose in enumerate(poses):
+            w.add_keyframe(frame_index=i, stamp_ns=i * 10, world_from_camera=pose,
+                           rgb=np.zeros((24, 32, 3), np.uint8), depth_m=np.ones((24, 32), np.float32))
+        w.set_frame_poses(np.arange(len(poses)) * 10, poses)
+        w.set_splats(splats)
+    m = mapstore.open_map(tmp_path / "m")
+    p = Planner.from_map(m, robot=RobotModel.aerial(), config=FAST)
+    np.testing.assert_allclose(p.first_camera_xyz, pillar.cameras_xyz[0])
+    # Identity rotations look along +z (up): each camera carves only its upward frustum, so less is observed
+    # than with position-only (omnidirectional) carving, and all of it lies inside that.
+    omni = Planner.from_points(pillar.means, pillar.opacities, camera_xyz=pillar.cameras_xyz, config=FAST)
+    np.testing.assert_array_equal(p.occupied, omni.occupied)
+    assert p.observed.sum() < omni.observed.sum() and not (p.observed & ~omni.observed).any()
+    if hasattr(mapstore, "render_top_down"):
+        r = omni.plan(None, *pillar.objects["stool"], time_limit_s=0.5)
+        assert r.ok
+        try:
+            mapstore.render_top_down(m, path_xyz=r.waypoints, out=tmp_path / "top.png")
+        except getattr(mapstore, "RenderUnavailableError", ()) as e:
+            pytest.skip(f"mapstore renderer unavailable: {e}")
+        assert (tmp_path / "top.png").stat().st_size > 0

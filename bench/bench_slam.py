@@ -1,0 +1,106 @@
+"""SLAM benchmark: seconds/frame (tracking, mapping) and ATE / PSNR / depth L1 per scene and preset.
+
+    python -m bench.bench_slam [--frames N] [--scenes office,living,bedroom] [--presets fast,accurate]
+                               [--width W --height H] [--device cpu|cuda] [--max-frames M] [--full]
+
+Each scene is simulated once (`mapper.sim.simulate_log`, cached under --workdir) and built with `mapper build`'s
+code path (`--poses slam`, no segmentation). Targets (300 frames at 160x120): accurate ATE <= 1 cm, PSNR >= 28 dB,
+depth L1 <= 2 cm; fast ATE <= 2 cm. The default run is short (one scene, 30 of 300 frames); `--full` is the target
+configuration. Writes the `bench_slam` section of bench/RESULTS.md.
+"""
+from __future__ import annotations
+
+import argparse
+import platform
+import tempfile
+import time
+from pathlib import Path
+
+import torch
+
+from bench._results import write_section
+
+TARGETS = {"accurate": {"ate_rmse_cm": 1.0, "psnr_db": 28.0, "depth_l1_cm": 2.0}, "fast": {"ate_rmse_cm": 2.0}}
+
+
+def _verdict(preset: str, m: dict, full: bool) -> str:
+    t = TARGETS.get(preset, {})
+    bad = []
+    for key, bound in t.items():
+        v = m.get(key)
+        if v is None:
+            bad.append(f"{key} n/a")
+        elif (key == "psnr_db" and v < bound) or (key != "psnr_db" and v > bound):
+            bad.append(key)
+    tag = "meets targets" if not bad else "misses " + ", ".join(bad)
+    return tag if full else tag + " (short run)"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--frames", type=int, default=300, help="frames of the simulated loop (sets the motion per frame)")
+    p.add_argument("--max-frames", type=int, default=30, help="frames actually built (default 30: short run)")
+    p.add_argument("--scenes", default="office")
+    p.add_argument("--presets", default="fast,accurate")
+    p.add_argument("--width", type=int, default=160)
+    p.add_argument("--height", type=int, default=120)
+    p.add_argument("--device", default="cpu", choices=["cpu", "cuda"])
+    p.add_argument("--full", action="store_true", help="300 frames, all three scenes, every frame built")
+    p.add_argument("--workdir", type=Path, default=Path(tempfile.gettempdir()) / "goslam-bench-slam")
+    p.add_argument("--threads", type=int, default=None, help="torch intra-op threads (default: torch's)")
+    p.add_argument("--no-write", action="store_true")
+    args = p.parse_args(argv)
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    if args.full:
+        args.frames, args.max_frames, args.scenes = 300, None, "office,living,bedroom"
+    scenes = [s for s in args.scenes.split(",") if s]
+    presets = [s for s in args.presets.split(",") if s]
+
+    from mapper._build import BuildOptions, build_map
+    from mapper.sim import simulate_log
+    from mapper.slam._raster import backend_name
+
+    args.workdir.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for scene in scenes:
+        log = args.workdir / f"{scene}_{args.frames}_{args.width}x{args.height}.mcap"
+        if not log.exists():
+            print(f"simulating {scene} ({args.frames} frames, {args.width}x{args.height}) ...", flush=True)
+            simulate_log(scene, log, frames=args.frames, width=args.width, height=args.height, progress=False)
+        for preset in presets:
+            out = args.workdir / f"map_{scene}_{preset}"
+            t0 = time.perf_counter()
+            rep = build_map(BuildOptions(log=log, out=out, preset=preset, segmenter="none", json=True,
+                                         device=args.device, max_frames=args.max_frames))["report"]
+            m = rep["metrics"]
+            rows.append((scene, preset, m, time.perf_counter() - t0))
+            print(f"{scene:8s} {preset:8s} frames {m['frames']:4d}  track {m['tracking_s_per_frame']:.2f} s/f  "
+                  f"map {m['mapping_s_per_frame']:.2f} s/f  ATE {m['ate_rmse_cm']:.2f} cm  PSNR {m['psnr_db']:.2f} dB  "
+                  f"depth L1 {m['depth_l1_cm']:.2f} cm  gaussians {m['gaussians']}", flush=True)
+
+    full = args.max_frames is None and args.frames == 300 and (args.width, args.height) == (160, 120)
+    dev = torch.cuda.get_device_name() if args.device == "cuda" else (platform.processor() or platform.machine())
+    lines = [
+        f"Device: {args.device} ({dev}, torch {torch.__version__}, {torch.get_num_threads()} threads), rasterizer "
+        f"`{backend_name(args.device)}`. Simulated loop of {args.frames} frames at {args.width}x{args.height}, "
+        f"{'all' if args.max_frames is None else args.max_frames} frames built, `--poses slam`.",
+        "",
+        "| scene | preset | frames | tracking s/frame | mapping s/frame | ATE cm | PSNR dB | depth L1 cm | Gaussians | verdict |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for scene, preset, m, _ in rows:
+        lines.append(f"| {scene} | {preset} | {m['frames']} | {m['tracking_s_per_frame']:.2f} | "
+                     f"{m['mapping_s_per_frame']:.2f} | {m['ate_rmse_cm']:.2f} | {m['psnr_db']:.2f} | "
+                     f"{m['depth_l1_cm']:.2f} | {m['gaussians']} | {_verdict(preset, m, full)} |")
+    lines.append("")
+    lines.append("Targets (300 frames, 160x120): accurate ATE <= 1 cm, PSNR >= 28 dB, depth L1 <= 2 cm; fast ATE <= 2 cm.")
+    md = "## bench_slam\n\n" + "\n".join(lines) + "\n"
+    print(md)
+    if not args.no_write:
+        write_section("bench_slam", md)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
