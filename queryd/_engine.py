@@ -10,7 +10,9 @@ Frames: every 3D quantity is metres in the world frame `map`.
 from __future__ import annotations
 
 import logging
+import threading
 import time
+from collections import OrderedDict
 from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,6 +43,10 @@ class EngineConfig:
     robot: str = "aerial"             # planner robot model: aerial | ground
     robot_radius_m: float = 0.15
     plan_time_limit_s: float = 0.25
+    # Annotations backend at query time: a present label matches the query when cos >= this. all-MiniLM-L6-v2 puts
+    # unrelated object names at <= 0.40 and most paraphrases at >= 0.45 (bench/RESULTS.md, bench_queryd).
+    annotations_match_threshold: float = 0.45
+    keyframe_cache_mb: float = 256.0  # decoded keyframes kept in memory (160x120: ~0.4 MB each)
 
 
 @dataclass(frozen=True)
@@ -59,6 +65,19 @@ class ObjectHit:
                 "bbox_min": [round(v, 4) for v in lo.tolist()], "bbox_max": [round(v, 4) for v in hi.tolist()],
                 "center": [round(v, 4) for v in ((lo + hi) / 2).tolist()],
                 "gaussian_count": int(self.gaussian_count), "keyframes": [int(k) for k in self.keyframes]}
+
+
+@dataclass(frozen=True)
+class _KeyframeData:
+    rgb: np.ndarray          # (H, W, 3) uint8
+    depth: np.ndarray        # (H, W) float32 metres
+    instances: np.ndarray | None
+    world: np.ndarray        # (H, W, 3) float32 metres, world: every pixel back-projected
+
+    @property
+    def nbytes(self) -> int:
+        return self.rgb.nbytes + self.depth.nbytes + self.world.nbytes + (0 if self.instances is None
+                                                                         else self.instances.nbytes)
 
 
 @dataclass
@@ -127,6 +146,10 @@ class QueryEngine:
             self.default_start = m.keyframe_pose(self._all_keyframes[0])[:3, 3].copy()
         else:
             self.default_start = np.zeros(3)
+        self._cache: OrderedDict[int, _KeyframeData] = OrderedDict()
+        self._cache_bytes = 0
+        self._cache_limit = int(config.keyframe_cache_mb * 2 ** 20)
+        self._cache_lock = threading.Lock()
         self._plan_pool: ProcessPoolExecutor | None = None
         if plan:
             import multiprocessing as mp
@@ -144,9 +167,12 @@ class QueryEngine:
         from mapper.segment import make_segmenter
 
         m = open_map(map_dir)
-        embedder = make_embedder(m.embedder or "minilm")
+        embedder = CachedEmbedder(make_embedder(m.embedder or "minilm"))
         name = segmenter or m.config.get("segmenter") or "annotations"
-        seg = make_segmenter(name, m.config.get("segmenter_config") or {}, embedder=embedder)
+        seg_config = dict(m.config.get("segmenter_config") or {})
+        if name == "annotations":
+            seg_config.setdefault("match_threshold", config.annotations_match_threshold)
+        seg = make_segmenter(name, seg_config, embedder=embedder)
         return cls(m, embedder=embedder, segmenter=seg, config=config, plan=plan)
 
     def close(self) -> None:
@@ -198,7 +224,10 @@ class QueryEngine:
         cfg = self.config
         timing: dict[str, float] = {}
         t = time.perf_counter()
-        vec = self.embedder.embed([text])[0]
+        from mapper.segment import normalize_label
+
+        # The same canonical text the segmenter embeds, so the cached vector serves both.
+        vec = self.embedder.embed([normalize_label(text) or text])[0]
         ranked = self.map.search_classes(vec, k=max(1, min(8, len(self._class_labels))))
         timing["match"] = (time.perf_counter() - t) * 1e3
 
@@ -237,26 +266,38 @@ class QueryEngine:
                     chosen.append(k)
         return chosen[: max(cfg.max_keyframes, len(object_ids))]
 
+    def _keyframe(self, k: int) -> "_KeyframeData":
+        """Decoded keyframe images and world points, cached: PNG decoding would dominate a query otherwise."""
+        with self._cache_lock:
+            hit = self._cache.get(k)
+            if hit is not None:
+                self._cache.move_to_end(k)
+                return hit
+        depth = self.map.keyframe_depth(k)
+        pose = self.map.keyframe_pose(k)
+        cam = backproject(depth, self.intrinsics).astype(np.float64)
+        world = (cam @ pose[:3, :3].T + pose[:3, 3]).astype(np.float32)
+        data = _KeyframeData(self.map.keyframe_rgb(k), depth, self.map.keyframe_instances(k), world)
+        with self._cache_lock:
+            self._cache[k] = data
+            self._cache_bytes += data.nbytes
+            while self._cache_bytes > self._cache_limit and len(self._cache) > 1:
+                _, old = self._cache.popitem(last=False)
+                self._cache_bytes -= old.nbytes
+        return data
+
     def _segment(self, keyframes: list[int], text: str) -> list[tuple[int, object, np.ndarray]]:
         """Re-segment keyframes with the full query text -> [(keyframe, detection, world points (M, 3))]."""
         out = []
         for k in keyframes:
-            rgb = self.map.keyframe_rgb(k)
-            depth = self.map.keyframe_depth(k)
-            instances = self.map.keyframe_instances(k)
-            dets = self.segmenter.segment(rgb, depth_m=depth, prompts=[text], instances=instances,
+            kf = self._keyframe(k)
+            dets = self.segmenter.segment(kf.rgb, depth_m=kf.depth, prompts=[text], instances=kf.instances,
                                           labels=self._instance_labels or None)
-            if not dets:
-                continue
-            pts_cam = backproject(depth, self.intrinsics)
-            pose = self.map.keyframe_pose(k)
             for d in dets:
-                mask = np.asarray(d.mask, bool) & (depth > 0)
+                mask = np.asarray(d.mask, bool) & (kf.depth > 0)
                 if np.count_nonzero(mask) < self.config.min_mask_pixels:
                     continue
-                p = pts_cam[mask].astype(np.float64)
-                world = p @ pose[:3, :3].T + pose[:3, 3]
-                out.append((k, d, world))
+                out.append((k, d, kf.world[mask].astype(np.float64)))
         return out
 
     def _vote(self, world: np.ndarray) -> list[int]:
@@ -311,6 +352,38 @@ class QueryEngine:
                                   tuple(sorted(g["keyframes"]))))
         hits.sort(key=lambda h: (-h.score, -h.gaussian_count, h.object_ids))
         return hits
+
+
+class CachedEmbedder:
+    """An LRU cache in front of a text embedder: the class match and the segmenter embed the same query text."""
+
+    def __init__(self, inner, *, size: int = 4096) -> None:
+        self.inner = inner
+        self.name = inner.name
+        self.dim = inner.dim
+        self._size = size
+        self._cache: OrderedDict[str, np.ndarray] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def embed(self, texts):
+        texts = list(texts)
+        with self._lock:
+            missing = [t for t in dict.fromkeys(texts) if t not in self._cache]
+        if missing:
+            vecs = self.inner.embed(missing)
+            with self._lock:
+                for t, v in zip(missing, vecs):
+                    self._cache[t] = np.asarray(v, np.float32)
+                while len(self._cache) > self._size:
+                    self._cache.popitem(last=False)
+        with self._lock:
+            out = []
+            for t in texts:
+                v = self._cache.get(t)
+                if v is None:  # evicted meanwhile by another thread
+                    v = np.asarray(self.inner.embed([t])[0], np.float32)
+                out.append(v)
+        return np.stack(out) if out else np.zeros((0, self.dim), np.float32)
 
 
 def _noop() -> None:

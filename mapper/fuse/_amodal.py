@@ -143,11 +143,17 @@ def _slab_samples(lo, hi, axis, mid, cfg: AmodalConfig) -> np.ndarray:
     return pts
 
 
+_NEIGHBOURS = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)], np.int64)
+
+
 def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m) -> float:
-    k = _hash(np.floor(pts / voxel_m).astype(np.int64))
+    """Share of sample points with a foreign Gaussian in their voxel or a neighbouring one (surfaces are sampled
+    sparsely, and a mirror 1 cm in front of its wall must still see the wall)."""
+    vox = np.floor(pts / voxel_m).astype(np.int64)
+    k = _hash((vox[:, None, :] + _NEIGHBOURS[None]).reshape(-1, 3))
     left = np.searchsorted(keys_sorted, k, side="left")
     right = np.searchsorted(keys_sorted, k, side="right")
     hit = np.zeros(len(k), bool)
     for i in np.flatnonzero(right > left):
         hit[i] = np.any(ids_sorted[left[i]:right[i]] != oid)
-    return float(hit.mean())
+    return float(hit.reshape(len(pts), -1).any(axis=1).mean())

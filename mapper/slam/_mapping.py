@@ -48,10 +48,12 @@ def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingC
     for it in range(iterations):
         view = views[it % len(views)]
         loss = mapping_loss(gmap, params, view, intrinsics, cfg)
+        total += float(loss.detach())
+        if not loss.requires_grad:   # no Gaussian in this view
+            continue
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
-        total += float(loss.detach())
     gmap.set_parameters(params)
     return total / iterations
 

@@ -83,6 +83,8 @@ def track_frame(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, gue
             initial = value
         if value < best[0] and used > 0:
             best = (value, _pose_f64(q, t, cam_from_world), used)
+        if not loss.requires_grad:   # nothing of the map is in view: no gradient to follow
+            break
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()

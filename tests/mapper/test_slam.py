@@ -192,3 +192,16 @@ def test_metrics():
     a = torch.rand(20, 20, 3, dtype=torch.float64)
     assert float(ssim(a, a)) == pytest.approx(1.0)
     assert float(ssim(a, torch.rand(20, 20, 3, dtype=torch.float64))) < 0.5
+
+
+def test_tracking_with_nothing_in_view_keeps_the_guess():
+    intr = default_intrinsics(32, 24)
+    pose = trajectory(1)[0]
+    rgb, depth = render_frame(pose, intr)
+    t_rgb, t_depth = frame_tensors(rgb, depth, device="cpu")
+    gmap = GaussianMap(backend="torch")
+    behind = torch.tensor(pose[:3, 3] - 1.0 * pose[:3, 2], dtype=torch.float32)[None]   # 1 m behind the camera
+    gmap.add(behind, torch.ones(1, 3), torch.full((1, 1), -3.0), torch.zeros(1))
+    res = track_frame(gmap, t_rgb, t_depth, pose, intr, load_config("fast").tracking)
+    np.testing.assert_allclose(res.world_from_camera, pose, atol=1e-12)
+    assert res.used_pixels == 0 and math.isnan(res.loss)

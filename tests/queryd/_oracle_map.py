@@ -48,6 +48,13 @@ def _build(out, scene, frames, width, height, keyframe_every, voxel_m, embedder)
 
         embedder = make_embedder("minilm")
     class_labels = sorted({labels[i] for i in present})
+    # The same amodal completion the build applies to fused boxes.
+    from mapper.fuse._amodal import View, complete_boxes
+    from mapstore import invert_pose
+
+    raw = [(np.percentile(pts[ids == i], 1, axis=0), np.percentile(pts[ids == i], 99, axis=0)) for i in present]
+    views = [View(f.depth_m, intr.fx, intr.fy, intr.cx, intr.cy, invert_pose(f.world_from_camera)) for f in keyframes]
+    boxes = dict(zip(present, complete_boxes(raw, present, pts, ids, views)))
     with MapWriter.create(out, intrinsics=intr, source_log=None) as w:
         for f in keyframes:
             kid = w.add_keyframe(frame_index=f.index, stamp_ns=f.stamp_ns, world_from_camera=f.world_from_camera,
@@ -62,9 +69,7 @@ def _build(out, scene, frames, width, height, keyframe_every, voxel_m, embedder)
         w.set_frame_poses(np.asarray(stamps), np.asarray(poses))
         w.set_splats(splats)
         for i in present:
-            p = pts[ids == i]
-            w.add_object(MapObject(i, labels[i], np.percentile(p, 1, axis=0), np.percentile(p, 99, axis=0),
-                                   int(len(p))))
+            w.add_object(MapObject(i, labels[i], boxes[i][0], boxes[i][1], int(np.count_nonzero(ids == i))))
         w.set_classes(class_labels, embedder.embed(class_labels), embedder=embedder.name)
         w.set_config({"segmenter": "annotations", "instance_labels": {str(k): v for k, v in labels.items()}})
     return Path(out)
