@@ -7,6 +7,7 @@ ext = Pybind11Extension(
     ["native/raster.cpp"],
     cxx_std=17,
     # -ffp-contract=off: no FMA contraction, so the avx2 and default clones (and forward vs backward) round alike.
+    # -Wno-psabi: the vector helpers are force-inlined (native/raster.cpp), so the AVX-argument ABI note is moot.
     extra_compile_args=["-O3", "-fopenmp", "-fno-math-errno", "-ffp-contract=off", "-Wno-psabi"],
     extra_link_args=["-fopenmp"],
 )

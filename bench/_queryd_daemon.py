@@ -54,6 +54,7 @@ class Daemon:
         self.lines: list[tuple[float, str]] = []     # (seconds since start, line)
         self._t0 = 0.0
         self._reader: threading.Thread | None = None
+        self._watcher = None
 
     def start(self, *, timeout_s: float = 180.0) -> Readiness:
         import zenoh
@@ -69,27 +70,25 @@ class Daemon:
                 t_alive[0] = time.monotonic()
                 seen.set()
 
-        session = zenoh.open(make_config(listen=[watch]))
-        try:
-            sub = session.liveliness().declare_subscriber(f"{self.key}/alive", on_token, history=True)
-            cmd = [sys.executable, "-m", "queryd.cli", "serve", str(self.map_dir), "--key", self.key,
-                   "--listen", self.endpoint, "--connect", watch, *self.extra]
-            self._t0 = time.monotonic()
-            self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                                         env={**os.environ, "PYTHONUNBUFFERED": "1", **self.env})
-            self._reader = threading.Thread(target=self._read, daemon=True)
-            self._reader.start()
-            deadline = self._t0 + timeout_s
-            while not seen.wait(0.05):
-                if self.proc.poll() is not None:
-                    self._reader.join(2)
-                    raise DaemonFailed(f"exited with status {self.proc.returncode} before it was ready", self.output)
-                if time.monotonic() > deadline:
-                    self.stop()
-                    raise DaemonFailed(f"was not ready within {timeout_s:g} s", self.output)
-            sub.undeclare()
-        finally:
-            session.close()
+        # The watcher stays open until stop(): closed earlier, the daemon would keep retrying its --connect.
+        session = self._watcher = zenoh.open(make_config(listen=[watch]))
+        sub = session.liveliness().declare_subscriber(f"{self.key}/alive", on_token, history=True)
+        cmd = [sys.executable, "-m", "queryd.cli", "serve", str(self.map_dir), "--key", self.key,
+               "--listen", self.endpoint, "--connect", watch, *self.extra]
+        self._t0 = time.monotonic()
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                     env={**os.environ, "PYTHONUNBUFFERED": "1", **self.env})
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+        deadline = self._t0 + timeout_s
+        while not seen.wait(0.05):
+            if self.proc.poll() is not None:
+                self._reader.join(2)
+                raise DaemonFailed(f"exited with status {self.proc.returncode} before it was ready", self.output)
+            if time.monotonic() > deadline:
+                self.stop()
+                raise DaemonFailed(f"was not ready within {timeout_s:g} s", self.output)
+        sub.undeclare()
         # The "serving" line is printed right after the token is declared: give the reader a moment to see it.
         wait_until = time.monotonic() + 2.0
         while time.monotonic() < wait_until and not any(l.startswith("queryd: serving") for _, l in self.lines):
@@ -120,6 +119,9 @@ class Daemon:
             rc = self.proc.wait()
         if self._reader is not None:
             self._reader.join(2)
+        if self._watcher is not None:
+            self._watcher.close()
+            self._watcher = None
         return rc, time.monotonic() - t0
 
     def __enter__(self) -> "Daemon":
@@ -171,28 +173,35 @@ def _connected_client(endpoint: str, key: str, *, timeout_s: float = 20.0):
     return c
 
 
-def latency(endpoint: str, key: str, texts: list[str], *, plan: bool, repeats: int, timeout_s: float = 60.0,
-            progress: bool = False) -> LatencyRun:
-    """One client, sequential: `texts` asked `repeats` times in order."""
+def latency(targets: list[tuple[str, str]], texts: list[str], *, plan: bool, repeats: int,
+            timeout_s: float = 60.0, progress: bool = False) -> list[LatencyRun]:
+    """One sequential client per target (endpoint, key): `texts` asked `repeats` times in order. With several
+    targets each text goes to every target in turn, the order alternating, so the machine's load swings (this box is
+    shared) hit every target alike and their figures compare side by side."""
     from tqdm import tqdm
 
     from queryd import QueryRequest, QuerydError
 
-    run = LatencyRun(plan)
-    c = _connected_client(endpoint, key)
+    runs = [LatencyRun(plan) for _ in targets]
+    clients = [_connected_client(ep, key) for ep, key in targets]
     try:
-        for text in tqdm([t for _ in range(repeats) for t in texts], desc=f"latency plan={plan}", leave=False,
-                         disable=not progress):
-            t0 = time.perf_counter()
-            try:
-                [answer] = c.ask(QueryRequest(text, plan=plan), key=key, timeout_s=timeout_s)
-            except QuerydError as exc:
-                run.errors.append(f"{text!r}: {exc}")
-                continue
-            run.add((time.perf_counter() - t0) * 1e3, answer.reply)
+        seq = [t for _ in range(repeats) for t in texts]
+        for i, text in enumerate(tqdm(seq, desc=f"latency plan={plan}", leave=False, disable=not progress)):
+            order = list(range(len(targets)))
+            if i % 2:
+                order.reverse()
+            for j in order:
+                t0 = time.perf_counter()
+                try:
+                    [answer] = clients[j].ask(QueryRequest(text, plan=plan), key=targets[j][1], timeout_s=timeout_s)
+                except QuerydError as exc:
+                    runs[j].errors.append(f"{text!r}: {exc}")
+                    continue
+                runs[j].add((time.perf_counter() - t0) * 1e3, answer.reply)
     finally:
-        c.__exit__(None, None, None)
-    return run
+        for c in clients:
+            c.__exit__(None, None, None)
+    return runs
 
 
 @dataclass
@@ -206,9 +215,9 @@ class ThroughputRun:
 
 
 def throughput(endpoint: str, key: str, texts: list[str], *, clients: int = 4, duration_s: float = 10.0,
-               timeout_s: float = 60.0) -> ThroughputRun:
-    """`clients` threads, each with its own zenoh session, asking without planning in a closed loop for
-    `duration_s`; queries/s = answers / (start -> last answer). Each thread starts at another offset of `texts`."""
+               timeout_s: float = 60.0, plan: bool = False) -> ThroughputRun:
+    """`clients` threads, each with its own zenoh session, asking (without planning unless `plan`) in a closed loop
+    for `duration_s`; queries/s = answers / (start -> last answer). Each thread starts at another offset of `texts`."""
     from queryd import QueryRequest, QuerydError
 
     sessions = [_connected_client(endpoint, key) for _ in range(clients)]
@@ -227,7 +236,7 @@ def throughput(endpoint: str, key: str, texts: list[str], *, clients: int = 4, d
             j += 1
             t0 = time.perf_counter()
             try:
-                sessions[i].ask(QueryRequest(text, plan=False), key=key, timeout_s=timeout_s)
+                sessions[i].ask(QueryRequest(text, plan=plan), key=key, timeout_s=timeout_s)
                 lat[i].append((time.perf_counter() - t0) * 1e3)
             except QuerydError:
                 errs[i] += 1
@@ -246,3 +255,11 @@ def throughput(endpoint: str, key: str, texts: list[str], *, clients: int = 4, d
     done = sum(len(v) for v in lat)
     return ThroughputRun(clients, elapsed, done, sum(errs), done / elapsed if elapsed > 0 else 0.0,
                          [x for v in lat for x in v])
+
+
+def merge_throughput(runs: list[ThroughputRun]) -> ThroughputRun:
+    """Several slices of one target's throughput as one figure: answers / summed slice time."""
+    dur = sum(r.duration_s for r in runs)
+    done = sum(r.completed for r in runs)
+    return ThroughputRun(runs[0].clients, dur, done, sum(r.errors for r in runs), done / dur if dur > 0 else 0.0,
+                         [x for r in runs for x in r.wall_ms])

@@ -104,7 +104,9 @@ def _find_log(map_dir: Path) -> Path | None:
         src = json.loads((map_dir / "manifest.json").read_text()).get("source_log")
     except (OSError, ValueError):
         src = None
-    if src:
+    if isinstance(src, dict):   # format v2: {"path", "sha256", "size"}
+        src = src.get("path")
+    if isinstance(src, str) and src:
         p = Path(src)
         cands.append(p if p.is_absolute() else map_dir.parent / p)
     logs = sorted(map_dir.parent.glob("*.mcap"))
@@ -135,7 +137,7 @@ def given_maps(maps: list[Path], logs: list[Path] | None, scenes: list[str] | No
                                                       log.stem if log else "")
         if scene is not None and scene not in _scenes():
             raise BenchInputError(f"--scene {scene!r}: unknown scene (known: {', '.join(_scenes())})")
-        out.append(BenchMap(scene, m, log, "mapper build map"))
+        out.append(BenchMap(scene, m, log, "maps given with --maps (`mapper build` output)"))
     return out
 
 

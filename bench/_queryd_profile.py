@@ -10,93 +10,110 @@ from __future__ import annotations
 import cProfile
 import io
 import pstats
-import threading
 import time
 from collections import defaultdict
 from dataclasses import dataclass
 
 import numpy as np
 
-BUCKETS = ("embed query", "faiss search", "prune (sqlite keyframes_showing)", "read keyframes (rgb/depth/inst)",
-           "segmenter.segment", "  of which embed (label match)", "vote (Gaussians in box)")
+BUCKETS = ("embed (embedder.embed, cache hits included)", "  of which model forward (cache misses)",
+           "faiss search", "prune (sqlite keyframes_showing)", "keyframe data (engine cache, decode on miss)",
+           "  of which PNG reads (rgb/depth/inst)", "segmenter.segment", "vote (Gaussians in box)")
 
 
 @dataclass
 class Split:
     per_query_ms: dict[str, float]      # bucket -> mean ms per query
+    calls_per_query: dict[str, float]   # bucket -> mean calls per query
     stage_ms: dict[str, float]          # the engine's own timing_ms, mean per query
     total_ms: float                     # mean wall ms of localize()
     queries: int
-    cprofile_top: str
 
 
-def _wrap(obj, name: str, bucket: str, acc: dict, state: threading.local, *, inside_segment: str | None = None):
-    inner = getattr(obj, name)
+class _Timers:
+    """Wall time and call counts per bucket; a nested bucket ("  of which ...") is also inside its parent."""
 
-    def timed(*a, **k):
-        b = bucket
-        if inside_segment is not None and getattr(state, "in_segment", False):
-            b = inside_segment
-        is_seg = bucket == "segmenter.segment"
-        if is_seg:
-            state.in_segment = True
-        t0 = time.perf_counter()
-        try:
-            return inner(*a, **k)
-        finally:
-            acc[b] += time.perf_counter() - t0
-            if is_seg:
-                state.in_segment = False
+    def __init__(self) -> None:
+        self.secs: dict[str, float] = defaultdict(float)
+        self.calls: dict[str, int] = defaultdict(int)
+        self._undo: list = []
 
-    setattr(obj, name, timed)
+    def wrap(self, obj, name: str, bucket: str) -> None:
+        """Time obj.name (an instance attribute shadows the method on this object only); no-op when absent."""
+        inner = getattr(obj, name, None)
+        if inner is None or not callable(inner):
+            return
+
+        def timed(*a, **k):
+            t0 = time.perf_counter()
+            try:
+                return inner(*a, **k)
+            finally:
+                self.secs[bucket] += time.perf_counter() - t0
+                self.calls[bucket] += 1
+
+        had = name in getattr(obj, "__dict__", {})
+        old = obj.__dict__.get(name) if had else None
+        setattr(obj, name, timed)
+        self._undo.append((obj, name, had, old))
+
+    def undo(self) -> None:
+        for obj, name, had, old in reversed(self._undo):
+            if had:
+                setattr(obj, name, old)
+            else:
+                obj.__dict__.pop(name, None)
+        self._undo.clear()
 
 
 def split(engine, texts: list[str], *, repeats: int = 2, warm: bool = True, blas: int | None = None) -> Split:
-    """Mean per-query time of each bucket over `repeats` passes of `texts` (after one warm pass when `warm`), with
-    the BLAS pools capped at `blas` threads (None: as they are)."""
+    """Mean per-query time of each bucket over `repeats` passes of `texts` (after one untimed pass when `warm`),
+    with the BLAS pools capped at `blas` threads (None: as they are). No profiler runs meanwhile (cProfile would
+    inflate the Python-heavy parts); see `cprofile_top` for that."""
     with blas_limit(blas):
-        return _split(engine, texts, repeats=repeats, warm=warm)
+        if warm:
+            for t in texts:
+                engine.localize(t)
+        tm = _Timers()
+        emb = engine.embedder
+        tm.wrap(emb, "embed", BUCKETS[0])
+        if hasattr(emb, "inner"):   # queryd's CachedEmbedder: time the model itself too
+            tm.wrap(emb.inner, "embed", BUCKETS[1])
+        tm.wrap(engine.map, "search_classes", BUCKETS[2])
+        tm.wrap(engine.map, "keyframes_showing", BUCKETS[3])
+        tm.wrap(engine, "_keyframe", BUCKETS[4])
+        for name in ("keyframe_rgb", "keyframe_depth", "keyframe_instances"):
+            tm.wrap(engine.map, name, BUCKETS[5])
+        tm.wrap(engine.segmenter, "segment", BUCKETS[6])
+        tm.wrap(engine, "_vote", BUCKETS[7])
+        stages: dict[str, float] = defaultdict(float)
+        n = 0
+        t0 = time.perf_counter()
+        try:
+            for _ in range(repeats):
+                for t in texts:
+                    loc = engine.localize(t)
+                    for k, v in loc.timing_ms.items():
+                        stages[k] += v
+                    n += 1
+        finally:
+            total = time.perf_counter() - t0
+            tm.undo()
+    return Split({b: tm.secs[b] * 1e3 / n for b in BUCKETS}, {b: tm.calls[b] / n for b in BUCKETS},
+                 {k: v / n for k, v in stages.items()}, total * 1e3 / n, n)
 
 
-def _split(engine, texts: list[str], *, repeats: int, warm: bool) -> Split:
-    if warm:
+def cprofile_top(engine, texts: list[str], *, repeats: int = 2, lines: int = 15) -> str:
+    """cProfile of `repeats` passes of localize() over `texts`, top functions by own time."""
+    prof = cProfile.Profile()
+    prof.enable()
+    for _ in range(repeats):
         for t in texts:
             engine.localize(t)
-    acc: dict[str, float] = defaultdict(float)
-    state = threading.local()
-    _wrap(engine.embedder, "embed", "embed query", acc, state, inside_segment="  of which embed (label match)")
-    _wrap(engine.map, "search_classes", "faiss search", acc, state)
-    _wrap(engine.map, "keyframes_showing", "prune (sqlite keyframes_showing)", acc, state)
-    for name in ("keyframe_rgb", "keyframe_depth", "keyframe_instances"):
-        _wrap(engine.map, name, "read keyframes (rgb/depth/inst)", acc, state)
-    _wrap(engine.segmenter, "segment", "segmenter.segment", acc, state)
-    _wrap(engine, "_vote", "vote (Gaussians in box)", acc, state)
-    stages: dict[str, float] = defaultdict(float)
-    n = 0
-    prof = cProfile.Profile()
-    t0 = time.perf_counter()
-    try:
-        prof.enable()
-        for _ in range(repeats):
-            for t in texts:
-                loc = engine.localize(t)
-                for k, v in loc.timing_ms.items():
-                    stages[k] += v
-                n += 1
-        prof.disable()
-    finally:
-        total = time.perf_counter() - t0
-        for attr in ("embed",):
-            engine.embedder.__dict__.pop(attr, None)
-        for attr in ("search_classes", "keyframes_showing", "keyframe_rgb", "keyframe_depth", "keyframe_instances"):
-            engine.map.__dict__.pop(attr, None)
-        engine.segmenter.__dict__.pop("segment", None)
-        engine.__dict__.pop("_vote", None)
+    prof.disable()
     buf = io.StringIO()
-    pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(12)
-    top = "\n".join(l for l in buf.getvalue().splitlines() if l.strip())
-    return Split({b: acc[b] * 1e3 / n for b in BUCKETS}, {k: v / n for k, v in stages.items()}, total * 1e3 / n, n,
-                 top)
+    pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(lines)
+    return "\n".join(l for l in buf.getvalue().splitlines() if l.strip())
 
 
 def blas_limit(n: int | None):

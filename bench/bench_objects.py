@@ -39,6 +39,20 @@ def _iou(amin, amax, bmin, bmax) -> float:
     return float(inter / union) if union > 0 else 0.0
 
 
+_EMBEDDERS: dict = {}
+
+
+def _embedder(args):
+    """The text embedder fusion compares labels with (as `mapper build` passes it), or None."""
+    if not args.embedder:
+        return None
+    if args.embedder not in _EMBEDDERS:
+        from mapper.embed import make_embedder
+
+        _EMBEDDERS[args.embedder] = make_embedder(args.embedder)
+    return _EMBEDDERS[args.embedder]
+
+
 def _sim_keyframes(scene: str, args, workdir: Path):
     """Yields (keyframe_id, detections, depth, pose, instances) from a simulated log; returns GT via the reader."""
     from mapper.ingest import LogReader
@@ -84,7 +98,7 @@ def evaluate_scene(scene: str, args, workdir: Path) -> dict:
         intrinsics, gt, frames = _sim_keyframes(scene, args, workdir)
     else:
         intrinsics, gt, frames = _synthetic_keyframes(scene, args)
-    fuser = ObjectFuser(intrinsics, config=FuseConfig())
+    fuser = ObjectFuser(intrinsics, config=FuseConfig(), embedder=_embedder(args))
     pts, ids = [], []
     max_px: dict[int, int] = {}
     t_add = 0.0
@@ -187,10 +201,35 @@ def evaluate_map(map_dir: str, log: str, args) -> dict:
     means = np.asarray(m.splats.means, np.float64)
     dist, nn = cKDTree(surf).query(means, k=1, distance_upper_bound=0.05)
     gt_of_splat = np.where(np.isfinite(dist), surf_id[np.minimum(nn, len(surf_id) - 1)], 0)
-    objects = [(o.id, o.label, np.asarray(o.bbox_min), np.asarray(o.bbox_max)) for o in m.objects]
-    out = dict(scene=Path(map_dir).name, keyframes=len(m.keyframes), splats=int(len(means)), add_ms_per_kf=float("nan"),
-               finalize_s=float("nan"), vote_memory_mb=float("nan"))
-    out.update(_score(gt, max_px, objects, np.asarray(m.splats.object_ids), gt_of_splat))
+    mm = m.metrics or {}
+    note = (f"{Path(map_dir).name}: preset {mm.get('preset')}, poses {mm.get('poses')}, {mm.get('frames')} frames, "
+            f"depth L1 {mm.get('depth_l1_cm', float('nan')):.0f} cm, PSNR {mm.get('psnr_db', float('nan')):.1f} dB")
+    out = dict(note=note, scene=Path(map_dir).name + (" (re-fused)" if args.refuse else ""), keyframes=len(m.keyframes),
+               splats=int(len(means)), add_ms_per_kf=float("nan"), finalize_s=float("nan"), vote_memory_mb=float("nan"))
+    if args.refuse:
+        # Fuse again with this checkout's mapper.fuse, from the map's keyframes and its SLAM Gaussians.
+        from mapper.segment import AnnotationsSegmenter
+
+        seg = AnnotationsSegmenter()
+        labels = {j: v[0] for j, v in gt.items()}
+        fuser = ObjectFuser(m.intrinsics, config=FuseConfig(), embedder=_embedder(args))
+        t_add = 0.0
+        for k in m.keyframes:
+            inst = m.keyframe_instances(k.id)
+            dets = seg.segment(m.keyframe_rgb(k.id), instances=inst, labels=labels) if inst is not None else []
+            t0 = time.process_time()
+            fuser.add_keyframe(k.id, dets, m.keyframe_depth(k.id), m.keyframe_pose(k.id))
+            t_add += time.process_time() - t0
+        t0 = time.process_time()
+        result = fuser.finalize(means.astype(np.float32))
+        out.update(add_ms_per_kf=1000 * t_add / max(len(m.keyframes), 1), finalize_s=time.process_time() - t0,
+                   vote_memory_mb=result.stats["vote_memory_bytes"] / 1e6)
+        objects = [(o.id, o.label, o.bbox_min, o.bbox_max) for o in result.objects]
+        sid = result.splat_object_ids
+    else:
+        objects = [(o.id, o.label, np.asarray(o.bbox_min), np.asarray(o.bbox_max)) for o in m.objects]
+        sid = np.asarray(m.splats.object_ids)
+    out.update(_score(gt, max_px, objects, sid, gt_of_splat))
     return out
 
 
@@ -241,11 +280,15 @@ def main(argv=None) -> int:
     ap.add_argument("--map", action="append", default=[], metavar="MAP_DIR",
                     help="score a map built by `mapper build` instead (repeatable; needs --log per map)")
     ap.add_argument("--log", action="append", default=[], metavar="LOG", help="the log each --map was built from")
+    ap.add_argument("--refuse", action="store_true",
+                    help="with --map: fuse again from the map's keyframes and Gaussians with this checkout's code")
+    ap.add_argument("--embedder", default=None, help="pass this text embedder to the fuser (e.g. minilm, as the build does)")
+    ap.add_argument("--section", default=None, help="RESULTS.md section suffix (keeps several runs side by side)")
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--no-write", action="store_true", help="do not update bench/RESULTS.md")
     args = ap.parse_args(argv)
 
-    if args.source == "sim":
+    if args.source == "sim" and not args.map:
         try:
             import mapper.ingest  # noqa: F401
             import mapper.sim  # noqa: F401
@@ -275,14 +318,19 @@ def main(argv=None) -> int:
     if args.map:
         source = (f"Maps built by `mapper build` ({', '.join(args.map)}): their SLAM Gaussians and fused objects; a "
                   f"Gaussian's ground truth is the instance of the nearest log pixel within 5 cm (log stride "
-                  f"{args.stride}). {machine}")
+                  f"{args.stride}). Maps: {'; '.join(r['note'] for r in results)}. "
+                  + ("Objects re-fused with this checkout's mapper.fuse from the map's keyframes and Gaussians. "
+                     if args.refuse else "Objects as the build stored them. ") + machine)
     else:
         source = (f"Source: {args.source}, {args.frames} frames at {args.width}x{args.height}, keyframe stride "
                   f"{args.stride}, {'noise-free' if args.no_depth_noise else 'noisy'} depth, ground-truth poses, "
                   f"annotations detections; Gaussians: keyframe depth back-projected, one per "
                   f"{args.splat_cell_m * 100:.0f} cm cell. {machine}")
+    argv = list(sys.argv[1:] if argv is None else argv)
+    shown = [a for i, a in enumerate(argv) if a not in ("--workdir", "--no-write")
+             and (i == 0 or argv[i - 1] != "--workdir")]
     lines = [
-        "## Object fusion (`python -m bench.bench_objects" + (" --map ..." if args.map else "") + "`)",
+        "## Object fusion (`" + " ".join(["python -m bench.bench_objects"] + shown) + "`)",
         "",
         source,
         "",
@@ -310,7 +358,8 @@ def main(argv=None) -> int:
     if not args.no_write:
         from bench._results import write_section
 
-        write_section("bench_objects_map" if args.map else "bench_objects", md)
+        name = "bench_objects_map" if args.map else "bench_objects"
+        write_section(name + (f"_{args.section}" if args.section else ""), md)
     return 0
 
 

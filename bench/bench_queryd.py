@@ -10,7 +10,8 @@ Measures, per daemon map:
   - throughput: answers/s from 4 concurrent clients, each its own zenoh session (threads), no planning (>= 20 q/s);
 and, in this process, the `queryd eval` table (Go-SLAM vs baselines 1 and 2: precision / recall / IoU) for the office,
 living and bedroom scenes, plus a split of QueryEngine.localize into embed / faiss / prune / keyframe reads / segmenter
-/ vote, and the query embedding with torch's default thread count vs one thread.
+/ vote, the query embedding with the BLAS pool's default thread count vs one thread, and how close each paraphrase
+query's embedding is to its target label against the annotations match threshold.
 
 Maps: by default oracle maps from the simulator's ground truth (tests/queryd/_oracle_map.py, 160x120; 60 frames with
 --quick, 90 without), cached under --cache; the evaluation log is `mapper.sim.simulate_log` with the same frames, size
@@ -45,15 +46,15 @@ def lap(k):
 import zenoh, numpy; lap("import zenoh + numpy")
 import mapstore; m = mapstore.open_map(sys.argv[1]); lap("import mapstore + open_map")
 from mapper.embed import make_embedder; e = make_embedder(m.embedder or "minilm"); lap("make_embedder (MiniLM weights)")
-from mapper.segment import make_segmenter
-seg = make_segmenter(m.config.get("segmenter") or "annotations", m.config.get("segmenter_config") or {}, embedder=e)
-lap("make_segmenter")
 from queryd import QueryEngine, QueryRequest; lap("import queryd")
-eng = QueryEngine(m, embedder=e, segmenter=seg, plan=True); lap("QueryEngine: spawn planner worker + Planner.from_map")
+# The model is loaded once per process, so from_map_dir (what `queryd serve` calls) now costs the rest.
+eng = QueryEngine.from_map_dir(sys.argv[1], plan=True)
+lap("QueryEngine.from_map_dir minus the model: segmenter, planner worker spawn + Planner.from_map + roadmap")
 out["  = before KEY/alive (sum)"] = sum(out.values())
 T = time.perf_counter()
 text = sys.argv[2]
-r = eng.answer(QueryRequest(text, plan=True)); lap("after ready: 1st answer with plan (faiss load, PRM roadmap build)")
+r = eng.answer(QueryRequest(text, plan=True))
+lap("after ready: 1st answer with plan (faiss load, label embeddings, keyframe decode)")
 r = eng.answer(QueryRequest(text, plan=True)); lap("after ready: 2nd answer, same text")
 eng.close()
 print(json.dumps(out))
@@ -111,56 +112,100 @@ def prepare_maps(args) -> tuple[list[BenchMap], list[BenchMap], dict[str, float]
 BLAS_ONE = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
-def bench_daemon(bm: BenchMap, args, *, variant: str = "as shipped", env: dict | None = None) -> dict:
-    from ._queryd_daemon import Daemon, latency, throughput
+def bench_daemons(bm: BenchMap, args, variants: list[tuple[str, dict | None]]) -> list[dict]:
+    """Serve `bm` once per variant (name, extra environment), all at the same time on their own ports and keys;
+    readiness is timed one daemon at a time, latency runs interleave the daemons query by query, throughput
+    alternates slices. -> one result dict per variant."""
+    from ._queryd_daemon import Daemon, latency, merge_throughput, throughput
 
     texts = query_texts(bm)
-    key = f"goslam/bench-{bm.scene or bm.map_dir.resolve().name}"
-    res: dict = {"scene": bm.scene or bm.map_dir.name, "variant": variant, "map": str(bm.map_dir),
-                 "source": bm.source, "queries": len(texts)}
-    _log(f"[{res['scene']}] daemon, {variant} ...")
-    d = Daemon(bm.map_dir, key, env=env)
+    scene = bm.scene or bm.map_dir.name
+    base = f"goslam/bench-{bm.scene or bm.map_dir.resolve().name}"
+    daemons: list[Daemon] = []
+    results: list[dict] = []
     try:
-        load0 = os.getloadavg()[0]
-        r = d.start(timeout_s=args.ready_timeout)
-        res["readiness"] = asdict(r)
-        res["load_at_start"] = load0
-        _log(f"[{res['scene']}] ready in {r.ready_s:.2f} s (first output {r.first_output_s or float('nan'):.2f} s, "
-             f"'serving' line {r.serving_line_s or float('nan'):.2f} s)")
+        for i, (variant, env) in enumerate(variants):
+            key = base if i == 0 else f"{base}-v{i}"
+            res: dict = {"scene": scene, "variant": variant, "key": key, "map": str(bm.map_dir), "source": bm.source,
+                         "queries": len(texts), "load_at_start": os.getloadavg()[0]}
+            _log(f"[{scene}] starting daemon ({variant}) ...")
+            d = Daemon(bm.map_dir, key, env=env)
+            daemons.append(d)
+            results.append(res)
+            r = d.start(timeout_s=args.ready_timeout)
+            res["readiness"] = asdict(r)
+            _log(f"[{scene}] ({variant}) ready in {r.ready_s:.2f} s ('serving' printed at "
+                 f"{r.serving_line_s or float('nan'):.2f} s)")
+        targets = [(d.endpoint, d.key) for d in daemons]
         rep_np, rep_p = (5, 2) if args.quick else (10, 4)
         if args.repeats:
             rep_np = rep_p = args.repeats
-        cold = latency(d.endpoint, key, texts, plan=False, repeats=1, progress=_progress())
-        warm = latency(d.endpoint, key, texts, plan=False, repeats=rep_np, progress=_progress())
-        plan = latency(d.endpoint, key, texts, plan=True, repeats=rep_p, progress=_progress())
-        for name, run in (("cold", cold), ("no_plan", warm), ("plan", plan)):
-            res[name] = {"n": len(run.wall_ms), "p50_ms": run.pct(50), "p95_ms": run.pct(95),
-                         "mean_ms": float(np.mean(run.wall_ms)) if run.wall_ms else float("nan"),
-                         "stages_ms": run.stage_median(), "found": run.found, "paths": run.paths,
-                         "first_ms": run.wall_ms[0] if run.wall_ms else float("nan"),
-                         "errors": run.errors[:5], "no_path": run.no_path}
-            _log(f"[{res['scene']}] latency {name:8}: p50 {run.pct(50):8.1f} ms  p95 {run.pct(95):8.1f} ms  "
-                 f"first {res[name]['first_ms']:7.1f} ms (n={len(run.wall_ms)}, with objects {run.found}, "
-                 f"with path {run.paths}, errors {len(run.errors)}) "
-                 f"stages p50 " + " ".join(f"{k}={v:.1f}" for k, v in run.stage_median().items())
-                 + (f"; no path: {run.no_path}" if run.no_path else ""))
+        runs = {"cold": latency(targets, texts, plan=False, repeats=1, progress=_progress()),
+                "no_plan": latency(targets, texts, plan=False, repeats=rep_np, progress=_progress()),
+                "plan": latency(targets, texts, plan=True, repeats=rep_p, progress=_progress())}
+        for name, per_daemon in runs.items():
+            for res, run in zip(results, per_daemon):
+                res[name] = {"n": len(run.wall_ms), "p50_ms": run.pct(50), "p95_ms": run.pct(95),
+                             "mean_ms": float(np.mean(run.wall_ms)) if run.wall_ms else float("nan"),
+                             "stages_ms": run.stage_median(), "found": run.found, "paths": run.paths,
+                             "first_ms": run.wall_ms[0] if run.wall_ms else float("nan"),
+                             "errors": run.errors[:5], "no_path": run.no_path}
+                _log(f"[{scene}] ({res['variant']}) latency {name:8}: p50 {run.pct(50):7.1f} ms  p95 "
+                     f"{run.pct(95):7.1f} ms  first {res[name]['first_ms']:7.1f} ms (n={len(run.wall_ms)}, with "
+                     f"objects {run.found}, with path {run.paths}, errors {len(run.errors)}) stages p50 "
+                     + " ".join(f"{k}={v:.1f}" for k, v in run.stage_median().items())
+                     + (f"; no path: {run.no_path}" if run.no_path else ""))
         if not args.no_throughput:
-            tp = throughput(d.endpoint, key, texts, clients=args.clients, duration_s=args.duration or
-                            (10.0 if args.quick else 20.0))
-            res["throughput"] = {"clients": tp.clients, "duration_s": tp.duration_s, "completed": tp.completed,
-                                 "errors": tp.errors, "qps": tp.qps,
-                                 "p50_ms": float(np.percentile(tp.wall_ms, 50)) if tp.wall_ms else float("nan"),
-                                 "p95_ms": float(np.percentile(tp.wall_ms, 95)) if tp.wall_ms else float("nan"),
-                                 "one_client_qps": 1e3 / res["no_plan"]["mean_ms"]}
-            _log(f"[{res['scene']}] throughput {tp.clients} clients: {tp.qps:.1f} q/s ({tp.completed} answers in "
-                 f"{tp.duration_s:.1f} s, {tp.errors} errors; per-query p50 {res['throughput']['p50_ms']:.1f} ms); "
-                 f"1 sequential client: {res['throughput']['one_client_qps']:.1f} q/s")
+            total = args.duration or (10.0 if args.quick else 20.0)
+            slices = 1 if len(daemons) == 1 else 2
+            parts: list[list] = [[] for _ in daemons]
+            for sl in range(slices):
+                order = range(len(daemons)) if sl % 2 == 0 else reversed(range(len(daemons)))
+                for j in order:
+                    parts[j].append(throughput(daemons[j].endpoint, daemons[j].key, texts, clients=args.clients,
+                                               duration_s=total / slices))
+            for res, part in zip(results, parts):
+                tp = merge_throughput(part)
+                res["throughput"] = {"clients": tp.clients, "duration_s": tp.duration_s, "completed": tp.completed,
+                                     "errors": tp.errors, "qps": tp.qps,
+                                     "p50_ms": float(np.percentile(tp.wall_ms, 50)) if tp.wall_ms else float("nan"),
+                                     "p95_ms": float(np.percentile(tp.wall_ms, 95)) if tp.wall_ms else float("nan"),
+                                     "one_client_qps": 1e3 / res["no_plan"]["mean_ms"]}
+                _log(f"[{scene}] ({res['variant']}) throughput {tp.clients} clients: {tp.qps:.1f} q/s "
+                     f"({tp.completed} answers in {tp.duration_s:.1f} s, {tp.errors} errors; per-query p50 "
+                     f"{res['throughput']['p50_ms']:.1f} ms); 1 sequential client: "
+                     f"{res['throughput']['one_client_qps']:.1f} q/s")
+            # With planning too (not a target): the engine plans in one worker process, so this shows the queueing.
+            tp = throughput(daemons[0].endpoint, daemons[0].key, texts, clients=args.clients, plan=True,
+                            duration_s=total / 2)
+            results[0]["throughput_plan"] = {
+                "clients": tp.clients, "duration_s": tp.duration_s, "completed": tp.completed, "errors": tp.errors,
+                "qps": tp.qps, "p50_ms": float(np.percentile(tp.wall_ms, 50)) if tp.wall_ms else float("nan"),
+                "one_client_qps": 1e3 / results[0]["plan"]["mean_ms"]}
+            _log(f"[{scene}] ({results[0]['variant']}) throughput {tp.clients} clients WITH planning: {tp.qps:.1f} q/s "
+                 f"(per-query p50 {results[0]['throughput_plan']['p50_ms']:.1f} ms; 1 sequential client "
+                 f"{results[0]['throughput_plan']['one_client_qps']:.1f} q/s)")
     finally:
-        rc, secs = d.stop()
-        res["shutdown"] = {"exit_status": rc, "seconds": secs}
-        if rc not in (0, None):
-            _log(f"[{res['scene']}] daemon exited with status {rc}; its output:\n{d.output[-3000:]}")
-    return res
+        for d, res in zip(daemons, results):
+            rc, secs = d.stop()
+            res["shutdown"] = {"exit_status": rc, "seconds": secs}
+            if rc not in (0, None):
+                _log(f"[{scene}] ({res['variant']}) daemon exited with status {rc}; its output:\n{d.output[-3000:]}")
+    return results
+
+
+def _bench_all_daemons(daemon_maps: list[BenchMap], args, results: dict) -> None:
+    from mapstore import open_map
+
+    for i, bm in enumerate(daemon_maps):
+        variants: list[tuple[str, dict | None]] = [("as shipped", None)]
+        if i == 0 and not args.no_blas_ab:
+            # Side by side on the first map: the same daemon with its BLAS pools at one thread (the environment is
+            # read when numpy loads OpenBLAS), to show whether BLAS threads help or hurt on this machine.
+            variants.append(("OPENBLAS_NUM_THREADS=1", BLAS_ONE))
+        for res in bench_daemons(bm, args, variants):
+            res["splats"] = int(open_map(bm.map_dir).manifest["counts"]["splats"])
+            results["daemons"].append(res)
 
 
 def readiness_split(bm: BenchMap) -> dict[str, float]:
@@ -176,11 +221,49 @@ def readiness_split(bm: BenchMap) -> dict[str, float]:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def _sim_ok(row: dict, threshold: float) -> bool:
+    """Whether the annotations matcher picks the target: exact label, or the closest label and >= the threshold."""
+    return row["exact"] or (row["cos_target"] >= threshold and not row["cos_other"] >= row["cos_target"])
+
+
+def label_similarity(engine, bm: BenchMap) -> dict | None:
+    """For each query of the scene's set: cosine (the engine's embedder, normalised texts) to its target label(s)
+    and to the closest other label present in the map, against the annotations match threshold the engine uses."""
+    from mapper.segment import normalize_label
+    from queryd import EngineConfig
+    from queryd._eval import default_query_file
+
+    qf = default_query_file(bm.scene) if bm.scene else None
+    if qf is None:
+        return None
+    queries = [q for q in json.loads(qf.read_text()) if q.get("target_labels")]
+    labels = sorted({o.label for o in engine.map.objects})
+    if not queries or not labels:
+        return None
+    norm = lambda t: normalize_label(t) or t  # noqa: E731
+    lab_vec = engine.embedder.embed([norm(l) for l in labels])
+    rows = []
+    for q in queries:
+        sims = lab_vec @ engine.embedder.embed([norm(q["text"])])[0]
+        tgt = [i for i, l in enumerate(labels) if l in q["target_labels"]]
+        other = [i for i in range(len(labels)) if i not in tgt]
+        if not tgt:
+            continue
+        t = max(tgt, key=lambda i: sims[i])
+        o = max(other, key=lambda i: sims[i]) if other else None
+        rows.append({"text": q["text"], "target": labels[t], "cos_target": float(sims[t]),
+                     "exact": norm(q["text"]) == norm(labels[t]),
+                     "other": labels[o] if o is not None else None,
+                     "cos_other": float(sims[o]) if o is not None else float("nan")})
+    threshold = getattr(EngineConfig(), "annotations_match_threshold", 0.55)
+    return {"threshold": float(threshold), "rows": rows}
+
+
 def bench_eval_and_profile(eval_maps: list[BenchMap], args) -> tuple[dict, dict]:
     from queryd import QueryEngine
     from queryd._eval import default_query_file, evaluate
 
-    from ._queryd_profile import blas_limit, embed_threads, split
+    from ._queryd_profile import blas_limit, cprofile_top, embed_threads, split
 
     evals, profiles = {}, {}
     for bm in eval_maps:
@@ -188,17 +271,30 @@ def bench_eval_and_profile(eval_maps: list[BenchMap], args) -> tuple[dict, dict]
         t0 = time.perf_counter()
         engine = QueryEngine.from_map_dir(bm.map_dir, plan=False)
         qf = default_query_file(bm.scene) if bm.scene else None
-        with blas_limit(1):  # scores do not depend on it; it only makes the eval faster on a busy machine
-            evals[name] = evaluate(bm.map_dir, bm.log, queries_file=qf, engine=engine)
-        evals[name]["seconds"] = time.perf_counter() - t0
-        m = evals[name]["methods"]
-        _log(f"[{name}] eval ({len(evals[name]['queries'])} queries, {evals[name]['seconds']:.1f} s): " + "  ".join(
-            f"{k} P={v['precision']:.2f} R={v['recall']:.2f} IoU={v['iou']:.2f}" for k, v in m.items()))
+        if not args.no_eval and bm.log is not None:
+            with blas_limit(1):  # scores do not depend on it; it only makes the eval faster on a busy machine
+                evals[name] = evaluate(bm.map_dir, bm.log, queries_file=qf, engine=engine)
+            evals[name]["seconds"] = time.perf_counter() - t0
+            m = evals[name]["methods"]
+            _log(f"[{name}] eval ({len(evals[name]['queries'])} queries, {evals[name]['seconds']:.1f} s): "
+                 + "  ".join(f"{k} P={v['precision']:.2f} R={v['recall']:.2f} IoU={v['iou']:.2f}"
+                             for k, v in m.items()))
+            for q in m["go-slam"]["queries"]:
+                if q["precision"] < 1 or q["recall"] < 1:
+                    _log(f"    go-slam miss: {q['text']!r:20} targets={len(q['targets'])} returned={q['returned']} "
+                         f"TP={q['true_positives']} P={q['precision']:.2f} R={q['recall']:.2f} IoU={q['iou']:.2f}")
+        sim = label_similarity(engine, bm) if name in evals else None
+        if sim is not None:
+            evals[name]["label_similarity"] = sim
+            for r in sim["rows"]:
+                flag = "" if _sim_ok(r, sim["threshold"]) else "   <-- below the threshold or not the closest label"
+                _log(f"    {r['text']!r:20} -> {r['target']!r:18} cos {r['cos_target']:.2f}; closest other "
+                     f"{r['other']!r:18} cos {r['cos_other']:.2f}{flag}")
         if args.no_profile or (args.quick and name != "office"):
             engine.close()
             continue
         texts = query_texts(bm)
-        # A fresh engine: its segmenter's label-embedding cache is empty, like a daemon seeing a text first.
+        # A fresh engine: its embedding and keyframe caches are empty, like a daemon seeing its first texts.
         engine.close()
         engine = QueryEngine.from_map_dir(bm.map_dir, plan=False)
         cold = split(engine, texts, repeats=1, warm=False)
@@ -206,18 +302,20 @@ def bench_eval_and_profile(eval_maps: list[BenchMap], args) -> tuple[dict, dict]
         warm1 = split(engine, texts, repeats=1 if args.quick else 3, warm=False, blas=1)
         profiles[name] = {"cold": asdict(cold), "warm": asdict(warm), "warm_blas1": asdict(warm1)}
         if name == (eval_maps[0].scene or eval_maps[0].map_dir.name):
-            profiles[name]["embed_threads"] = embed_threads(engine.embedder, [f"{t} {i}" for i, t in enumerate(texts)],
+            profiles[name]["embed_threads"] = embed_threads(getattr(engine.embedder, "inner", engine.embedder),
+                                                            [f"{t} {i}" for i, t in enumerate(texts)],
                                                             repeats=1 if args.quick else 3)
-        engine.close()
         _log(f"[{name}] localize in-process: cold {cold.total_ms:.1f} ms/query, warm {warm.total_ms:.1f} ms/query, "
              f"warm with BLAS at 1 thread {warm1.total_ms:.1f} ms/query")
         for b in cold.per_query_ms:
-            _log(f"    {b:36} cold {cold.per_query_ms[b]:8.2f}   warm {warm.per_query_ms[b]:8.2f}   "
-                 f"warm BLAS 1 thread {warm1.per_query_ms[b]:8.2f} ms")
+            _log(f"    {b:46} cold {cold.per_query_ms[b]:7.2f} ms ({cold.calls_per_query[b]:4.1f} calls)   warm "
+                 f"{warm.per_query_ms[b]:7.2f} ms ({warm.calls_per_query[b]:4.1f})   warm BLAS 1 thread "
+                 f"{warm1.per_query_ms[b]:7.2f} ms")
         for k, (p50, p95) in profiles[name].get("embed_threads", {}).items():
             _log(f"    embed one text, {k:28}: p50 {p50:7.1f} ms  p95 {p95:7.1f} ms")
         if args.verbose:
-            _log(warm.cprofile_top)
+            _log(cprofile_top(engine, texts, repeats=1 if args.quick else 2))
+        engine.close()
     return evals, profiles
 
 
@@ -246,7 +344,9 @@ def markdown(results: dict) -> str:
         "Transport: `queryd serve` subprocess, zenoh peers over tcp/127.0.0.1, multicast scouting off "
         "(queryd.make_config); clients are queryd.Client sessions. Readiness: process start -> KEY/alive seen by a "
         "liveliness subscriber the daemon --connects to. Latency: one sequential client over the scene's default "
-        "query set (queryd/queries/<scene>.json); 'cold' is the first pass (texts the daemon has not seen yet).",
+        "query set (queryd/queries/<scene>.json); 'cold' is the first pass (texts the daemon has not seen yet, "
+        "keyframes not yet decoded), the no-plan and plan runs repeat the set and so hit the engine's text-embedding "
+        "LRU and decoded-keyframe cache. Throughput: 4 client threads, each its own zenoh session, closed loop.",
         "",
         "| scene | daemon | splats | readiness s (<= 15) | cold p50 / p95 ms | no-plan p50 / p95 ms (p50 <= 50) | "
         "plan p50 / p95 ms (p50 <= 500; 1st plan query) | 4 clients q/s (>= 20) | 1 client q/s | shutdown s |",
@@ -256,14 +356,21 @@ def markdown(results: dict) -> str:
         r, c, n, p = d["readiness"]["ready_s"], d["cold"], d["no_plan"], d["plan"]
         tp = d.get("throughput")
         lines.append(
-            f"| {d['scene']} | {d['variant']} | {d.get('splats', '?'):,} | {r:.1f} {_ok(r, TARGETS['ready_s'], less=True)} | "
+            f"| {d['scene']} | {d['variant']} | {d.get('splats', '?'):,} | "
+            f"{r:.1f} {_ok(r, TARGETS['ready_s'], less=True)} | "
             f"{c['p50_ms']:.0f} / {c['p95_ms']:.0f} | "
             f"{n['p50_ms']:.1f} / {n['p95_ms']:.1f} {_ok(n['p50_ms'], TARGETS['noplan_p50_ms'], less=True)} | "
             f"{p['p50_ms']:.0f} / {p['p95_ms']:.0f} {_ok(p['p50_ms'], TARGETS['plan_p50_ms'], less=True)} "
             f"({p['paths']}/{p['n']} with a path; 1st {p['first_ms']:.0f}) | "
-            + (f"{tp['qps']:.1f} {_ok(tp['qps'], TARGETS['qps'], less=False)} | {tp['one_client_qps']:.1f} | "
+            + (f"{tp['qps']:.1f} {_ok(tp['qps'], TARGETS['qps'], less=False)} (p50 {tp['p50_ms']:.0f} ms) | "
+               f"{tp['one_client_qps']:.1f} | "
                if tp else "- | - | ")
             + f"{d['shutdown']['seconds']:.1f} |")
+    tpp = [(d["scene"], d["throughput_plan"]) for d in results["daemons"] if d.get("throughput_plan")]
+    if tpp:
+        lines += ["", "With planning (no target; the engine plans in one worker process): " + "; ".join(
+            f"{sc} {t['qps']:.1f} q/s from {t['clients']} clients (per-query p50 {t['p50_ms']:.0f} ms) vs "
+            f"{t['one_client_qps']:.1f} q/s from 1 sequential client" for sc, t in tpp) + "."]
     lines += ["", "Daemon stage medians (the reply's `timing_ms`), ms:", "",
               "| scene | daemon | run | match | prune | segment | localize | plan | total | client wall |",
               "|---|---|---|---:|---:|---:|---:|---:|---:|---:|"]
@@ -284,14 +391,38 @@ def markdown(results: dict) -> str:
         lines += ["", "`queryd eval` (CONTRACT.md section 4; each scene's default 10-query set; go-slam = the "
                       "daemon's QueryEngine.localize, baseline1 = COCO-80 closed set, baseline2 = label string match):",
                   "", format_table(results["eval"])]
+    sims = {k: v["label_similarity"] for k, v in results["eval"].items() if v.get("label_similarity")}
+    if sims:
+        thr = next(iter(sims.values()))["threshold"]
+        rows = [(scene, r) for scene, v in sims.items() for r in v["rows"]]
+        sem = [(sc, r) for sc, r in rows if not r["exact"]]
+        bad = [(sc, r) for sc, r in rows if not _sim_ok(r, thr)]
+        line = (f"Query-to-label cosine (the engine's embedder, normalised texts): of the {len(rows)} queries "
+                f"{len(rows) - len(sem)} name their label exactly; over the {len(sem)} paraphrases, against the "
+                f"annotations match threshold {thr:.2f} (EngineConfig)")
+        if sem:
+            tmin = min(sem, key=lambda x: x[1]["cos_target"])
+            omax = max(sem, key=lambda x: x[1]["cos_other"])
+            line += (f": lowest target cosine {tmin[1]['cos_target']:.2f} ({tmin[0]}: '{tmin[1]['text']}' -> "
+                     f"'{tmin[1]['target']}'), highest other-label cosine {omax[1]['cos_other']:.2f} ({omax[0]}: "
+                     f"'{omax[1]['text']}' -> '{omax[1]['other']}')")
+        line += f"; {len(bad)} paraphrase(s) below the threshold or closer to another label" + (":" if bad else ".")
+        lines += ["", line]
+        if bad:
+            lines += ["", "| scene | query | target label | cos | closest other label | cos |",
+                      "|---|---|---|---:|---|---:|"]
+            lines += [f"| {sc} | {r['text']} | {r['target']} | {r['cos_target']:.2f} | {r['other']} | "
+                      f"{r['cos_other']:.2f} |" for sc, r in bad]
     for scene, prof in results["profiles"].items():
         cold, warm, w1 = prof["cold"], prof["warm"], prof["warm_blas1"]
         lines += ["", f"Where localize() time goes ({scene}, in-process, mean ms per query; cold = a fresh engine's "
                       f"first pass over the set, warm = later passes; the last column caps the BLAS pool at one "
-                      f"thread with threadpoolctl):", "", "| part | cold | warm | warm, BLAS 1 thread |",
-                  "|---|---:|---:|---:|"]
+                      f"thread with threadpoolctl; calls per query in brackets):", "",
+                  "| part | cold | warm | warm, BLAS 1 thread |", "|---|---:|---:|---:|"]
         for b in cold["per_query_ms"]:
-            lines.append(f"| {b.strip()} | {cold['per_query_ms'][b]:.2f} | {warm['per_query_ms'][b]:.2f} | "
+            name = b.replace("  of which", "&nbsp;&nbsp;of which")
+            lines.append(f"| {name} | {cold['per_query_ms'][b]:.2f} ({cold['calls_per_query'][b]:.1f}) | "
+                         f"{warm['per_query_ms'][b]:.2f} ({warm['calls_per_query'][b]:.1f}) | "
                          f"{w1['per_query_ms'][b]:.2f} |")
         lines.append(f"| **localize() total** | {cold['total_ms']:.2f} | {warm['total_ms']:.2f} | "
                      f"{w1['total_ms']:.2f} |")
@@ -321,7 +452,8 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--frames", type=int, help="oracle map frames (default 60 with --quick, else 90)")
     ap.add_argument("--cache", type=Path, default=DEFAULT_CACHE, help=f"oracle map cache (default {DEFAULT_CACHE})")
     ap.add_argument("--rebuild", action="store_true", help="rebuild cached oracle maps")
-    ap.add_argument("--repeats", type=int, help="passes over the query set per latency run, no plan / plan (default 5/2 quick, 10/4)")
+    ap.add_argument("--repeats", type=int, help="passes over the query set per latency run, no plan and plan "
+                    "(default 5 and 2 with --quick, else 10 and 4)")
     ap.add_argument("--clients", type=int, default=4, help="concurrent clients for throughput (default 4)")
     ap.add_argument("--duration", type=float, help="throughput seconds (default 10 quick, 20 full)")
     ap.add_argument("--ready-timeout", type=float, default=240.0, help="seconds to wait for KEY/alive")
@@ -366,17 +498,13 @@ def main(argv: list[str] | None = None) -> int:
         for m in daemon_maps:
             if m.log is None:
                 results["notes"].append(f"{m.map_dir}: no log found (pass --logs), so no eval for it")
-    from mapstore import open_map
+    from ._queryd_daemon import DaemonFailed
 
-    for bm in daemon_maps:
-        res = bench_daemon(bm, args)
-        res["splats"] = int(open_map(bm.map_dir).manifest["counts"]["splats"])
-        results["daemons"].append(res)
-    if daemon_maps and not args.no_blas_ab:
-        # Side by side in the same run: the same daemon with its BLAS pools at one thread (env read at numpy import).
-        res = bench_daemon(daemon_maps[0], args, variant="OPENBLAS_NUM_THREADS=1", env=BLAS_ONE)
-        res["splats"] = results["daemons"][0]["splats"]
-        results["daemons"].append(res)
+    try:
+        _bench_all_daemons(daemon_maps, args, results)
+    except DaemonFailed as exc:
+        print(f"bench_queryd: {exc}", file=sys.stderr)
+        return 1
     if args.readiness_split or (not args.quick and daemon_maps):
         results["readiness_split"] = readiness_split(daemon_maps[0])
         _log("start-up split (fresh process): " + ", ".join(f"{k} {v:.2f} s"

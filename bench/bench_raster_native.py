@@ -10,13 +10,20 @@ offset a little from the seeding pose, as in tracking. Both rasterizers run side
 """
 from __future__ import annotations
 
+import os
+import sys
+
+# libgomp reads its wait policy once, when torch loads it: set it before importing torch. Idle OpenMP workers
+# spin by default, which on a small shared machine steals the cores the kernels need (both rasterizers).
+if "--omp-passive" in sys.argv[1:]:
+    os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
+
 import argparse
 import math
-import os
 import platform
 import statistics
-import sys
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import torch
@@ -112,21 +119,54 @@ def scaled_intrinsics(intr: dict, width: int, height: int) -> dict:
                 width=width, height=height)
 
 
-def time_fwd_bwd(fn, tensors, intr, *, repeats: int, warmup: int = 1) -> tuple[float, float]:
-    """Median (forward ms, forward+backward ms) of a loss over all three outputs."""
-    fwd, total = [], []
+@dataclass(frozen=True)
+class Timing:
+    """Milliseconds over the timed repeats: wall medians, best wall, and process CPU time (all threads) median."""
+
+    fwd_ms: float
+    total_ms: float
+    best_total_ms: float
+    cpu_total_ms: float
+
+
+def time_fwd_bwd(fn, tensors, intr, *, repeats: int, warmup: int = 1) -> Timing:
+    """Forward, then backward of a loss over all three outputs (colour, depth, silhouette)."""
+    fwd, total, cpu = [], [], []
     for k in range(warmup + repeats):
         xs = [t.clone().requires_grad_(True) for t in tensors]
+        c0 = time.process_time()
         t0 = time.perf_counter()
         color, depth, sil = fn(*xs, **intr)
         t1 = time.perf_counter()
         loss = color.abs().sum() + 0.5 * depth.abs().sum() + 0.1 * sil.sum()
         loss.backward()
         t2 = time.perf_counter()
+        c1 = time.process_time()
         if k >= warmup:
             fwd.append((t1 - t0) * 1e3)
             total.append((t2 - t0) * 1e3)
-    return statistics.median(fwd), statistics.median(total)
+            cpu.append((c1 - c0) * 1e3)
+    return Timing(statistics.median(fwd), statistics.median(total), min(total), statistics.median(cpu))
+
+
+def time_kernel(tensors, intr, *, threads: int, repeats: int) -> tuple[float, float]:
+    """The C++ forward + backward alone (no autograd, no torch ops in between): median wall ms, median CPU ms."""
+    ext = _raster_native._ext
+    arrays = [t.numpy() for t in tensors]
+    h, w = intr["height"], intr["width"]
+    rng = np.random.default_rng(0)
+    grads = [rng.random((h, w, 3), dtype=np.float32), rng.random((h, w), dtype=np.float32),
+             rng.random((h, w), dtype=np.float32)]
+    cam = (intr["fx"], intr["fy"], intr["cx"], intr["cy"], w, h)
+    wall, cpu = [], []
+    for k in range(repeats + 1):
+        c0, t0 = time.process_time(), time.perf_counter()
+        *_, state = ext.forward(*arrays, *cam, threads)
+        ext.backward(state, *grads, arrays[0], arrays[1])
+        if k:
+            wall.append((time.perf_counter() - t0) * 1e3)
+            cpu.append((time.process_time() - c0) * 1e3)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def _torch_twin():
@@ -142,60 +182,82 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="fewer repeats and a smaller scaling grid")
     ap.add_argument("--repeats", type=int, default=None, help="timed repeats per case (median reported)")
     ap.add_argument("--no-write", action="store_true", help="print only, leave bench/RESULTS.md alone")
+    ap.add_argument("--omp-passive", action="store_true",
+                    help="run with OMP_WAIT_POLICY=PASSIVE (idle OpenMP threads sleep instead of spinning)")
     args = ap.parse_args(argv)
     if not _raster_native.available():
         print("native extension not built: pip install --no-build-isolation -e .", file=sys.stderr)
         return 1
-    repeats = args.repeats or (3 if args.quick else 7)
+    repeats = args.repeats or (3 if args.quick else 5)
     native = _raster_native.rasterize_camera_native
     twin = _torch_twin()
     threads = _raster_native.default_num_threads()
-    lines = [f"## Native CPU rasterizer (`python -m bench.bench_raster_native{' --quick' if args.quick else ''}`)", "",
-             f"Machine: {platform.machine()}, {os.cpu_count()} logical CPUs, native kernel on {threads} OpenMP threads, "
-             f"torch {torch.__version__} ({torch.get_num_threads()} intra-op threads). Room scene seeded from a depth "
-             "image (scale = depth / focal), forward + backward of a loss on colour, depth and silhouette; "
-             f"median of {repeats} runs.", ""]
+    load = os.getloadavg()[0]
+    flags = (" --quick" if args.quick else "") + (" --omp-passive" if args.omp_passive else "")
+    lines = [f"## Native CPU rasterizer (`python -m bench.bench_raster_native{flags}`)", "",
+             f"Machine: {platform.machine()}, {os.cpu_count()} logical CPUs (1-min load average {load:.1f} at start: "
+             f"the cores are shared, so wall times carry contention), native kernel on {threads} OpenMP threads, "
+             f"torch {torch.__version__} ({torch.get_num_threads()} intra-op threads), "
+             f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY', 'unset (libgomp spins)')}. Room scene seeded from a depth "
+             "image (scale = depth / focal, like SplaTAM), rendered 5 cm / 2 deg off the seeding pose; forward + "
+             f"backward of a loss on colour, depth and silhouette; median of {repeats} runs (best in brackets), CPU = "
+             "process CPU time of all threads.", ""]
 
-    # Headline: 160x120, 20k Gaussians, native vs the torch twin (or the brute-force reference on a small case).
+    def fmt(t: Timing) -> str:
+        return f"{t.fwd_ms:.1f} | {t.total_ms:.1f} ({t.best_total_ms:.1f}) | {t.cpu_total_ms:.1f}"
+
+    header = ("| case | rasterizer | fwd ms | fwd+bwd ms (best) | fwd+bwd CPU ms |\n"
+              "|---|---|---|---|---|")
+    lines.append(header)
+    # Headline: 160x120, 20k Gaussians, native vs the torch twin side by side (or the reference on a small case).
     tensors, intr = room_scene(20_000)
-    nf, nt = time_fwd_bwd(native, tensors, intr, repeats=repeats)
-    _, _, _ = native(*tensors, **intr)
-    print(f"native 160x120 20k: forward {nf:.1f} ms, forward+backward {nt:.1f} ms")
-    lines += ["| case | native fwd ms | native fwd+bwd ms | twin | twin fwd ms | twin fwd+bwd ms | speed-up fwd+bwd |",
-              "|---|---|---|---|---|---|---|"]
+    nat = time_fwd_bwd(native, tensors, intr, repeats=repeats)
+    print(f"native 160x120 20k: forward {nat.fwd_ms:.1f} ms, forward+backward {nat.total_ms:.1f} ms "
+          f"(best {nat.best_total_ms:.1f}, CPU {nat.cpu_total_ms:.1f})")
+    lines.append(f"| 160x120, 20k Gaussians | native C++ | {fmt(nat)} |")
+    for th in sorted({1, threads}):
+        kw, kc = time_kernel(tensors, intr, threads=th, repeats=repeats)
+        print(f"native kernel alone, {th} thread(s): forward+backward {kw:.1f} ms wall, {kc:.1f} ms CPU")
+        lines.append(f"| 160x120, 20k Gaussians | native kernel alone, no autograd, {th} thread(s) | | {kw:.1f} | "
+                     f"{kc:.1f} |")
     if twin is not None:
-        tf, tt = time_fwd_bwd(twin, tensors, intr, repeats=max(1, repeats // 2))
-        print(f"torch  160x120 20k: forward {tf:.1f} ms, forward+backward {tt:.1f} ms -> native x{tt / nt:.1f}")
-        lines.append(f"| 160x120, 20k Gaussians | {nf:.1f} | {nt:.1f} | torch tiled | {tf:.1f} | {tt:.1f} | "
-                     f"**{tt / nt:.1f}x** |")
+        tw = time_fwd_bwd(twin, tensors, intr, repeats=max(1, repeats // 2))
+        ratio, best_ratio = tw.total_ms / nat.total_ms, tw.best_total_ms / nat.best_total_ms
+        print(f"torch  160x120 20k: forward {tw.fwd_ms:.1f} ms, forward+backward {tw.total_ms:.1f} ms "
+              f"(best {tw.best_total_ms:.1f}) -> native x{ratio:.1f} (best vs best x{best_ratio:.1f})")
+        lines.append(f"| 160x120, 20k Gaussians | torch tiled twin | {fmt(tw)} |")
+        lines += ["", f"Speed-up of native over the torch twin, forward+backward: **{ratio:.1f}x** (medians), "
+                  f"{best_ratio:.1f}x (best runs), {tw.cpu_total_ms / nat.cpu_total_ms:.1f}x (CPU time)."]
     else:
         from mapper.slam._raster_ref import rasterize_camera_ref
 
         small, sintr = room_scene(1_000, width=40, height=30)
-        sf, st = time_fwd_bwd(native, small, sintr, repeats=repeats)
-        rf, rt = time_fwd_bwd(rasterize_camera_ref, small, sintr, repeats=1, warmup=0)
-        print(f"(torch twin missing) reference 40x30 1k: {rt:.0f} ms vs native {st:.2f} ms -> x{rt / st:.0f}")
-        lines.append(f"| 160x120, 20k Gaussians | {nf:.1f} | {nt:.1f} | - (torch twin not built) | | | |")
-        lines.append(f"| 40x30, 1k Gaussians | {sf:.2f} | {st:.2f} | brute-force reference | {rf:.0f} | {rt:.0f} | "
-                     f"**{rt / st:.0f}x** |")
+        ns = time_fwd_bwd(native, small, sintr, repeats=repeats)
+        rs = time_fwd_bwd(rasterize_camera_ref, small, sintr, repeats=1, warmup=0)
+        print(f"(torch twin missing) reference 40x30 1k: {rs.total_ms:.0f} ms vs native {ns.total_ms:.2f} ms")
+        lines.append(f"| 40x30, 1k Gaussians | native C++ | {fmt(ns)} |")
+        lines.append(f"| 40x30, 1k Gaussians | brute-force reference | {fmt(rs)} |")
+        lines += ["", "The torch tiled twin was not importable, so the side-by-side is against the brute-force "
+                  f"reference on a small case: **{rs.total_ms / ns.total_ms:.0f}x**."]
 
-    # Scaling grid, native only (the twin's scaling is its own benchmark's business).
+    # Scaling grid, native only.
     counts = (5_000, 20_000) if args.quick else (5_000, 20_000, 80_000)
     sizes = ((80, 60), (160, 120)) if args.quick else ((80, 60), (160, 120), (320, 240))
-    lines += ["", "Native scaling, forward+backward ms (forward ms in brackets):", "",
+    lines += ["", "Native scaling, forward+backward ms, median (forward ms in brackets):", "",
               "| Gaussians | " + " | ".join(f"{w}x{h}" for w, h in sizes) + " |",
               "|---|" + "---|" * len(sizes)]
     for n in counts:
         tensors, intr = room_scene(n)
         row = []
         for w, h in sizes:
-            f, t = time_fwd_bwd(native, tensors, scaled_intrinsics(intr, w, h), repeats=repeats)
-            print(f"native {w}x{h} {n // 1000}k: forward {f:.1f} ms, forward+backward {t:.1f} ms")
-            row.append(f"{t:.1f} ({f:.1f})")
+            t = time_fwd_bwd(native, tensors, scaled_intrinsics(intr, w, h), repeats=repeats)
+            print(f"native {w}x{h} {n // 1000}k: forward {t.fwd_ms:.1f} ms, forward+backward {t.total_ms:.1f} ms")
+            row.append(f"{t.total_ms:.1f} ({t.fwd_ms:.1f})")
         lines.append(f"| {n // 1000}k | " + " | ".join(row) + " |")
     if not args.no_write:
-        write_section(SECTION, "\n".join(lines))
-        print("wrote section", SECTION, "of bench/RESULTS.md")
+        section = SECTION + ("_omp_passive" if args.omp_passive else "")
+        write_section(section, "\n".join(lines))
+        print("wrote section", section, "of bench/RESULTS.md")
     return 0
 
 

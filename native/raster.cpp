@@ -41,6 +41,7 @@ constexpr float kMinT = 1e-4f;
 constexpr float kMaxQ = 9.0f;
 constexpr int kTile = 16;
 constexpr int kTilePx = kTile * kTile;
+constexpr int kTilePad = kTilePx + 8;
 
 using farray = py::array_t<float, py::array::c_style | py::array::forcecast>;
 
@@ -83,16 +84,24 @@ struct ForwardState {
 // default-target helper would pass 32-byte vectors under two different ABIs (what -Wpsabi warns about); the -O1/-O2
 // build rendered garbage before this.
 #define VINLINE inline __attribute__((always_inline))
-typedef float v8f __attribute__((vector_size(32), __may_alias__));
-typedef int32_t v8i __attribute__((vector_size(32), __may_alias__));
+// aligned(4): chunks start at any pixel of a tile row (a splat box of up to 8 px is one chunk, not two), so
+// loads and stores through these types are unaligned (vmovups).
+typedef float v8f __attribute__((vector_size(32), __may_alias__, aligned(4)));
+typedef int32_t v8i __attribute__((vector_size(32), __may_alias__, aligned(4)));
 
 VINLINE v8f splat8(float x) { return v8f{x, x, x, x, x, x, x, x}; }
 VINLINE v8i splat8i(int32_t x) { return v8i{x, x, x, x, x, x, x, x}; }
 VINLINE v8f select8(v8i m, v8f a, v8f b) { return m ? a : b; }
-VINLINE float hsum8(v8f v) {
-  float s = 0.0f;
-  for (int k = 0; k < 8; ++k) s += v[k];
-  return s;
+typedef int64_t v4l __attribute__((vector_size(32), __may_alias__, aligned(4)));
+VINLINE float hsum8(v8f v) {  // shuffle tree: 3 adds instead of 8 lane extractions
+  v += __builtin_shuffle(v, v8i{4, 5, 6, 7, 0, 1, 2, 3});
+  v += __builtin_shuffle(v, v8i{2, 3, 0, 1, 6, 7, 4, 5});
+  v += __builtin_shuffle(v, v8i{1, 0, 3, 2, 5, 4, 7, 6});
+  return v[0];
+}
+VINLINE bool any8(v8i m) {
+  const v4l x = (v4l)m;
+  return (x[0] | x[1] | x[2] | x[3]) != 0;
 }
 
 // exp for x in [-87.3, 88.3] (clamped), about 1 ulp: Cody-Waite range reduction + the Cephes expf polynomial.
@@ -224,25 +233,48 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
   st->num_threads = threads;
   std::vector<Splat> tmp(static_cast<size_t>(n));
   std::vector<uint8_t> vis(static_cast<size_t>(n));
-#pragma omp parallel for num_threads(threads) schedule(static)
+  // Cheap per Gaussian: fork a team only when there are enough of them to pay for the wake-up.
+#pragma omp parallel for num_threads(threads) schedule(static) if (n >= 65536)
   for (int64_t i = 0; i < n; ++i)
     vis[i] = project_one(cam, means + 3 * i, cov + 9 * i, colors + 3 * i, opac[i], static_cast<int32_t>(i), tmp[i]);
 
   const auto t1 = std::chrono::steady_clock::now();
-  // Depth order, ties by index: z > 0.01 so its float bits order like the value; the index in the low word
-  // makes the key unique, hence the same order as the reference's stable sort.
-  std::vector<uint64_t> keys;
-  keys.reserve(static_cast<size_t>(n));
+  // Depth order, ties by index: z > 0.01 so its float bits order like the value; a stable LSD radix sort
+  // (3 passes of 11 bits) over Gaussians taken in index order keeps ties in index order, exactly the reference's
+  // stable sort.
+  std::vector<uint32_t> key, val;
+  key.reserve(static_cast<size_t>(n));
+  val.reserve(static_cast<size_t>(n));
   for (int64_t i = 0; i < n; ++i) {
     if (!vis[i]) continue;
     uint32_t zb;
     std::memcpy(&zb, &tmp[i].z, sizeof zb);
-    keys.push_back((static_cast<uint64_t>(zb) << 32) | static_cast<uint64_t>(i));
+    key.push_back(zb);
+    val.push_back(static_cast<uint32_t>(i));
   }
-  std::sort(keys.begin(), keys.end());
-  const size_t nv = keys.size();
+  const size_t nv = key.size();
+  {
+    std::vector<uint32_t> key2(nv), val2(nv);
+    for (int shift = 0; shift < 33; shift += 11) {
+      size_t count[2048] = {};
+      for (size_t k = 0; k < nv; ++k) ++count[(key[k] >> shift) & 2047u];
+      size_t sum = 0;
+      for (size_t& c : count) {
+        const size_t here = c;
+        c = sum;
+        sum += here;
+      }
+      for (size_t k = 0; k < nv; ++k) {
+        const size_t dst = count[(key[k] >> shift) & 2047u]++;
+        key2[dst] = key[k];
+        val2[dst] = val[k];
+      }
+      key.swap(key2);
+      val.swap(val2);
+    }
+  }
   st->splats.resize(nv);
-  for (size_t k = 0; k < nv; ++k) st->splats[k] = tmp[keys[k] & 0xffffffffu];
+  for (size_t k = 0; k < nv; ++k) st->splats[k] = tmp[val[k]];
 
   // Counting sort into tiles; walking the splats in depth order keeps every tile list depth ordered.
   const int tx = cam.tiles_x(), ty = cam.tiles_y();
@@ -281,9 +313,10 @@ void forward_tile(ForwardState& st, int t, float* out_color, float* out_depth, f
   {
     const int px0 = (t % tx) * kTile, py0 = (t / tx) * kTile;
     const int pw = std::min(kTile, W - px0), ph = std::min(kTile, H - py0);
-    alignas(32) float T[kTilePx], cr[kTilePx], cg[kTilePx], cb[kTilePx], cd[kTilePx], cs[kTilePx];
-    alignas(32) int32_t last[kTilePx], done[kTilePx];
-    for (int p = 0; p < kTilePx; ++p) {
+    // + 8: a chunk starting late in the last row reads (masked) lanes past the tile.
+    alignas(32) float T[kTilePad], cr[kTilePad], cg[kTilePad], cb[kTilePad], cd[kTilePad], cs[kTilePad];
+    alignas(32) int32_t last[kTilePad], done[kTilePad];
+    for (int p = 0; p < kTilePad; ++p) {
       T[p] = 1.0f;
       cr[p] = cg[p] = cb[p] = cd[p] = cs[p] = 0.0f;
       last[p] = -1;
@@ -297,22 +330,24 @@ void forward_tile(ForwardState& st, int t, float* out_color, float* out_depth, f
       const int u0 = std::max(s.u0, px0), u1 = std::min(s.u1, px0 + pw - 1);
       const int v0 = std::max(s.v0, py0), v1 = std::min(s.v1, py0 + ph - 1);
       const v8f c_r = splat8(s.r), c_g = splat8(s.g), c_b = splat8(s.b), c_z = splat8(s.z);
-      for (int c0 = (u0 - px0) & ~7; c0 <= u1 - px0; c0 += 8) {  // 8-pixel column chunks of the tile
+      for (int c0 = u0 - px0; c0 <= u1 - px0; c0 += 8) {  // 8-pixel chunks of the box's tile columns
         const v8f u = splat8(static_cast<float>(px0 + c0)) + kLane;
         const v8i inspan = (u >= splat8(static_cast<float>(u0))) & (u <= splat8(static_cast<float>(u1)));
         for (int v = v0; v <= v1; ++v) {
           const int p = (v - py0) * kTile + c0;
           v8i& dn = *reinterpret_cast<v8i*>(done + p);
           const v8i live = inspan & ~dn;
-          if (!(live[0] | live[1] | live[2] | live[3] | live[4] | live[5] | live[6] | live[7])) continue;
+          if (!any8(live)) continue;
           const Alpha8 a = eval_alpha8(s, u, static_cast<float>(v) - s.my);
           v8f& vt = *reinterpret_cast<v8f*>(T + p);
           const v8f tn = vt * (splat8(1.0f) - a.alpha);
           v8i draw = live & a.ok;
           const v8i stop = draw & (tn < splat8(kMinT));  // stop before this Gaussian, for good
-          dn |= stop;
-          for (int l = 0; l < 8; ++l) active += stop[l];  // stop lanes are -1
-          draw &= ~stop;
+          if (any8(stop)) {  // rare: once per pixel
+            dn |= stop;
+            for (int l = 0; l < 8; ++l) active += stop[l];  // stop lanes are -1
+            draw &= ~stop;
+          }
           const v8f w = select8(draw, a.alpha * vt, splat8(0.0f));
           *reinterpret_cast<v8f*>(cr + p) += w * c_r;
           *reinterpret_cast<v8f*>(cg + p) += w * c_g;
@@ -364,9 +399,10 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
       const int pw = std::min(kTile, W - px0), ph = std::min(kTile, H - py0);
       // Per pixel: transmittance after the Gaussian being visited (recovered back to front by dividing by
       // 1 - alpha, as 3DGS does), and acc = sum over later contributions of w_j (c_j . gC + z_j gD + gS).
-      alignas(32) float T[kTilePx], acc[kTilePx], gr[kTilePx], gg[kTilePx], gb[kTilePx], gd[kTilePx], gs[kTilePx];
-      alignas(32) int32_t last[kTilePx];
-      for (int p = 0; p < kTilePx; ++p) {
+      alignas(32) float T[kTilePad], acc[kTilePad], gr[kTilePad], gg[kTilePad], gb[kTilePad], gd[kTilePad],
+          gs[kTilePad];
+      alignas(32) int32_t last[kTilePad];
+      for (int p = 0; p < kTilePad; ++p) {
         T[p] = 1.0f;
         acc[p] = gr[p] = gg[p] = gb[p] = gd[p] = gs[p] = 0.0f;
         last[p] = -1;
@@ -398,7 +434,7 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
         v8f g_mx = zero, g_my = zero, g_a = zero, g_b = zero, g_c = zero, g_op = zero;
         v8f g_r = zero, g_g = zero, g_bl = zero, g_z = zero;
         v8i any = splat8i(0);
-        for (int c0 = (u0 - px0) & ~7; c0 <= u1 - px0; c0 += 8) {
+        for (int c0 = u0 - px0; c0 <= u1 - px0; c0 += 8) {
           const v8f u = splat8(static_cast<float>(px0 + c0)) + kLane;
           const v8i inspan = (u >= splat8(static_cast<float>(u0))) & (u <= splat8(static_cast<float>(u1)));
           for (int v = v0; v <= v1; ++v) {
@@ -406,7 +442,7 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
             const v8i& vl = *reinterpret_cast<const v8i*>(last + p);
             // Contributed in the forward: before (or at) this pixel's last contribution and drawn.
             const v8i cand = inspan & (vpos <= vl);
-            if (!(cand[0] | cand[1] | cand[2] | cand[3] | cand[4] | cand[5] | cand[6] | cand[7])) continue;
+            if (!any8(cand)) continue;
             const float dy = static_cast<float>(v) - s.my;
             const Alpha8 a = eval_alpha8(s, u, dy);
             const v8i m = cand & a.ok;
@@ -416,11 +452,11 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
             const v8f pgr = *reinterpret_cast<const v8f*>(gr + p), pgg = *reinterpret_cast<const v8f*>(gg + p);
             const v8f pgb = *reinterpret_cast<const v8f*>(gb + p), pgd = *reinterpret_cast<const v8f*>(gd + p);
             const v8f pgs = *reinterpret_cast<const v8f*>(gs + p);
-            const v8f oma = one - a.alpha;
-            const v8f t_before = vt / oma;
+            const v8f inv_oma = one / (one - a.alpha);  // alpha <= 0.99, so at most 100
+            const v8f t_before = vt * inv_oma;
             const v8f w = select8(m, a.alpha * t_before, zero);
             const v8f f = c_r * pgr + c_g * pgg + c_b * pgb + c_z * pgd + pgs;
-            const v8f d_alpha = t_before * f - va / oma;
+            const v8f d_alpha = t_before * f - va * inv_oma;
             va = select8(m, va + w * f, va);
             vt = select8(m, t_before, vt);
             g_r += w * pgr;
@@ -439,7 +475,7 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
             g_c += d_q * vdy * vdy;
           }
         }
-        if (!(any[0] | any[1] | any[2] | any[3] | any[4] | any[5] | any[6] | any[7])) continue;
+        if (!any8(any)) continue;
         double* g = buf + static_cast<size_t>(rank) * kG2D;
         g[kGMx] += hsum8(g_mx);
         g[kGMy] += hsum8(g_my);
@@ -455,40 +491,14 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
     }
 }
 
-void composite_backward(const ForwardState& st, const float* g_color, const float* g_depth, const float* g_sil,
-                        std::vector<double>& grad2d) {
-  const int ntiles = st.cam.tiles_x() * st.cam.tiles_y();
-  const size_t nv = st.splats.size();
-  const int threads = st.num_threads;
-  // One buffer per thread, each nv x kG2D doubles; thread 0 writes straight into grad2d.
-  std::vector<std::vector<double>> extra(static_cast<size_t>(std::max(threads - 1, 0)));
-  grad2d.assign(nv * kG2D, 0.0);
-#pragma omp parallel num_threads(threads)
-  {
-    const int tid = omp_get_thread_num();
-    double* buf;
-    if (tid == 0) {
-      buf = grad2d.data();
-    } else {
-      extra[tid - 1].assign(nv * kG2D, 0.0);
-      buf = extra[tid - 1].data();
-    }
-#pragma omp for schedule(dynamic, 1)
-    for (int t = 0; t < ntiles; ++t) backward_tile(st, t, g_color, g_depth, g_sil, buf);
-    // Implicit barrier of omp for: every buffer is complete. Reduce into thread 0's buffer.
-#pragma omp for schedule(static)
-    for (int64_t k = 0; k < static_cast<int64_t>(nv * kG2D); ++k)
-      for (const auto& e : extra)
-        if (!e.empty()) grad2d[k] += e[k];  // a thread the runtime did not start has no buffer
-  }
-}
-
 // Chain the 2D gradients through conic -> cov2d -> (J, cov_cam) and mean2d -> means_cam, in double.
 void chain_projection(const ForwardState& st, const std::vector<double>& grad2d, const float* means, const float* cov,
                       float* g_means, float* g_cov, float* g_colors, float* g_opac) {
   const Camera& cam = st.cam;
   const int64_t nv = static_cast<int64_t>(st.splats.size());
-#pragma omp parallel for num_threads(st.num_threads) schedule(static)
+  // Orphaned worksharing loop: called inside composite_backward's parallel region (one team for the whole
+  // backward), it splits the Gaussians over that team.
+#pragma omp for schedule(static)
   for (int64_t k = 0; k < nv; ++k) {
     const Splat& s = st.splats[k];
     const int64_t i = s.id;
@@ -559,6 +569,38 @@ void chain_projection(const ForwardState& st, const std::vector<double>& grad2d,
   }
 }
 
+void composite_backward(const ForwardState& st, const float* g_color, const float* g_depth, const float* g_sil,
+                        const float* means, const float* cov, float* g_means, float* g_cov, float* g_colors,
+                        float* g_opac) {
+  std::vector<double> grad2d;
+  const int ntiles = st.cam.tiles_x() * st.cam.tiles_y();
+  const size_t nv = st.splats.size();
+  const int threads = st.num_threads;
+  // One buffer per thread, each nv x kG2D doubles; thread 0 writes straight into grad2d.
+  std::vector<std::vector<double>> extra(static_cast<size_t>(std::max(threads - 1, 0)));
+  grad2d.assign(nv * kG2D, 0.0);
+#pragma omp parallel num_threads(threads)
+  {
+    const int tid = omp_get_thread_num();
+    double* buf;
+    if (tid == 0) {
+      buf = grad2d.data();
+    } else {
+      extra[tid - 1].assign(nv * kG2D, 0.0);
+      buf = extra[tid - 1].data();
+    }
+#pragma omp for schedule(dynamic, 1)
+    for (int t = 0; t < ntiles; ++t) backward_tile(st, t, g_color, g_depth, g_sil, buf);
+    // Implicit barrier of omp for: every buffer is complete. Reduce into thread 0's buffer.
+#pragma omp for schedule(static)
+    for (int64_t k = 0; k < static_cast<int64_t>(nv * kG2D); ++k)
+      for (const auto& e : extra)
+        if (!e.empty()) grad2d[k] += e[k];  // a thread the runtime did not start has no buffer
+    // Implicit barrier again: grad2d is final.
+    chain_projection(st, grad2d, means, cov, g_means, g_cov, g_colors, g_opac);
+  }
+}
+
 Camera make_camera(double fx, double fy, double cx, double cy, int width, int height) {
   if (width <= 0 || height <= 0)
     throw std::invalid_argument("image size must be positive, got " + std::to_string(width) + "x" +
@@ -609,10 +651,8 @@ py::tuple backward(const std::shared_ptr<ForwardState>& st, const farray& g_colo
     std::fill_n(g_cov.mutable_data(), 9 * n, 0.0f);
     std::fill_n(g_colors.mutable_data(), 3 * n, 0.0f);
     std::fill_n(g_opac.mutable_data(), n, 0.0f);
-    std::vector<double> grad2d;
-    composite_backward(*st, g_color.data(), g_depth.data(), g_sil.data(), grad2d);
-    chain_projection(*st, grad2d, means.data(), cov.data(), g_means.mutable_data(), g_cov.mutable_data(),
-                     g_colors.mutable_data(), g_opac.mutable_data());
+    composite_backward(*st, g_color.data(), g_depth.data(), g_sil.data(), means.data(), cov.data(),
+                       g_means.mutable_data(), g_cov.mutable_data(), g_colors.mutable_data(), g_opac.mutable_data());
   }
   return py::make_tuple(g_means, g_cov, g_colors, g_opac);
 }

@@ -261,3 +261,271 @@ def segment_is_free_ref(grid: VoxelGrid, valid: np.ndarray, a: np.ndarray, b: np
         if not all(0 <= v < s for v, s in zip(i, grid.shape)) or not valid[i]:
             return False
     return True
+
+
+# ---------------------------------------------------------------------------------------------- depth carving
+
+# Half-widths (pixels) of the square windows a voxel's image footprint is rounded up to (its projected bounding
+# sphere radius picks the smallest window that holds it; closer voxels than the largest window covers use it).
+FOOTPRINT_HALF_PX = (0, 1, 2, 3, 5, 8, 12, 16)
+_BRICK = 8
+
+
+@dataclass(frozen=True)
+class DepthCamera:
+    """Pinhole intrinsics (pixels, OpenCV: pixel centres at integers) of the depth images used for carving."""
+
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+    @staticmethod
+    def of(intr) -> "DepthCamera":
+        """From anything with fx, fy, cx, cy (mapstore.Intrinsics, a mapping) or a (4,) sequence (fx, fy, cx, cy)."""
+        if isinstance(intr, DepthCamera):
+            return intr
+        if all(hasattr(intr, a) for a in ("fx", "fy", "cx", "cy")):
+            vals = (intr.fx, intr.fy, intr.cx, intr.cy)
+        elif isinstance(intr, dict) and all(a in intr for a in ("fx", "fy", "cx", "cy")):
+            vals = (intr["fx"], intr["fy"], intr["cx"], intr["cy"])
+        else:
+            vals = tuple(np.asarray(intr, np.float64).reshape(-1))
+            if len(vals) != 4:
+                raise PlannerInputError("intrinsics", f"must have fx, fy, cx, cy (or be 4 numbers), got {intr!r}")
+        vals = tuple(float(v) for v in vals)
+        if not all(math.isfinite(v) for v in vals) or vals[0] <= 0 or vals[1] <= 0:
+            raise PlannerInputError("intrinsics", f"fx, fy must be > 0 and all finite, got {vals}")
+        return DepthCamera(*vals)
+
+
+def _depth_world_z(depth_m: np.ndarray, world_from_camera: np.ndarray, cam: DepthCamera) -> np.ndarray:
+    """(H, W) world z of every pixel's back-projected depth (meaningless where depth is 0)."""
+    h, w = depth_m.shape
+    rz = np.asarray(world_from_camera, np.float64)[2]
+    # z_world = t_z + r20 * x + r21 * y + r22 * z with x = (u - cx) d / fx, y = (v - cy) d / fy, z = d.
+    au = (rz[0] / cam.fx) * (np.arange(w, dtype=np.float64) - cam.cx)
+    av = (rz[1] / cam.fy) * (np.arange(h, dtype=np.float64) - cam.cy)
+    return (rz[3] + depth_m.astype(np.float64) * (au[None, :] + av[:, None] + rz[2])).astype(np.float32)
+
+
+def floor_from_depth(depths, world_from_camera: np.ndarray, intrinsics, *, bin_m: float = 0.02,
+                     pixel_stride: int = 4) -> float | None:
+    """World z (metres) of the floor seen in depth images, None when no horizontal plane dominates the bottom.
+
+    depths: (K, H, W) float32 metres (or a sequence of (H, W)), 0 = invalid; world_from_camera: (K, 4, 4).
+    The floor is the lowest `bin_m` height bin holding at least 30% of the fullest bin's pixels, 3% of all valid
+    pixels (every `pixel_stride`-th pixel) and 3x the median non-empty bin (a peak), refined to the median height of the pixels within one bin of it.
+    """
+    cam = DepthCamera.of(intrinsics)
+    zs = []
+    for d, pose in zip(depths, np.asarray(world_from_camera, np.float64)):
+        d = np.asarray(d, np.float32)
+        zw = _depth_world_z(d, pose, cam)[::pixel_stride, ::pixel_stride]
+        zs.append(zw[d[::pixel_stride, ::pixel_stride] > 0])
+    z = np.concatenate(zs) if zs else np.zeros(0, np.float32)
+    z = z[np.isfinite(z)]
+    if len(z) < 100:
+        return None
+    z0 = float(z.min())
+    bins = np.floor((z - z0) / bin_m).astype(np.int64)
+    counts = np.bincount(bins)
+    # A horizontal plane is a peak of the height histogram (a wall seen face on spreads evenly over its height).
+    peak = counts >= 3.0 * np.median(counts[counts > 0])
+    ok = np.flatnonzero((counts >= 0.3 * counts.max()) & (counts >= 0.03 * len(z)) & peak)
+    if len(ok) == 0:
+        return None
+    centre = z0 + (ok[0] + 0.5) * bin_m
+    near = np.abs(z - centre) <= bin_m
+    return float(np.median(z[near]))
+
+
+def footprint_min_depth(depth_m: np.ndarray, *, floor_mask: np.ndarray | None = None,
+                        half_px=FOOTPRINT_HALF_PX) -> np.ndarray:
+    """(L, H, W) float32: for each window half-width w in `half_px`, the smallest depth within (2w+1)^2 pixels.
+
+    Invalid pixels (depth 0) and pixels outside the image count as depth 0 (nothing behind them is known free);
+    floor pixels (floor_mask) count as +inf: their ray is free everywhere above the floor plane, checked separately.
+    """
+    d = np.asarray(depth_m, np.float32).copy()
+    d[~(d > 0) | ~np.isfinite(d)] = 0.0
+    if floor_mask is not None:
+        d[floor_mask & (d > 0)] = np.inf
+    out = np.empty((len(half_px),) + d.shape, np.float32)
+    for i, w in enumerate(half_px):
+        out[i] = d if w == 0 else ndimage.minimum_filter(d, size=2 * w + 1, mode="constant", cval=0.0)
+    return out
+
+
+def _floor_mask(depth_m, pose, cam, floor_z_m, floor_tol_m):
+    if floor_z_m is None:
+        return None
+    return (depth_m > 0) & (np.abs(_depth_world_z(depth_m, pose, cam) - floor_z_m) <= floor_tol_m)
+
+
+def carve_depth(grid: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsics, *, margin_m: float,
+                floor_z_m: float | None = None, floor_tol_m: float = 0.03, skip: np.ndarray | None = None,
+                near_m: float = 0.05) -> np.ndarray:
+    """Voxels seen free in depth images: each valid pixel's ray is free up to (its depth - margin_m).
+
+    grid: a 3D grid; depths: (K, H, W) float32 metres (or a sequence of (H, W)), 0 = invalid; world_from_camera:
+    (K, 4, 4) float64 (optical frame); intrinsics: fx, fy, cx, cy (pixels). A voxel is free in a keyframe when its
+    centre projects into the image at camera depth z > near_m and z + h <= D - margin_m, h = half its diagonal and D
+    the smallest depth in the square window holding its projected bounding sphere (`footprint_min_depth`), so
+    the whole voxel lies in front of every surface its footprint saw. With floor_z_m: pixels whose hit lies within
+    floor_tol_m of that height saw the floor, which frees their whole ray above it; then only voxels whose centre is
+    at least floor_tol_m above the floor are carved. skip: grid.shape bool voxels not to test (e.g. occupied; they
+    stay False). Vectorised over voxels, one pass per keyframe over the voxels not yet seen free.
+    Returns grid.shape bool.
+    """
+    if grid.dim != 3:
+        raise PlannerInputError("grid", "depth carving needs a 3D grid")
+    cam = DepthCamera.of(intrinsics)
+    poses = np.asarray(world_from_camera, np.float64).reshape(-1, 4, 4)
+    n = int(np.prod(grid.shape))
+    observed = np.zeros(n, bool)
+    flat = np.arange(n, dtype=np.int64) if skip is None else np.flatnonzero(~np.asarray(skip, bool).reshape(-1))
+    res = grid.resolution_m
+    half_diag = 0.5 * math.sqrt(3.0) * res
+    if floor_z_m is not None:
+        # Voxels too close to (or under) the floor plane are never carved: drop them from the candidates up front.
+        kz = flat % grid.shape[2]
+        flat = flat[grid.origin[2] + (kz + 0.5) * res >= floor_z_m + floor_tol_m]
+    idx = np.stack(np.unravel_index(flat, grid.shape), axis=1)
+    # (3, M) rows x, y, z: a 3x3 by 3xM product is one BLAS call, (M, 3) @ (3, 3) is ~10x slower.
+    centres = np.ascontiguousarray((grid.origin + (idx + 0.5) * res).T.astype(np.float32))
+    # Bricks of BRICK^3 voxels: a keyframe only tests the candidates of the bricks its frustum can reach (a
+    # conservative sphere-frustum test), so space no camera faces costs one gather per keyframe, not a projection.
+    nb = [int(math.ceil(n / _BRICK)) for n in grid.shape]
+    brick_of = np.ravel_multi_index(tuple((idx // _BRICK).T), nb)
+    bidx = np.stack(np.unravel_index(np.arange(int(np.prod(nb))), nb), axis=1)
+    brick_centres = grid.origin + (bidx * _BRICK + 0.5 * _BRICK) * res
+    brick_r = 0.5 * math.sqrt(3.0) * _BRICK * res
+    del idx, bidx
+    levels = np.asarray(FOOTPRINT_HALF_PX, np.float32)
+    f = float(max(cam.fx, cam.fy))
+    for d, pose in zip(depths, poses):
+        if len(flat) == 0:
+            break
+        d = np.asarray(d, np.float32)
+        if d.ndim != 2:
+            raise PlannerInputError("depth images", f"each must be (H, W), got {d.shape}")
+        h, w = d.shape
+        valid = d > 0
+        if not valid.any():
+            continue
+        z_far = float(d[valid].max())
+        bc = (brick_centres - pose[:3, 3]) @ pose[:3, :3]
+        reach = (bc[:, 2] > near_m - brick_r) & (bc[:, 2] < z_far + brick_r)
+        # Side planes through the optical centre, x = a z at the image's edges (pixel centres at integers, so the
+        # edges are at -0.5 and W - 0.5): inside is x - a z >= 0 for the low edge, <= 0 for the high edge.
+        for a, axis, sign in (((-0.5 - cam.cx) / cam.fx, 0, 1.0), ((w - 0.5 - cam.cx) / cam.fx, 0, -1.0),
+                              ((-0.5 - cam.cy) / cam.fy, 1, 1.0), ((h - 0.5 - cam.cy) / cam.fy, 1, -1.0)):
+            reach &= sign * (bc[:, axis] - a * bc[:, 2]) / math.sqrt(1.0 + a * a) > -brick_r
+        cand = np.flatnonzero(reach[brick_of])
+        if len(cand) == 0:
+            continue
+        pyr = footprint_min_depth(d, floor_mask=_floor_mask(d, pose, cam, floor_z_m, floor_tol_m))
+        # camera_from_world applied row by row with elementwise ops: a BLAS 3x3 product spawns threads, which on a
+        # busy machine cost far more than they save.
+        rot_t = pose[:3, :3].T
+        off = -(rot_t @ pose[:3, 3])
+        cx_, cy_, cz_ = centres[0, cand], centres[1, cand], centres[2, cand]
+        pc = [np.float32(rot_t[k, 0]) * cx_ + np.float32(rot_t[k, 1]) * cy_ + np.float32(rot_t[k, 2]) * cz_
+              + np.float32(off[k]) for k in range(3)]
+        z = pc[2]
+        front = z > near_m
+        zs = np.where(front, z, np.float32(1.0))
+        u = np.floor(cam.fx * pc[0] / zs + (cam.cx + 0.5)).astype(np.int64)
+        v = np.floor(cam.fy * pc[1] / zs + (cam.cy + 0.5)).astype(np.int64)
+        ok = front & (u >= 0) & (u <= w - 1) & (v >= 0) & (v <= h - 1)
+        sel = np.flatnonzero(ok)
+        if len(sel) == 0:
+            continue
+        zsel = z[sel]
+        lvl = np.minimum(np.searchsorted(levels, f * half_diag / zsel, side="left"), len(levels) - 1)
+        dmin = pyr.reshape(-1)[(lvl * h + v[sel]) * w + u[sel]]
+        free = cand[sel[zsel + half_diag <= dmin - margin_m]]
+        if len(free) == 0:
+            continue
+        observed[flat[free]] = True
+        keep = np.ones(len(flat), bool)
+        keep[free] = False
+        flat, centres, brick_of = flat[keep], centres[:, keep], brick_of[keep]
+    return observed.reshape(grid.shape)
+
+
+def carve_depth_ref(grid: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsics, *, margin_m: float,
+                    floor_z_m: float | None = None, floor_tol_m: float = 0.03, skip: np.ndarray | None = None,
+                    near_m: float = 0.05) -> np.ndarray:
+    """Reference twin of `carve_depth`: one Python step per voxel, keyframe and window pixel (tiny grids only)."""
+    cam = DepthCamera.of(intrinsics)
+    res = grid.resolution_m
+    hd = 0.5 * math.sqrt(3.0) * res
+    f = max(cam.fx, cam.fy)
+    out = np.zeros(grid.shape, bool)
+    views = []
+    for d, pose in zip(depths, np.asarray(world_from_camera, np.float64).reshape(-1, 4, 4)):
+        d = np.asarray(d, np.float64)
+        hgt, wid = d.shape
+        floor = np.zeros(d.shape, bool)
+        if floor_z_m is not None:
+            for vv in range(hgt):
+                for uu in range(wid):
+                    if d[vv, uu] > 0:
+                        p = pose[:3, :3] @ np.array([(uu - cam.cx) * d[vv, uu] / cam.fx,
+                                                     (vv - cam.cy) * d[vv, uu] / cam.fy, d[vv, uu]]) + pose[:3, 3]
+                        floor[vv, uu] = abs(p[2] - floor_z_m) <= floor_tol_m
+        views.append((d, floor, pose))
+    for i in np.ndindex(*grid.shape):
+        if skip is not None and skip[i]:
+            continue
+        c = grid.origin + (np.asarray(i, np.float64) + 0.5) * res
+        if floor_z_m is not None and c[2] < floor_z_m + floor_tol_m:
+            continue
+        for d, floor, pose in views:
+            hgt, wid = d.shape
+            pc = pose[:3, :3].T @ (c - pose[:3, 3])
+            if pc[2] <= near_m:
+                continue
+            u = math.floor(cam.fx * pc[0] / pc[2] + cam.cx + 0.5)
+            v = math.floor(cam.fy * pc[1] / pc[2] + cam.cy + 0.5)
+            if not (0 <= u <= wid - 1 and 0 <= v <= hgt - 1):
+                continue
+            r = f * hd / pc[2]
+            w = next((x for x in FOOTPRINT_HALF_PX if x >= r), FOOTPRINT_HALF_PX[-1])
+            dmin = math.inf
+            for vv in range(v - w, v + w + 1):
+                for uu in range(u - w, u + w + 1):
+                    if not (0 <= uu < wid and 0 <= vv < hgt) or not d[vv, uu] > 0:
+                        dmin = 0.0
+                    elif not floor[vv, uu]:
+                        dmin = min(dmin, d[vv, uu])
+            if pc[2] + hd <= dmin - margin_m:
+                out[i] = True
+                break
+    return out
+
+
+def floor_seen_cells(grid2: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsics, *, floor_z_m: float,
+                     floor_tol_m: float = 0.03) -> np.ndarray:
+    """(nx, ny) int32: how many depth pixels hit the floor (within floor_tol_m of floor_z_m) in each 2D cell.
+
+    grid2: the 2D (x, y) grid; depths (K, H, W) float32 metres, world_from_camera (K, 4, 4), intrinsics fx, fy,
+    cx, cy. A cell whose floor was seen directly had nothing standing on it in front of those pixels.
+    """
+    cam = DepthCamera.of(intrinsics)
+    counts = np.zeros(int(np.prod(grid2.shape)), np.int64)
+    for d, pose in zip(depths, np.asarray(world_from_camera, np.float64).reshape(-1, 4, 4)):
+        d = np.asarray(d, np.float32)
+        floor = _floor_mask(d, pose, cam, floor_z_m, floor_tol_m)
+        v, u = np.nonzero(floor)
+        if len(v) == 0:
+            continue
+        z = d[v, u].astype(np.float64)
+        pc = np.stack([(u - cam.cx) * z / cam.fx, (v - cam.cy) * z / cam.fy, z], axis=1)
+        xy = pc @ pose[:2, :3].T + pose[:2, 3]
+        idx = grid2.index_of(xy)
+        ok = grid2.in_range(idx)
+        counts += np.bincount(grid2.flat(idx[ok]), minlength=len(counts))
+    return counts.reshape(grid2.shape).astype(np.int32)

@@ -1,8 +1,12 @@
 """The PRM planner on an inflated voxel occupancy built from a Gaussian-splat map.
 
-Build (numpy/scipy): opacity-weighted centres -> occupied voxels; rays from the camera positions carve observed free
-space (unobserved counts as blocked by default); blocked space is inflated by the robot radius with a Euclidean
-distance transform, so a state check is one array lookup and a motion check is one exact voxel traversal.
+Build (numpy/scipy): opacity-weighted centres -> occupied voxels; observed free space is carved from the map's
+keyframe depth images (each valid pixel's ray is free up to its depth minus a margin, tested per voxel by projecting
+it into every keyframe: `carve_depth`), or, for callers with camera positions only, by rays from the cameras to the
+occupied voxels; unobserved counts as blocked by default. The floor height seen in the depth images frees the
+space above floor pixels, and for ground robots a floor cell a pixel hit directly counts as seen for the robot's
+column. Blocked space is inflated by the robot radius with a Euclidean distance transform, so a state check is one
+array lookup and a motion check is one exact voxel traversal.
 
 Query (OMPL 2.x nanobind): a PRM whose roadmap persists across queries on the same map (only the query is cleared),
 a Python MotionValidator subclass that checks a whole segment in one numpy call, OMPL path simplification, then our
@@ -20,7 +24,8 @@ import numpy as np
 from scipy import ndimage
 
 from ._errors import PlannerError, PlannerInputError
-from ._grid import VoxelGrid, carve_observed, clearance_m, make_grid, opacity_sum, segment_voxels
+from ._grid import (DepthCamera, VoxelGrid, carve_depth, carve_observed, clearance_m, floor_from_depth, floor_seen_cells,
+                    make_grid, opacity_sum, segment_voxels)
 from ._robot import RobotModel
 
 _SEEDED = False
@@ -38,11 +43,20 @@ class PlannerConfig:
     standoff_m: goals lie within this distance of the object's box. max_snap_m: how far a blocked start may be moved.
     roadmap_time_s: PRM roadmap construction time, spent once per map (on the first query or `build_roadmap`).
     simplify_time_s: OMPL path simplification budget per query.
-    carve_step_m: ray sampling step (None = half a voxel). max_carve_cameras / max_carve_targets: subsampling caps.
+    carve_step_m: ray sampling step (None = half a voxel). max_carve_cameras / max_carve_targets: subsampling caps
+    (ray carving from camera positions, used only without depth images).
+    carve_margin_m: with depth images (a map's keyframes), each valid pixel's ray is free up to its depth minus
+    this (and minus half a voxel diagonal for the voxel's own extent). floor_tol_m: a depth pixel whose hit lies
+    within this of the floor height saw the floor (its whole ray above the floor is free).
+    max_carve_keyframes: at most this many depth images carve (evenly spread over the keyframes).
+    floor_seen_frees_column: ground robots: a floor cell a depth pixel hit directly counts as observed for the
+    robot's whole column (occupied voxels in it still block).
     carried_column_m: radius of the vertical column under each camera (from the map's bottom to this much above
     the camera) that counts as
     observed: a hand-held or robot-mounted camera was carried through it, though it rarely looks straight down
-    (0 = off). Occupied voxels in it stay occupied.
+    (0 = off, the default: a hand-held camera is also held over furniture, e.g. the simulated bedroom's loop passes
+    over the foot of the bed, whose unseen lower part the column would wrongly free). Occupied voxels in it stay
+    occupied.
     goal_candidates: how many of the nearest goal voxels the PRM may try (one solve each, in turn).
     astar_fallback: when the PRM misses within the time limit although the grid shows start and goal connected,
     answer with the shortcut grid A* path (planner="A*") instead of "goal unreachable within time limit".
@@ -63,6 +77,10 @@ class PlannerConfig:
     max_carve_targets: int = 60_000
     goal_candidates: int = 4
     carried_column_m: float = 0.0
+    carve_margin_m: float = 0.05
+    floor_tol_m: float = 0.03
+    max_carve_keyframes: int = 200
+    floor_seen_frees_column: bool = True
     astar_fallback: bool = True
     max_nearest_neighbors: int = 10
     seed: int = 0
@@ -76,7 +94,12 @@ class PlannerConfig:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise PlannerInputError(f"PlannerConfig.{name}", f"must be >= 0, got {v!r}")
-        for name in ("max_carve_cameras", "max_carve_targets", "goal_candidates", "max_nearest_neighbors"):
+        for name in ("carve_margin_m", "floor_tol_m"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise PlannerInputError(f"PlannerConfig.{name}", f"must be >= 0, got {v!r}")
+        for name in ("max_carve_cameras", "max_carve_targets", "goal_candidates", "max_nearest_neighbors",
+                     "max_carve_keyframes"):
             if int(getattr(self, name)) < 1:
                 raise PlannerInputError(f"PlannerConfig.{name}", f"must be >= 1, got {getattr(self, name)!r}")
 
@@ -157,7 +180,8 @@ class Planner:
     """
 
     def __init__(self, *, grid3: VoxelGrid, occupied: np.ndarray, observed: np.ndarray, robot: RobotModel,
-                 config: PlannerConfig, first_camera_xyz: np.ndarray | None, floor_z_m: float | None) -> None:
+                 config: PlannerConfig, first_camera_xyz: np.ndarray | None, floor_z_m: float | None,
+                 floor_seen: np.ndarray | None = None) -> None:
         self.robot = robot
         self.config = config
         self.grid3 = grid3
@@ -165,6 +189,8 @@ class Planner:
         self.observed = np.asarray(observed, bool)        # grid3.shape
         self.first_camera_xyz = None if first_camera_xyz is None else np.asarray(first_camera_xyz, np.float64)
         self.floor_z_m = floor_z_m
+        # (nx, ny) bool: cells whose floor a depth pixel hit directly (None without depth images).
+        self.floor_seen = None if floor_seen is None else np.asarray(floor_seen, bool)
         self._derive()
         self._ompl = None
         self._lock = threading.Lock()
@@ -175,15 +201,21 @@ class Planner:
     @classmethod
     def from_points(cls, means, opacities, bounds_min=None, bounds_max=None, first_camera_xyz=None, *,
                     camera_xyz=None, camera_poses=None, camera_fov_deg: tuple[float, float] | None = None,
+                    depth_images=None, depth_world_from_camera=None, intrinsics=None,
                     robot: RobotModel | None = None, config: PlannerConfig | None = None) -> "Planner":
         """Build from plain arrays.
 
         means: (N, 3) float32 metres, world (Gaussian centres). opacities: (N,) in (0, 1].
         bounds_min/bounds_max: (3,) metres, world; None = the centres' (and cameras') extents padded by padding_m.
-        first_camera_xyz: (3,) the default start. camera_xyz: (C, 3) camera positions used to carve observed free
-        space; None = everything inside the bounds counts as observed.
+        first_camera_xyz: (3,) the default start. camera_xyz: (C, 3) camera positions; without depth images they
+        carve observed free space by rays to the occupied voxels; None (and no depth) = everything inside the bounds
+        counts as observed.
         camera_poses: (C, 4, 4) world_from_camera (optical frame) instead of camera_xyz; with camera_fov_deg
         (horizontal, vertical full angles, degrees) a camera only carves towards what was in its view frustum.
+        depth_images: (K, H, W) float32 metres, 0 = invalid (or a sequence of (H, W)), seen from
+        depth_world_from_camera (K, 4, 4) with intrinsics (fx, fy, cx, cy; e.g. mapstore.Intrinsics): observed free
+        space is then what these rays saw (`carve_depth`), plus the cameras' own voxels; the floor height seen in
+        them frees the space above floor pixels and is the ground robot's floor unless the robot names one.
         """
         robot = RobotModel.aerial() if robot is None else robot
         config = PlannerConfig() if config is None else config
@@ -206,6 +238,19 @@ class Planner:
             fov = tuple(float(v) for v in camera_fov_deg)
             if len(fov) != 2 or not all(0 < v < 180 for v in fov):
                 raise PlannerInputError("camera_fov_deg", f"must be (horizontal, vertical) in (0, 180), got {camera_fov_deg}")
+        depth_poses = None
+        if depth_images is not None:
+            if depth_world_from_camera is None or intrinsics is None:
+                raise PlannerInputError("depth_images", "need depth_world_from_camera (K, 4, 4) and intrinsics")
+            depth_poses = np.asarray(depth_world_from_camera, np.float64)
+            if depth_poses.ndim != 3 or depth_poses.shape[1:] != (4, 4) or not np.all(np.isfinite(depth_poses)):
+                raise PlannerInputError("depth_world_from_camera",
+                                        f"must be finite (K, 4, 4) world_from_camera, got {depth_poses.shape}")
+            if len(depth_images) != len(depth_poses):
+                raise PlannerInputError("depth_images", f"{len(depth_images)} images but {len(depth_poses)} poses")
+            DepthCamera.of(intrinsics)     # validates
+            if camera_xyz is None:
+                camera_xyz = depth_poses[:, :3, 3]
         cams = None if camera_xyz is None else _as_points("camera_xyz", np.asarray(camera_xyz).reshape(-1, 3))
         first = None if first_camera_xyz is None else _as_vec3("first_camera_xyz", first_camera_xyz)
         if first is None and cams is not None and len(cams):
@@ -219,32 +264,63 @@ class Planner:
         hi = allp.max(axis=0) + config.padding_m if bounds_max is None else _as_vec3("bounds_max", bounds_max)
         grid3 = make_grid(lo, hi, config.resolution_m)
         occupied = opacity_sum(grid3, means, opac) >= config.occupancy_threshold
-        if cams is not None and len(cams) and config.unobserved_blocked:
+        seen_floor = robot.floor_z_m
+        floor_seen = None
+        if depth_poses is not None and len(depth_poses):
+            if seen_floor is None:
+                seen_floor = floor_from_depth(depth_images, depth_poses, intrinsics)
+            if seen_floor is not None and config.unobserved_blocked and config.floor_seen_frees_column:
+                grid2 = VoxelGrid(origin=grid3.origin[:2].copy(), resolution_m=grid3.resolution_m, shape=grid3.shape[:2])
+                hits = floor_seen_cells(grid2, depth_images, depth_poses, intrinsics, floor_z_m=seen_floor,
+                                        floor_tol_m=config.floor_tol_m) > 0
+                # Far floor pixels land a few centimetres apart: close one-cell gaps between hit cells.
+                floor_seen = hits | ndimage.binary_closing(hits, structure=np.ones((3, 3), bool))
+            if config.unobserved_blocked:
+                observed = carve_depth(grid3, depth_images, depth_poses, intrinsics, margin_m=config.carve_margin_m,
+                                       floor_z_m=seen_floor, floor_tol_m=config.floor_tol_m, skip=occupied)
+                cidx = grid3.index_of(cams)
+                observed[tuple(cidx[grid3.in_range(cidx)].T)] = True
+                observed |= Planner._carried_column(grid3, cams, config.carried_column_m)
+            else:
+                observed = np.ones(grid3.shape, bool)
+        elif cams is not None and len(cams) and config.unobserved_blocked:
             observed = cls._carve(grid3, occupied, cams, config,
                                   poses=poses if camera_fov_deg is not None else None, fov_deg=camera_fov_deg)
         else:
             observed = np.ones(grid3.shape, bool)
-        floor = None
-        if robot.kind == "ground":
-            floor = robot.floor_z_m if robot.floor_z_m is not None else _detect_floor_z(means, opac, config.resolution_m)
+        # Kept for aerial robots too (with_robot to a ground robot reuses the floor the depth images saw).
+        floor = seen_floor
+        if robot.kind == "ground" and floor is None:
+            floor = _detect_floor_z(means, opac, config.resolution_m)
         return cls(grid3=grid3, occupied=occupied, observed=observed, robot=robot, config=config,
-                   first_camera_xyz=first, floor_z_m=floor)
+                   first_camera_xyz=first, floor_z_m=floor, floor_seen=floor_seen)
 
     @classmethod
     def from_map(cls, m, *, robot: RobotModel | None = None, config: PlannerConfig | None = None) -> "Planner":
         """Build from an open map (mapstore.open_map): splat centres/opacities, keyframe and frame camera poses.
 
-        With `m.intrinsics` (fx, fy, width, height) each camera carves only inside its view frustum.
+        When the map has keyframes with depth images (`m.keyframe_depth`) and intrinsics, observed free space is
+        carved from those depth images (at most config.max_carve_keyframes of them, evenly spread; images wider
+        than 320 px are min-pooled down first). Otherwise, with `m.intrinsics` (fx, fy, width, height) each camera
+        position carves by rays inside its view frustum.
         """
+        config = PlannerConfig() if config is None else config
         splats = m.splats
         poses = _camera_poses_of(m)
-        fov = None
+        first = poses[0, :3, 3] if len(poses) else None
         intr = getattr(m, "intrinsics", None)
+        depth = _keyframe_depths_of(m, intr, config.max_carve_keyframes) if config.unobserved_blocked else None
+        if depth is not None:
+            images, kf_poses, cam = depth
+            return cls.from_points(np.asarray(splats.means), np.asarray(splats.opacities), first_camera_xyz=first,
+                                   camera_xyz=poses[:, :3, 3], depth_images=images, depth_world_from_camera=kf_poses,
+                                   intrinsics=cam, robot=robot, config=config)
+        fov = None
         if intr is not None and all(hasattr(intr, a) for a in ("fx", "fy", "width", "height")):
             fov = (float(np.degrees(2 * np.arctan(intr.width / (2.0 * intr.fx)))),
                    float(np.degrees(2 * np.arctan(intr.height / (2.0 * intr.fy)))))
         return cls.from_points(np.asarray(splats.means), np.asarray(splats.opacities),
-                               first_camera_xyz=poses[0, :3, 3] if len(poses) else None,
+                               first_camera_xyz=first,
                                camera_poses=poses if len(poses) else None, camera_fov_deg=fov,
                                robot=robot, config=config)
 
@@ -254,7 +330,8 @@ class Planner:
         if robot.kind == "ground":
             floor = robot.floor_z_m if robot.floor_z_m is not None else (floor if floor is not None else self._floor_from_grid())
         return Planner(grid3=self.grid3, occupied=self.occupied, observed=self.observed, robot=robot,
-                       config=self.config, first_camera_xyz=self.first_camera_xyz, floor_z_m=floor)
+                       config=self.config, first_camera_xyz=self.first_camera_xyz, floor_z_m=floor,
+                       floor_seen=self.floor_seen)
 
     @staticmethod
     def _carve(grid3: VoxelGrid, occupied: np.ndarray, cams: np.ndarray, config: PlannerConfig, *,
@@ -337,7 +414,13 @@ class Planner:
                 raise PlannerInputError("RobotModel.ground", f"floor band z {z_lo:.2f}..{z_hi:.2f} m lies outside the "
                                         f"map's z range {g3.bounds_min[2]:.2f}..{g3.bounds_max[2]:.2f} m")
             self.band_layers = (max(0, k_lo), min(nz - 1, k_hi))
-            cspace_blocked = blocked[:, :, self.band_layers[0]:self.band_layers[1] + 1].any(axis=2)
+            band = slice(self.band_layers[0], self.band_layers[1] + 1)
+            unseen = (~self.observed[:, :, band]).any(axis=2) if cfg.unobserved_blocked else np.zeros(g3.shape[:2], bool)
+            if self.floor_seen is not None:
+                # A column whose floor a depth pixel hit directly is known: whatever stood on it in front of the
+                # camera would have hidden that floor, and the camera (looking down at it) sees what hangs over it.
+                unseen &= ~self.floor_seen
+            cspace_blocked = self.occupied[:, :, band].any(axis=2) | unseen
             if k_lo < 0 or k_hi >= nz:
                 # Part of the robot's column lies outside the map, i.e. in unknown space.
                 if cfg.unobserved_blocked:
@@ -541,7 +624,8 @@ class Planner:
 
     def __getstate__(self) -> dict:
         return {"grid3": self.grid3, "occupied": self.occupied, "observed": self.observed, "robot": self.robot,
-                "config": self.config, "first_camera_xyz": self.first_camera_xyz, "floor_z_m": self.floor_z_m}
+                "config": self.config, "first_camera_xyz": self.first_camera_xyz, "floor_z_m": self.floor_z_m,
+                "floor_seen": self.floor_seen}
 
     def __setstate__(self, state: dict) -> None:
         self.__init__(**state)
@@ -616,6 +700,22 @@ class Planner:
         with self._lock:
             return self._plan(start, box_lo, box_hi, time_limit_s, t0)
 
+    def _nearest_free_note(self, s: np.ndarray) -> str:
+        """'; the nearest free state is X m away' (or that there is none), for the no-free-start reason."""
+        if len(self._valid_flat) == 0:
+            return "; nothing in the map is free for this robot"
+        i = self.grid.index_of(s[None])[0]
+        # One distance transform of the non-valid space, computed the first time a start is stuck.
+        if getattr(self, "_dist_to_valid", None) is None:
+            self._dist_to_valid = ndimage.distance_transform_edt(~self.valid, sampling=self.grid.resolution_m)
+        d = float(self._dist_to_valid[tuple(i)])
+        if self.robot.kind == "ground":
+            occ = bool(self.occupied[i[0], i[1], self.band_layers[0]:self.band_layers[1] + 1].any())
+        else:
+            occ = bool(self.occupied[tuple(i)])
+        unseen = "" if occ or not self.config.unobserved_blocked else " (no camera saw the start's surroundings)"
+        return f"; the nearest free state is {d:.2f} m away{unseen}"
+
     def _fail(self, reason: str, start_s: np.ndarray, goal_xyz: np.ndarray, t0: float, snapped: bool = False,
               snap_m: float = 0.0) -> PlanResult:
         return PlanResult(ok=False, waypoints=np.zeros((0, 3)), length_m=0.0, start=self.to_xyz(start_s),
@@ -632,8 +732,8 @@ class Planner:
         if not self._state_free(s):
             new = self._snap(s)
             if new is None:
-                return self._fail(f"no free space near start (nothing free within {self.config.max_snap_m:.2f} m)",
-                                  s, box_centre, t0)
+                return self._fail(f"no free space near start (nothing free within {self.config.max_snap_m:.2f} m"
+                                  f"{self._nearest_free_note(s)})", s, box_centre, t0)
             snapped, snap_m, s = True, float(np.linalg.norm(new - s)), new
         goals, why = self._goal_candidates(box_lo, box_hi, s, self._component_of(s))
         if why is not None:
@@ -752,3 +852,50 @@ def _camera_poses_of(m) -> np.ndarray:
             poses.extend(np.asarray(arr, np.float64))
     poses = [p for p in poses if np.all(np.isfinite(p))]
     return np.stack(poses) if poses else np.zeros((0, 4, 4))
+
+
+def _keyframe_depths_of(m, intr, max_keyframes: int):
+    """(images (K, H, W) float32, world_from_camera (K, 4, 4), DepthCamera) of the map's keyframes, None without.
+
+    At most max_keyframes, evenly spread; images wider than 320 px are min-pooled by an integer factor (a block's
+    smallest depth, 0 when any pixel of it is invalid: never frees more than the full image would), intrinsics
+    scaled to match.
+    """
+    kfs = list(getattr(m, "keyframes", None) or [])
+    if not kfs or intr is None or not hasattr(m, "keyframe_depth"):
+        return None
+    if not all(hasattr(intr, a) for a in ("fx", "fy", "cx", "cy")):
+        return None
+    if len(kfs) > max_keyframes:
+        kfs = [kfs[int(i)] for i in np.linspace(0, len(kfs) - 1, max_keyframes).round().astype(int)]
+    images, poses = [], []
+    cam = None
+    for kf in kfs:
+        k = getattr(kf, "id", kf)
+        pose = getattr(kf, "world_from_camera", None)
+        pose = m.keyframe_pose(k) if pose is None else pose
+        try:
+            d = np.asarray(m.keyframe_depth(k), np.float32)
+        except (OSError, KeyError, ValueError):
+            continue
+        if d.ndim != 2 or pose is None or np.shape(pose) != (4, 4) or not np.all(np.isfinite(pose)):
+            continue
+        h, w = d.shape
+        sx = w / float(getattr(intr, "width", w) or w)
+        sy = h / float(getattr(intr, "height", h) or h)
+        c = DepthCamera(fx=intr.fx * sx, fy=intr.fy * sy, cx=(intr.cx + 0.5) * sx - 0.5, cy=(intr.cy + 0.5) * sy - 0.5)
+        f = int(np.ceil(w / 320.0))
+        if f > 1:
+            hh, ww = (h // f) * f, (w // f) * f
+            blk = d[:hh, :ww].reshape(hh // f, f, ww // f, f)
+            d = np.where((blk > 0).all(axis=(1, 3)), blk.min(axis=(1, 3)), 0.0).astype(np.float32)
+            c = DepthCamera(fx=c.fx / f, fy=c.fy / f, cx=(c.cx - (f - 1) / 2.0) / f, cy=(c.cy - (f - 1) / 2.0) / f)
+        if cam is None:
+            cam = c
+        elif (c.fx, c.fy, c.cx, c.cy) != (cam.fx, cam.fy, cam.cx, cam.cy) or d.shape != images[0].shape:
+            continue          # one camera per map; a stray keyframe of another size is skipped
+        images.append(d)
+        poses.append(np.asarray(pose, np.float64))
+    if not images:
+        return None
+    return np.stack(images), np.stack(poses), cam

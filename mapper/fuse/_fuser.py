@@ -323,7 +323,7 @@ class ObjectFuser:
         """
         cfg = self.config
         groups = {c.cid: _Group.of(c) for c in self._candidates}
-        margin = max(cfg.voxel_m, cfg.merge_gap_m)
+        margin = max(cfg.voxel_m, cfg.merge_gap_m, cfg.merge_unseen_gap_m if cfg.merge_adjacent_unseen else 0.0)
         distinct: set = set()
         changed = True
         while changed and len(groups) > 1:
@@ -365,11 +365,52 @@ class ObjectFuser:
             return True
         if geo.box_overlap_smaller(ga.bbox_min, ga.bbox_max, gb.bbox_min, gb.bbox_max, cfg.voxel_m / 2) >= cfg.merge_box_overlap:
             return True
-        if cfg.merge_mask_support > 0:
+        near = geo.boxes_touch(ga.bbox_min, ga.bbox_max, gb.bbox_min, gb.bbox_max, cfg.merge_gap_m)
+        if cfg.merge_mask_support > 0 and near:
             # Parts seen in different keyframes (a desk's two ends): merge when the keyframes that detected one
             # part painted the other part's visible points with the same mask.
-            return max(self._mask_support(ga, gb), self._mask_support(gb, ga)) >= cfg.merge_mask_support
+            if max(self._mask_support(ga, gb), self._mask_support(gb, ga)) >= cfg.merge_mask_support:
+                return True
+        if cfg.merge_adjacent_unseen:
+            # Touching parts that no keyframe ever saw together: nothing says they are two objects.
+            gap, _ = cKDTree(ga.centroids()).query(gb.centroids(), k=1, distance_upper_bound=cfg.merge_unseen_gap_m)
+            if np.isfinite(gap).any() and not self._seen_together(ga, gb):
+                return True
         return False
+
+    def _seen_together(self, ga: "_Group", gb: "_Group", max_points: int = 500) -> bool:
+        """Did some keyframe see (>= seen_min_point_share of the fused points visible) both groups at once?"""
+        cfg = self.config
+
+        def thin(p):
+            return p[:: int(np.ceil(len(p) / max_points))] if len(p) > max_points else p
+
+        pa, pb = thin(ga.centroids()), thin(gb.centroids())
+        for vi in self._images:
+            ia, _ = project_keyframe(pa, vi, self.intrinsics, cfg.depth_tolerance_abs_m, cfg.depth_tolerance_rel)
+            if len(ia) < cfg.seen_min_point_share * len(pa):
+                continue
+            ib, _ = project_keyframe(pb, vi, self.intrinsics, cfg.depth_tolerance_abs_m, cfg.depth_tolerance_rel)
+            if len(ib) >= cfg.seen_min_point_share * len(pb):
+                return True
+        return False
+
+    def _detection_rate(self, gr: "_Group", max_points: int = 500) -> float:
+        """Keyframes that detected the object / keyframes that saw its place (>= seen_min_point_share of its
+        fused points visible and depth-consistent). A one-off seen again without a detection is spurious; one
+        that no other keyframe saw (the camera passed by once) is not."""
+        cfg = self.config
+        pts = gr.centroids()
+        if len(pts) > max_points:
+            pts = pts[:: int(np.ceil(len(pts) / max_points))]
+        seen = 0
+        for vi in self._images:
+            if vi.keyframe_id in gr.keyframes:
+                continue
+            idx, _ = project_keyframe(pts, vi, self.intrinsics, cfg.depth_tolerance_abs_m, cfg.depth_tolerance_rel)
+            seen += len(idx) >= cfg.seen_min_point_share * len(pts)
+        detected = len(gr.keyframes)
+        return detected / (detected + seen)
 
     def _mask_support(self, ga: "_Group", gb: "_Group", max_points: int = 1500, min_visible: int = 30) -> float:
         """Share of gb's fused points, visible in the keyframes that detected ga, that land on ga's mask there."""
@@ -414,7 +455,8 @@ class ObjectFuser:
                 self.stats["dropped_tiny"] += 1
                 continue
             large = (gr.max_pixels >= cfg.one_off_min_image_fraction * image_px) or cells >= cfg.one_off_min_cells
-            if len(gr.keyframes) < cfg.min_keyframes and not large:
+            if len(gr.keyframes) < cfg.min_keyframes and not large and \
+                    self._detection_rate(gr) < cfg.one_off_min_detection_rate:
                 self.stats["dropped_one_off"] += 1
                 continue
             kept.append(gr)

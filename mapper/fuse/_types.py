@@ -46,10 +46,14 @@ class FuseConfig:
     End merge: same-label objects with voxel overlap >= merge_overlap or box overlap >= merge_box_overlap merge,
       unless they were detected separately in the same keyframe more than merge_max_codetected_share of the time.
       Parts with boxes within merge_gap_m also merge when >= merge_mask_support of one part's fused points,
-      where visible in the keyframes that detected the other part, fell on that part's mask (0 disables).
+      where visible in the keyframes that detected the other part, fell on that part's mask (0 disables), and
+      (merge_adjacent_unseen) when their fused points come within merge_unseen_gap_m and no keyframe saw both
+      at once (sparse keyframes see a desk's two ends, never the middle).
     Pruning: objects with fewer than min_object_cells surface cells are dropped; objects detected in fewer than
       min_keyframes keyframes are dropped unless large (a mask covering >= one_off_min_image_fraction of the image,
-      or >= one_off_min_cells surface cells).
+      or >= one_off_min_cells surface cells) or rarely seen: detected keyframes / keyframes that saw the place
+      (>= seen_min_point_share of its fused points visible and depth-consistent there) >= one_off_min_detection_rate
+      (a camera that passed by once is not evidence against the detection; one that looked again and saw nothing is).
     Per-Gaussian votes:
       vote_max_width_px: the compact per-keyframe label/depth images are stored at most this wide (integer stride).
       depth_tolerance_abs_m / depth_tolerance_rel: a Gaussian at camera depth z votes in a keyframe only when
@@ -92,11 +96,15 @@ class FuseConfig:
     merge_max_codetected_share: float = 0.2
     merge_gap_m: float = 0.1
     merge_mask_support: float = 0.5
+    merge_adjacent_unseen: bool = True
+    merge_unseen_gap_m: float = 0.25
 
     min_object_cells: int = 8
     min_keyframes: int = 2
     one_off_min_image_fraction: float = 0.05
     one_off_min_cells: int = 400
+    one_off_min_detection_rate: float = 0.5
+    seen_min_point_share: float = 0.3
 
     vote_max_width_px: int = 240
     depth_tolerance_abs_m: float = 0.05
@@ -115,6 +123,10 @@ class FuseConfig:
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
+            if isinstance(f.default, bool):
+                if not isinstance(v, bool):
+                    raise FuseInputError(f"FuseConfig.{f.name}", f"must be true or false, got {v!r}")
+                continue
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
                 raise FuseInputError(f"FuseConfig.{f.name}", f"must be a finite number, got {v!r}")
             if v < 0:
@@ -123,7 +135,7 @@ class FuseConfig:
             if getattr(self, name) <= 0:
                 raise FuseInputError(f"FuseConfig.{name}", f"must be > 0, got {getattr(self, name)!r}")
         for name in ("min_vote_share", "background_share", "component_min_share", "merge_max_codetected_share",
-                     "one_off_min_image_fraction"):
+                     "one_off_min_image_fraction", "one_off_min_detection_rate", "seen_min_point_share"):
             if getattr(self, name) > 1:
                 raise FuseInputError(f"FuseConfig.{name}", f"is a share and must be <= 1, got {getattr(self, name)!r}")
         if self.box_percentile >= 50:
@@ -140,7 +152,11 @@ class FuseConfig:
             raise FuseInputError("fuse config", f"unknown key(s) {unknown}; known: {sorted(known)}")
         kw = {}
         for k, v in d.items():
-            kw[k] = int(v) if isinstance(known[k].default, int) and float(v).is_integer() else v
+            default = known[k].default
+            if isinstance(default, int) and not isinstance(default, bool) and not isinstance(v, bool) \
+                    and isinstance(v, (int, float)) and float(v).is_integer():
+                v = int(v)
+            kw[k] = v
         return cls(**kw)
 
     def to_dict(self) -> dict:

@@ -41,6 +41,8 @@ class TrackingConfig:
     color_weight: float = 0.5        # loss = L1 depth (m) + color_weight * L1 colour, summed over used pixels
     constant_velocity: bool = True   # initial guess: previous pose + previous inter-frame motion
     early_stop_loss_rel: float = 0.0  # stop when the loss improved by less than this fraction over 10 steps (0 off)
+    fixed_mask: bool = True          # choose the loss pixels once, at the initial guess (a per-step mask rewards
+                                     # poses that shrink the overlap; SplaTAM re-masks every step)
 
 
 @dataclass(frozen=True)

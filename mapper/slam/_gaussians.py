@@ -12,6 +12,24 @@ import torch
 from ._raster import RenderResult, rasterize
 
 
+# SLAM-side view culling before rasterizing (the rasterizer math itself is fixed, docs/ARCHITECTURE.md): a Gaussian
+# close to the camera but outside the view gets a huge linearised (EWA) footprint that is not physical and would
+# paint over the whole image, so like 3DGS we drop centres outside a 1.3x guard band of the frustum or nearer
+# than VIEW_NEAR_M.
+FRUSTUM_GUARD = 1.3
+VIEW_NEAR_M = 0.1
+
+
+def view_mask(means_world: torch.Tensor, camera_from_world: torch.Tensor, intrinsics) -> torch.Tensor:
+    """(N,) bool: Gaussian centres in front of the camera (z > VIEW_NEAR_M) and inside the guard-banded frustum."""
+    with torch.no_grad():
+        pc = means_world.detach() @ camera_from_world[:3, :3].detach().T + camera_from_world[:3, 3].detach()
+        z = pc[:, 2]
+        lim_x = FRUSTUM_GUARD * max(intrinsics.cx + 0.5, intrinsics.width - 0.5 - intrinsics.cx) / intrinsics.fx
+        lim_y = FRUSTUM_GUARD * max(intrinsics.cy + 0.5, intrinsics.height - 0.5 - intrinsics.cy) / intrinsics.fy
+        return (z > VIEW_NEAR_M) & (pc[:, 0].abs() <= lim_x * z) & (pc[:, 1].abs() <= lim_y * z)
+
+
 class GaussianMap:
     """Growable set of isotropic Gaussians; `render` goes through `mapper.slam.rasterize`."""
 
@@ -52,9 +70,14 @@ class GaussianMap:
         return removed
 
     def render(self, camera_from_world: torch.Tensor, intrinsics, *, params: dict | None = None) -> RenderResult:
-        """Render with the stored (or the given, possibly grad-carrying) parameters from camera_from_world (4, 4)."""
+        """Render with the stored (or the given, possibly grad-carrying) parameters from camera_from_world (4, 4).
+
+        Only Gaussians passing `view_mask` are rasterized (the others get no gradient from this view).
+        """
         p = params or self.parameters()
-        return rasterize(p["means"], p["colors"], torch.sigmoid(p["opacity_logits"]), p["log_scales"],
+        idx = torch.nonzero(view_mask(p["means"], camera_from_world, intrinsics)).flatten()
+        sel = {k: v.index_select(0, idx) for k, v in p.items()}
+        return rasterize(sel["means"], sel["colors"], torch.sigmoid(sel["opacity_logits"]), sel["log_scales"],
                          camera_from_world, intrinsics, backend=self.backend)
 
     def to_splats(self):

@@ -44,10 +44,13 @@ def constant_velocity_guess(poses: list[np.ndarray]) -> np.ndarray:
 
 
 def tracking_loss(gmap: GaussianMap, params: dict, camera_from_world: torch.Tensor, rgb: torch.Tensor,
-                  depth_m: torch.Tensor, intrinsics, cfg: TrackingConfig) -> tuple[torch.Tensor, int]:
+                  depth_m: torch.Tensor, intrinsics, cfg: TrackingConfig,
+                  mask: torch.Tensor | None = None) -> tuple[torch.Tensor, int]:
+    """Tracking loss at a pose; `mask` (H, W) bool fixes the pixel set (else: silhouette > threshold here)."""
     r = gmap.render(camera_from_world, intrinsics, params=params)
-    with torch.no_grad():
-        mask = (r.silhouette > cfg.silhouette_threshold) & (depth_m > 0)
+    if mask is None:
+        with torch.no_grad():
+            mask = (r.silhouette > cfg.silhouette_threshold) & (depth_m > 0)
     m = mask.to(rgb.dtype)
     loss = ((r.depth - depth_m).abs() * m).sum() + cfg.color_weight * ((r.color - rgb).abs() * m[..., None]).sum()
     return loss, int(mask.sum())
@@ -75,9 +78,14 @@ def track_frame(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, gue
     initial = None
     history: list[float] = []
     it = 0
+    mask = None
     for it in range(1, cfg.iterations + 1):
         pose = pose_of()
-        loss, used = tracking_loss(gmap, params, pose, rgb, depth_m, intrinsics, cfg)
+        if cfg.fixed_mask and mask is None:
+            with torch.no_grad():
+                r0 = gmap.render(pose, intrinsics, params=params)
+                mask = (r0.silhouette > cfg.silhouette_threshold) & (depth_m > 0)
+        loss, used = tracking_loss(gmap, params, pose, rgb, depth_m, intrinsics, cfg, mask)
         value = float(loss.detach())
         if initial is None:
             initial = value
@@ -96,7 +104,7 @@ def track_frame(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, gue
         # The pose after the last step was never scored: score it too so the best one really is the best.
         with torch.no_grad():
             pose = pose_of()
-            loss, used = tracking_loss(gmap, params, pose, rgb, depth_m, intrinsics, cfg)
+            loss, used = tracking_loss(gmap, params, pose, rgb, depth_m, intrinsics, cfg, mask)
         if float(loss) < best[0] and used > 0:
             best = (float(loss), _pose_f64(q, t, cam_from_world), used)
     return TrackResult(world_from_camera=invert_pose(best[1]), loss=best[0] if best[0] < float("inf") else float("nan"),

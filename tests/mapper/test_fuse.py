@@ -379,3 +379,19 @@ def test_a_single_view_object_is_kept_only_when_large():
         fuser.add_keyframe(k, dets, sensed, pose)
     labels = [o.label for o in fuser.finalize(means).objects]
     assert labels == ["cabinet"]    # the cabinet covers > 5% of the image once; the ball is a one-off
+
+
+def test_a_small_object_seen_by_one_keyframe_only_is_kept():
+    # The camera passes the ball once and then looks away: no keyframe contradicts the detection.
+    scene = S.Scene([S.sphere(2, "ball", (0.0, 0.0, 0.15), 0.15)])
+    eye = np.array([2.0, 0.0, 1.2])
+    poses = [S.look_at(eye, (0.0, 0.0, 0.15))] + [S.look_at(eye, eye + d) for d in
+                                                   ((1.0, 0.3, -0.3), (0.5, 1.0, -0.3), (0.5, -1.0, -0.3))]
+    fuser = ObjectFuser(K)
+    pts = []
+    for k, pose in enumerate(poses):
+        depth, inst = S.render(scene, K, pose)
+        fuser.add_keyframe(k, S.detections_from_instances(inst, scene.labels), depth, pose)
+        pts.append(S.surface_points(depth, inst, K, pose)[0])
+    result = fuser.finalize(np.concatenate(pts))
+    assert [(o.label, o.keyframe_ids) for o in result.objects] == [("ball", (0,))]

@@ -130,6 +130,30 @@ def test_transmittance_stop_matches_reference_exactly():
     _compare_to_ref([means, cov.contiguous(), colors, opac], _intrinsics(20, 18, f=10.0))
 
 
+def test_depth_ties_go_by_index():
+    # Two identical splats at the same depth, red first by index: red is in front, as in the reference.
+    means = torch.tensor([[0.0, 0.0, 2.0], [0.0, 0.0, 2.0]])
+    cov = (torch.eye(3) * 0.2**2).expand(2, 3, 3).contiguous()
+    colors = torch.tensor([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    opac = torch.tensor([0.7, 0.7])
+    intr = _intrinsics(16, 16, f=20.0)
+    (color, _, _), _ = _compare_to_ref([means, cov, colors, opac], intr)
+    assert color[8, 8, 0] > 2 * color[8, 8, 2] > 0
+    color_swapped, _, _ = rasterize_camera_native(means, cov, colors.flip(0), opac, **intr)
+    assert color_swapped[8, 8, 2] > 2 * color_swapped[8, 8, 0]
+
+
+def test_clamped_alpha_matches_reference():
+    # Opacity near 1 on broad splats: alpha is clamped to 0.99 around their centres, where torch.clamp passes no
+    # gradient to opacity or shape; the layers behind still draw (T = 0.01 > 1e-4) and get gradients.
+    means = torch.tensor([[0.01, -0.02, 1.5], [0.03, 0.01, 2.0], [-0.02, 0.0, 2.5]])
+    cov = torch.stack([torch.eye(3) * 0.3**2, torch.diag(torch.tensor([0.4, 0.3, 0.2])) ** 2, torch.eye(3) * 0.25**2])
+    colors = torch.rand(3, 3, generator=torch.Generator().manual_seed(2))
+    opac = torch.tensor([0.99999, 0.6, 0.5])
+    out, grads = _compare_to_ref([means, cov, colors, opac], _intrinsics(24, 20, f=20.0))
+    assert grads[2][1].abs().sum() > 0  # the layer behind the clamped one was drawn
+
+
 def test_float64_inputs_keep_their_dtype():
     scene = [t.double() for t in _random_scene(20, seed=5)]
     xs = [t.clone().requires_grad_(True) for t in scene]
@@ -219,10 +243,13 @@ def test_empty_and_fully_culled_scenes():
 
 
 def test_thread_count_does_not_change_the_result():
-    scene = _random_scene(500, seed=8, scale=(0.01, 0.1))
-    intr = _intrinsics(64, 48)
+    # Big splats spanning every tile make many threads add into the same Gaussians' gradients at once.
+    small = _random_scene(500, seed=8, scale=(0.01, 0.1))
+    big = _random_scene(40, seed=9, iso=True, spread=(0.2, 0.2), scale=(0.5, 1.0), opacity=(0.02, 0.1))
+    scene = [torch.cat(ts) for ts in zip(small, big)]
+    intr = _intrinsics(96, 80)
     res = []
-    for threads in (1, 2, 3):
+    for threads in (1, 2, 5):
         xs = [t.clone().requires_grad_(True) for t in scene]
         out = rasterize_camera_native(*xs, **intr, num_threads=threads)
         (out[0].sum() + out[1].sum() + out[2].sum()).backward()

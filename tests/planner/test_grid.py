@@ -92,3 +92,99 @@ def test_bad_grid_input_is_named():
         make_grid(np.zeros(3), np.array([1.0, -1.0, 1.0]), 0.1)
     with pytest.raises(PlannerInputError, match="resolution"):
         make_grid(np.zeros(3), np.ones(3), 0.0)
+
+
+# ---------------------------------------------------------------------------------------------- depth carving
+
+from planner._grid import (FOOTPRINT_HALF_PX, carve_depth, carve_depth_ref, floor_from_depth,  # noqa: E402
+                           floor_seen_cells, footprint_min_depth)
+from planner._synthetic import pillar_room  # noqa: E402
+
+from ._depth import look_at, render_depth  # noqa: E402
+
+CAM = dict(fx=14.0, fy=14.0, cx=9.5, cy=7.5)      # 20 x 16 px, ~71 degrees horizontal
+
+
+def _views(solids, poses):
+    return np.stack([render_depth(solids, p, CAM["fx"], CAM["fy"], CAM["cx"], CAM["cy"], 20, 16) for p in poses])
+
+
+def test_footprint_min_depth_matches_brute_force():
+    rng = np.random.default_rng(5)
+    d = rng.uniform(0.5, 4.0, (12, 15)).astype(np.float32)
+    d[rng.random(d.shape) < 0.05] = 0.0
+    floor = rng.random(d.shape) < 0.3
+    pyr = footprint_min_depth(d, floor_mask=floor)
+    eff = np.where(floor & (d > 0), np.inf, d)
+    for i, w in enumerate(FOOTPRINT_HALF_PX):
+        for v in range(d.shape[0]):
+            for u in range(d.shape[1]):
+                win = [eff[vv, uu] if 0 <= vv < d.shape[0] and 0 <= uu < d.shape[1] else 0.0
+                       for vv in range(v - w, v + w + 1) for uu in range(u - w, u + w + 1)]
+                assert pyr[i, v, u] == np.float32(min(win))
+
+
+def test_depth_carving_matches_reference_with_and_without_floor():
+    # A small room: floor slab top at z = 0, a wall at x = 1.6, a box on the floor; two cameras looking at it.
+    solids = [((-1.0, -1.0, -0.1), (3.0, 3.0, 0.0)), ((1.6, -1.0, 0.0), (1.7, 3.0, 1.5)), ((0.9, 0.4, 0.0), (1.1, 0.6, 0.3))]
+    poses = np.stack([look_at((0.1, 0.5, 0.9), (1.6, 0.5, 0.2)), look_at((0.2, 1.0, 1.0), (1.6, 0.2, 0.0))])
+    depths = _views(solids, poses)
+    assert (depths > 0).mean() > 0.8          # the few misses (over the wall) are invalid pixels
+    g = make_grid(np.array([-0.05, -0.05, -0.15]), np.array([1.85, 1.25, 1.2]), 0.1)
+    occ = np.zeros(g.shape, bool)
+    occ[3, 3, 3] = True
+    for floor in (None, 0.0):
+        kw = dict(margin_m=0.05, floor_z_m=floor, floor_tol_m=0.03, skip=occ)
+        fast = carve_depth(g, depths, poses, CAM, **kw)
+        ref = carve_depth_ref(g, depths, poses, CAM, **kw)
+        assert fast.sum() > 40
+        np.testing.assert_array_equal(fast, ref)
+        assert not fast[occ].any()
+    # Floor pixels free their rays above the floor: more is carved near the floor with the floor known.
+    near_floor = g.centre_of(np.argwhere(np.ones(g.shape, bool)))[:, 2].reshape(g.shape) < 0.3
+    no_floor = carve_depth(g, depths, poses, CAM, margin_m=0.05)
+    with_floor = carve_depth(g, depths, poses, CAM, margin_m=0.05, floor_z_m=0.0)
+    assert (with_floor & near_floor).sum() > (no_floor & near_floor).sum()
+
+
+def test_depth_carving_never_frees_space_behind_surfaces_and_frees_the_line_of_sight():
+    sc = pillar_room(spacing_m=0.05)
+    poses = np.stack([look_at((0.8, 2.0, 1.2), (4.0, 2.0, 0.6)), look_at((0.8, 1.0, 1.2), (4.0, 3.0, 0.8)),
+                      look_at((4.5, 3.5, 1.3), (1.0, 1.0, 0.5))])
+    depths = _views(sc.solids, poses)
+    g = make_grid(sc.bounds_min, sc.bounds_max, 0.1)
+    seen = carve_depth(g, depths, poses, CAM, margin_m=0.05, floor_z_m=0.0)
+    centres = g.centre_of(np.argwhere(np.ones(g.shape, bool)))
+    # No carved voxel overlaps a solid (walls, pillar, stool); above the floor, only from floor_tol_m up.
+    assert seen.sum() > 500
+    c = centres[seen.reshape(-1)]
+    for lo, hi in sc.solids[1:]:
+        overlap = np.all((c - 0.05 < np.asarray(hi) - 1e-9) & (c + 0.05 > np.asarray(lo) + 1e-9), axis=1)
+        assert not overlap.any(), (lo, hi, c[overlap][:3])
+    assert c[:, 2].min() >= 0.03
+    # Behind the pillar as seen from the first two cameras: unobserved by them (the third sees it).
+    hidden = tuple(g.index_of(np.array([[3.3, 2.1, 0.3]]))[0])
+    assert not carve_depth(g, depths[:2], poses[:2], CAM, margin_m=0.05, floor_z_m=0.0)[hidden]
+    assert seen[hidden]
+    # The line of sight from the first camera towards the pillar face is free.
+    for x in (1.2, 1.6, 2.0):
+        assert seen[tuple(g.index_of(np.array([[x, 2.0, 1.0]]))[0])], x
+    # Outside the room: never.
+    assert not seen[g.index_of(np.array([[-0.25, 2.0, 1.0]]))[0][0]].any()
+
+
+def test_floor_from_depth_and_floor_seen_cells():
+    sc = pillar_room(spacing_m=0.05)
+    poses = np.stack([look_at((0.8, 2.0, 1.2), (3.0, 2.0, 0.0)), look_at((4.5, 3.5, 1.3), (1.0, 1.0, 0.0))])
+    depths = _views(sc.solids, poses)
+    z = floor_from_depth(depths, poses, CAM, pixel_stride=1)
+    assert z is not None and abs(z) < 0.01
+    # Looking at a wall only: no floor.
+    wall = np.stack([look_at((2.5, 2.0, 1.2), (2.5, 5.0, 1.2))])
+    assert floor_from_depth(_views(sc.solids, wall), wall, CAM, pixel_stride=1) is None
+    g2 = make_grid(sc.bounds_min[:2], sc.bounds_max[:2], 0.1)
+    hits = floor_seen_cells(g2, depths, poses, CAM, floor_z_m=0.0)
+    assert hits.sum() > 100
+    # No floor hit under the pillar or outside the room.
+    assert hits[tuple(g2.index_of(np.array([[2.5, 2.0]]))[0])] == 0
+    assert hits[: g2.index_of(np.array([[-0.1, 0.0]]))[0][0]].sum() == 0     # (a wall's foot may count)

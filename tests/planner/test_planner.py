@@ -288,38 +288,120 @@ def test_segment_shortcut_agrees_with_the_exact_traversal(pillar_planner):
     assert all(agree)
 
 
-def test_from_real_mapstore_map(tmp_path, pillar):
-    """A map written with mapstore.MapWriter and read back with open_map plans like the arrays it holds."""
+def _write_keyframe_map(mapstore, path, scene, poses, *, solids=None, w=32, h=24, f=18.0):
+    """A mapstore map whose keyframes see `solids` (default the scene's) by exact ray casting; splats = the scene's."""
+    from ._depth import render_depth
+
+    n = len(scene.means)
+    splats = mapstore.Splats(means=scene.means, log_scales=np.full((n, 1), np.log(0.02), np.float32),
+                             rotations=np.tile(np.array([1, 0, 0, 0], np.float32), (n, 1)),
+                             colors=np.full((n, 3), 0.5, np.float32), opacities=scene.opacities,
+                             object_ids=np.zeros(n, np.int32))
+    intr = mapstore.Intrinsics(fx=f, fy=f, cx=(w - 1) / 2, cy=(h - 1) / 2, width=w, height=h)
+    with mapstore.MapWriter.create(path, intrinsics=intr) as wr:
+        for i, pose in enumerate(poses):
+            d = render_depth(scene.solids if solids is None else solids, pose, f, f, (w - 1) / 2, (h - 1) / 2, w, h)
+            wr.add_keyframe(frame_index=i, stamp_ns=i * 10, world_from_camera=pose,
+                            rgb=np.zeros((h, w, 3), np.uint8), depth_m=d)
+        wr.set_frame_poses(np.arange(len(poses)) * 10, np.asarray(poses))
+        wr.set_splats(splats)
+    return mapstore.open_map(path)
+
+
+def test_from_real_mapstore_map_carves_from_keyframe_depth(tmp_path, pillar):
+    """A map written with mapstore.MapWriter: observed space comes from its keyframes' depth images."""
     mapstore = pytest.importorskip("mapstore")
     if not hasattr(mapstore, "MapWriter"):
         pytest.skip("mapstore.MapWriter not available yet")
-    n = len(pillar.means)
-    splats = mapstore.Splats(means=pillar.means, log_scales=np.full((n, 1), np.log(0.02), np.float32),
-                             rotations=np.tile(np.array([1, 0, 0, 0], np.float32), (n, 1)),
-                             colors=np.full((n, 3), 0.5, np.float32), opacities=pillar.opacities,
-                             object_ids=np.zeros(n, np.int32))
-    intr = mapstore.Intrinsics(fx=20.0, fy=20.0, cx=15.5, cy=11.5, width=32, height=24)
-    poses = np.tile(np.eye(4), (len(pillar.cameras_xyz), 1, 1))
-    poses[:, :3, 3] = pillar.cameras_xyz
-    with mapstore.MapWriter.create(tmp_path / "m", intrinsics=intr) as w:
-        for i, pose in enumerate(poses):
-            w.add_keyframe(frame_index=i, stamp_ns=i * 10, world_from_camera=pose,
-                           rgb=np.zeros((24, 32, 3), np.uint8), depth_m=np.ones((24, 32), np.float32))
-        w.set_frame_poses(np.arange(len(poses)) * 10, poses)
-        w.set_splats(splats)
-    m = mapstore.open_map(tmp_path / "m")
+    from ._depth import look_at
+
+    cams = pillar.cameras_xyz
+    poses = np.stack([look_at(c, (2.5, 2.0, 0.6)) for c in cams])
+    m = _write_keyframe_map(mapstore, tmp_path / "m", pillar, poses)
     p = Planner.from_map(m, robot=RobotModel.aerial(), config=FAST)
-    np.testing.assert_allclose(p.first_camera_xyz, pillar.cameras_xyz[0])
-    # Identity rotations look along +z (up): each camera carves only its upward frustum, so less is observed
-    # than with position-only (omnidirectional) carving, and all of it lies inside that.
-    omni = Planner.from_points(pillar.means, pillar.opacities, camera_xyz=pillar.cameras_xyz, config=FAST)
+    np.testing.assert_allclose(p.first_camera_xyz, cams[0])
+    omni = Planner.from_points(pillar.means, pillar.opacities, camera_xyz=cams, config=FAST)
     np.testing.assert_array_equal(p.occupied, omni.occupied)
-    assert p.observed.sum() < omni.observed.sum() and not (p.observed & ~omni.observed).any()
+    # Depth carving sees less than omnidirectional rays to every occupied voxel (the cameras face the pillar).
+    assert 0 < p.observed.sum() < omni.observed.sum()
+    r = p.plan(None, *pillar.objects["stool"], time_limit_s=0.5)
+    assert_collision_free(p, r)
+    w = r.waypoints
+    dense = np.concatenate([a + np.linspace(0, 1, 50)[:, None] * (b - a) for a, b in zip(w[:-1], w[1:])])
+    assert pillar.distance_to_solids(dense).min() >= 0.15 - 0.05
+    # Without keyframe depth images (the old form), from_map still builds by ray carving.
+    fake = SimpleNamespace(splats=m.splats, keyframes=m.keyframes, frame_poses=m.frame_poses)
+    assert Planner.from_map(fake, config=FAST).observed.sum() > 0
     if hasattr(mapstore, "render_top_down"):
-        r = omni.plan(None, *pillar.objects["stool"], time_limit_s=0.5)
-        assert r.ok
         try:
             mapstore.render_top_down(m, path_xyz=r.waypoints, out=tmp_path / "top.png")
         except getattr(mapstore, "RenderUnavailableError", ()) as e:
             pytest.skip(f"mapstore renderer unavailable: {e}")
         assert (tmp_path / "top.png").stat().st_size > 0
+
+
+def test_ground_robot_on_a_keyframe_map_avoids_furniture_no_camera_saw(tmp_path):
+    """Cameras at 1.2 m looking down along both halves of the door room: the ground robot plans over the floor they
+    saw, through the door, to the crate, and never over a box none of them saw (it has no splats either)."""
+    mapstore = pytest.importorskip("mapstore")
+    if not hasattr(mapstore, "MapWriter"):
+        pytest.skip("mapstore.MapWriter not available yet")
+    from ._depth import look_at
+
+    sc = door_room(spacing_m=0.05)
+    hidden = ((0.3, 3.2), (1.0, 3.9))          # xy box in the near corner, behind every camera
+    unseen_box = (np.array([*hidden[0], 0.0]), np.array([*hidden[1], 0.5]))
+    solids = sc.solids + [unseen_box]
+    cams = [((0.8, 1.0, 1.2), (2.5, 1.0, 0.0)), ((1.0, 2.0, 1.2), (3.0, 2.0, 0.0)), ((1.5, 2.8, 1.2), (2.5, 0.5, 0.0)),
+            ((2.5, 2.0, 1.2), (4.5, 2.0, 0.0)), ((3.5, 2.0, 1.2), (5.0, 1.0, 0.0)), ((3.5, 3.0, 1.2), (5.0, 1.5, 0.0)),
+            ((4.0, 3.2, 1.2), (5.5, 0.5, 0.0)), ((2.5, 3.2, 1.2), (1.0, 0.5, 0.0)), ((1.5, 0.5, 1.2), (2.5, 2.5, 0.0))]
+    poses = np.stack([look_at(c, t) for c, t in cams])
+    m = _write_keyframe_map(mapstore, tmp_path / "m", sc, poses, solids=solids, w=40, h=30, f=24.0)
+    for pose in poses:        # the box really is out of every view
+        pc = (np.array([[0.65, 3.55, 0.25]]) - pose[:3, 3]) @ pose[:3, :3]
+        assert pc[0, 2] < 0 or abs(pc[0, 0] * 24.0 / pc[0, 2]) > 20 or abs(pc[0, 1] * 24.0 / pc[0, 2]) > 15
+    robot = RobotModel.ground(radius_m=0.2, z_min_m=0.05, z_max_m=1.0)
+    p = Planner.from_map(m, robot=robot, config=FAST)
+    assert abs(p.floor_z_m) < 0.02
+    assert p.floor_seen is not None and p.floor_seen.sum() > 200
+    box_cells = p.grid.index_of(np.array([[0.65, 3.55]]))
+    assert not p.valid[tuple(box_cells[0])]
+    lo, hi = sc.objects["crate"]
+    r = p.plan(np.array([1.2, 1.5, 0.0]), lo, hi, time_limit_s=0.8)
+    assert_collision_free(p, r)
+    w = r.waypoints
+    dense = np.concatenate([a + np.linspace(0, 1, 100)[:, None] * (b - a) for a, b in zip(w[:-1], w[1:])])
+    col = np.concatenate([np.c_[dense[:, :2], np.full(len(dense), z)] for z in np.linspace(0.05, 1.0, 5)])
+    from planner._synthetic import Scene
+
+    gt = Scene("gt", sc.means, sc.opacities, sc.cameras_xyz, sc.bounds_min, sc.bounds_max, solids=solids)
+    assert gt.distance_to_solids(col, skip_floor=True).min() >= 0.2 - 0.05
+    # A path into the unseen corner is refused: nothing there was seen free.
+    r2 = p.plan(np.array([1.2, 1.5, 0.0]), np.array([0.3, 3.4, 0.0]), np.array([0.5, 3.6, 0.3]), time_limit_s=0.3)
+    assert not r2.ok
+
+
+def test_wide_keyframes_are_min_pooled_with_matching_intrinsics(pillar):
+    """Keyframes wider than 320 px are min-pooled (a block's nearest depth, 0 if any pixel is invalid) and the
+    intrinsics follow: a pooled pixel back-projects onto the same surface the full-resolution image saw."""
+    from planner._planner import _keyframe_depths_of
+
+    from ._depth import look_at, render_depth
+
+    w, h, f = 656, 40, 300.0
+    intr = SimpleNamespace(fx=f, fy=f, cx=(w - 1) / 2, cy=(h - 1) / 2, width=w, height=h)
+    pose = look_at((0.8, 2.0, 1.2), (2.5, 2.0, 1.0))
+    full = render_depth(pillar.solids, pose, f, f, intr.cx, intr.cy, w, h)
+    full[5, 7] = 0.0
+    fake = SimpleNamespace(keyframes=[SimpleNamespace(id=0, world_from_camera=pose)],
+                           keyframe_depth=lambda k: full)
+    images, poses, cam = _keyframe_depths_of(fake, intr, 10)
+    assert images.shape == (1, h // 3, w // 3) and cam.fx == pytest.approx(f / 3)
+    d = images[0]
+    assert d[5 // 3, 7 // 3] == 0.0
+    assert d[3, 100] == full[9:12, 300:303].min()
+    # The pooled pixel centre (u', v') back-projected with the pooled intrinsics is the full-res block centre.
+    u, v = 100, 3
+    x_cam = (u - cam.cx) / cam.fx
+    assert x_cam == pytest.approx((3 * u + 1 - intr.cx) / f)
+    assert (v - cam.cy) / cam.fy == pytest.approx((3 * v + 1 - intr.cy) / f)

@@ -1,0 +1,39 @@
+"""`make bench`: every benchmark in its default (short) mode, one after the other; each writes its RESULTS.md section.
+
+Full runs are per benchmark (`python -m bench.bench_slam --full`, ...): see each module's --help.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+BENCHES = [
+    ("bench.bench_ingest", []),
+    ("bench.bench_sim", []),
+    ("bench.bench_mapstore", []),
+    ("bench.bench_raster", ["--quick"]),
+    ("bench.bench_raster_native", ["--quick"]),
+    ("bench.bench_slam", []),
+    ("bench.bench_objects", []),
+    ("bench.bench_planner", []),
+    ("bench.bench_queryd", ["--quick"]),
+]
+
+
+def main() -> int:
+    failed = []
+    for module, args in BENCHES:
+        t0 = time.perf_counter()
+        print(f"== {module} {' '.join(args)}", flush=True)
+        rc = subprocess.call([sys.executable, "-m", module, *args])
+        print(f"== {module}: exit {rc} in {time.perf_counter() - t0:.0f} s", flush=True)
+        if rc:
+            failed.append(module)
+    if failed:
+        print("failed: " + ", ".join(failed), file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
