@@ -13,12 +13,13 @@ import logging
 import threading
 import time
 from collections import OrderedDict
-from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from mapper.segment import normalize_label
 from mapstore import Map, backproject, open_map
 
 from ._request import QueryRequest
@@ -117,11 +118,52 @@ def _planner_worker_plan(start, box_min, box_max, time_limit_s: float) -> dict:
             "start_snapped": bool(getattr(result, "start_snapped", False))}
 
 
+class PlannerPool:
+    """Planning in a worker process (OMPL's solve() holds the GIL), started early and restarted if it dies."""
+
+    def __init__(self, map_dir: str, *, robot: str, radius_m: float, time_limit_s: float) -> None:
+        self._args = (map_dir, robot, radius_m)
+        self._time_limit_s = time_limit_s
+        self._lock = threading.Lock()
+        self._pool = self._start()
+        self._warm = self._pool.submit(_noop)
+
+    def _start(self) -> ProcessPoolExecutor:
+        import multiprocessing as mp
+
+        return ProcessPoolExecutor(max_workers=1, mp_context=mp.get_context("spawn"),
+                                   initializer=_planner_worker_init, initargs=self._args)
+
+    def wait_ready(self, timeout_s: float = 120.0) -> None:
+        """The worker has loaded the map, built the occupancy and the roadmap."""
+        self._warm.result(timeout=timeout_s)
+
+    def plan(self, start, box_min, box_max) -> dict:
+        from concurrent.futures.process import BrokenProcessPool
+
+        with self._lock:
+            pool = self._pool
+        try:
+            return pool.submit(_planner_worker_plan, list(map(float, start)), list(map(float, box_min)),
+                               list(map(float, box_max)), self._time_limit_s).result(timeout=60.0)
+        except BrokenProcessPool:
+            log.error("planner worker died; restarting it")
+            with self._lock:
+                if self._pool is pool:
+                    self._pool = self._start()
+            return {"ok": False, "path": None, "reason": "planner worker crashed (restarted); retry the query",
+                    "start_snapped": False}
+
+    def close(self) -> None:
+        with self._lock:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+
+
 class QueryEngine:
     """Answers QueryRequests against one map. Thread-safe: the daemon calls answer() from several threads."""
 
     def __init__(self, m: Map, *, embedder, segmenter, config: EngineConfig = EngineConfig(),
-                 plan: bool = True) -> None:
+                 plan: bool | PlannerPool = True) -> None:
         self.map = m
         self.embedder = embedder
         self.segmenter = segmenter
@@ -130,6 +172,10 @@ class QueryEngine:
         # Decoded once: the lazy PLY columns would otherwise be re-read for every box.
         self._means = np.ascontiguousarray(np.asarray(m.splats.means, dtype=np.float32))
         self._ids = np.ascontiguousarray(np.asarray(m.splats.object_ids, dtype=np.int32))
+        # Sorted by x so a box query touches only the splats in its x slab, not all of them.
+        self._x_order = np.argsort(self._means[:, 0], kind="stable")
+        self._x_sorted = self._means[self._x_order, 0]
+        self._vote_cache: dict[tuple[int, int], list[int]] = {}
         self._objects = {o.id: o for o in m.objects}
         max_id = max(self._objects, default=0)
         self._id_counts = np.bincount(self._ids[self._ids > 0], minlength=max_id + 1) if max_id else np.zeros(1, int)
@@ -150,15 +196,17 @@ class QueryEngine:
         self._cache_bytes = 0
         self._cache_limit = int(config.keyframe_cache_mb * 2 ** 20)
         self._cache_lock = threading.Lock()
-        self._plan_pool: ProcessPoolExecutor | None = None
+        self._planner: PlannerPool | None = None
         if plan:
-            import multiprocessing as mp
-
-            self._plan_pool = ProcessPoolExecutor(
-                max_workers=1, mp_context=mp.get_context("spawn"), initializer=_planner_worker_init,
-                initargs=(str(m.path), config.robot, config.robot_radius_m))
-            # Warm the worker (map, occupancy, roadmap) before the daemon says it is ready.
-            self._plan_pool.submit(_noop).result()
+            self._planner = plan if isinstance(plan, PlannerPool) else PlannerPool(
+                str(m.path), robot=config.robot, radius_m=config.robot_radius_m,
+                time_limit_s=config.plan_time_limit_s)
+        # Warm everything a first query would otherwise pay for (faiss import, label embeddings, the worker),
+        # before the daemon says it is ready.
+        if self._class_labels:
+            self.localize(self._class_labels[0])
+        if self._planner is not None:
+            self._planner.wait_ready()
 
     @classmethod
     def from_map_dir(cls, map_dir: str | Path, *, segmenter: str | None = None, config: EngineConfig = EngineConfig(),
@@ -167,18 +215,21 @@ class QueryEngine:
         from mapper.segment import make_segmenter
 
         m = open_map(map_dir)
+        # The planner worker loads in its own process while the models load here.
+        planner = PlannerPool(str(m.path), robot=config.robot, radius_m=config.robot_radius_m,
+                              time_limit_s=config.plan_time_limit_s) if plan else False
         embedder = CachedEmbedder(make_embedder(m.embedder or "minilm"))
         name = segmenter or m.config.get("segmenter") or "annotations"
         seg_config = dict(m.config.get("segmenter_config") or {})
         if name == "annotations":
             seg_config.setdefault("match_threshold", config.annotations_match_threshold)
         seg = make_segmenter(name, seg_config, embedder=embedder)
-        return cls(m, embedder=embedder, segmenter=seg, config=config, plan=plan)
+        return cls(m, embedder=embedder, segmenter=seg, config=config, plan=planner)
 
     def close(self) -> None:
-        if self._plan_pool is not None:
-            self._plan_pool.shutdown(wait=True, cancel_futures=True)
-            self._plan_pool = None
+        if self._planner is not None:
+            self._planner.close()
+            self._planner = None
 
     # -- info -------------------------------------------------------------------------------------------------
     def info(self) -> dict:
@@ -197,35 +248,29 @@ class QueryEngine:
         timing = dict(loc.timing_ms)
         path = None
         t_plan = time.perf_counter()
-        if request.plan and loc.objects and self._plan_pool is not None:
-            start = np.asarray(request.start if request.start is not None else self.default_start, float)
+        extra: dict = {}
+        if request.plan and loc.objects and self._planner is not None:
+            start = request.start if request.start is not None else self.default_start
             best = loc.objects[0]
-            fut: Future = self._plan_pool.submit(_planner_worker_plan, start.tolist(), best.bbox_min.tolist(),
-                                                 best.bbox_max.tolist(), self.config.plan_time_limit_s)
-            planned = fut.result(timeout=30.0)
+            planned = self._planner.plan(start, best.bbox_min, best.bbox_max)
             path = planned["path"]
             if path is None:
-                timing_reason = planned.get("reason") or "no path"
-                loc_reason = {"no_path_reason": timing_reason}
-            else:
-                loc_reason = {"start_snapped": planned["start_snapped"]} if planned["start_snapped"] else {}
-        else:
-            loc_reason = {}
+                extra["no_path_reason"] = planned.get("reason") or "no path"
+            elif planned["start_snapped"]:
+                extra["start_snapped"] = True
         timing["plan"] = (time.perf_counter() - t_plan) * 1e3
         timing["total"] = (time.perf_counter() - t0) * 1e3
         reply = {"query": request.text, "matched_class": loc.matched_class,
                  "class_score": None if loc.class_score is None else round(float(loc.class_score), 4),
                  "objects": [o.to_json() for o in loc.objects], "path": path,
                  "timing_ms": {k: round(v, 3) for k, v in timing.items()}}
-        reply.update(loc_reason)
+        reply.update(extra)
         return reply
 
     def localize(self, text: str, *, max_results: int = 5) -> Localization:
         cfg = self.config
         timing: dict[str, float] = {}
         t = time.perf_counter()
-        from mapper.segment import normalize_label
-
         # The same canonical text the segmenter embeds, so the cached vector serves both.
         vec = self.embedder.embed([normalize_label(text) or text])[0]
         ranked = self.map.search_classes(vec, k=max(1, min(8, len(self._class_labels))))
@@ -298,15 +343,20 @@ class QueryEngine:
                 if np.count_nonzero(mask) < self.config.min_mask_pixels:
                     continue
                 out.append((k, d, kf.world[mask].astype(np.float64)))
+            # (a detection from the annotations backend is the same mask for the same instance every time)
         return out
 
     def _vote(self, world: np.ndarray) -> list[int]:
         """Object IDs voted in by the Gaussians inside the robust 3D box of one back-projected mask."""
         cfg = self.config
-        lo = np.percentile(world, cfg.box_percentile, axis=0) - cfg.box_pad_m
-        hi = np.percentile(world, 100 - cfg.box_percentile, axis=0) + cfg.box_pad_m
-        inside = np.all((self._means >= lo.astype(np.float32)) & (self._means <= hi.astype(np.float32)), axis=1)
-        ids = self._ids[inside]
+        lo, hi = np.percentile(world, [cfg.box_percentile, 100 - cfg.box_percentile], axis=0)
+        lo, hi = (lo - cfg.box_pad_m).astype(np.float32), (hi + cfg.box_pad_m).astype(np.float32)
+        a = np.searchsorted(self._x_sorted, lo[0], side="left")
+        b = np.searchsorted(self._x_sorted, hi[0], side="right")
+        cand = self._x_order[a:b]
+        pts = self._means[cand]
+        inside = np.all((pts >= lo) & (pts <= hi), axis=1)
+        ids = self._ids[cand[inside]]
         ids = ids[ids > 0]
         if ids.size == 0:
             return []
@@ -322,7 +372,14 @@ class QueryEngine:
         cfg = self.config
         groups: list[dict] = []  # {"ids": set, "keyframes": set, "scores": list, "labels": list}
         for k, det, world in detections:
-            ids = set(self._vote(world))
+            key = (k, int(getattr(det, "instance_id", 0) or 0))
+            if key[1] > 0 and key in self._vote_cache:
+                ids = set(self._vote_cache[key])
+            else:
+                voted = self._vote(world)
+                if key[1] > 0:
+                    self._vote_cache[key] = voted
+                ids = set(voted)
             if not ids:
                 continue
             merged = [g for g in groups if g["ids"] & ids]

@@ -70,7 +70,11 @@ def run_serve(args: argparse.Namespace) -> int:
     from ._server import QueryServer
     from ._zconfig import make_config
 
-    logging.basicConfig(level=logging.INFO, format="%(asctime)s queryd %(levelname)s %(message)s")
+    handler = logging.StreamHandler()
+    handler.setFormatter(logging.Formatter("%(asctime)s queryd %(levelname)s %(message)s"))
+    qlog = logging.getLogger("queryd")   # only ours: faiss and friends log noise at INFO
+    qlog.addHandler(handler)
+    qlog.setLevel(logging.INFO)
     map_dir: Path = args.map_dir
     key = args.key or f"goslam/{map_dir.resolve().name}"
     open_map(map_dir)  # fail fast (exit 2) on a missing or damaged map, before models load
