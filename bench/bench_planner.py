@@ -203,10 +203,13 @@ def main(argv=None) -> int:
                          "nearest to it that connects to the goal (a robot standing on floor the map saw)")
     ap.add_argument("--daemon-ready", action="store_true",
                     help="also time queryd's planner worker start (spawn + imports + from_map + build_roadmap)")
+    ap.add_argument("--max-snap", type=float, default=None, help="PlannerConfig.max_snap_m (default: config)")
     ap.add_argument("--no-write", action="store_true", help="do not write bench/RESULTS.md")
     args = ap.parse_args(argv)
     robot = RobotModel.aerial(radius_m=0.15) if args.robot == "aerial" else RobotModel.ground(radius_m=0.2)
     kw = {} if args.roadmap_s is None else {"roadmap_time_s": args.roadmap_s}
+    if args.max_snap is not None:
+        kw["max_snap_m"] = args.max_snap
     cfg = PlannerConfig(resolution_m=args.resolution, unobserved_blocked=not args.unobserved_free, **kw)
 
     rows = []
@@ -265,7 +268,8 @@ def main(argv=None) -> int:
     flags = "".join([" --full" if args.full else "", f" --robot {args.robot}" if args.robot != "aerial" else "",
                      " --unobserved-free" if args.unobserved_free else "", " --synthetic" if args.synthetic else "",
                      f" --built {args.built}" if args.built else "",
-                     " --start seen" if args.start == "seen" else ""])
+                     " --start seen" if args.start == "seen" else "", " --daemon-ready" if args.daemon_ready else "",
+                     f" --max-snap {args.max_snap}" if args.max_snap is not None else ""])
     md = [f"## planner (`python -m bench.bench_planner{flags}`)", "",
           f"Machine: {platform.processor() or platform.machine()}, 2 shared cores (other engineers' jobs running: "
           f"wall times are upper bounds); {source}; robot {robot.kind} r={robot.radius_m} m"
@@ -292,6 +296,13 @@ def main(argv=None) -> int:
                   f"{n_free}/{n_ok} | {mc:.3f} |")
     md += ["", f"All queries: success {n_ok_all}/{n_q_all}, GT-free {n_free_all}/{n_ok_all}; p50 {p50:.1f} ms "
            f"(target <= 200), p95 {p95:.1f} ms; worst length ratio {ratio_max:.3f} (target <= 1.2)."]
+    if robot.kind == "ground" and not args.unobserved_free and not args.synthetic:
+        md += ["", "Why ground robots need a start on seen floor: the simulated hand-held camera (1.25-1.45 m high, "
+               "pitched down ~17 +- 6 degrees, ~48 degree vertical field of view, looking outwards) never sees the "
+               "floor within ~1.3-1.6 m of its own path, so the first camera position and the loop around it are "
+               "unobserved for a robot on the floor, and treating unobserved space as blocked leaves it nowhere to "
+               "stand (`--start camera`). `--start seen` starts from the nearest seen floor connected to the goal. "
+               "Treating unobserved space as free instead (`--unobserved-free`) collides with furniture no camera saw."]
     fails = [w for r in rows for w in r[14]]
     if fails:
         md += ["", "No path: " + "; ".join(fails)]

@@ -8,7 +8,6 @@ so the footprint per Gaussian is what tracking and mapping see. Writes the `benc
 from __future__ import annotations
 
 import argparse
-import math
 import platform
 import time
 

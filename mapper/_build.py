@@ -159,7 +159,6 @@ def build_map(opts: BuildOptions) -> dict:
     import torch
     from tqdm import tqdm
 
-    import mapstore
     from mapstore import MapObject, MapWriter, Observation
 
     from .ingest import LogReader, Topics

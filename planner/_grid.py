@@ -392,11 +392,11 @@ def carve_depth(grid: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsi
         kz = flat % grid.shape[2]
         flat = flat[grid.origin[2] + (kz + 0.5) * res >= floor_z_m + floor_tol_m]
     idx = np.stack(np.unravel_index(flat, grid.shape), axis=1)
-    # (3, M) rows x, y, z: a 3x3 by 3xM product is one BLAS call, (M, 3) @ (3, 3) is ~10x slower.
+    # (3, M) rows x, y, z: each keyframe's transform is nine elementwise multiply-adds over contiguous rows.
     centres = np.ascontiguousarray((grid.origin + (idx + 0.5) * res).T.astype(np.float32))
     # Bricks of BRICK^3 voxels: a keyframe only tests the candidates of the bricks its frustum can reach (a
     # conservative sphere-frustum test), so space no camera faces costs one gather per keyframe, not a projection.
-    nb = [int(math.ceil(n / _BRICK)) for n in grid.shape]
+    nb = [int(math.ceil(size / _BRICK)) for size in grid.shape]
     brick_of = np.ravel_multi_index(tuple((idx // _BRICK).T), nb)
     bidx = np.stack(np.unravel_index(np.arange(int(np.prod(nb))), nb), axis=1)
     brick_centres = grid.origin + (bidx * _BRICK + 0.5 * _BRICK) * res
@@ -529,3 +529,54 @@ def floor_seen_cells(grid2: VoxelGrid, depths, world_from_camera: np.ndarray, in
         ok = grid2.in_range(idx)
         counts += np.bincount(grid2.flat(idx[ok]), minlength=len(counts))
     return counts.reshape(grid2.shape).astype(np.int32)
+
+
+def depth_hit_counts(grid: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsics, *,
+                     floor_z_m: float | None = None, floor_tol_m: float = 0.03) -> np.ndarray:
+    """grid.shape int32: how many valid depth pixels back-project into each voxel (the surfaces the camera saw).
+
+    depths (K, H, W) float32 metres, 0 = invalid; world_from_camera (K, 4, 4); intrinsics fx, fy, cx, cy. Pixels on
+    the floor (within floor_tol_m of floor_z_m) are left out: the floor is the ground robot's support, not an
+    obstacle (and its layer is below every robot's free band anyway).
+    """
+    cam = DepthCamera.of(intrinsics)
+    n = int(np.prod(grid.shape))
+    counts = np.zeros(n, np.int64)
+    for d, pose in zip(depths, np.asarray(world_from_camera, np.float64).reshape(-1, 4, 4)):
+        d = np.asarray(d, np.float32)
+        keep = d > 0
+        floor = _floor_mask(d, pose, cam, floor_z_m, floor_tol_m)
+        if floor is not None:
+            keep &= ~floor
+        v, u = np.nonzero(keep)
+        if len(v) == 0:
+            continue
+        z = d[v, u].astype(np.float64)
+        x = (u - cam.cx) * z / cam.fx
+        y = (v - cam.cy) * z / cam.fy
+        # Elementwise (no BLAS threads): world = R p + t, row by row.
+        pts = np.stack([pose[k, 0] * x + pose[k, 1] * y + pose[k, 2] * z + pose[k, 3] for k in range(3)], axis=1)
+        idx = grid.index_of(pts)
+        ok = grid.in_range(idx)
+        counts += np.bincount(grid.flat(idx[ok]), minlength=n)
+    return counts.reshape(grid.shape).astype(np.int32)
+
+
+def depth_hit_counts_ref(grid: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsics, *,
+                         floor_z_m: float | None = None, floor_tol_m: float = 0.03) -> np.ndarray:
+    """Reference twin of `depth_hit_counts`: one Python step per pixel."""
+    cam = DepthCamera.of(intrinsics)
+    out = np.zeros(grid.shape, np.int32)
+    for d, pose in zip(depths, np.asarray(world_from_camera, np.float64).reshape(-1, 4, 4)):
+        for v in range(d.shape[0]):
+            for u in range(d.shape[1]):
+                z = float(d[v, u])
+                if not z > 0:
+                    continue
+                p = pose[:3, :3] @ np.array([(u - cam.cx) * z / cam.fx, (v - cam.cy) * z / cam.fy, z]) + pose[:3, 3]
+                if floor_z_m is not None and abs(p[2] - floor_z_m) <= floor_tol_m:
+                    continue
+                i = tuple(int(c) for c in np.floor((p - grid.origin) / grid.resolution_m))
+                if all(0 <= c < s for c, s in zip(i, grid.shape)):
+                    out[i] += 1
+    return out

@@ -24,8 +24,8 @@ import numpy as np
 from scipy import ndimage
 
 from ._errors import PlannerError, PlannerInputError
-from ._grid import (DepthCamera, VoxelGrid, carve_depth, carve_observed, clearance_m, floor_from_depth, floor_seen_cells,
-                    make_grid, opacity_sum, segment_voxels)
+from ._grid import (DepthCamera, VoxelGrid, carve_depth, carve_observed, clearance_m, depth_hit_counts, floor_from_depth,
+                    floor_seen_cells, make_grid, opacity_sum, segment_voxels)
 from ._robot import RobotModel
 
 _SEEDED = False
@@ -51,6 +51,8 @@ class PlannerConfig:
     max_carve_keyframes: at most this many depth images carve (evenly spread over the keyframes).
     floor_seen_frees_column: ground robots: a floor cell a depth pixel hit directly counts as observed for the
     robot's whole column (occupied voxels in it still block).
+    occupancy_from_depth: with depth images, a voxel holding a back-projected (non-floor) depth pixel is occupied
+    too: a sparse splat map misses surfaces (a desk top) that its keyframes saw.
     carried_column_m: radius of the vertical column under each camera (from the map's bottom to this much above
     the camera) that counts as
     observed: a hand-held or robot-mounted camera was carried through it, though it rarely looks straight down
@@ -81,6 +83,7 @@ class PlannerConfig:
     floor_tol_m: float = 0.03
     max_carve_keyframes: int = 200
     floor_seen_frees_column: bool = True
+    occupancy_from_depth: bool = True
     astar_fallback: bool = True
     max_nearest_neighbors: int = 10
     seed: int = 0
@@ -275,6 +278,9 @@ class Planner:
                                         floor_tol_m=config.floor_tol_m) > 0
                 # Far floor pixels land a few centimetres apart: close one-cell gaps between hit cells.
                 floor_seen = hits | ndimage.binary_closing(hits, structure=np.ones((3, 3), bool))
+            if config.occupancy_from_depth:
+                occupied |= depth_hit_counts(grid3, depth_images, depth_poses, intrinsics, floor_z_m=seen_floor,
+                                             floor_tol_m=config.floor_tol_m) > 0
             if config.unobserved_blocked:
                 observed = carve_depth(grid3, depth_images, depth_poses, intrinsics, margin_m=config.carve_margin_m,
                                        floor_z_m=seen_floor, floor_tol_m=config.floor_tol_m, skip=occupied)
@@ -868,6 +874,11 @@ def _keyframe_depths_of(m, intr, max_keyframes: int):
         return None
     if len(kfs) > max_keyframes:
         kfs = [kfs[int(i)] for i in np.linspace(0, len(kfs) - 1, max_keyframes).round().astype(int)]
+    try:
+        from mapstore import MapstoreError
+        read_errors = (OSError, KeyError, ValueError, MapstoreError)
+    except ImportError:
+        read_errors = (OSError, KeyError, ValueError)
     images, poses = [], []
     cam = None
     for kf in kfs:
@@ -876,8 +887,8 @@ def _keyframe_depths_of(m, intr, max_keyframes: int):
         pose = m.keyframe_pose(k) if pose is None else pose
         try:
             d = np.asarray(m.keyframe_depth(k), np.float32)
-        except (OSError, KeyError, ValueError):
-            continue
+        except read_errors:
+            continue            # a damaged keyframe image carves nothing (less observed, never more)
         if d.ndim != 2 or pose is None or np.shape(pose) != (4, 4) or not np.all(np.isfinite(pose)):
             continue
         h, w = d.shape

@@ -41,8 +41,9 @@ class TrackingConfig:
     color_weight: float = 0.5        # loss = L1 depth (m) + color_weight * L1 colour, summed over used pixels
     constant_velocity: bool = True   # initial guess: previous pose + previous inter-frame motion
     early_stop_loss_rel: float = 0.0  # stop when the loss improved by less than this fraction over 10 steps (0 off)
-    fixed_mask: bool = True          # choose the loss pixels once, at the initial guess (a per-step mask rewards
-                                     # poses that shrink the overlap; SplaTAM re-masks every step)
+    fixed_mask: bool = False         # choose the loss pixels once, at the initial guess (a per-step mask rewards
+                                     # poses that shrink the overlap, but a fixed one keeps pixels that leave the
+                                     # map; measured worse on the office log). SplaTAM re-masks every step.
 
 
 @dataclass(frozen=True)
@@ -107,6 +108,9 @@ _SECTION_TYPES = {"init": InitConfig, "tracking": TrackingConfig, "mapping": Map
                   "densify": DensifyConfig, "prune": PruneConfig, "keyframes": KeyframeConfig}
 
 
+_SIGNED_KEYS = {"opacity_logit"}   # the only settings that may be negative
+
+
 def _coerce(where: str, value, default):
     if isinstance(default, bool):
         if not isinstance(value, bool):
@@ -121,7 +125,7 @@ def _coerce(where: str, value, default):
     if isinstance(default, float):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(where, f"expected a number, got {value!r}")
-        if value < 0:
+        if value < 0 and where.rsplit(" ", 1)[-1] not in _SIGNED_KEYS:
             raise ConfigError(where, f"must be >= 0, got {value}")
         return float(value)
     return value

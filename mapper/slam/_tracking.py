@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from mapstore import invert_pose, matrix_to_quat
+from mapstore import invert_pose
 
 from ._config import TrackingConfig
 from ._gaussians import GaussianMap

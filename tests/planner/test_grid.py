@@ -96,8 +96,8 @@ def test_bad_grid_input_is_named():
 
 # ---------------------------------------------------------------------------------------------- depth carving
 
-from planner._grid import (FOOTPRINT_HALF_PX, carve_depth, carve_depth_ref, floor_from_depth,  # noqa: E402
-                           floor_seen_cells, footprint_min_depth)
+from planner._grid import (FOOTPRINT_HALF_PX, carve_depth, carve_depth_ref, depth_hit_counts,  # noqa: E402
+                           depth_hit_counts_ref, floor_from_depth, floor_seen_cells, footprint_min_depth)
 from planner._synthetic import pillar_room  # noqa: E402
 
 from ._depth import look_at, render_depth  # noqa: E402
@@ -188,3 +188,19 @@ def test_floor_from_depth_and_floor_seen_cells():
     # No floor hit under the pillar or outside the room.
     assert hits[tuple(g2.index_of(np.array([[2.5, 2.0]]))[0])] == 0
     assert hits[: g2.index_of(np.array([[-0.1, 0.0]]))[0][0]].sum() == 0     # (a wall's foot may count)
+
+
+def test_depth_hit_counts_match_reference_and_skip_the_floor():
+    sc = pillar_room(spacing_m=0.05)
+    poses = np.stack([look_at((0.8, 2.0, 1.2), (3.0, 2.0, 0.0)), look_at((4.5, 3.5, 1.3), (1.0, 1.0, 0.0))])
+    depths = _views(sc.solids, poses)
+    g = make_grid(sc.bounds_min, sc.bounds_max, 0.1)
+    for floor in (None, 0.0):
+        fast = depth_hit_counts(g, depths, poses, CAM, floor_z_m=floor)
+        np.testing.assert_array_equal(fast, depth_hit_counts_ref(g, depths, poses, CAM, floor_z_m=floor))
+    assert fast.sum() > 100
+    # Every hit voxel touches a solid; with the floor known, none lies in the floor's layer.
+    hit_centres = g.centre_of(np.argwhere(fast > 0))
+    assert sc.distance_to_solids(hit_centres, skip_floor=True).max() <= 0.5 * np.sqrt(3) * 0.1 + 1e-6
+    assert hit_centres[:, 2].min() > 0.0
+    assert depth_hit_counts(g, depths, poses, CAM).sum() > fast.sum()

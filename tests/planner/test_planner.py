@@ -321,7 +321,9 @@ def test_from_real_mapstore_map_carves_from_keyframe_depth(tmp_path, pillar):
     p = Planner.from_map(m, robot=RobotModel.aerial(), config=FAST)
     np.testing.assert_allclose(p.first_camera_xyz, cams[0])
     omni = Planner.from_points(pillar.means, pillar.opacities, camera_xyz=cams, config=FAST)
-    np.testing.assert_array_equal(p.occupied, omni.occupied)
+    # Splat occupancy is kept; the keyframes' depth hits (surfaces they saw) add to it, never inside free space.
+    assert not (omni.occupied & ~p.occupied).any()
+    assert (p.occupied & ~omni.occupied).sum() < 0.2 * omni.occupied.sum()
     # Depth carving sees less than omnidirectional rays to every occupied voxel (the cameras face the pillar).
     assert 0 < p.observed.sum() < omni.observed.sum()
     r = p.plan(None, *pillar.objects["stool"], time_limit_s=0.5)

@@ -75,6 +75,6 @@ def _build(out, scene, frames, width, height, keyframe_every, voxel_m, embedder)
     return Path(out)
 
 
-def build_oracle_map(out: Path, *, scene: str = "office", frames: int = 36, width: int = 96, height: int = 72,
+def build_oracle_map(out: Path, *, scene: str = "office", frames: int = 60, width: int = 128, height: int = 96,
                      keyframe_every: int = 3, voxel_m: float = 0.03, embedder=None) -> Path:
     return _build(out, scene, frames, width, height, keyframe_every, voxel_m, embedder)
