@@ -94,42 +94,21 @@ def _check(opts: BuildOptions) -> None:
         raise BuildOptionError("--device", f"must be cpu or cuda, got {opts.device!r}")
 
 
-def _make_segmenter(name: str, warn):
-    """The segmenter for `name`, or None (with a warning) while mapper.segment cannot provide it."""
-    if name == "none":
-        return None
+def _stage_sections(config_path: Path | None) -> tuple[dict, dict]:
+    """The [segment] and [fuse] tables of the build TOML (the SLAM preset loader skips them)."""
+    if config_path is None:
+        return {}, {}
+    import tomllib
+
     try:
-        import mapper.segment as seg
-
-        if hasattr(seg, "make_segmenter"):
-            return seg.make_segmenter(name)
-        if name == "annotations":
-            from .segment._annotations import AnnotationsSegmenter
-
-            return AnnotationsSegmenter()
-    except InputError:
-        raise
-    except Exception as exc:  # not landed yet / broken: the build still makes a map, without objects
-        warn(f"segmenter {name!r} unavailable ({type(exc).__name__}: {exc}); the map will have no objects")
-        return None
-    warn(f"segmenter {name!r} unavailable in mapper.segment; the map will have no objects")
-    return None
-
-
-def _fuse(slam, keyframe_ids: list[int], splat_means: np.ndarray, intrinsics, segmenter, warn, progress: bool):
-    """Segment every keyframe and fuse into 3D objects via mapper.fuse.fuse_objects; None when unavailable."""
-    try:
-        from .fuse import fuse_objects
-    except Exception as exc:
-        warn(f"object fusion unavailable ({type(exc).__name__}: {exc}); the map will have no objects")
-        return None
-
-    def items():
-        for kf in slam.keyframes:
-            dets = segmenter.segment(kf.rgb, depth_m=kf.depth_m, instances=kf.instances, labels=kf.labels)
-            yield keyframe_ids[kf.slot], dets, kf.depth_m, kf.world_from_camera
-
-    return fuse_objects(items(), splat_means, intrinsics, progress=progress)
+        with open(config_path, "rb") as f:
+            data = tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise BuildOptionError("--config", f"cannot read {config_path}: {exc}") from None
+    seg, fuse = data.get("segment", {}), data.get("fuse", {})
+    if not isinstance(seg, dict) or not isinstance(fuse, dict):
+        raise BuildOptionError("--config", "[segment] and [fuse] must be tables")
+    return seg, fuse
 
 
 def _quality(slam, gt_poses: list, progress: bool) -> dict:
@@ -159,7 +138,7 @@ def build_map(opts: BuildOptions) -> dict:
     import torch
     from tqdm import tqdm
 
-    from mapstore import MapObject, MapWriter, Observation
+    from mapstore import MapWriter
 
     from .ingest import LogReader, Topics
     from .slam._config import load_config
@@ -168,6 +147,12 @@ def build_map(opts: BuildOptions) -> dict:
     from .slam._slam import SplatSlam
 
     _check(opts)
+    if opts.device == "cpu":
+        # The SLAM's tensors are small (one 160x120 frame): torch's intra-op threads cost more than they give, and
+        # they compete with the native rasterizer's own OpenMP threads (measured 10-25x slower with 2).
+        import os
+
+        torch.set_num_threads(int(os.environ.get("GOSLAM_TORCH_THREADS", "1")))
     cfg = load_config(opts.preset, opts.config_path)
     show = (not opts.json) and sys.stderr.isatty()
 
@@ -183,7 +168,20 @@ def build_map(opts: BuildOptions) -> dict:
     if opts.poses == "log" and not info.has_poses:
         raise BuildOptionError("--poses log", f"{opts.log} has no /tf poses")
     seg_name = opts.segmenter or ("annotations" if info.has_instances else "none")
-    segmenter = _make_segmenter(seg_name, warn)
+    if seg_name == "annotations" and not info.has_instances:
+        raise BuildOptionError("--segmenter annotations", f"{opts.log} has no instance topic; use grounded or none")
+    seg_section, fuse_section = _stage_sections(opts.config_path)
+    base_dir = opts.config_path.resolve().parent if opts.config_path else None
+    embedder = None
+    segmenter = None
+    if seg_name != "none":
+        from ._semantic import make_build_segmenter
+        from .embed import make_embedder
+
+        embedder = make_embedder(seg_section.get("embedder", "minilm"))
+        # Model files, signatures and the VLM server are checked here, before the first frame.
+        segmenter = make_build_segmenter(seg_name, {k: v for k, v in seg_section.items() if k != "embedder"},
+                                         embedder=embedder, device=opts.device, base_dir=base_dir)
     backend = backend_name(opts.device)
 
     total = info.frame_count
@@ -230,30 +228,23 @@ def build_map(opts: BuildOptions) -> dict:
 
             splats = slam.gaussians.to_splats()
             n_objects = 0
+            semantic_config: dict = {"segmenter": seg_name}
             if segmenter is not None and len(slam.keyframes):
-                result = _fuse(slam, keyframe_ids, splats.means, intr, segmenter, warn, show)
-                if result is not None:
-                    splats = replace(splats, object_ids=np.asarray(result.splat_object_ids, dtype=np.int32))
-                    for o in result.objects:
-                        writer.add_object(MapObject(id=int(o.id), label=o.label,
-                                                    bbox_min=np.asarray(o.bbox_min, np.float64),
-                                                    bbox_max=np.asarray(o.bbox_max, np.float64),
-                                                    splat_count=int(o.splat_count)))
-                    for ob in result.observations:
-                        writer.add_observation(Observation(ob.keyframe_id, ob.object_id, ob.box_xyxy, ob.pixel_count))
-                    n_objects = len(result.objects)
-                    labels = sorted({o.label for o in result.objects})
-                    if labels:
-                        try:
-                            from .embed import make_embedder
+                from ._semantic import semantic_pass
 
-                            emb = make_embedder("minilm")
-                            writer.set_classes(labels, emb.embed(labels), embedder=emb.name)
-                        except InputError:
-                            raise
-                        except Exception as exc:
-                            warn(f"class embeddings unavailable ({type(exc).__name__}: {exc}); "
-                                 "the map's class index is empty")
+                sem = semantic_pass(slam.keyframes, keyframe_ids=keyframe_ids, splat_means=splats.means,
+                                    intrinsics=intr, segmenter=segmenter, embedder=embedder,
+                                    segmenter_name=seg_name, segmenter_section=seg_section,
+                                    fuse_section=fuse_section, base_dir=base_dir, progress=show)
+                splats = replace(splats, object_ids=sem.splat_object_ids)
+                for o in sem.objects:
+                    writer.add_object(o)
+                for ob in sem.observations:
+                    writer.add_observation(ob)
+                if sem.class_labels:
+                    writer.set_classes(sem.class_labels, sem.class_embeddings, embedder=sem.embedder_name)
+                n_objects = len(sem.objects)
+                semantic_config = sem.config
             writer.set_splats(splats)
             writer.set_frame_poses(np.asarray(slam.stamps_ns, np.int64), np.stack(slam.poses),
                                    frame_indices=np.asarray(slam.frame_indices, np.int64))
@@ -274,7 +265,7 @@ def build_map(opts: BuildOptions) -> dict:
             writer.set_metrics(metrics)
             writer.set_config({"slam": cfg.to_dict(), "poses": opts.poses, "stride": opts.stride,
                                "max_frames": opts.max_frames, "downscale": opts.downscale, "device": opts.device,
-                               "segmenter": seg_name, "raster_backend": backend})
+                               "raster_backend": backend, **semantic_config})
         finally:
             slam.close()
     report = {"map": str(opts.out), "metrics": metrics, "objects": n_objects, "raster_backend": backend,

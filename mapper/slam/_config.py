@@ -108,6 +108,9 @@ _SECTION_TYPES = {"init": InitConfig, "tracking": TrackingConfig, "mapping": Map
                   "densify": DensifyConfig, "prune": PruneConfig, "keyframes": KeyframeConfig}
 
 
+# Tables of the same build TOML that belong to later stages (mapper/_semantic.py reads them).
+OTHER_STAGE_SECTIONS = ("segment", "fuse")
+
 _SIGNED_KEYS = {"opacity_logit"}   # the only settings that may be negative
 
 
@@ -135,7 +138,7 @@ def _merge(cfg: SlamConfig, data: dict, source: str) -> SlamConfig:
     top = {}
     sections = {}
     for key, value in data.items():
-        if key in ("preset",):
+        if key in ("preset",) or key in OTHER_STAGE_SECTIONS:
             continue
         if key == "seed":
             top["seed"] = _coerce(f"{source}: seed", value, 0)
