@@ -5,7 +5,8 @@ cd "$(dirname "$0")/.."
 export PATH="$PWD/.venv/bin:$PATH"
 OUT=${DEMO_DIR:-demo_out}
 SCENE=${DEMO_SCENE:-office}
-FRAMES=${DEMO_FRAMES:-150}
+FRAMES=${DEMO_FRAMES:-300}          # the simulated loop
+BUILD_FRAMES=${DEMO_BUILD_FRAMES:-150}  # the demo maps its first half (about 4 minutes on 2 cores)
 PORT=${DEMO_PORT:-7461}
 ENDPOINT="tcp/127.0.0.1:$PORT"
 mkdir -p "$OUT"
@@ -15,7 +16,7 @@ mapper simulate --scene "$SCENE" --frames "$FRAMES" --out "$OUT/$SCENE.mcap"
 mapper info "$OUT/$SCENE.mcap"
 
 echo "== 2. build the map (SLAM + objects)"
-mapper build "$OUT/$SCENE.mcap" --out "$OUT/$SCENE.map" --preset fast
+mapper build "$OUT/$SCENE.mcap" --out "$OUT/$SCENE.map" --preset fast --max-frames "$BUILD_FRAMES"
 mapstore inspect "$OUT/$SCENE.map"
 mapstore objects "$OUT/$SCENE.map"
 mapstore verify "$OUT/$SCENE.map"
@@ -33,6 +34,6 @@ done
 queryd ask "swivel chair" --key "goslam/$SCENE" --connect "$ENDPOINT" --png "$OUT/ask-swivel-chair.png" --map "$OUT/$SCENE.map"
 queryd ask "computer screen" --key "goslam/$SCENE" --connect "$ENDPOINT" --png "$OUT/ask-computer-screen.png" --map "$OUT/$SCENE.map"
 
-echo "== 4. evaluate against the simulator's ground truth"
-queryd eval "$OUT/$SCENE.map" --log "$OUT/$SCENE.mcap" --queries queryd/queries/$SCENE.json
-echo "pictures: $OUT/$SCENE-top-down.png $OUT/ask-swivel-chair.png $OUT/ask-computer-screen.png"
+mapstore render "$OUT/$SCENE.map" --top-down --highlight "office chair" --out "$OUT/$SCENE-chairs.png"
+echo "pictures: $OUT/$SCENE-top-down.png $OUT/$SCENE-chairs.png $OUT/ask-swivel-chair.png $OUT/ask-computer-screen.png"
+echo "score a full map against the ground truth: queryd eval MAP --log LOG --queries queryd/queries/$SCENE.json"

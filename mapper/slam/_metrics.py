@@ -63,29 +63,68 @@ def depth_l1_cm(rendered_depth, target_depth) -> float:
 
 
 _WINDOWS: dict = {}
+_BANDS: dict = {}
+_SSIM_SIZE, _SSIM_SIGMA = 11, 1.5
 
 
-def _window(dtype, device, size: int = 11, sigma: float = 1.5) -> torch.Tensor:
+def _gauss_1d(size: int = _SSIM_SIZE, sigma: float = _SSIM_SIGMA) -> torch.Tensor:
+    x = torch.arange(size, dtype=torch.float64) - (size - 1) / 2
+    g = torch.exp(-(x ** 2) / (2 * sigma ** 2))
+    return g / g.sum()
+
+
+def _window(dtype, device, size: int = _SSIM_SIZE, sigma: float = _SSIM_SIGMA) -> torch.Tensor:
     key = (dtype, str(device), size, sigma)
     if key not in _WINDOWS:
-        x = torch.arange(size, dtype=torch.float64) - (size - 1) / 2
-        g = torch.exp(-(x ** 2) / (2 * sigma ** 2))
-        g = g / g.sum()
+        g = _gauss_1d(size, sigma)
         _WINDOWS[key] = (g[:, None] * g[None, :]).to(dtype=dtype, device=device)[None, None]
     return _WINDOWS[key]
 
 
+def _band(n: int, dtype, device, size: int = _SSIM_SIZE, sigma: float = _SSIM_SIGMA) -> torch.Tensor:
+    """(n, n) matrix B with (B @ x)[i] = sum_k g[k] x[i + k - size // 2], zero outside: a 1D zero-padded blur."""
+    key = (n, dtype, str(device), size, sigma)
+    if key not in _BANDS:
+        g = _gauss_1d(size, sigma)
+        half = size // 2
+        i = torch.arange(n)[:, None]
+        j = torch.arange(n)[None, :]
+        k = j - i + half
+        inside = (k >= 0) & (k < size)
+        b = torch.where(inside, g[k.clamp(0, size - 1)], torch.zeros((), dtype=torch.float64))
+        _BANDS[key] = b.to(dtype=dtype, device=device)
+    return _BANDS[key]
+
+
+def _ssim_map(mu_x, mu_y, sxx, syy, sxy):
+    c1, c2 = 0.01 ** 2, 0.03 ** 2
+    return ((2 * mu_x * mu_y + c1) * (2 * sxy + c2)) / ((mu_x ** 2 + mu_y ** 2 + c1) * (sxx + syy + c2))
+
+
 def ssim(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """Mean SSIM of two (H, W, 3) images in [0, 1] (zero padding at the borders, like 3DGS); differentiable."""
+    """Mean SSIM of two (H, W, 3) images in [0, 1] (zero padding at the borders, like 3DGS); differentiable.
+
+    The 11 x 11 Gaussian window is separable, so the blur is two banded matrix products (B_h X B_w^T) over the five
+    stacked moment images at once: the same sums as the 2D convolution (`ssim_conv_ref`), but ~20x cheaper
+    forward + backward on the CPU than conv2d's backward with one thread (which dominated a mapping step).
+    """
+    h, w = a.shape[0], a.shape[1]
+    x = a.permute(2, 0, 1)                # (3, H, W)
+    y = b.permute(2, 0, 1)
+    bh = _band(h, a.dtype, a.device)
+    bw = _band(w, a.dtype, a.device)
+    stack = torch.cat([x, y, x * x, y * y, x * y])          # (15, H, W)
+    blurred = bh @ stack @ bw.T                             # zero-padded separable blur of every moment image
+    mu_x, mu_y, exx, eyy, exy = blurred.split(3)
+    return _ssim_map(mu_x, mu_y, exx - mu_x ** 2, eyy - mu_y ** 2, exy - mu_x * mu_y).mean()
+
+
+def ssim_conv_ref(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Reference twin of `ssim`: the textbook 2D conv2d with the 11 x 11 window (slow backward on CPU)."""
     x = a.permute(2, 0, 1)[:, None]       # (3, 1, H, W)
     y = b.permute(2, 0, 1)[:, None]
     w = _window(a.dtype, a.device)
     pad = w.shape[-1] // 2
     conv = lambda t: torch.nn.functional.conv2d(t, w, padding=pad)  # noqa: E731
     mu_x, mu_y = conv(x), conv(y)
-    sxx = conv(x * x) - mu_x ** 2
-    syy = conv(y * y) - mu_y ** 2
-    sxy = conv(x * y) - mu_x * mu_y
-    c1, c2 = 0.01 ** 2, 0.03 ** 2
-    s = ((2 * mu_x * mu_y + c1) * (2 * sxy + c2)) / ((mu_x ** 2 + mu_y ** 2 + c1) * (sxx + syy + c2))
-    return s.mean()
+    return _ssim_map(mu_x, mu_y, conv(x * x) - mu_x ** 2, conv(y * y) - mu_y ** 2, conv(x * y) - mu_x * mu_y).mean()
