@@ -40,6 +40,7 @@ class EngineConfig:
     box_pad_m: float = 0.03           # padding of that box (depth noise, splat extent)
     min_coverage: float = 0.40        # an ID is voted in when this share of its Gaussians lies in the box ...
     min_vote_share: float = 0.05      # ... and it holds this share of the labelled Gaussians in the box
+    min_dominant_share: float = 0.5   # an ID holding this share of the box is in whatever its coverage
     min_support: float = 0.34         # groups seen in fewer than this share of the best group's keyframes are dropped
     robot: str = "aerial"             # planner robot model: aerial | ground
     robot_radius_m: float = 0.15
@@ -295,7 +296,7 @@ class QueryEngine:
         timing["segment"] = (time.perf_counter() - t) * 1e3
 
         t = time.perf_counter()
-        hits = self._localize(detections)[:max_results]
+        hits = self._localize(detections, set(classes))[:max_results]
         timing["localize"] = (time.perf_counter() - t) * 1e3
         return Localization(matched_class if class_score is not None and class_score >= cfg.min_class_score else None,
                             class_score, hits, timing)
@@ -346,8 +347,13 @@ class QueryEngine:
             # (a detection from the annotations backend is the same mask for the same instance every time)
         return out
 
-    def _vote(self, world: np.ndarray) -> list[int]:
-        """Object IDs voted in by the Gaussians inside the robust 3D box of one back-projected mask."""
+    def _vote(self, world: np.ndarray, labels: set[str]) -> list[int]:
+        """Object IDs voted in by the Gaussians inside the robust 3D box of one back-projected mask.
+
+        An ID is in when most of its Gaussians lie in the box (a chair seen whole) or when it holds most of the
+        box (a bed seen in part). Among the IDs in, those whose label is the detection's or a matched class win:
+        the pillow lying wholly inside a bed's box is not the bed.
+        """
         cfg = self.config
         lo, hi = np.percentile(world, [cfg.box_percentile, 100 - cfg.box_percentile], axis=0)
         lo, hi = (lo - cfg.box_pad_m).astype(np.float32), (hi + cfg.box_pad_m).astype(np.float32)
@@ -364,19 +370,23 @@ class QueryEngine:
         present = np.flatnonzero(counts)
         coverage = counts[present] / np.maximum(self._id_counts[present], 1)
         share = counts[present] / ids.size
-        keep = present[(coverage >= cfg.min_coverage) & (share >= cfg.min_vote_share)]
-        return [int(i) for i in keep if int(i) in self._objects]
+        keep = present[((coverage >= cfg.min_coverage) | (share >= cfg.min_dominant_share))
+                       & (share >= cfg.min_vote_share)]
+        keep = [int(i) for i in keep if int(i) in self._objects]
+        same = [i for i in keep if self._objects[i].label in labels]
+        return same or keep
 
-    def _localize(self, detections) -> list[ObjectHit]:
+    def _localize(self, detections, classes: set[str]) -> list[ObjectHit]:
         """Group detections that vote for the same IDs into instances, expand each to all its Gaussians."""
         cfg = self.config
         groups: list[dict] = []  # {"ids": set, "keyframes": set, "scores": list, "labels": list}
         for k, det, world in detections:
-            key = (k, int(getattr(det, "instance_id", 0) or 0))
+            labels = classes | {det.label}
+            key = (k, int(getattr(det, "instance_id", 0) or 0), frozenset(labels))
             if key[1] > 0 and key in self._vote_cache:
                 ids = set(self._vote_cache[key])
             else:
-                voted = self._vote(world)
+                voted = self._vote(world, labels)
                 if key[1] > 0:
                     self._vote_cache[key] = voted
                 ids = set(voted)

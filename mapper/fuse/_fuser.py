@@ -518,7 +518,11 @@ class ObjectFuser:
         starts = np.searchsorted(ids[order], np.arange(m + 2))
         for oid, gr in enumerate(kept, start=1):
             members = order[starts[oid]:starts[oid + 1]]
-            lo, hi = self._object_box(means[members] if len(members) >= cfg.min_box_splats else gr.centroids())
+            # A SLAM map is sparse (a few dozen Gaussians on a small object) while the fused surface holds every
+            # masked pixel's cell: the box spans both, so it covers what the cameras saw, not what survived pruning.
+            surface = gr.centroids()
+            pts = np.concatenate([means[members], surface]) if len(members) >= cfg.min_box_splats else surface
+            lo, hi = self._object_box(pts)
             objects.append(FusedObject(
                 id=oid, label=gr.label, bbox_min=lo.astype(np.float32), bbox_max=hi.astype(np.float32),
                 splat_count=int(counts[oid]), keyframe_ids=tuple(sorted(gr.keyframes)), point_count=int(len(gr.keys)),

@@ -40,7 +40,8 @@ class TrackingConfig:
     silhouette_threshold: float = 0.99   # pixels used by the loss: rendered silhouette above this ...
     color_weight: float = 0.5        # loss = L1 depth (m) + color_weight * L1 colour, summed over used pixels
     constant_velocity: bool = True   # initial guess: previous pose + previous inter-frame motion
-    early_stop_loss_rel: float = 0.0  # stop when the loss improved by less than this fraction over 10 steps (0 off)
+    early_stop_loss_rel: float = 0.0  # (0 off) stop when the loss improved by less than this fraction over
+    early_stop_window: int = 10       # ... the last early_stop_window steps (>= 1)
     fixed_mask: bool = False         # choose the loss pixels once, at the initial guess (a per-step mask rewards
                                      # poses that shrink the overlap, but a fixed one keeps pixels that leave the
                                      # map; measured worse on the office log). SplaTAM re-masks every step.
@@ -181,7 +182,8 @@ def load_config(preset: str = "fast", override_path: str | Path | None = None) -
 
 def _validate(cfg: SlamConfig) -> None:
     for section, key in (("init", "subsample_px"), ("densify", "subsample_px"), ("mapping", "every_n_frames"),
-                         ("keyframes", "every_n_frames"), ("mapping", "window_size"), ("keyframes", "cache_in_memory")):
+                         ("keyframes", "every_n_frames"), ("mapping", "window_size"), ("keyframes", "cache_in_memory"),
+                         ("tracking", "early_stop_window")):
         if getattr(getattr(cfg, section), key) < 1:
             raise ConfigError(f"[{section}] {key}", "must be >= 1")
     if not 0 <= cfg.mapping.ssim_weight <= 1:

@@ -24,10 +24,15 @@ class View:
     camera_from_world: torch.Tensor
 
 
-def mapping_loss(gmap: GaussianMap, params: dict, view: View, intrinsics, cfg: MappingConfig) -> torch.Tensor:
+def mapping_loss(gmap: GaussianMap, params: dict, view: View, intrinsics, cfg: MappingConfig,
+                 valid: torch.Tensor | None = None) -> torch.Tensor:
+    """Loss of one view; `valid` (H, W) bool = view.depth_m > 0 may be passed in (constant over a round)."""
     r = gmap.render(view.camera_from_world, intrinsics, params=params)
-    valid = view.depth_m > 0
-    depth_l1 = (r.depth - view.depth_m).abs()[valid].mean() if bool(valid.any()) else r.depth.sum() * 0
+    if valid is None:
+        valid = view.depth_m > 0
+    n_valid = int(valid.sum())
+    # mean over valid pixels as a masked sum: no boolean gather (and its scatter in backward) per step
+    depth_l1 = ((r.depth - view.depth_m).abs() * valid).sum() / n_valid if n_valid else r.depth.sum() * 0
     l1 = (r.color - view.rgb).abs().mean()
     color = (1 - cfg.ssim_weight) * l1 + cfg.ssim_weight * (1 - ssim(r.color, view.rgb))
     return depth_l1 + cfg.color_weight * color
@@ -45,9 +50,10 @@ def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingC
            "log_scales": cfg.lr_log_scales}
     opt = torch.optim.Adam([{"params": [params[k]], "lr": lrs[k]} for k in params])
     total = 0.0
+    valid = [v.depth_m > 0 for v in views]     # constant over the round
     for it in range(iterations):
         view = views[it % len(views)]
-        loss = mapping_loss(gmap, params, view, intrinsics, cfg)
+        loss = mapping_loss(gmap, params, view, intrinsics, cfg, valid[it % len(views)])
         total += float(loss.detach())
         if not loss.requires_grad:   # no Gaussian in this view
             continue

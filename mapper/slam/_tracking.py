@@ -97,8 +97,10 @@ def track_frame(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, gue
         loss.backward()
         opt.step()
         history.append(value)
-        if cfg.early_stop_loss_rel > 0 and len(history) > 10:
-            if history[-11] - history[-1] < cfg.early_stop_loss_rel * abs(history[-11]):
+        k = cfg.early_stop_window
+        if cfg.early_stop_loss_rel > 0 and len(history) > k:
+            # plateau: the loss fell by less than early_stop_loss_rel of itself over the last k steps
+            if history[-k - 1] - history[-1] < cfg.early_stop_loss_rel * abs(history[-k - 1]):
                 break
     if cfg.iterations > 0:
         # The pose after the last step was never scored: score it too so the best one really is the best.

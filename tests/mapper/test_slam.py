@@ -12,11 +12,11 @@ from mapper.slam._config import ConfigError, load_config
 from mapper.slam._gaussians import GaussianMap, seed_gaussians
 from mapper.slam._keyframes import KeyframeStore
 from mapper.slam._mapping import frame_tensors
-from mapper.slam._metrics import align_rigid, ate_rmse_cm, depth_l1_cm, psnr_db, ssim
+from mapper.slam._metrics import align_rigid, ate_rmse_cm, depth_l1_cm, psnr_db, ssim, ssim_conv_ref
 from mapper.slam._pose import rotation_angle_deg
 from mapper.slam._slam import SplatSlam
 from mapper.slam._synthetic import default_intrinsics, render_frame, trajectory
-from mapper.slam._tracking import constant_velocity_guess, track_frame
+from mapper.slam._tracking import constant_velocity_guess, track_frame, tracking_loss
 from mapstore import invert_pose, pose_from_quat_trans
 
 
@@ -205,3 +205,42 @@ def test_tracking_with_nothing_in_view_keeps_the_guess():
     res = track_frame(gmap, t_rgb, t_depth, pose, intr, load_config("fast").tracking)
     np.testing.assert_allclose(res.world_from_camera, pose, atol=1e-12)
     assert res.used_pixels == 0 and math.isnan(res.loss)
+
+
+@pytest.mark.parametrize("shape", [(24, 32, 3), (7, 5, 3), (13, 40, 3)])
+def test_separable_ssim_matches_conv2d_reference_value_and_gradient(shape):
+    # The fast SSIM (banded-matrix separable blur) must be the same function as the 2D-conv reference, borders
+    # (zero padding) included, and give the same gradients the mapping step follows.
+    g = torch.Generator().manual_seed(1)
+    a = torch.rand(*shape, generator=g, dtype=torch.float64, requires_grad=True)
+    b = (a.detach() * 0.7 + 0.3 * torch.rand(*shape, generator=g, dtype=torch.float64)).clamp(0, 1)
+    fast = ssim(a, b)
+    (g_fast,) = torch.autograd.grad(fast, a)
+    ref = ssim_conv_ref(a, b)
+    (g_ref,) = torch.autograd.grad(ref, a)
+    assert float(fast) == pytest.approx(float(ref), abs=1e-12)
+    torch.testing.assert_close(g_fast, g_ref, atol=1e-12, rtol=1e-9)
+
+
+def test_tracking_early_stop_on_plateau_uses_fewer_steps_and_stays_accurate():
+    """Same recovery as above, but with a large step budget and plateau stopping: it stops early, still < 5 mm."""
+    intr = default_intrinsics(48, 36)
+    poses = trajectory(6, step_m=0.02)
+    rgb0, depth0 = render_frame(poses[0], intr)
+    t_rgb, t_depth = frame_tensors(rgb0, depth0, device="cpu")
+    gmap = GaussianMap(backend="torch")
+    gmap.add(*seed_gaussians(t_rgb, t_depth, torch.tensor(poses[0], dtype=torch.float32), intr, t_depth > 0,
+                             subsample_px=1, scale_factor=1.0, opacity_logit=3.0, max_depth_m=10.0))
+    true_pose = poses[4]
+    with torch.no_grad():
+        r = gmap.render(torch.tensor(invert_pose(true_pose), dtype=torch.float32), intr)
+    obs_rgb = r.color.clamp(0, 1)
+    obs_depth = torch.where(r.silhouette > 0.5, r.depth / r.silhouette.clamp_min(1e-6), torch.zeros_like(r.depth))
+    guess = _perturb(true_pose, trans_m=0.02, rot_deg=1.5)
+    cfg = load_config("fast").replace(tracking={"iterations": 400, "lr_translation": 0.001,
+                                                "early_stop_loss_rel": 0.01, "early_stop_window": 10}).tracking
+    res = track_frame(gmap, obs_rgb, obs_depth, guess, intr, cfg)
+    err_mm = 1000 * np.linalg.norm(res.world_from_camera[:3, 3] - true_pose[:3, 3])
+    assert res.iterations < 400, res.iterations
+    assert err_mm < 5.0, (err_mm, res.iterations)
+    assert res.loss < res.initial_loss
