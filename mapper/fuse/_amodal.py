@@ -100,7 +100,10 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                     break
                 mid = face + sign * cfg.step_m * 0.5
                 pts = _slab_samples(lo, hi, axis, mid, cfg)
-                if _surface_share(pts, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m) > cfg.max_surface_share:
+                # Sideways, a surface may sit a voxel off the slab (a mirror 1 cm proud of its wall); downwards the
+                # floor is the slab itself, and a dilated test would stop a bag 8 cm above it.
+                if _surface_share(pts, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m,
+                                  dilate=direction != "-z") > cfg.max_surface_share:
                     break
                 # The unseen underside of a laptop is the desk it stands on, not more laptop.
                 if _inside_share(pts, others_lo, others_hi, j) > cfg.max_surface_share:
@@ -146,11 +149,12 @@ def _slab_samples(lo, hi, axis, mid, cfg: AmodalConfig) -> np.ndarray:
 _NEIGHBOURS = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)], np.int64)
 
 
-def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m) -> float:
+def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool = True) -> float:
     """Share of sample points with a foreign Gaussian in their voxel or a neighbouring one (surfaces are sampled
     sparsely, and a mirror 1 cm in front of its wall must still see the wall)."""
     vox = np.floor(pts / voxel_m).astype(np.int64)
-    k = _hash((vox[:, None, :] + _NEIGHBOURS[None]).reshape(-1, 3))
+    offsets = _NEIGHBOURS if dilate else np.zeros((1, 3), np.int64)
+    k = _hash((vox[:, None, :] + offsets[None]).reshape(-1, 3))
     left = np.searchsorted(keys_sorted, k, side="left")
     right = np.searchsorted(keys_sorted, k, side="right")
     hit = np.zeros(len(k), bool)
