@@ -70,13 +70,15 @@ def main(argv=None) -> int:
             simulate_log(scene, log, frames=args.frames, width=args.width, height=args.height, progress=False)
         for preset in presets:
             out = args.workdir / f"map_{scene}_{preset}"
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             rep = build_map(BuildOptions(log=log, out=out, preset=preset, segmenter="none", json=True,
                                          device=args.device, max_frames=args.max_frames))["report"]
             m = rep["metrics"]
-            rows.append((scene, preset, m, time.perf_counter() - t0))
+            # CPU seconds of this process (all its threads) per frame: steadier than wall time on a shared machine
+            cpu_s = (time.process_time() - c0) / max(1, m["frames"])
+            rows.append((scene, preset, m, time.perf_counter() - t0, cpu_s))
             print(f"{scene:8s} {preset:8s} frames {m['frames']:4d}  track {m['tracking_s_per_frame']:.2f} s/f  "
-                  f"map {m['mapping_s_per_frame']:.2f} s/f  ATE {m['ate_rmse_cm']:.2f} cm  PSNR {m['psnr_db']:.2f} dB  "
+                  f"map {m['mapping_s_per_frame']:.2f} s/f  cpu {cpu_s:.2f} s/f  ATE {m['ate_rmse_cm']:.2f} cm  PSNR {m['psnr_db']:.2f} dB  "
                   f"depth L1 {m['depth_l1_cm']:.2f} cm  gaussians {m['gaussians']}", flush=True)
 
     full = args.max_frames is None and args.frames == 300 and (args.width, args.height) == (160, 120)
@@ -86,12 +88,12 @@ def main(argv=None) -> int:
         f"`{backend_name(args.device)}`. Simulated loop of {args.frames} frames at {args.width}x{args.height}, "
         f"{'all' if args.max_frames is None else args.max_frames} frames built, `--poses slam`.",
         "",
-        "| scene | preset | frames | tracking s/frame | mapping s/frame | ATE cm | PSNR dB | depth L1 cm | Gaussians | verdict |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| scene | preset | frames | tracking s/frame | mapping s/frame | CPU s/frame | ATE cm | PSNR dB | depth L1 cm | Gaussians | verdict |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for scene, preset, m, _ in rows:
+    for scene, preset, m, _, cpu_s in rows:
         lines.append(f"| {scene} | {preset} | {m['frames']} | {m['tracking_s_per_frame']:.2f} | "
-                     f"{m['mapping_s_per_frame']:.2f} | {m['ate_rmse_cm']:.2f} | {m['psnr_db']:.2f} | "
+                     f"{m['mapping_s_per_frame']:.2f} | {cpu_s:.2f} | {m['ate_rmse_cm']:.2f} | {m['psnr_db']:.2f} | "
                      f"{m['depth_l1_cm']:.2f} | {m['gaussians']} | {_verdict(preset, m, full)} |")
     lines.append("")
     lines.append("Targets (300 frames, 160x120): accurate ATE <= 1 cm, PSNR >= 28 dB, depth L1 <= 2 cm; fast ATE <= 2 cm.")

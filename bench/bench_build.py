@@ -1,0 +1,98 @@
+"""The whole mapper on the simulated scenes: simulate -> `mapper build` -> SLAM quality -> `queryd eval` (Table I).
+
+    python -m bench.bench_build [--scenes office,living,bedroom] [--frames 300] [--preset fast] [--dir DIR]
+                                [--reuse [--refuse]]
+
+--reuse keeps logs and maps already in DIR (a 300-frame build takes ~10 min per scene on 2 cores); --refuse then
+re-runs only the semantic half of the build (segment, fuse, boxes, classes: bench/_refuse.py) on those maps, so
+fusion and query changes can be measured without re-running SLAM. Writes the `bench_build` section of RESULTS.md.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+
+def _run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scenes", default="office,living,bedroom")
+    ap.add_argument("--frames", type=int, default=300)
+    ap.add_argument("--preset", default="fast", choices=["fast", "accurate"])
+    ap.add_argument("--dir", type=Path, default=Path("/tmp/goslam-bench-build"))
+    ap.add_argument("--reuse", action="store_true")
+    ap.add_argument("--refuse", action="store_true")
+    ap.add_argument("--no-write", action="store_true")
+    args = ap.parse_args(argv)
+    args.dir.mkdir(parents=True, exist_ok=True)
+    rows, evals = [], {}
+    for scene in args.scenes.split(","):
+        log, out = args.dir / f"{scene}.mcap", args.dir / f"{scene}.map"
+        if not (args.reuse and log.exists()):
+            r = _run("mapper.cli", "simulate", "--scene", scene, "--frames", str(args.frames), "--out", str(log))
+            if r.returncode:
+                print(r.stderr, file=sys.stderr)
+                return 1
+        t0 = time.perf_counter()
+        if not (args.reuse and out.exists()):
+            r = _run("mapper.cli", "build", str(log), "--out", str(out), "--preset", args.preset, "--json")
+            if r.returncode:
+                print(r.stderr, file=sys.stderr)
+                return 1
+        build_s = time.perf_counter() - t0
+        if args.reuse and args.refuse:
+            from bench._refuse import refuse
+            import shutil
+
+            fresh = args.dir / f"{scene}.refused.map"
+            shutil.rmtree(fresh, ignore_errors=True)
+            refuse(out, fresh)
+            out = fresh
+        from mapstore import open_map
+
+        m = open_map(out)
+        met = m.metrics
+        rows.append((scene, met, len(m.objects), build_s))
+        r = _run("queryd.cli", "eval", str(out), "--log", str(log), "--queries",
+                 str(Path(__file__).resolve().parent.parent / "queryd" / "queries" / f"{scene}.json"), "--json")
+        if r.returncode:
+            print(r.stderr, file=sys.stderr)
+            return 1
+        evals[scene] = json.loads(r.stdout)
+        print(scene, {k: met.get(k) for k in ("ate_rmse_cm", "psnr_db", "depth_l1_cm", "seconds_per_frame")},
+              {k: (round(v["precision"], 2), round(v["recall"], 2), round(v["iou"], 2))
+               for k, v in evals[scene]["methods"].items()}, flush=True)
+    from queryd._eval import format_table
+
+    lines = [f"## whole mapper (`python -m bench.bench_build{' --reuse --refuse' if args.refuse else ''}`)", "",
+             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), Python {platform.python_version()}; "
+             f"simulated scenes, {args.frames} frames at 160x120, preset `{args.preset}`, SLAM poses (tracking on), "
+             "annotations segmenter, default query sets (queryd/queries/*.json, half paraphrased).", "",
+             "| scene | ATE cm | PSNR dB | depth L1 cm | s/frame (track + map) | Gaussians | keyframes | objects |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for scene, met, n_obj, _ in rows:
+        lines.append(f"| {scene} | {met['ate_rmse_cm']:.2f} | {met['psnr_db']:.2f} | {met['depth_l1_cm']:.2f} | "
+                     f"{met['seconds_per_frame']:.2f} ({met['tracking_s_per_frame']:.2f} + "
+                     f"{met['mapping_s_per_frame']:.2f}) | {met['gaussians']} | {met['keyframes']} | {n_obj} |")
+    lines += ["", "Query metrics (CONTRACT.md section 4): precision / recall / IoU per scene and method "
+              "(Go-SLAM paper on Replica: 0.61 / 0.73 / 0.59).", "", format_table(evals)]
+    text = "\n".join(lines)
+    print(text)
+    if not args.no_write:
+        from bench._results import write_section
+
+        write_section("bench_build", text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
