@@ -10,6 +10,8 @@ import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
+from mapstore import invert_pose
+
 from . import _geometry as geo
 from ._types import FuseConfig, FusedObject, FusedObservation, FuseInputError, FusionResult, SplatVotes
 from ._votes import IGNORE, VoteAccumulator, VoteImage, as_columns, decide, downsample, project_keyframe, vote_stride
@@ -172,7 +174,7 @@ class ObjectFuser:
                 margin = max(cfg.depth_gate_m, cfg.depth_tolerance_rel * zhi)
                 labels[ml & (dl >= zlo - margin) & (dl <= zhi + margin)] = cid
         labels[ignore] = IGNORE
-        return VoteImage(keyframe_id, geo_invert(pose), labels, dl.astype(np.float16), s)
+        return VoteImage(keyframe_id, invert_pose(pose), labels, dl.astype(np.float16), s)
 
     def _detection_geometry(self, keyframe_id: int, index: int, det, depth: np.ndarray, pose: np.ndarray) -> _DetectionGeometry:
         cfg = self.config
@@ -631,12 +633,6 @@ class _Group:
         return self.sums / self.counts[:, None]
 
 
-def geo_invert(world_from_camera: np.ndarray) -> np.ndarray:
-    r = world_from_camera[:3, :3]
-    out = np.eye(4)
-    out[:3, :3] = r.T
-    out[:3, 3] = -r.T @ world_from_camera[:3, 3]
-    return out
 
 
 def fuse_objects(keyframes: Iterable, splat_means: np.ndarray, intrinsics, config: FuseConfig | None = None, *,

@@ -11,26 +11,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import ndimage
 
+from mapstore import Intrinsics
 
-@dataclass(frozen=True)
-class SynthDetection:
-    """Detection-compatible record (mapper.segment.Detection has the same fields)."""
-
-    label: str
-    score: float
-    box_xyxy: np.ndarray
-    mask: np.ndarray
-    instance_id: int = 0
+from ..segment._types import Detection
 
 
-@dataclass(frozen=True)
-class SynthIntrinsics:
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-    width: int
-    height: int
+# The real types: fusion is tested with what the segmenter and the map store hand it.
+SynthDetection = Detection
+SynthIntrinsics = Intrinsics
 
 
 @dataclass(frozen=True)
