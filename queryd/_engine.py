@@ -388,6 +388,8 @@ class QueryEngine:
             else:
                 voted = self._vote(world, labels)
                 if key[1] > 0:
+                    if len(self._vote_cache) > 100_000:   # bounded: a daemon lives for weeks of queries
+                        self._vote_cache.clear()
                     self._vote_cache[key] = voted
                 ids = set(voted)
             if not ids:
