@@ -62,7 +62,8 @@ PERF_ROWS = [
 ]
 PERF_ACC_NOTE = ("Accurate before/after CPU side by side on 8 office frames: 10.38 -> 1.71 CPU s/frame (ATE 0.13 -> "
                  "0.25 cm, PSNR 38.97 -> 35.53 dB, depth L1 0.31 -> 0.62 cm); its 30-frame 'before' quality is the "
-                 "previous run of this benchmark.")
+                 "previous run of this benchmark, whose wall s/frame (tracking + mapping, old code, loaded machine) "
+                 "were fast 2.51 / 1.92 / 1.31 and accurate 7.78 / 5.59 / 5.65 (office / living / bedroom).")
 
 
 def _perf_notes() -> str:
