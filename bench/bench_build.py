@@ -5,7 +5,8 @@
 
 --reuse keeps logs and maps already in DIR (a 300-frame build takes ~10 min per scene on 2 cores); --refuse then
 re-runs only the semantic half of the build (segment, fuse, boxes, classes: bench/_refuse.py) on those maps, so
-fusion and query changes can be measured without re-running SLAM. Writes the `bench_build` section of RESULTS.md.
+fusion and query changes can be measured without re-running SLAM. Writes the `bench_build_<preset>` section of
+RESULTS.md.
 """
 from __future__ import annotations
 
@@ -73,7 +74,8 @@ def main(argv: list[str] | None = None) -> int:
                for k, v in evals[scene]["methods"].items()}, flush=True)
     from queryd._eval import format_table
 
-    lines = [f"## whole mapper (`python -m bench.bench_build{' --reuse --refuse' if args.refuse else ''}`)", "",
+    lines = [f"## whole mapper, `{args.preset}` (`python -m bench.bench_build --preset {args.preset}"
+             f"{' --reuse --refuse' if args.refuse else ''}`)", "",
              f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), Python {platform.python_version()}; "
              f"simulated scenes, {args.frames} frames at 160x120, preset `{args.preset}`, SLAM poses (tracking on), "
              "annotations segmenter, default query sets (queryd/queries/*.json, half paraphrased).", "",
@@ -90,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_write:
         from bench._results import write_section
 
-        write_section("bench_build", text)
+        write_section(f"bench_build_{args.preset}", text)
     return 0
 
 
