@@ -44,12 +44,7 @@ def refuse(map_dir: Path, out: Path) -> Path:
                            rgb=kf.rgb, depth_m=kf.depth_m, instances=kf.instances)
         w.set_frame_poses(fp.stamps_ns, fp.world_from_camera, frame_indices=fp.frame_indices)
         w.set_splats(replace(splats, object_ids=sem.splat_object_ids))
-        for o in sem.objects:
-            w.add_object(o)
-        for ob in sem.observations:
-            w.add_observation(ob)
-        if sem.class_labels:
-            w.set_classes(sem.class_labels, sem.class_embeddings, embedder=sem.embedder_name)
+        sem.write_to(w)
         w.set_metrics(m.metrics)
         w.set_config({**m.config, **sem.config})
     return out

@@ -237,12 +237,7 @@ def build_map(opts: BuildOptions) -> dict:
                                     segmenter_name=seg_name, segmenter_section=seg_section,
                                     fuse_section=fuse_section, base_dir=base_dir, progress=show)
                 splats = replace(splats, object_ids=sem.splat_object_ids)
-                for o in sem.objects:
-                    writer.add_object(o)
-                for ob in sem.observations:
-                    writer.add_observation(ob)
-                if sem.class_labels:
-                    writer.set_classes(sem.class_labels, sem.class_embeddings, embedder=sem.embedder_name)
+                sem.write_to(writer)
                 n_objects = len(sem.objects)
                 semantic_config = sem.config
             writer.set_splats(splats)

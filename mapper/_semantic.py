@@ -24,6 +24,16 @@ class SemanticResult:
     embedder_name: str
     config: dict = field(default_factory=dict)   # goes into the map's config (queryd re-creates the segmenter)
 
+    def write_to(self, writer) -> None:
+        """Objects, observations and the class index into a mapstore.MapWriter (splats and config are the
+        caller's: they carry other stages' fields too)."""
+        for o in self.objects:
+            writer.add_object(o)
+        for ob in self.observations:
+            writer.add_observation(ob)
+        if self.class_labels:
+            writer.set_classes(self.class_labels, self.class_embeddings, embedder=self.embedder_name)
+
 
 def make_build_segmenter(name: str, section: dict | None, *, embedder, device: str = "cpu",
                          base_dir: Path | None = None):

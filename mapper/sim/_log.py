@@ -40,12 +40,12 @@ def simulate_log(name: str, out, *, frames: int = 300, width: int = 160, height:
     """
     check_options(frames=frames, width=width, height=height, color_format=color_format, depth_format=depth_format)
     scene = make_scene(name, seed=seed)     # raises UnknownSceneError before any file is touched
-    from mapper.ingest import GroundTruthObject, LogWriter
+    from mapper.ingest import LogWriter
 
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     intr = intrinsics_for(width=width, height=height)
-    gt = [GroundTruthObject(b.id, b.label, b.min.copy(), b.max.copy()) for b in ground_truth_objects(scene)]
+    gt = ground_truth_objects(scene)
     show = sys.stderr.isatty() if progress is None else progress
     from tqdm import tqdm
 

@@ -15,6 +15,8 @@ from functools import lru_cache
 import numpy as np
 import open3d as o3d
 
+from ..ingest._types import GroundTruthObject
+
 Vec3 = tuple[float, float, float]
 
 #: texture kinds understood by mapper.sim._texture
@@ -106,19 +108,8 @@ class Scene:
         return {o.id: o.label for o in self.objects}
 
 
-@dataclass(frozen=True, eq=False)
-class GroundTruthBox:
-    """An object's axis-aligned world box: `min`, `max` (3,) float64 metres, map frame."""
-
-    id: int
-    label: str
-    min: np.ndarray
-    max: np.ndarray
-
-    def to_dict(self) -> dict:
-        """The contract's /groundtruth/objects entry."""
-        return {"id": int(self.id), "label": str(self.label),
-                "min": [float(v) for v in self.min], "max": [float(v) for v in self.max]}
+# The contract's /groundtruth/objects entry is the ingest type: the simulator writes what the reader returns.
+GroundTruthBox = GroundTruthObject
 
 
 # ---------------------------------------------------------------------------------------------- geometry

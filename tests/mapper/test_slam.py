@@ -37,8 +37,8 @@ def _perturb(pose: np.ndarray, *, trans_m: float, rot_deg: float) -> np.ndarray:
     return pose @ d
 
 
-def test_tracking_recovers_perturbed_pose_on_rendered_scene():
-    """A 2 cm / 1.5 deg error on a frame rendered from the map itself comes back to < 5 mm / 0.5 deg."""
+def _tracking_scene():
+    """A map seeded from frame 0 and the frame it renders from the true pose 4 (silhouette-normalised depth)."""
     intr = default_intrinsics(48, 36)
     poses = trajectory(6, step_m=0.02)
     rgb0, depth0 = render_frame(poses[0], intr)
@@ -46,12 +46,17 @@ def test_tracking_recovers_perturbed_pose_on_rendered_scene():
     gmap = GaussianMap(backend="torch")
     gmap.add(*seed_gaussians(t_rgb, t_depth, torch.tensor(poses[0], dtype=torch.float32), intr, t_depth > 0,
                              subsample_px=1, scale_factor=1.0, opacity_logit=3.0, max_depth_m=10.0))
-    # The observed frame: the map rendered from a nearby true pose (silhouette-normalised depth).
     true_pose = poses[4]
     with torch.no_grad():
         r = gmap.render(torch.tensor(invert_pose(true_pose), dtype=torch.float32), intr)
     obs_rgb = r.color.clamp(0, 1)
     obs_depth = torch.where(r.silhouette > 0.5, r.depth / r.silhouette.clamp_min(1e-6), torch.zeros_like(r.depth))
+    return intr, gmap, true_pose, obs_rgb, obs_depth
+
+
+def test_tracking_recovers_perturbed_pose_on_rendered_scene():
+    """A 2 cm / 1.5 deg error on a frame rendered from the map itself comes back to < 5 mm / 0.5 deg."""
+    intr, gmap, true_pose, obs_rgb, obs_depth = _tracking_scene()
     guess = _perturb(true_pose, trans_m=0.02, rot_deg=1.5)
     assert np.linalg.norm(guess[:3, 3] - true_pose[:3, 3]) == pytest.approx(0.02, abs=1e-6)
     cfg = load_config("fast").replace(tracking={"iterations": 80, "lr_translation": 0.001}).tracking
@@ -224,18 +229,7 @@ def test_separable_ssim_matches_conv2d_reference_value_and_gradient(shape):
 
 def test_tracking_early_stop_on_plateau_uses_fewer_steps_and_stays_accurate():
     """Same recovery as above, but with a large step budget and plateau stopping: it stops early, still < 5 mm."""
-    intr = default_intrinsics(48, 36)
-    poses = trajectory(6, step_m=0.02)
-    rgb0, depth0 = render_frame(poses[0], intr)
-    t_rgb, t_depth = frame_tensors(rgb0, depth0, device="cpu")
-    gmap = GaussianMap(backend="torch")
-    gmap.add(*seed_gaussians(t_rgb, t_depth, torch.tensor(poses[0], dtype=torch.float32), intr, t_depth > 0,
-                             subsample_px=1, scale_factor=1.0, opacity_logit=3.0, max_depth_m=10.0))
-    true_pose = poses[4]
-    with torch.no_grad():
-        r = gmap.render(torch.tensor(invert_pose(true_pose), dtype=torch.float32), intr)
-    obs_rgb = r.color.clamp(0, 1)
-    obs_depth = torch.where(r.silhouette > 0.5, r.depth / r.silhouette.clamp_min(1e-6), torch.zeros_like(r.depth))
+    intr, gmap, true_pose, obs_rgb, obs_depth = _tracking_scene()
     guess = _perturb(true_pose, trans_m=0.02, rot_deg=1.5)
     cfg = load_config("fast").replace(tracking={"iterations": 400, "lr_translation": 0.001,
                                                 "early_stop_loss_rel": 0.01, "early_stop_window": 10}).tracking
