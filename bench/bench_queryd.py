@@ -331,7 +331,8 @@ def markdown(results: dict) -> str:
     mode = "--quick" if results["quick"] else "full"
     srcs = sorted({d["source"] for d in results["daemons"]} | set(results.get("eval_sources", [])))
     lines = [
-        "## queryd (`python -m bench.bench_queryd`)",
+        "## queryd (`python -m bench.bench_queryd"
+        + "".join(f" {a}" for a in sys.argv[1:]) + "`)",
         "",
         f"Machine: {mach['arch']}, `nproc` {mach['nproc']}, Python {mach['python']}, eclipse-zenoh {mach['zenoh']}; "
         f"**shared and noisy** (up to 8 engineers on these cores; 1-min load average {mach['load_start']:.1f} at the "

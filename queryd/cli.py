@@ -151,16 +151,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     from mapstore import MapstoreError
 
-    try:
-        from mapper import InputError
-    except ImportError:  # pragma: no cover
-        InputError = ()  # type: ignore[assignment]
+    from mapper import InputError
+
     try:
         return {"serve": run_serve, "ask": run_ask, "eval": run_eval}[args.command](args)
     except (NoDaemonError, RemoteError) as exc:
         print(f"queryd {args.command}: {exc}", file=sys.stderr)
         return 2 if isinstance(exc, RemoteError) and exc.kind == "bad_request" else 1
-    except (MapstoreError, InputError) as exc:  # type: ignore[misc]
+    except (MapstoreError, InputError) as exc:
         print(f"queryd {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except QuerydError as exc:
