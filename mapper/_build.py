@@ -253,6 +253,8 @@ def build_map(opts: BuildOptions) -> dict:
                 "tracking_s_per_frame": track_s / n_frames,
                 "mapping_s_per_frame": map_s / n_frames,
                 "raster_backend": backend,
+                "tracking": "log" if opts.poses == "log" else cfg.tracking.align,
+                "tracking_fallback_frames": slam.tracking_fallbacks,
                 "device": opts.device,
                 "poses": opts.poses,
                 "preset": opts.preset,

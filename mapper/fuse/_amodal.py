@@ -14,6 +14,11 @@ outwards in small steps while the slab it sweeps is
 and stop at the first slab that fails either test (the floor under a table, the wall behind a TV) or at
 `max_grow_m`. Objects seen from all sides do not grow: the space around them is observed free.
 
+Downwards, the floor is also known directly: `floor_height` finds it in the keyframes' raw depth (the densest
+horizontal level near the bottom), and no box reaches below it. The Gaussians are no guide here: a floor seen at a
+slant is fitted 3-5 cm too deep by isotropic splats, and nobody sees the floor under a bed. Objects with a
+footprint thinner than `min_footprint_m` (a mirror, a picture) hang on walls and never grow down.
+
 Frames: metres, world. Keyframe depth is optical-axis depth (camera frame z), 0 = invalid.
 """
 from __future__ import annotations
@@ -28,7 +33,7 @@ import numpy as np
 class AmodalConfig:
     step_m: float = 0.02            # slab thickness per growth step
     max_grow_down_m: float = 1.5    # towards the floor: down to whatever supports the object
-    max_grow_side_m: float = 0.25   # sideways: behind an object against a wall, never across the room
+    max_grow_side_m: float = 0.10   # sideways: behind an object against a wall, never across the room
     room_percentile: float = 0.5    # the room is the [p, 100 - p] percentile box of all Gaussians; never grow out
     samples_per_axis: int = 7       # slab samples: a samples x samples grid on the face
     face_shrink: float = 0.15       # shrink the face's extent by this share per side (neighbours touch corners)
@@ -37,6 +42,9 @@ class AmodalConfig:
     max_surface_share: float = 0.25  # ... or holds other surfaces
     surface_voxel_m: float = 0.04
     directions: tuple[str, ...] = ("-z", "+x", "-x", "+y", "-y")   # never up: nothing rests upside down
+    min_footprint_m: float = 0.08   # thinner than this in x or y: hangs on a wall, does not grow down
+    floor_bin_m: float = 0.01       # histogram bin of the floor search
+    floor_min_share: float = 0.05   # the floor level must hold this share of the observed points
 
 
 @dataclass(frozen=True)
@@ -70,10 +78,45 @@ def _observed_free(points: np.ndarray, views: Sequence[View], tol_m: float) -> n
     return free
 
 
+def floor_height(views: Sequence[View], config: AmodalConfig = AmodalConfig(), *, max_points: int = 200_000
+                 ) -> float | None:
+    """World z (m) of the floor: the densest `floor_bin_m` level among the lowest fifth of the keyframes' observed
+    points, if it holds `floor_min_share` of them; None when no floor was seen."""
+    cfg = config
+    zs = []
+    for v in views:
+        d = np.asarray(v.depth_m, np.float64)
+        rows, cols = np.nonzero(d > 0)
+        if len(rows) == 0:
+            continue
+        z = d[rows, cols]
+        cam = np.stack([(cols - v.cx) / v.fx * z, (rows - v.cy) / v.fy * z, z], 1)
+        world_from_camera = np.linalg.inv(v.camera_from_world)
+        zs.append(cam @ world_from_camera[2, :3] + world_from_camera[2, 3])
+    if not zs:
+        return None
+    z = np.concatenate(zs)
+    if len(z) > max_points:
+        z = z[np.random.default_rng(0).choice(len(z), max_points, replace=False)]
+    low = z[z <= np.percentile(z, 20)]
+    if len(low) == 0:
+        return None
+    edges = np.arange(low.min(), low.max() + 2 * cfg.floor_bin_m, cfg.floor_bin_m)
+    counts, edges = np.histogram(low, bins=edges)
+    i = int(np.argmax(counts))
+    if counts[i] < cfg.floor_min_share * len(z):
+        return None
+    level = low[(low >= edges[i]) & (low <= edges[i + 1])]
+    return float(np.median(level))
+
+
 def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: Sequence[int],
                    splat_means: np.ndarray, splat_ids: np.ndarray, views: Sequence[View],
-                   config: AmodalConfig = AmodalConfig()) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Grown boxes, one per input box. splat_means (N, 3) world; splat_ids (N,) object id per Gaussian (0 = room)."""
+                   config: AmodalConfig = AmodalConfig(), *, floor_z: float | None = None
+                   ) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Grown boxes, one per input box. splat_means (N, 3) world; splat_ids (N,) object id per Gaussian (0 = room).
+
+    floor_z: the floor's world z (`floor_height`); boxes never reach below it. None: no floor known."""
     cfg = config
     room_lo = np.percentile(splat_means, cfg.room_percentile, axis=0)
     room_hi = np.percentile(splat_means, 100 - cfg.room_percentile, axis=0)
@@ -89,7 +132,12 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
     for j, ((lo, hi), oid) in enumerate(zip(boxes, object_ids)):
         lo = np.asarray(lo, np.float64).copy()
         hi = np.asarray(hi, np.float64).copy()
+        if floor_z is not None and hi[2] > floor_z:
+            lo[2] = max(lo[2], floor_z)
+        thin = min(hi[0] - lo[0], hi[1] - lo[1]) < cfg.min_footprint_m
         for direction in cfg.directions:
+            if direction == "-z" and thin:
+                continue
             axis = "xyz".index(direction[1])
             sign = 1 if direction[0] == "+" else -1
             grown = 0.0
@@ -97,6 +145,13 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
             while grown + cfg.step_m <= limit + 1e-9:
                 face = hi[axis] if sign > 0 else lo[axis]
                 if (sign > 0 and face + cfg.step_m > room_hi[axis]) or (sign < 0 and face - cfg.step_m < room_lo[axis]):
+                    break
+                if direction == "-z" and floor_z is not None and face - cfg.step_m < floor_z:
+                    # the next slab reaches the floor: rest on it if the gap is unobserved, else stop here
+                    if face > floor_z and np.mean(_observed_free(
+                            _slab_samples(lo, hi, axis, (face + floor_z) / 2, cfg), views,
+                            cfg.free_tolerance_m)) <= cfg.max_free_share:
+                        lo[2] = floor_z
                     break
                 mid = face + sign * cfg.step_m * 0.5
                 pts = _slab_samples(lo, hi, axis, mid, cfg)

@@ -12,7 +12,11 @@ Prompt matching rule (prompts=[text, ...]); each prompt is matched on its own an
    - else the match is b's family: every present label l with s(l) >= match_threshold and cos(l, b) >=
      family_threshold (default 0.80). "swivel chair" -> {"chair", "office chair"} (cos 0.87 to each other) but not
      "armchair" or "sofa"; "couch" -> {"sofa"}; a prompt near two unrelated labels keeps only the best one's family.
-4. Without an embedder only rule 2 applies.
+4. Head-noun back-off: when a prompt of several words matches nothing by rules 2-3, its head noun is matched
+   instead (`head_noun`: the last word before any "of"/"with"/"for"/"on"/"in"/"at"/"near"; English noun
+   phrases put the head last). "throw pillow" -> "pillow" -> {"cushion"}; the full prompt always goes first, so
+   "sports bag" still finds "sports bag" alone and not every bag.
+5. Without an embedder only rules 2 and 4 (exact) apply.
 
 The defaults are tuned for all-MiniLM-L6-v2, where unrelated object names score 0.3 - 0.5 and paraphrases of the
 same object 0.55 - 1.0; another embedder may need other thresholds (config keys `match_threshold`,
@@ -20,6 +24,7 @@ same object 0.55 - 1.0; another embedder may need other thresholds (config keys 
 """
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -33,7 +38,8 @@ from ._types import (Detection, SegmentInputError, box_from_mask, check_prompts,
 class LabelMatch:
     """The outcome of matching one prompt against present labels.
 
-    labels: the matched present labels (original spelling), best first; rule: "exact", "semantic" or "none";
+    labels: the matched present labels (original spelling), best first; rule: "exact", "semantic" or "none", the
+    first two followed by " (head noun 'X')" when the head-noun back-off matched;
     best_score: cos(prompt, best label) (1.0 for exact, nan when no embedder was consulted); scores: label -> cos.
     """
 
@@ -62,6 +68,17 @@ class LabelMatcher:
         return np.stack([self._cache[t] for t in texts])
 
     def match(self, prompt: str, labels: Sequence[str]) -> LabelMatch:
+        full = self._match(prompt, labels)
+        head = head_noun(prompt)
+        if full.labels or head == normalize_label(prompt):
+            return full
+        backoff = self._match(head, labels)
+        if not backoff.labels:
+            return full
+        return LabelMatch(prompt, backoff.labels, f"{backoff.rule} (head noun '{head}')", backoff.best_score,
+                          backoff.scores)
+
+    def _match(self, prompt: str, labels: Sequence[str]) -> LabelMatch:
         by_norm: dict[str, list[str]] = {}
         for label in dict.fromkeys(labels):
             by_norm.setdefault(normalize_label(label), []).append(label)
@@ -84,6 +101,17 @@ class LabelMatcher:
         members.sort(key=lambda i: -s[i])
         return LabelMatch(prompt, tuple(l for i in members for l in by_norm[norms[i]]), "semantic", float(s[b]),
                           scores)
+
+
+_POST_MODIFIER = re.compile(r"\s(?:of|with|for|on|in|at|near|from|by|under|next to|behind)\s")
+
+
+def head_noun(text: str) -> str:
+    """The head noun of an English noun phrase: "throw pillow" -> "pillow", "cup of coffee" -> "cup",
+    "chair with wheels" -> "chair"; one word stays as it is. Normalised (`normalize_label`)."""
+    t = normalize_label(text)
+    t = _POST_MODIFIER.split(f" {t} ")[0].strip() or t
+    return t.split()[-1] if t.split() else t
 
 
 class AnnotationsSegmenter:

@@ -34,6 +34,14 @@ class InitConfig:
 
 @dataclass(frozen=True)
 class TrackingConfig:
+    align: str = "rgbd"              # "rgbd": dense RGB-D alignment (mapper/slam/_align.py) to the previous frame,
+                                     # then to the oldest keyframe seeing keyframe_overlap of the view; the splat
+                                     # gradient descent below runs only where it fails (or with refine_after_align).
+                                     # "none": SplaTAM's splat-loss gradient descent alone.
+    align_color_weight: float = 0.01  # photometric residual weight relative to point-to-plane (m^2)
+    keyframe_overlap: float = 0.7    # 0 off: re-align to the oldest keyframe that sees this fraction of the frame
+    max_keyframe_correction_m: float = 0.05  # a keyframe re-alignment moving the pose further is refused
+    refine_after_align: bool = False  # also run the splat gradient descent from the aligned pose
     iterations: int = 40             # Adam steps per frame
     lr_rotation: float = 0.0004      # on the unnormalised quaternion (w, x, y, z) of camera_from_world
     lr_translation: float = 0.002    # metres per step (roughly)
@@ -59,6 +67,8 @@ class MappingConfig:
     lr_log_scales: float = 0.001
     color_weight: float = 0.5        # loss = depth L1 (m) + color_weight * ((1 - ssim_weight) L1 + ssim_weight (1 - SSIM))
     ssim_weight: float = 0.2
+    depth_normalized: bool = False   # depth term on sum w z / sum w plus silhouette_weight * (1 - sum w); else on
+    silhouette_weight: float = 0.1   # ... SplaTAM's plain sum w z (metres per unit of missing silhouette)
     first_frame_iterations: int = 60  # mapping steps on the first frame (the map starts there)
 
 
@@ -115,6 +125,9 @@ OTHER_STAGE_SECTIONS = ("segment", "fuse")
 _SIGNED_KEYS = {"opacity_logit"}   # the only settings that may be negative
 
 
+_CHOICES = {"align": ("rgbd", "none")}
+
+
 def _coerce(where: str, value, default):
     if isinstance(default, bool):
         if not isinstance(value, bool):
@@ -125,6 +138,13 @@ def _coerce(where: str, value, default):
             raise ConfigError(where, f"expected an integer, got {value!r}")
         if value < 0:
             raise ConfigError(where, f"must be >= 0, got {value}")
+        return value
+    if isinstance(default, str):
+        choices = _CHOICES.get(where.rsplit(" ", 1)[-1])
+        if not isinstance(value, str):
+            raise ConfigError(where, f"expected a string, got {value!r}")
+        if choices is not None and value not in choices:
+            raise ConfigError(where, f"expected one of {', '.join(choices)}, got {value!r}")
         return value
     if isinstance(default, float):
         if isinstance(value, bool) or not isinstance(value, (int, float)):

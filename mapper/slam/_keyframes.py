@@ -99,16 +99,28 @@ class KeyframeStore:
                      samples: int, exclude: set[int] = frozenset(), seed: int = 0) -> list[int]:
         """Slots of the k keyframes that see most of the current view (SplaTAM's overlap selection).
 
-        Back-projects `samples` valid pixels of the current depth (H, W) with its pose into the world, projects them
-        into every keyframe camera and scores the fraction landing inside that image in front of it. Highest first;
-        keyframes with no overlap are never chosen. Deterministic (seeded pixel sample).
+        Highest `overlap_scores` first; keyframes with no overlap are never chosen.
         """
         if k <= 0 or len(self) == 0:
             return []
-        d = depth_m.detach().cpu().numpy()
+        score = self.overlap_scores(depth_m, world_from_camera, intrinsics, samples=samples, seed=seed)
+        order = np.argsort(-score, kind="stable")
+        return [int(s) for s in order if score[s] > 0 and int(s) not in exclude][:k]
+
+    def overlap_scores(self, depth_m: torch.Tensor | np.ndarray, world_from_camera: np.ndarray, intrinsics, *,
+                       samples: int, seed: int = 0) -> np.ndarray:
+        """(K,) float64: the fraction of the current view each keyframe sees.
+
+        Back-projects `samples` valid pixels of the current depth (H, W) with its pose into the world, projects them
+        into every keyframe camera and scores the fraction landing inside that image in front of it (occlusion is
+        ignored). Deterministic (seeded pixel sample).
+        """
+        if len(self) == 0:
+            return np.zeros(0)
+        d = depth_m.detach().cpu().numpy() if isinstance(depth_m, torch.Tensor) else np.asarray(depth_m)
         v, u = np.nonzero(d > 0)
         if len(v) == 0:
-            return []
+            return np.zeros(len(self))
         rng = np.random.default_rng(seed)
         pick = rng.choice(len(v), size=min(samples, len(v)), replace=False)
         v, u = v[pick], u[pick]
@@ -124,6 +136,4 @@ class KeyframeStore:
             uc = intrinsics.fx * pc[..., 0] / zc + intrinsics.cx
             vc = intrinsics.fy * pc[..., 1] / zc + intrinsics.cy
         inside = (zc > 0) & (uc >= -0.5) & (uc < intrinsics.width - 0.5) & (vc >= -0.5) & (vc < intrinsics.height - 0.5)
-        score = inside.mean(1)
-        order = np.argsort(-score, kind="stable")
-        return [int(s) for s in order if score[s] > 0 and int(s) not in exclude][:k]
+        return inside.mean(1)

@@ -32,7 +32,19 @@ def mapping_loss(gmap: GaussianMap, params: dict, view: View, intrinsics, cfg: M
         valid = view.depth_m > 0
     n_valid = int(valid.sum())
     # mean over valid pixels as a masked sum: no boolean gather (and its scatter in backward) per step
-    depth_l1 = ((r.depth - view.depth_m).abs() * valid).sum() / n_valid if n_valid else r.depth.sum() * 0
+    if not n_valid:
+        depth_l1 = r.depth.sum() * 0
+    elif cfg.depth_normalized:
+        # Compare the silhouette-normalised depth sum w z / sum w, and pull the silhouette to 1 separately. The
+        # plain sum w z is short wherever sum w < 1, and the optimiser makes up for it by pushing Gaussians
+        # behind the surface: floor Gaussians sat 3-5 cm under the floor, and every object box below it.
+        sil = r.silhouette
+        covered = valid & (sil.detach() > 0.5)
+        depth = r.depth / sil.clamp_min(1e-3)
+        depth_l1 = (((depth - view.depth_m).abs() * covered).sum()
+                    + cfg.silhouette_weight * ((1 - sil) * valid).sum()) / n_valid
+    else:
+        depth_l1 = ((r.depth - view.depth_m).abs() * valid).sum() / n_valid
     l1 = (r.color - view.rgb).abs().mean()
     color = (1 - cfg.ssim_weight) * l1 + cfg.ssim_weight * (1 - ssim(r.color, view.rgb))
     return depth_l1 + cfg.color_weight * color

@@ -7,14 +7,18 @@
     slam.poses  # list of (4, 4) world_from_camera, one per processed frame
     slam.gaussians.to_splats()
 
-Per frame (after the first): constant-velocity guess -> tracking (or the log pose with use_log_poses) ->
+Per frame (after the first): constant-velocity guess -> tracking (dense RGB-D alignment to the previous frame and to
+the oldest keyframe that sees most of the view, with SplaTAM's splat-loss gradient descent where that fails; or the
+log pose with use_log_poses) ->
 densification at that pose -> every `mapping.every_n_frames` a mapping round over the current frame, the last
 keyframe and the best-overlap keyframes -> pruning. Every `keyframes.every_n_frames`-th frame becomes a keyframe;
 `on_keyframe(KeyframeData)` is called once per keyframe (the build streams it to the map writer).
 """
 from __future__ import annotations
 
+import dataclasses
 import time
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Callable
 
@@ -24,6 +28,7 @@ import torch
 from mapstore import invert_pose
 
 from .._errors import InputError
+from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, orthonormalized
 from ._config import SlamConfig
 from ._gaussians import GaussianMap
 from ._keyframes import KeyframeData, KeyframeStore
@@ -41,7 +46,9 @@ class FrameStats:
     index: int
     stamp_ns: int
     world_from_camera: np.ndarray     # (4, 4) float64
-    tracking_loss: float              # nan when not tracked (first frame, --poses log)
+    tracking_loss: float              # splat loss of the tracked pose; nan when gradient descent did not run
+    align_rms_m: float                # RMS point-to-plane residual of the RGB-D alignment; nan when not aligned
+    tracking_fallback: bool           # the RGB-D alignment failed and the splat gradient descent tracked the frame
     mapping_loss: float               # nan when no mapping round ran
     gaussians: int
     added: int
@@ -66,6 +73,9 @@ class SplatSlam:
         self.stamps_ns: list[int] = []
         self.frame_indices: list[int] = []
         self.scene_radius_m = 0.0
+        self.tracking_fallbacks = 0       # frames the RGB-D alignment could not track
+        self._previous: tuple[np.ndarray, RgbdPyramid] | None = None   # last frame's pose and pyramid
+        self._keyframe_pyramids: OrderedDict[int, RgbdPyramid] = OrderedDict()
         torch.manual_seed(config.seed)
 
     def _t(self, pose: np.ndarray) -> torch.Tensor:
@@ -90,8 +100,13 @@ class SplatSlam:
                              f"{w}x{h} intrinsics")
         n = len(self.poses)
         t_rgb, t_depth = frame_tensors(rgb, depth_m, device=self.device)
-        track_loss = map_loss = float("nan")
+        track_loss = map_loss = align_rms = float("nan")
+        fallback = False
         t0 = time.perf_counter()
+        pyramid = None
+        if cfg.tracking.align == "rgbd" and not self.use_log_poses:
+            pyramid = RgbdPyramid.build(np.where(np.isfinite(depth_m), depth_m, 0.0), gray_from_rgb(rgb),
+                                        self.intrinsics, AlignConfig().levels)
         pruned = 0
         if n == 0:
             pose = np.asarray(world_from_camera, np.float64).copy() if world_from_camera is not None else np.eye(4)
@@ -103,8 +118,15 @@ class SplatSlam:
             pose = np.asarray(world_from_camera, np.float64).copy()
         else:
             guess = constant_velocity_guess(self.poses) if cfg.tracking.constant_velocity else self.poses[-1].copy()
-            tr = track_frame(self.gaussians, t_rgb, t_depth, guess, self.intrinsics, cfg.tracking)
-            pose, track_loss = tr.world_from_camera, tr.loss
+            aligned = False
+            if pyramid is not None:
+                pose, aligned, align_rms = self._align(pyramid, depth_m, guess)
+                fallback = not aligned
+                self.tracking_fallbacks += int(fallback)
+            if not aligned or cfg.tracking.refine_after_align:
+                tr = track_frame(self.gaussians, t_rgb, t_depth, pose if aligned else guess, self.intrinsics,
+                                 cfg.tracking)
+                pose, track_loss = tr.world_from_camera, tr.loss
         t1 = time.perf_counter()
         if self.use_log_poses and world_from_camera is None:
             raise MissingPoseError(index)
@@ -147,14 +169,62 @@ class SplatSlam:
             kf = self.keyframes.add(frame_index=index, stamp_ns=stamp_ns, world_from_camera=pose, rgb=rgb,
                                     depth_m=depth_m, instances=instances, labels=labels)
             slot = kf.slot
+            if pyramid is not None:
+                self._keep_keyframe_pyramid(slot, pyramid)
             if self.on_keyframe is not None:
                 self.on_keyframe(kf)
+        if pyramid is not None:
+            self._previous = (pose, pyramid)
         self.poses.append(pose)
         self.stamps_ns.append(int(stamp_ns))
         self.frame_indices.append(int(index))
         return FrameStats(index=index, stamp_ns=int(stamp_ns), world_from_camera=pose, tracking_loss=track_loss,
-                          mapping_loss=map_loss, gaussians=len(self.gaussians), added=added, pruned=pruned,
+                          align_rms_m=align_rms, tracking_fallback=fallback, mapping_loss=map_loss, gaussians=len(self.gaussians), added=added, pruned=pruned,
                           keyframe_slot=slot, tracking_s=t1 - t0, mapping_s=t2 - t1)
+
+    _KEYFRAME_PYRAMIDS = 6   # pyramids kept in RAM (about 2 MB each at 160x120); older ones are rebuilt
+
+    def _keep_keyframe_pyramid(self, slot: int, pyramid: RgbdPyramid) -> None:
+        self._keyframe_pyramids[slot] = pyramid
+        self._keyframe_pyramids.move_to_end(slot)
+        while len(self._keyframe_pyramids) > self._KEYFRAME_PYRAMIDS:
+            self._keyframe_pyramids.popitem(last=False)
+
+    def _keyframe_pyramid(self, slot: int) -> RgbdPyramid:
+        if slot not in self._keyframe_pyramids:
+            kf = self.keyframes.get(slot)
+            self._keep_keyframe_pyramid(slot, RgbdPyramid.build(kf.depth_m, gray_from_rgb(kf.rgb), self.intrinsics,
+                                                                AlignConfig().levels))
+        self._keyframe_pyramids.move_to_end(slot)
+        return self._keyframe_pyramids[slot]
+
+    def _align(self, pyramid: RgbdPyramid, depth_m: np.ndarray, guess: np.ndarray) -> tuple[np.ndarray, bool, float]:
+        """world_from_camera by RGB-D alignment: to the previous frame from the guess, then to the oldest keyframe
+        that sees `keyframe_overlap` of the view (so drift only grows while the camera explores new space).
+        Returns (pose, ok, RMS point-to-plane residual in metres)."""
+        tc = self.config.tracking
+        acfg = AlignConfig(color_weight=tc.align_color_weight)
+        prev_pose, prev_pyramid = self._previous
+        res = align(pyramid, prev_pyramid, invert_pose(orthonormalized(prev_pose)) @ guess, cfg=acfg)
+        if not res.ok:
+            return guess, False, res.rms_depth_m
+        pose = orthonormalized(orthonormalized(prev_pose) @ res.ref_from_source)
+        rms = res.rms_depth_m
+        if tc.keyframe_overlap > 0 and len(self.keyframes):
+            score = self.keyframes.overlap_scores(depth_m, pose, self.intrinsics,
+                                                  samples=self.config.mapping.overlap_samples, seed=self.config.seed)
+            seen = np.nonzero(score >= tc.keyframe_overlap)[0]
+            if len(seen):
+                slot = int(seen.min())
+                kf_pose = orthonormalized(self.keyframes.poses[slot])
+                # The frame-to-frame pose is already within a millimetre or so: no need for the coarsest level.
+                kres = align(pyramid, self._keyframe_pyramid(slot), invert_pose(kf_pose) @ pose,
+                             cfg=dataclasses.replace(acfg, levels=acfg.levels[1:], iterations=acfg.iterations[1:]))
+                if kres.ok:
+                    kpose = orthonormalized(kf_pose @ kres.ref_from_source)
+                    if np.linalg.norm(kpose[:3, 3] - pose[:3, 3]) <= tc.max_keyframe_correction_m:
+                        pose, rms = kpose, kres.rms_depth_m
+        return pose, True, rms
 
     def render_keyframe(self, kf: KeyframeData):
         """Render the current map from a keyframe's pose (no grad); returns RenderResult."""

@@ -119,6 +119,32 @@ def test_matching_rule_thresholds_exactly():
     assert emb.calls == calls
 
 
+
+def test_head_noun_backoff_only_when_the_whole_prompt_matches_nothing():
+    from mapper.segment._annotations import head_noun
+
+    assert head_noun("Throw pillow") == "pillow"
+    assert head_noun("cup of coffee") == "cup"
+    assert head_noun("the chair next to the desk") == "chair"
+    assert head_noun("sofa") == "sofa"
+    emb = TableEmbedder({"throw pillow": _vec(120), "pillow": _vec(0), "cushion": _vec(30), "sports bag": _vec(200),
+                         "bag": _vec(10), "backpack": _vec(-60), "fire truck": _vec(90), "truck": _vec(100)})
+    m = LabelMatcher(emb, match_threshold=0.55)
+    r = m.match("throw pillow", ["cushion", "backpack"])
+    assert r.labels == ("cushion",) and "head noun 'pillow'" in r.rule
+    # The whole prompt matched: no back-off, even though its head noun would find more.
+    r = m.match("sports bag", ["sports bag", "backpack"])
+    assert r.labels == ("sports bag",) and r.rule == "exact"
+    # The head noun matches nothing either: no match, and the full prompt's scores are reported.
+    r = m.match("fire truck", ["cushion", "backpack"])
+    assert r.labels == () and r.rule == "none"
+
+
+def test_head_noun_backoff_with_minilm(minilm):
+    m = LabelMatcher(minilm, match_threshold=0.45)
+    assert m.match("throw pillow", ["cushion", "sofa", "armchair", "vase"]).labels == ("cushion",)
+    assert m.match("fire truck", ["tv", "bookshelf", "plant", "sofa"]).labels == ()
+
 def test_without_embedder_only_exact_labels_match():
     rgb, inst, labels = _scene({1: "office chair", 2: "sofa"})
     seg = AnnotationsSegmenter()

@@ -1,0 +1,75 @@
+"""Amodal box completion (mapper/fuse/_amodal.py): the floor from raw depth, resting on it, thin wall objects."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mapper.fuse._amodal import View, complete_boxes, floor_height
+from mapstore import invert_pose
+
+W, H, F = 64, 48, 50.0
+
+
+def _view(world_from_camera: np.ndarray, depth: np.ndarray) -> View:
+    return View(depth.astype(np.float32), F, F, (W - 1) / 2, (H - 1) / 2, invert_pose(world_from_camera))
+
+
+def _looking_down(x: float, y: float, height_m: float, floor_z: float) -> View:
+    pose = np.eye(4)
+    pose[:3, :3] = np.array([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]])   # optical z = world -z
+    pose[:3, 3] = (x, y, height_m)
+    return _view(pose, np.full((H, W), height_m - floor_z))
+
+
+def _looking_at_wall(distance_m: float) -> View:
+    """A camera at 1.2 m looking along +y at a wall: its points spread over heights, no floor among them."""
+    pose = np.eye(4)
+    pose[:3, :3] = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]])    # x right, y down = world -z, z = world +y
+    pose[:3, 3] = (0.0, 0.0, 1.2)
+    return _view(pose, np.full((H, W), distance_m))
+
+
+def test_floor_height_is_the_densest_low_level_of_the_raw_depth():
+    views = [_looking_down(0.0, 0.0, 2.0, 0.37), _looking_down(1.0, 0.5, 1.6, 0.37), _looking_at_wall(1.5)]
+    assert floor_height(views) == pytest.approx(0.37, abs=0.005)
+
+
+def test_no_floor_seen_gives_none():
+    assert floor_height([_looking_at_wall(1.5)]) is None
+    assert floor_height([]) is None
+
+
+def _room_splats(floor_gaussians_z: float):
+    """Room Gaussians: a floor patch away from the object (nobody saw the floor under it), fitted too deep as a
+    SLAM map does, plus a wall; object 1's own Gaussians are the box's top."""
+    rng = np.random.default_rng(0)
+    floor = np.column_stack([rng.uniform(2.0, 3.0, 400), rng.uniform(2.0, 3.0, 400), np.full(400, floor_gaussians_z)])
+    wall = np.column_stack([rng.uniform(0, 3, 400), np.full(400, 3.5), rng.uniform(0, 2.5, 400)])
+    top = np.column_stack([rng.uniform(1.0, 1.5, 200), rng.uniform(1.0, 1.4, 200), np.full(200, 0.6)])
+    means = np.concatenate([floor, wall, top])
+    ids = np.concatenate([np.zeros(800, np.int64), np.ones(200, np.int64)])
+    return means, ids
+
+
+def test_a_table_top_grows_down_to_the_floor_and_not_to_the_biased_floor_gaussians():
+    means, ids = _room_splats(-0.04)
+    box = (np.array([1.0, 1.0, 0.55]), np.array([1.5, 1.4, 0.62]))
+    [(lo, hi)] = complete_boxes([box], [1], means, ids, [], floor_z=0.0)
+    assert lo[2] == pytest.approx(0.0)
+    # without a known floor, growth runs on to the room's bottom: the biased Gaussians (the old behaviour)
+    [(lo_old, _)] = complete_boxes([box], [1], means, ids, [])
+    assert lo_old[2] < -0.02
+
+
+def test_a_box_reaching_below_the_floor_is_cut_at_it():
+    means, ids = _room_splats(-0.04)
+    box = (np.array([2.0, 2.0, -0.05]), np.array([2.4, 2.4, 0.5]))
+    [(lo, hi)] = complete_boxes([box], [1], means, ids, [], floor_z=0.0)
+    assert lo[2] == pytest.approx(0.0) and hi[2] == pytest.approx(0.5)
+
+
+def test_a_thin_object_on_a_wall_does_not_grow_down():
+    means, ids = _room_splats(0.0)
+    mirror = (np.array([1.0, 3.47, 0.8]), np.array([1.6, 3.5, 1.9]))     # 3 cm deep, hanging on the y = 3.5 wall
+    [(lo, hi)] = complete_boxes([mirror], [1], means, ids, [], floor_z=0.0)
+    assert lo[2] == pytest.approx(0.8)

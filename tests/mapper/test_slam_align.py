@@ -1,0 +1,182 @@
+"""Dense RGB-D alignment (mapper/slam/_align.py): Jacobians, accuracy, a flat wall, failure, and the SLAM loop."""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from mapper.slam import load_config
+from mapper.slam._align import (AlignConfig, RgbdPyramid, align, gray_from_rgb, orthonormalized, residuals,
+                                rotation_from_vector)
+from mapper.slam._metrics import ate_rmse_cm
+from mapper.slam._slam import SplatSlam
+from mapper.slam._synthetic import default_intrinsics, look_at, render_frame, trajectory
+from mapstore import invert_pose
+
+INTR = default_intrinsics(160, 120)
+
+
+def _pyramid(pose, intr=INTR):
+    rgb, depth = render_frame(pose, intr)
+    return RgbdPyramid.build(depth, gray_from_rgb(rgb), intr)
+
+
+def _errors(est: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
+    """(translation mm, rotation degrees) of est relative to truth."""
+    e = invert_pose(truth) @ est
+    angle = np.degrees(np.arccos(np.clip((np.trace(e[:3, :3]) - 1) / 2, -1, 1)))
+    return float(np.linalg.norm(e[:3, 3]) * 1000), float(angle)
+
+
+def _step(xi: np.ndarray) -> np.ndarray:
+    out = np.eye(4)
+    out[:3, :3] = rotation_from_vector(xi[:3])
+    out[:3, 3] = xi[3:]
+    return out
+
+
+def test_jacobians_match_finite_differences_of_the_residuals():
+    """The analytic d r / d xi (left perturbation) agrees with central differences, term by term."""
+    a, b = trajectory(2, step_m=0.02)
+    ref, src = _pyramid(a), _pyramid(b)
+    cfg = AlignConfig(color_weight=1.0, max_pair_distance_m=1.0)
+    pose = invert_pose(a) @ b
+    lev_s, lev_r = src.levels[1], ref.levels[1]
+    # The photometric Jacobian uses the image gradient (central differences) while the residual interpolates
+    # bilinearly; they agree exactly on an intensity ramp, which isolates the chain rule through the projection.
+    h, w = lev_r.gray.shape
+    vv, uu = np.mgrid[0:h, 0:w].astype(np.float64)
+    ramp = np.stack([0.003 * uu - 0.002 * vv + 0.2, np.full((h, w), 0.003), np.full((h, w), -0.002)], -1)
+    lev_r = dataclasses.replace(lev_r, gray=ramp[..., 0], grad_u=ramp[..., 1], grad_v=ramp[..., 2],
+                                gray_grads=ramp.reshape(-1, 3))
+    r_geo, j_geo, _, r_col, j_col, _ = residuals(lev_s, lev_r, pose, cfg)
+    assert len(r_geo) > 1000 and len(r_col) > 1000
+    eps = 1e-6
+    for k in range(6):
+        d = np.zeros(6)
+        d[k] = eps
+        # Same correspondences on both sides: tiny steps keep every nearest-pixel association (checked below).
+        rp = residuals(lev_s, lev_r, _step(d) @ pose, cfg)
+        rm = residuals(lev_s, lev_r, _step(-d) @ pose, cfg)
+        if len(rp[0]) == len(rm[0]) == len(r_geo):
+            num = (rp[0] - rm[0]) / (2 * eps)
+            # a few pixels switch their association under the step: compare the bulk
+            close = np.abs(num - j_geo[:, k]) <= 1e-3 + 1e-3 * np.abs(j_geo[:, k])
+            assert close.mean() > 0.98, f"geometric column {k}"
+        if len(rp[3]) == len(rm[3]) == len(r_col):
+            num = (rp[3] - rm[3]) / (2 * eps)
+            close = np.abs(num - j_col[:, k]) <= 1e-5 + 1e-3 * np.abs(j_col[:, k])
+            assert close.mean() > 0.98, f"photometric column {k}"
+
+
+@pytest.mark.parametrize("step_m", [0.01, 0.04])
+def test_alignment_recovers_a_known_motion_to_a_fraction_of_a_millimetre(step_m):
+    """Two exact ray-cast frames a few cm apart: from the identity guess the motion comes back to < 0.5 mm."""
+    a, b = trajectory(2, step_m=step_m)
+    res = align(_pyramid(b), _pyramid(a), np.eye(4))
+    mm, deg = _errors(res.ref_from_source, invert_pose(a) @ b)
+    assert res.ok and res.inlier_fraction > 0.8
+    assert mm < 0.5 and deg < 0.05, (mm, deg)
+
+
+def test_a_flat_textured_wall_is_pinned_by_the_photometric_term():
+    """Facing one wall, point-to-plane leaves sliding along it free; the texture term recovers the slide."""
+    eye = np.array([0.0, 0.0, 1.2])
+    a = look_at(eye, eye + np.array([0.0, -1.0, 0.0]))   # the y = -1.5 wall fills the view
+    b = a.copy()
+    b[:3, 3] += np.array([0.02, 0.0, 0.01])              # slide 2 cm along the wall, 1 cm up
+    src, ref = _pyramid(b), _pyramid(a)
+    truth = invert_pose(a) @ b
+    geo_only = align(src, ref, np.eye(4), cfg=AlignConfig(color_weight=0.0))
+    both = align(src, ref, np.eye(4))
+    assert _errors(both.ref_from_source, truth)[0] < 1.0
+    # Without colour the slide is not observable: either refused as ill-posed or left (mostly) unrecovered.
+    assert (not geo_only.ok) or _errors(geo_only.ref_from_source, truth)[0] > 5.0
+
+
+def test_a_fit_far_from_the_guess_is_refused():
+    """A 30 cm / 20 degree move from the guess is not a tracking correction but a wrong basin (or a relocalisation):
+    it is reported not ok, so tracking falls back instead of trusting it."""
+    a = look_at([0.0, 0.0, 1.2], [0.0, -1.0, 1.2])
+    b = look_at([0.3, 0.0, 1.2], [0.7, -1.0, 1.2])
+    res = align(_pyramid(b), _pyramid(a), np.eye(4))
+    assert not res.ok
+    near = align(_pyramid(b), _pyramid(a), invert_pose(a) @ b @ _step(np.array([0.01, 0, 0, 0.02, 0, 0])))
+    assert near.ok and _errors(near.ref_from_source, invert_pose(a) @ b)[0] < 1.0
+
+
+def test_empty_depth_is_not_ok_and_does_not_raise():
+    a = trajectory(1)[0]
+    rgb, depth = render_frame(a, INTR)
+    empty = RgbdPyramid.build(np.zeros_like(depth), gray_from_rgb(rgb), INTR)
+    assert not align(empty, _pyramid(a), np.eye(4)).ok
+    assert not align(_pyramid(a), empty, np.eye(4)).ok
+
+
+def test_orthonormalized_repairs_a_drifted_rotation():
+    pose = np.eye(4)
+    pose[:3, :3] = rotation_from_vector(np.array([0.1, -0.2, 0.3])) * 1.001
+    pose[:3, :3] += 1e-4
+    fixed = orthonormalized(pose)
+    np.testing.assert_allclose(fixed[:3, :3] @ fixed[:3, :3].T, np.eye(3), atol=1e-12)
+    assert np.linalg.det(fixed[:3, :3]) == pytest.approx(1.0)
+
+
+def _run_slam(cfg, n=40, step_m=0.02):
+    poses = trajectory(n, step_m=step_m)
+    slam = SplatSlam(INTR, cfg)
+    stats = []
+    for i, pose in enumerate(poses):
+        rgb, depth = render_frame(pose, INTR)
+        stats.append(slam.process(index=i, stamp_ns=i * 33_000_000, rgb=rgb, depth_m=depth,
+                                  world_from_camera=pose if i == 0 else None))
+    return slam, np.stack(poses), stats
+
+
+def test_slam_with_rgbd_alignment_tracks_a_short_log_to_a_millimetre():
+    cfg = load_config("fast").replace(mapping={"iterations": 3, "first_frame_iterations": 10})
+    slam, truth, stats = _run_slam(cfg)
+    assert ate_rmse_cm(np.stack(slam.poses), truth) < 0.1
+    assert slam.tracking_fallbacks == 0
+    assert all(np.isfinite(s.align_rms_m) for s in stats[1:])
+    assert all(not np.isfinite(s.tracking_loss) for s in stats[1:])   # the splat descent never had to run
+
+
+def test_alignment_failure_falls_back_to_splat_tracking():
+    """A frame whose alignment is refused (here: a tiny inlier requirement can never be met) is tracked by the
+    splat-loss gradient descent, and counted."""
+    import mapper.slam._slam as slam_module
+
+    cfg = load_config("fast").replace(mapping={"iterations": 3, "first_frame_iterations": 10},
+                                      tracking={"iterations": 5})
+    real = slam_module.align
+
+    def refuse(*args, **kw):
+        res = real(*args, **kw)
+        return dataclasses.replace(res, ok=False)
+
+    slam_module.align = refuse
+    try:
+        slam, truth, stats = _run_slam(cfg, n=4)
+    finally:
+        slam_module.align = real
+    assert slam.tracking_fallbacks == 3
+    assert all(s.tracking_fallback and np.isfinite(s.tracking_loss) for s in stats[1:])
+
+
+def test_align_none_is_splatam_tracking_alone():
+    cfg = load_config("fast").replace(mapping={"iterations": 3, "first_frame_iterations": 10},
+                                      tracking={"align": "none", "iterations": 5})
+    slam, truth, stats = _run_slam(cfg, n=4)
+    assert all(np.isfinite(s.tracking_loss) and not np.isfinite(s.align_rms_m) for s in stats[1:])
+    assert slam.tracking_fallbacks == 0
+
+
+def test_config_rejects_an_unknown_align_method(tmp_path):
+    from mapper import InputError
+
+    p = tmp_path / "c.toml"
+    p.write_text('[tracking]\nalign = "orb"\n')
+    with pytest.raises(InputError, match="align.*rgbd, none"):
+        load_config("fast", p)
