@@ -67,8 +67,6 @@ class MappingConfig:
     lr_log_scales: float = 0.001
     color_weight: float = 0.5        # loss = depth L1 (m) + color_weight * ((1 - ssim_weight) L1 + ssim_weight (1 - SSIM))
     ssim_weight: float = 0.2
-    depth_normalized: bool = False   # depth term on sum w z / sum w plus silhouette_weight * (1 - sum w); else on
-    silhouette_weight: float = 0.1   # ... SplaTAM's plain sum w z (metres per unit of missing silhouette)
     first_frame_iterations: int = 60  # mapping steps on the first frame (the map starts there)
 
 

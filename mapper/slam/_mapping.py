@@ -31,20 +31,11 @@ def mapping_loss(gmap: GaussianMap, params: dict, view: View, intrinsics, cfg: M
     if valid is None:
         valid = view.depth_m > 0
     n_valid = int(valid.sum())
-    # mean over valid pixels as a masked sum: no boolean gather (and its scatter in backward) per step
-    if not n_valid:
-        depth_l1 = r.depth.sum() * 0
-    elif cfg.depth_normalized:
-        # Compare the silhouette-normalised depth sum w z / sum w, and pull the silhouette to 1 separately. The
-        # plain sum w z is short wherever sum w < 1, and the optimiser makes up for it by pushing Gaussians
-        # behind the surface: floor Gaussians sat 3-5 cm under the floor, and every object box below it.
-        sil = r.silhouette
-        covered = valid & (sil.detach() > 0.5)
-        depth = r.depth / sil.clamp_min(1e-3)
-        depth_l1 = (((depth - view.depth_m).abs() * covered).sum()
-                    + cfg.silhouette_weight * ((1 - sil) * valid).sum()) / n_valid
-    else:
-        depth_l1 = ((r.depth - view.depth_m).abs() * valid).sum() / n_valid
+    # mean over valid pixels as a masked sum: no boolean gather (and its scatter in backward) per step.
+    # SplaTAM's plain sum w z. Tried: the silhouette-normalised depth plus a (1 - silhouette) term; floor Gaussians
+    # sat 1 cm higher (they sit 3-5 cm under a slanted floor either way) and depth L1 fell 1.47 -> 1.34 cm on the
+    # bedroom log, but PSNR fell 0.1 dB: not worth a second mode. Boxes take the floor from raw depth instead.
+    depth_l1 = ((r.depth - view.depth_m).abs() * valid).sum() / n_valid if n_valid else r.depth.sum() * 0
     l1 = (r.color - view.rgb).abs().mean()
     color = (1 - cfg.ssim_weight) * l1 + cfg.ssim_weight * (1 - ssim(r.color, view.rgb))
     return depth_l1 + cfg.color_weight * color
