@@ -1,12 +1,14 @@
 """The whole mapper on the simulated scenes: simulate -> `mapper build` -> SLAM quality -> `queryd eval` (Table I).
 
     python -m bench.bench_build [--scenes office,living,bedroom] [--frames 300] [--preset fast] [--dir DIR]
-                                [--reuse [--refuse]]
+                                [--reuse [--refuse]] [--depth-noise]
 
 --reuse keeps logs and maps already in DIR (a 300-frame build takes ~10 min per scene on 2 cores); --refuse then
 re-runs only the semantic half of the build (segment, fuse, boxes, classes: bench/_refuse.py) on those maps, so
-fusion and query changes can be measured without re-running SLAM. Writes the `bench_build_<preset>` section of
-RESULTS.md.
+fusion and query changes can be measured without re-running SLAM. --depth-noise simulates Kinect-like depth noise and
+holes (`mapper simulate --depth-noise`). Writes the `bench_build_<preset>` (`bench_build_<preset>_noisy`) section of
+RESULTS.md. The builds run one after another; to build in parallel, run `mapper build SCENE.mcap --out SCENE.map
+--preset P --json` per scene in DIR first, then this with --reuse.
 """
 from __future__ import annotations
 
@@ -29,17 +31,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenes", default="office,living,bedroom")
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--preset", default="fast", choices=["fast", "accurate"])
-    ap.add_argument("--dir", type=Path, default=Path("/tmp/goslam-bench-build"))
+    ap.add_argument("--dir", type=Path, default=None, help="default /tmp/goslam-bench-build[-noisy]")
+    ap.add_argument("--depth-noise", action="store_true")
     ap.add_argument("--reuse", action="store_true")
     ap.add_argument("--refuse", action="store_true")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args(argv)
+    args.dir = args.dir or Path("/tmp/goslam-bench-build" + ("-noisy" if args.depth_noise else ""))
     args.dir.mkdir(parents=True, exist_ok=True)
     rows, evals = [], {}
     for scene in args.scenes.split(","):
         log, out = args.dir / f"{scene}.mcap", args.dir / f"{scene}.map"
         if not (args.reuse and log.exists()):
-            r = _run("mapper.cli", "simulate", "--scene", scene, "--frames", str(args.frames), "--out", str(log))
+            r = _run("mapper.cli", "simulate", "--scene", scene, "--frames", str(args.frames), "--out", str(log),
+                     *(["--depth-noise"] if args.depth_noise else []))
             if r.returncode:
                 print(r.stderr, file=sys.stderr)
                 return 1
@@ -74,10 +79,13 @@ def main(argv: list[str] | None = None) -> int:
                for k, v in evals[scene]["methods"].items()}, flush=True)
     from queryd._eval import format_table
 
-    lines = [f"## whole mapper, `{args.preset}` (`python -m bench.bench_build --preset {args.preset}"
+    noisy = " --depth-noise" if args.depth_noise else ""
+    lines = [f"## whole mapper, `{args.preset}`{', depth noise' if noisy else ''} (`python -m bench.bench_build "
+             f"--preset {args.preset}{noisy}{' --scenes ' + args.scenes if noisy else ''}"
              f"{' --reuse --refuse' if args.refuse else ''}`)", "",
              f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), Python {platform.python_version()}; "
-             f"simulated scenes, {args.frames} frames at 160x120, preset `{args.preset}`, SLAM poses (tracking on), "
+             f"simulated scenes{' with Kinect-like depth noise and holes' if noisy else ''}, {args.frames} frames at "
+             f"160x120, preset `{args.preset}`, SLAM poses (tracking on), "
              "annotations segmenter, default query sets (queryd/queries/*.json, half paraphrased).", "",
              "| scene | ATE cm | PSNR dB | depth L1 cm | s/frame (track + map) | Gaussians | keyframes | objects |",
              "|---|---:|---:|---:|---:|---:|---:|---:|"]
@@ -92,7 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_write:
         from bench._results import write_section
 
-        write_section(f"bench_build_{args.preset}", text)
+        write_section(f"bench_build_{args.preset}{'_noisy' if noisy else ''}", text)
     return 0
 
 

@@ -123,15 +123,39 @@ def _normals(depth: np.ndarray, vertices: np.ndarray) -> tuple[np.ndarray, np.nd
     return normals, ok
 
 
+def smooth_depth(depth_m: np.ndarray, *, radius_px: int = 2, sigma_px: float = 1.5, max_step_rel: float = 0.03
+                 ) -> np.ndarray:
+    """Edge-preserving smoothing of a depth image (H, W) metres, 0 invalid: a Gaussian-weighted mean over the
+    (2r+1)^2 window of the valid neighbours within max_step_rel of the centre's depth (a truncated bilateral
+    filter). Invalid pixels stay invalid."""
+    d = np.asarray(depth_m, dtype=np.float64)
+    h, w = d.shape
+    pad = np.pad(d, radius_px)
+    acc = np.zeros_like(d)
+    wsum = np.zeros_like(d)
+    for dv in range(-radius_px, radius_px + 1):
+        for du in range(-radius_px, radius_px + 1):
+            n = pad[radius_px + dv:radius_px + dv + h, radius_px + du:radius_px + du + w]
+            wt = np.exp(-(du * du + dv * dv) / (2 * sigma_px ** 2)) * ((n > 0) & (np.abs(n - d) < max_step_rel * d))
+            acc += wt * n
+            wsum += wt
+    return np.where(d > 0, acc / np.maximum(wsum, 1e-12), 0.0)
+
+
 @dataclass(frozen=True)
 class RgbdPyramid:
     levels: dict   # stride -> _Level
 
     @classmethod
-    def build(cls, depth_m: np.ndarray, gray: np.ndarray, intrinsics, strides: tuple[int, ...] = (4, 2, 1)
-              ) -> "RgbdPyramid":
-        """depth_m (H, W) metres (0 invalid), gray (H, W) in [0, 1], at the intrinsics' size."""
+    def build(cls, depth_m: np.ndarray, gray: np.ndarray, intrinsics, strides: tuple[int, ...] = (4, 2, 1),
+              *, smooth_radius_px: int = 0) -> "RgbdPyramid":
+        """depth_m (H, W) metres (0 invalid), gray (H, W) in [0, 1], at the intrinsics' size.
+
+        smooth_radius_px > 0: edge-preserving smoothing of the depth first (`smooth_depth`), as KinectFusion
+        bilateral-filters before taking normals."""
         depth_m = np.asarray(depth_m, dtype=np.float64)
+        if smooth_radius_px > 0:
+            depth_m = smooth_depth(depth_m, radius_px=smooth_radius_px)
         gray = np.asarray(gray, dtype=np.float64)
         out = {}
         for s in strides:

@@ -106,7 +106,8 @@ class SplatSlam:
         pyramid = None
         if cfg.tracking.align == "rgbd" and not self.use_log_poses:
             pyramid = RgbdPyramid.build(np.where(np.isfinite(depth_m), depth_m, 0.0), gray_from_rgb(rgb),
-                                        self.intrinsics, AlignConfig().levels)
+                                        self.intrinsics, AlignConfig().levels,
+                                        smooth_radius_px=cfg.tracking.align_smooth_px)
         pruned = 0
         if n == 0:
             pose = np.asarray(world_from_camera, np.float64).copy() if world_from_camera is not None else np.eye(4)
@@ -193,8 +194,9 @@ class SplatSlam:
     def _keyframe_pyramid(self, slot: int) -> RgbdPyramid:
         if slot not in self._keyframe_pyramids:
             kf = self.keyframes.get(slot)
-            self._keep_keyframe_pyramid(slot, RgbdPyramid.build(kf.depth_m, gray_from_rgb(kf.rgb), self.intrinsics,
-                                                                AlignConfig().levels))
+            self._keep_keyframe_pyramid(slot, RgbdPyramid.build(
+                kf.depth_m, gray_from_rgb(kf.rgb), self.intrinsics, AlignConfig().levels,
+                smooth_radius_px=self.config.tracking.align_smooth_px))
         self._keyframe_pyramids.move_to_end(slot)
         return self._keyframe_pyramids[slot]
 

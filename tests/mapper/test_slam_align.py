@@ -180,3 +180,38 @@ def test_config_rejects_an_unknown_align_method(tmp_path):
     p.write_text('[tracking]\nalign = "orb"\n')
     with pytest.raises(InputError, match="align.*rgbd, none"):
         load_config("fast", p)
+
+
+def test_smooth_depth_keeps_edges_and_holes_and_removes_noise():
+    from mapper.slam._align import smooth_depth
+
+    rng = np.random.default_rng(0)
+    d = np.full((40, 40), 2.0)
+    d[:, 20:] = 3.0                                   # a depth edge
+    d[5, 5] = 0.0                                     # a hole
+    noisy = np.where(d > 0, d + rng.normal(0, 0.005, d.shape), 0.0)
+    out = smooth_depth(noisy, radius_px=1)
+    assert out[5, 5] == 0.0
+    # the edge stays a step: no pixel is blended across it
+    assert np.all(np.abs(out[:, 19] - 2.0) < 0.02) and np.all(np.abs(out[:, 20] - 3.0) < 0.02)
+    inner = (slice(8, 32), slice(8, 16))
+    assert np.std(out[inner] - 2.0) < 0.6 * np.std(noisy[inner] - 2.0)
+
+
+def test_alignment_on_noisy_depth_with_smoothing():
+    """Kinect-like noise (the simulator's model): smoothing keeps the frame-to-frame error around a millimetre."""
+    from mapper.sim._render import kinect_noise
+
+    a, b = trajectory(2, step_m=0.02)
+    rgb_a, d_a = render_frame(a, INTR)
+    rgb_b, d_b = render_frame(b, INTR)
+    rng = np.random.default_rng(1)
+    cos = np.ones_like(d_a)
+    d_a, d_b = kinect_noise(d_a, cos, rng), kinect_noise(d_b, cos, rng)
+    errs = {}
+    for r in (0, 1):
+        res = align(RgbdPyramid.build(d_b, gray_from_rgb(rgb_b), INTR, smooth_radius_px=r),
+                    RgbdPyramid.build(d_a, gray_from_rgb(rgb_a), INTR, smooth_radius_px=r), np.eye(4))
+        assert res.ok
+        errs[r] = _errors(res.ref_from_source, invert_pose(a) @ b)[0]
+    assert errs[1] < 1.5 and errs[1] < errs[0], errs
