@@ -135,6 +135,9 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
         if floor_z is not None and hi[2] > floor_z:
             lo[2] = max(lo[2], floor_z)
         thin = min(hi[0] - lo[0], hi[1] - lo[1]) < cfg.min_footprint_m
+        centre = (lo + hi) / 2
+        holds = np.all((others_lo <= centre) & (centre <= others_hi), axis=1)
+        holds[j] = True    # (and never its own box)
         for direction in cfg.directions:
             if direction == "-z" and thin:
                 continue
@@ -160,8 +163,9 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                 if _surface_share(pts, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m,
                                   dilate=direction != "-z") > cfg.max_surface_share:
                     break
-                # The unseen underside of a laptop is the desk it stands on, not more laptop.
-                if _inside_share(pts, others_lo, others_hi, j) > cfg.max_surface_share:
+                # The unseen underside of a laptop is the desk it stands on, not more laptop. A box that holds this
+                # one (the bed around its pillows) is no neighbour: inside it is where the object lies.
+                if _inside_share(pts, others_lo[~holds], others_hi[~holds]) > cfg.max_surface_share:
                     break
                 if np.mean(_observed_free(pts, views, cfg.free_tolerance_m)) > cfg.max_free_share:
                     break
@@ -174,11 +178,10 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
     return out
 
 
-def _inside_share(pts, los, his, skip: int) -> float:
+def _inside_share(pts, los, his) -> float:
     inside = np.zeros(len(pts), bool)
-    for i in range(len(los)):
-        if i != skip:
-            inside |= np.all((pts >= los[i]) & (pts <= his[i]), axis=1)
+    for lo, hi in zip(los, his):
+        inside |= np.all((pts >= lo) & (pts <= hi), axis=1)
     return float(inside.mean())
 
 

@@ -73,3 +73,17 @@ def test_a_thin_object_on_a_wall_does_not_grow_down():
     mirror = (np.array([1.0, 3.47, 0.8]), np.array([1.6, 3.5, 1.9]))     # 3 cm deep, hanging on the y = 3.5 wall
     [(lo, hi)] = complete_boxes([mirror], [1], means, ids, [], floor_z=0.0)
     assert lo[2] == pytest.approx(0.8)
+
+
+def test_an_object_inside_another_box_still_grows_and_a_neighbour_box_still_stops_it():
+    """A pillow lies inside the bed's box: the bed is no obstacle to completing it. A laptop's unseen underside
+    is the desk's box below it: growth stops there."""
+    means, ids = _room_splats(0.0)
+    bed = (np.array([0.0, 0.0, 0.0]), np.array([2.0, 1.6, 0.9]))
+    pillow = (np.array([0.35, 0.5, 0.5]), np.array([0.6, 1.0, 0.65]))   # its far part (x < 0.35) unseen
+    [_, (lo, hi)] = complete_boxes([bed, pillow], [2, 1], means, ids, [], floor_z=0.0)
+    assert lo[0] < 0.3
+    desk = (np.array([2.5, 0.0, 0.0]), np.array([3.0, 0.6, 0.75]))
+    laptop = (np.array([2.6, 0.1, 0.8]), np.array([2.9, 0.4, 0.95]))
+    [_, (lo, hi)] = complete_boxes([desk, laptop], [2, 1], means, ids, [], floor_z=0.0)
+    assert lo[2] >= 0.74
