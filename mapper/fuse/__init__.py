@@ -16,7 +16,7 @@ Pipeline (see ObjectFuser):
    where it passes the depth test (|z - depth| < tolerance) it votes for the label under it; the majority object
    with >= min_vote_share of its visible keyframes wins; votes far from the object's fused surface are withdrawn.
    Undecided Gaussians near an object's fused surface points (KD-tree, surface_radius_m) take that id.
-   Boxes are percentile boxes of the Gaussians carrying the id (isolated strays dropped), axis-aligned in world.
+   Boxes are percentile boxes of the object's fused surface points (isolated strays dropped), axis-aligned in world.
    FusionResult.votes (SplatVotes) says, per Gaussian, how many keyframes saw it, its best object and votes, its
    background votes and where its id came from.
 

@@ -34,7 +34,7 @@ class AmodalConfig:
     step_m: float = 0.02            # slab thickness per growth step
     max_grow_down_m: float = 1.5    # towards the floor: down to whatever supports the object
     max_grow_side_m: float = 0.10   # sideways: behind an object against a wall, never across the room
-    room_percentile: float = 0.5    # the room is the [p, 100 - p] percentile box of all Gaussians; never grow out
+    room_percentile: float = 0.05   # the room is the [p, 100 - p] percentile box of the observed points; never grow out
     samples_per_axis: int = 7       # slab samples: a samples x samples grid on the face
     face_shrink: float = 0.15       # shrink the face's extent by this share per side (neighbours touch corners)
     free_tolerance_m: float = 0.04  # a point is observed free when it is this much in front of the measured depth
@@ -78,12 +78,9 @@ def _observed_free(points: np.ndarray, views: Sequence[View], tol_m: float) -> n
     return free
 
 
-def floor_height(views: Sequence[View], config: AmodalConfig = AmodalConfig(), *, max_points: int = 200_000
-                 ) -> float | None:
-    """World z (m) of the floor: the densest `floor_bin_m` level among the lowest fifth of the keyframes' observed
-    points, if it holds `floor_min_share` of them; None when no floor was seen."""
-    cfg = config
-    zs = []
+def observed_points(views: Sequence[View], *, max_points: int = 200_000) -> np.ndarray:
+    """(M, 3) world points of the views' valid depth (a seeded subsample of at most max_points)."""
+    out = []
     for v in views:
         d = np.asarray(v.depth_m, np.float64)
         rows, cols = np.nonzero(d > 0)
@@ -92,12 +89,23 @@ def floor_height(views: Sequence[View], config: AmodalConfig = AmodalConfig(), *
         z = d[rows, cols]
         cam = np.stack([(cols - v.cx) / v.fx * z, (rows - v.cy) / v.fy * z, z], 1)
         world_from_camera = np.linalg.inv(v.camera_from_world)
-        zs.append(cam @ world_from_camera[2, :3] + world_from_camera[2, 3])
-    if not zs:
+        out.append(cam @ world_from_camera[:3, :3].T + world_from_camera[:3, 3])
+    if not out:
+        return np.zeros((0, 3))
+    pts = np.concatenate(out)
+    if len(pts) > max_points:
+        pts = pts[np.random.default_rng(0).choice(len(pts), max_points, replace=False)]
+    return pts
+
+
+def floor_height(views: Sequence[View], config: AmodalConfig = AmodalConfig(), *, max_points: int = 200_000
+                 ) -> float | None:
+    """World z (m) of the floor: the densest `floor_bin_m` level among the lowest fifth of the keyframes' observed
+    points, if it holds `floor_min_share` of them; None when no floor was seen."""
+    cfg = config
+    z = observed_points(views, max_points=max_points)[:, 2]
+    if len(z) == 0:
         return None
-    z = np.concatenate(zs)
-    if len(z) > max_points:
-        z = z[np.random.default_rng(0).choice(len(z), max_points, replace=False)]
     low = z[z <= np.percentile(z, 20)]
     if len(low) == 0:
         return None
@@ -118,8 +126,12 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
 
     floor_z: the floor's world z (`floor_height`); boxes never reach below it. None: no floor known."""
     cfg = config
-    room_lo = np.percentile(splat_means, cfg.room_percentile, axis=0)
-    room_hi = np.percentile(splat_means, 100 - cfg.room_percentile, axis=0)
+    # The room: what the cameras measured, when there are views (Gaussians of a wall seen at a slant sit behind it,
+    # and a mirror on that wall would grow into it), else the Gaussians.
+    seen = observed_points(views)
+    room_pts = seen if len(seen) >= 1000 else np.asarray(splat_means, np.float64)
+    room_lo = np.percentile(room_pts, cfg.room_percentile, axis=0)
+    room_hi = np.percentile(room_pts, 100 - cfg.room_percentile, axis=0)
     vox = np.floor(np.asarray(splat_means, np.float64) / cfg.surface_voxel_m).astype(np.int64)
     ids = np.asarray(splat_ids)
     # One hash per occupied voxel and owner, so "another surface" excludes the object's own Gaussians.

@@ -520,10 +520,15 @@ class ObjectFuser:
         starts = np.searchsorted(ids[order], np.arange(m + 2))
         for oid, gr in enumerate(kept, start=1):
             members = order[starts[oid]:starts[oid + 1]]
-            # A SLAM map is sparse (a few dozen Gaussians on a small object) while the fused surface holds every
-            # masked pixel's cell: the box spans both, so it covers what the cameras saw, not what survived pruning.
+            # The box is the fused surface: every masked pixel's cell, back-projected from raw depth. The Gaussians
+            # are no better guide: isotropic splats settle 3-5 cm behind a surface seen at a slant (floor Gaussians
+            # sit under the floor), and adding them measured worse (office query IoU 0.75 -> 0.82 without them,
+            # living and bedroom unchanged). Only a surface too small to bound (a handful of cells) borrows them.
             surface = gr.centroids()
-            pts = np.concatenate([means[members], surface]) if len(members) >= cfg.min_box_splats else surface
+            if len(surface) >= cfg.min_box_surface_cells or len(members) < cfg.min_box_splats:
+                pts = surface
+            else:
+                pts = np.concatenate([means[members], surface])
             lo, hi = self._object_box(pts)
             objects.append(FusedObject(
                 id=oid, label=gr.label, bbox_min=lo.astype(np.float32), bbox_max=hi.astype(np.float32),

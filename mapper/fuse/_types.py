@@ -67,8 +67,9 @@ class FuseConfig:
       max_vote_distance_m: a voted id is withdrawn from a Gaussian farther than this from that object's fused
         surface points (0 disables); guards against stray votes far from the object.
     Boxes: points with fewer than box_min_neighbors others within box_support_radius_m are dropped, then
-      box_percentile trims each axis to [p, 100 - p] percent of the
-      Gaussians carrying the ID (when at least min_box_splats carry it, else of the fused surface points).
+      box_percentile trims each axis to [p, 100 - p] percent of the object's fused surface points (its masked
+      pixels back-projected from raw depth, one per surface cell); an object with fewer than
+      min_box_surface_cells cells also counts its Gaussians (when at least min_box_splats carry its ID).
     """
 
     edge_erosion_px: int = 2
@@ -119,6 +120,7 @@ class FuseConfig:
     box_support_radius_m: float = 0.1
     box_min_neighbors: int = 3
     min_box_splats: int = 10
+    min_box_surface_cells: int = 20
 
     def __post_init__(self) -> None:
         for f in fields(self):
