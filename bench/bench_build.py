@@ -33,6 +33,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--preset", default="fast", choices=["fast", "accurate"])
     ap.add_argument("--dir", type=Path, default=None, help="default /tmp/goslam-bench-build[-noisy]")
     ap.add_argument("--depth-noise", action="store_true")
+    ap.add_argument("--jobs", type=int, default=1, help="builds at a time (each with OMP_NUM_THREADS=1 when > 1)")
     ap.add_argument("--reuse", action="store_true")
     ap.add_argument("--refuse", action="store_true")
     ap.add_argument("--no-write", action="store_true")
@@ -40,21 +41,34 @@ def main(argv: list[str] | None = None) -> int:
     args.dir = args.dir or Path("/tmp/goslam-bench-build" + ("-noisy" if args.depth_noise else ""))
     args.dir.mkdir(parents=True, exist_ok=True)
     rows, evals = [], {}
-    for scene in args.scenes.split(","):
-        log, out = args.dir / f"{scene}.mcap", args.dir / f"{scene}.map"
+    scenes = args.scenes.split(",")
+    for scene in scenes:
+        log = args.dir / f"{scene}.mcap"
         if not (args.reuse and log.exists()):
             r = _run("mapper.cli", "simulate", "--scene", scene, "--frames", str(args.frames), "--out", str(log),
                      *(["--depth-noise"] if args.depth_noise else []))
             if r.returncode:
                 print(r.stderr, file=sys.stderr)
                 return 1
+    # Builds, `--jobs` at a time (each single-threaded then, so s/frame is one core's under that load).
+    todo = [s for s in scenes if not (args.reuse and (args.dir / f"{s}.map").exists())]
+    env = dict(os.environ, **({"OMP_NUM_THREADS": "1"} if args.jobs > 1 else {}))
+    build_s: dict[str, float] = {}
+    for i in range(0, len(todo), args.jobs):
+        batch = todo[i:i + args.jobs]
         t0 = time.perf_counter()
-        if not (args.reuse and out.exists()):
-            r = _run("mapper.cli", "build", str(log), "--out", str(out), "--preset", args.preset, "--json")
-            if r.returncode:
-                print(r.stderr, file=sys.stderr)
+        procs = {s: subprocess.Popen([sys.executable, "-m", "mapper.cli", "build", str(args.dir / f"{s}.mcap"), "--out",
+                                      str(args.dir / f"{s}.map"), "--preset", args.preset, "--json"], env=env,
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) for s in batch}
+        for s, p in procs.items():
+            _, err = p.communicate()
+            if p.returncode:
+                print(err, file=sys.stderr)
                 return 1
-        build_s = time.perf_counter() - t0
+            build_s[s] = time.perf_counter() - t0
+    for scene in scenes:
+        log, out = args.dir / f"{scene}.mcap", args.dir / f"{scene}.map"
+        t0 = time.perf_counter()
         if args.reuse and args.refuse:
             from bench._refuse import refuse
             import shutil
@@ -67,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
 
         m = open_map(out)
         met = m.metrics
-        rows.append((scene, met, len(m.objects), build_s))
+        rows.append((scene, met, len(m.objects), build_s.get(scene)))
         r = _run("queryd.cli", "eval", str(out), "--log", str(log), "--queries",
                  str(Path(__file__).resolve().parent.parent / "queryd" / "queries" / f"{scene}.json"), "--json")
         if r.returncode:
@@ -82,11 +96,15 @@ def main(argv: list[str] | None = None) -> int:
     noisy = " --depth-noise" if args.depth_noise else ""
     lines = [f"## whole mapper, `{args.preset}`{', depth noise' if noisy else ''} (`python -m bench.bench_build "
              f"--preset {args.preset}{noisy}{' --scenes ' + args.scenes if noisy else ''}"
+             f"{f' --jobs {args.jobs}' if args.jobs > 1 else ''}"
              f"{' --reuse --refuse' if args.refuse else ''}`)", "",
              f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), Python {platform.python_version()}; "
              f"simulated scenes{' with Kinect-like depth noise and holes' if noisy else ''}, {args.frames} frames at "
              f"160x120, preset `{args.preset}`, SLAM poses (tracking on), "
-             "annotations segmenter, default query sets (queryd/queries/*.json, half paraphrased).", "",
+             "annotations segmenter, default query sets (queryd/queries/*.json, half paraphrased). "
+             + (f"Maps built {args.jobs} at a time on the shared cores, single-threaded each: s/frame is one "
+                "core's under that load." if args.jobs > 1 else "Maps built one at a time.")
+             + (" Maps reused from an earlier run of this benchmark." if args.reuse else ""), "",
              "| scene | ATE cm | PSNR dB | depth L1 cm | s/frame (track + map) | Gaussians | keyframes | objects |",
              "|---|---:|---:|---:|---:|---:|---:|---:|"]
     for scene, met, n_obj, _ in rows:

@@ -86,8 +86,10 @@ def test_slam_build_tracks_within_ate_bound_and_anchors_first_pose(logs, tmp_pat
     fp = m.frame_poses()
     first = next(iter(ingest.LogReader(logs["tf"]).frames())).world_from_camera
     np.testing.assert_array_equal(fp.world_from_camera[0], first)   # /tf anchors the map
-    # Stated bound for this 7-frame, 2 cm/frame, 48x36 log: ATE < 1.2 cm (no tracking would give ~4 cm).
-    assert m.metrics["ate_rmse_cm"] < 1.2, m.metrics
+    # Stated bound for this 7-frame, 2 cm/frame, 48x36 log: ATE < 0.3 cm (measured 0.11 with the RGB-D alignment,
+    # which tracked every frame; no tracking would give ~4 cm).
+    assert m.metrics["ate_rmse_cm"] < 0.3, m.metrics
+    assert m.metrics["tracking"] == "rgbd" and m.metrics["tracking_fallback_frames"] == 0
     assert report["metrics"]["raster_backend"] in ("torch", "native")
     assert m.metrics["frames"] == 7 and m.metrics["keyframes"] == 3
 
