@@ -217,9 +217,15 @@ def build_map(opts: BuildOptions) -> dict:
                 gt_poses.append(frame.world_from_camera)
                 track_s += stats.tracking_s
                 map_s += stats.mapping_s
-                loss = stats.tracking_loss if math.isfinite(stats.tracking_loss) else stats.mapping_loss
-                bar.set_postfix(loss=f"{loss:.3g}", gaussians=stats.gaussians,
-                                s_per_frame=f"{time.perf_counter() - t0:.2f}")
+                if show:
+                    # align_mm: RMS point-to-plane residual of the RGB-D alignment; fallbacks: frames it refused;
+                    # loss: the splat loss of tracking (fallback frames) or of the mapping round, when one ran
+                    post = {"align_mm": f"{stats.align_rms_m * 1000:.2f}", "fallbacks": slam.tracking_fallbacks}
+                    for loss in (stats.tracking_loss, stats.mapping_loss):
+                        if math.isfinite(loss):
+                            post["loss"] = f"{loss:.3g}"
+                            break
+                    bar.set_postfix(**post, gaussians=stats.gaussians, s_per_frame=f"{time.perf_counter() - t0:.2f}")
             bar.close()
             n_frames = len(slam.poses)
             if n_frames == 0:
