@@ -38,6 +38,14 @@ class AlignConfig:
     step_tolerance: float = 1e-5                 # stop a level when |xi| falls below this (rad / m)
 
 
+def pyramid_strides(width: int, height: int, *, max_points: int = 19_200, levels: int = 3) -> tuple[int, ...]:
+    """Strides coarse to fine whose finest level holds at most about max_points pixels: (4, 2, 1) at 160x120,
+    (16, 8, 4) at 640x480. The Gauss-Newton cost is linear in points, and a 160x120 grid already aligns to a
+    fraction of a millimetre on the simulated scenes."""
+    base = max(1, int(np.ceil(np.sqrt(width * height / max_points) - 1e-9)))
+    return tuple(base * 2 ** k for k in reversed(range(levels)))
+
+
 @dataclass(frozen=True)
 class AlignResult:
     ref_from_source: np.ndarray   # (4, 4) float64

@@ -28,7 +28,7 @@ import torch
 from mapstore import invert_pose
 
 from .._errors import InputError
-from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, orthonormalized
+from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, orthonormalized, pyramid_strides
 from ._config import SlamConfig
 from ._gaussians import GaussianMap
 from ._keyframes import KeyframeData, KeyframeStore
@@ -76,6 +76,8 @@ class SplatSlam:
         self.tracking_fallbacks = 0       # frames the RGB-D alignment could not track
         self._previous: tuple[np.ndarray, RgbdPyramid] | None = None   # last frame's pose and pyramid
         self._keyframe_pyramids: OrderedDict[int, RgbdPyramid] = OrderedDict()
+        self._align_config = AlignConfig(levels=pyramid_strides(intrinsics.width, intrinsics.height),
+                                         color_weight=config.tracking.align_color_weight)
         torch.manual_seed(config.seed)
 
     def _t(self, pose: np.ndarray) -> torch.Tensor:
@@ -106,7 +108,7 @@ class SplatSlam:
         pyramid = None
         if cfg.tracking.align == "rgbd" and not self.use_log_poses:
             pyramid = RgbdPyramid.build(np.where(np.isfinite(depth_m), depth_m, 0.0), gray_from_rgb(rgb),
-                                        self.intrinsics, AlignConfig().levels,
+                                        self.intrinsics, self._align_config.levels,
                                         smooth_radius_px=cfg.tracking.align_smooth_px)
         pruned = 0
         if n == 0:
@@ -195,7 +197,7 @@ class SplatSlam:
         if slot not in self._keyframe_pyramids:
             kf = self.keyframes.get(slot)
             self._keep_keyframe_pyramid(slot, RgbdPyramid.build(
-                kf.depth_m, gray_from_rgb(kf.rgb), self.intrinsics, AlignConfig().levels,
+                kf.depth_m, gray_from_rgb(kf.rgb), self.intrinsics, self._align_config.levels,
                 smooth_radius_px=self.config.tracking.align_smooth_px))
         self._keyframe_pyramids.move_to_end(slot)
         return self._keyframe_pyramids[slot]
@@ -205,7 +207,7 @@ class SplatSlam:
         that sees `keyframe_overlap` of the view (so drift only grows while the camera explores new space).
         Returns (pose, ok, RMS point-to-plane residual in metres)."""
         tc = self.config.tracking
-        acfg = AlignConfig(color_weight=tc.align_color_weight)
+        acfg = self._align_config
         prev_pose, prev_pyramid = self._previous
         res = align(pyramid, prev_pyramid, invert_pose(orthonormalized(prev_pose)) @ guess, cfg=acfg)
         if not res.ok:

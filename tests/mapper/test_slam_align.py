@@ -215,3 +215,24 @@ def test_alignment_on_noisy_depth_with_smoothing():
         assert res.ok
         errs[r] = _errors(res.ref_from_source, invert_pose(a) @ b)[0]
     assert errs[1] < 1.5 and errs[1] < errs[0], errs
+
+
+def test_pyramid_strides_cap_the_finest_level_and_still_align_at_higher_resolution():
+    from mapper.slam._align import pyramid_strides
+
+    assert pyramid_strides(160, 120) == (4, 2, 1)
+    assert pyramid_strides(640, 480) == (16, 8, 4)
+    assert pyramid_strides(80, 60) == (4, 2, 1)
+    intr = default_intrinsics(320, 240)
+    strides = pyramid_strides(320, 240)
+    assert strides == (8, 4, 2)
+    a, b = trajectory(2, step_m=0.03)
+    res = align(_pyramid_at(b, intr, strides), _pyramid_at(a, intr, strides), np.eye(4),
+                cfg=AlignConfig(levels=strides))
+    mm, deg = _errors(res.ref_from_source, invert_pose(a) @ b)
+    assert res.ok and mm < 0.5 and deg < 0.05, (mm, deg)
+
+
+def _pyramid_at(pose, intr, strides):
+    rgb, depth = render_frame(pose, intr)
+    return RgbdPyramid.build(depth, gray_from_rgb(rgb), intr, strides)
