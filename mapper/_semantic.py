@@ -68,7 +68,7 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
                   warn: Callable[[str], None] = lambda m: None, progress: bool = False) -> SemanticResult:
     """keyframes: objects with .slot, .rgb, .depth_m, .instances, .labels, .world_from_camera (SLAM keyframes)."""
     from .fuse import FuseConfig, fuse_objects
-    from .fuse._amodal import View, complete_boxes, floor_height
+    from .fuse._amodal import View, complete_boxes, floor_height, observed_points
 
     keyframes = list(keyframes)
     instance_labels: dict[str, str] = {}
@@ -91,9 +91,10 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
     views = [View(kf.depth_m[::2, ::2], intrinsics.fx / 2, intrinsics.fy / 2, intrinsics.cx / 2,
                   intrinsics.cy / 2, invert_pose(np.asarray(kf.world_from_camera, np.float64)))
              for kf in keyframes]
+    seen = observed_points(views)
     boxes = complete_boxes([(np.asarray(o.bbox_min), np.asarray(o.bbox_max)) for o in fused],
                            [int(o.id) for o in fused], np.asarray(splat_means, np.float64), ids, views,
-                           floor_z=floor_height(views))
+                           floor_z=floor_height(seen), observed=seen)
     objects = [MapObject(id=int(o.id), label=o.label, bbox_min=np.asarray(lo, np.float64),
                          bbox_max=np.asarray(hi, np.float64), splat_count=int(np.count_nonzero(ids == o.id)))
                for o, (lo, hi) in zip(fused, boxes)]

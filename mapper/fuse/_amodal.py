@@ -100,12 +100,11 @@ def observed_points(views: Sequence[View], *, max_points: int = 200_000) -> np.n
     return pts
 
 
-def floor_height(views: Sequence[View], config: AmodalConfig = AmodalConfig(), *, max_points: int = 200_000
-                 ) -> float | None:
+def floor_height(observed: np.ndarray, config: AmodalConfig = AmodalConfig()) -> float | None:
     """World z (m) of the floor: the densest `floor_bin_m` level among the lowest fifth of the keyframes' observed
-    points, if it holds `floor_min_share` of them; None when no floor was seen."""
+    points (`observed_points`, (M, 3)), if it holds `floor_min_share` of them; None when no floor was seen."""
     cfg = config
-    z = observed_points(views, max_points=max_points)[:, 2]
+    z = np.asarray(observed, np.float64).reshape(-1, 3)[:, 2]
     if len(z) == 0:
         return None
     low = z[z <= np.percentile(z, 20)]
@@ -122,15 +121,16 @@ def floor_height(views: Sequence[View], config: AmodalConfig = AmodalConfig(), *
 
 def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: Sequence[int],
                    splat_means: np.ndarray, splat_ids: np.ndarray, views: Sequence[View],
-                   config: AmodalConfig = AmodalConfig(), *, floor_z: float | None = None
-                   ) -> list[tuple[np.ndarray, np.ndarray]]:
+                   config: AmodalConfig = AmodalConfig(), *, floor_z: float | None = None,
+                   observed: np.ndarray | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
     """Grown boxes, one per input box. splat_means (N, 3) world; splat_ids (N,) object id per Gaussian (0 = room).
 
-    floor_z: the floor's world z (`floor_height`); boxes never reach below it. None: no floor known."""
+    floor_z: the floor's world z (`floor_height`); boxes never reach below it. None: no floor known.
+    observed: `observed_points(views)` if the caller has them already."""
     cfg = config
     # The room: what the cameras measured, when there are views (Gaussians of a wall seen at a slant sit behind it,
     # and a mirror on that wall would grow into it), else the Gaussians.
-    seen = observed_points(views)
+    seen = observed_points(views) if observed is None else np.asarray(observed, np.float64).reshape(-1, 3)
     room_pts = seen if len(seen) >= 1000 else np.asarray(splat_means, np.float64)
     room_lo = np.percentile(room_pts, cfg.room_percentile, axis=0)
     room_hi = np.percentile(room_pts, 100 - cfg.room_percentile, axis=0)

@@ -130,13 +130,13 @@ def test_gaussians_on_object_surfaces_get_its_id_and_background_stays_zero(offic
 def test_boxes_land_on_the_objects(office):
     """Fused boxes span what the cameras saw; amodal completion (as `mapper build` runs it) adds the unseen
     underside of the ball down to the floor."""
-    from mapper.fuse._amodal import View, complete_boxes, floor_height
+    from mapper.fuse._amodal import View, complete_boxes, floor_height, observed_points
     from mapstore import invert_pose
 
     scene, views, means, _, result = office
     gt_boxes = scene.gt_boxes()
     amodal_views = [View(sensed, K.fx, K.fy, K.cx, K.cy, invert_pose(pose)) for _, pose, _, sensed, _ in views]
-    floor_z = floor_height(amodal_views)
+    floor_z = floor_height(observed_points(amodal_views))
     assert floor_z == pytest.approx(0.0, abs=0.01)
     grown = complete_boxes([(o.bbox_min, o.bbox_max) for o in result.objects], [o.id for o in result.objects],
                            means, result.splat_object_ids, amodal_views, floor_z=floor_z)

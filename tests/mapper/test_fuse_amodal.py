@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mapper.fuse._amodal import View, complete_boxes, floor_height
+from mapper.fuse._amodal import View, complete_boxes, floor_height, observed_points
 from mapstore import invert_pose
 
 W, H, F = 64, 48, 50.0
@@ -31,12 +31,12 @@ def _looking_at_wall(distance_m: float) -> View:
 
 def test_floor_height_is_the_densest_low_level_of_the_raw_depth():
     views = [_looking_down(0.0, 0.0, 2.0, 0.37), _looking_down(1.0, 0.5, 1.6, 0.37), _looking_at_wall(1.5)]
-    assert floor_height(views) == pytest.approx(0.37, abs=0.005)
+    assert floor_height(observed_points(views)) == pytest.approx(0.37, abs=0.005)
 
 
 def test_no_floor_seen_gives_none():
-    assert floor_height([_looking_at_wall(1.5)]) is None
-    assert floor_height([]) is None
+    assert floor_height(observed_points([_looking_at_wall(1.5)])) is None
+    assert floor_height(observed_points([])) is None
 
 
 def _room_splats(floor_gaussians_z: float):
