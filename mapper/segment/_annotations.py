@@ -13,7 +13,7 @@ Prompt matching rule (prompts=[text, ...]); each prompt is matched on its own an
      family_threshold (default 0.80). "swivel chair" -> {"chair", "office chair"} (cos 0.87 to each other) but not
      "armchair" or "sofa"; "couch" -> {"sofa"}; a prompt near two unrelated labels keeps only the best one's family.
 4. Head-noun back-off: when a prompt of several words matches nothing by rules 2-3, its head noun is matched
-   instead (`head_noun`: the last word before any "of"/"with"/"for"/"on"/"in"/"at"/"near"; English noun
+   instead (`head_noun`: the last word before a post-modifier such as "of", "with", "on", "next to"; English noun
    phrases put the head last). "throw pillow" -> "pillow" -> {"cushion"}; the full prompt always goes first, so
    "sports bag" still finds "sports bag" alone and not every bag.
 5. Without an embedder only rules 2 and 4 (exact) apply.
