@@ -37,9 +37,11 @@ class AmodalConfig:
     room_percentile: float = 0.05   # the room is the [p, 100 - p] percentile box of the observed points; never grow out
     samples_per_axis: int = 7       # slab samples: a samples x samples grid on the face
     face_shrink: float = 0.15       # shrink the face's extent by this share per side (neighbours touch corners)
-    free_tolerance_m: float = 0.02  # a point is observed free when it is this much in front of the measured depth
-                                    # (was 4 cm for drifting poses; 2 cm: the 3 cm mirror no longer grows 4 cm
-                                    # into the room, bedroom query IoU 0.67 -> 0.69; noisy office unchanged)
+    free_tolerance_m: float = 0.01  # a point is observed free when it is this much in front of the measured depth.
+                                    # It only decides slabs next to seen surfaces, and every seen face grew one
+                                    # step towards the camera while the slab's middle (step / 2 out) was within
+                                    # it. Was 4 cm for drifting poses; 2 cm / 1 cm: bedroom query IoU 0.67 ->
+                                    # 0.69 -> 0.71 (fast maps), office, living and the noisy office unchanged.
     max_free_share: float = 0.25    # stop when more of the slab than this was seen free ...
     max_surface_share: float = 0.25  # ... or holds other surfaces
     surface_voxel_m: float = 0.04
