@@ -27,6 +27,16 @@ def _rehash(map_dir: Path, rel: str) -> None:
     (map_dir / "manifest.json").write_text(json.dumps(man))
 
 
+def _edit_sqlite(map_dir: Path, *statements: str) -> None:
+    """Run SQL on the map's database behind the writer's back, then re-hash it (only deeper checks may notice)."""
+    conn = sqlite3.connect(map_dir / "map.sqlite")
+    for sql in statements:
+        conn.execute(sql)
+    conn.commit()
+    conn.close()
+    _rehash(map_dir, "map.sqlite")
+
+
 def _cli_verify(map_dir: Path, capsys) -> tuple[int, str]:
     capsys.readouterr()
     rc = cli.main(["verify", str(map_dir)])
@@ -96,12 +106,8 @@ def test_truncated_ply_refused_by_open(map_copy):
 
 def test_sqlite_integrity_failure(map_copy, capsys):
     # Forget an index in the schema without freeing its pages: a real inconsistency integrity_check reports.
-    conn = sqlite3.connect(map_copy / "map.sqlite")
-    conn.execute("PRAGMA writable_schema = ON")
-    conn.execute("DELETE FROM sqlite_master WHERE type = 'index' AND name = 'observations_object'")
-    conn.commit()
-    conn.close()
-    _rehash(map_copy, "map.sqlite")
+    _edit_sqlite(map_copy, "PRAGMA writable_schema = ON",
+                 "DELETE FROM sqlite_master WHERE type = 'index' AND name = 'observations_object'")
     rep = ms.verify(map_copy)
     assert [p.file for p in rep.problems] == ["map.sqlite"]
     assert "integrity" in rep.problems[0].detail
@@ -110,11 +116,7 @@ def test_sqlite_integrity_failure(map_copy, capsys):
 
 
 def test_sqlite_version_mismatch(map_copy, capsys):
-    conn = sqlite3.connect(map_copy / "map.sqlite")
-    conn.execute("UPDATE schema_version SET version = 1")
-    conn.commit()
-    conn.close()
-    _rehash(map_copy, "map.sqlite")
+    _edit_sqlite(map_copy, "UPDATE schema_version SET version = 1")
     rep = ms.verify(map_copy)
     assert any(p.file == "map.sqlite" and "schema version 1" in p.detail for p in rep.problems)
     with pytest.raises(ms.CorruptMapError, match="schema version 1 does not match"):
@@ -124,11 +126,7 @@ def test_sqlite_version_mismatch(map_copy, capsys):
 
 
 def test_table_count_mismatch(map_copy):
-    conn = sqlite3.connect(map_copy / "map.sqlite")
-    conn.execute("DELETE FROM objects WHERE id = 3")
-    conn.commit()
-    conn.close()
-    _rehash(map_copy, "map.sqlite")
+    _edit_sqlite(map_copy, "DELETE FROM objects WHERE id = 3")
     rep = ms.verify(map_copy)
     assert any(p.file == "map.sqlite" and "objects" in p.detail for p in rep.problems)
 

@@ -26,11 +26,15 @@ def door():
     return door_room(spacing_m=0.05)
 
 
-@pytest.fixture(scope="module")
-def door_planner(door):
-    p = build(door)
+def _with_roadmap(scene):
+    p = build(scene)
     p.build_roadmap()
     return p
+
+
+@pytest.fixture(scope="module")
+def door_planner(door):
+    return _with_roadmap(door)
 
 
 @pytest.fixture(scope="module")
@@ -40,9 +44,7 @@ def pillar():
 
 @pytest.fixture(scope="module")
 def pillar_planner(pillar):
-    p = build(pillar)
-    p.build_roadmap()
-    return p
+    return _with_roadmap(pillar)
 
 
 def assert_collision_free(planner, result):
