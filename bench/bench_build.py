@@ -68,7 +68,6 @@ def main(argv: list[str] | None = None) -> int:
             build_s[s] = time.perf_counter() - t0
     for scene in scenes:
         log, out = args.dir / f"{scene}.mcap", args.dir / f"{scene}.map"
-        t0 = time.perf_counter()
         if args.reuse and args.refuse:
             from bench._refuse import refuse
             import shutil

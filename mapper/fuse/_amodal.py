@@ -28,6 +28,8 @@ from typing import Sequence
 
 import numpy as np
 
+from ._geometry import backproject_pixels
+
 
 @dataclass(frozen=True)
 class AmodalConfig:
@@ -86,14 +88,9 @@ def observed_points(views: Sequence[View], *, max_points: int = 200_000) -> np.n
     """(M, 3) world points of the views' valid depth (a seeded subsample of at most max_points)."""
     out = []
     for v in views:
-        d = np.asarray(v.depth_m, np.float64)
-        rows, cols = np.nonzero(d > 0)
-        if len(rows) == 0:
-            continue
-        z = d[rows, cols]
-        cam = np.stack([(cols - v.cx) / v.fx * z, (rows - v.cy) / v.fy * z, z], 1)
-        world_from_camera = np.linalg.inv(v.camera_from_world)
-        out.append(cam @ world_from_camera[:3, :3].T + world_from_camera[:3, 3])
+        rows, cols = np.nonzero(np.asarray(v.depth_m) > 0)
+        if len(rows):   # a View carries fx, fy, cx, cy: it serves as the intrinsics
+            out.append(backproject_pixels(rows, cols, v.depth_m, v, np.linalg.inv(v.camera_from_world)))
     if not out:
         return np.zeros((0, 3))
     pts = np.concatenate(out)

@@ -23,6 +23,8 @@ import numpy as np
 
 from mapstore import invert_pose
 
+from ._pose import orthonormalized, rotation_angle_deg
+
 
 @dataclass(frozen=True)
 class AlignConfig:
@@ -70,17 +72,6 @@ def rotation_from_vector(omega: np.ndarray) -> np.ndarray:
     if th < 1e-12:
         return np.eye(3) + k
     return np.eye(3) + np.sin(th) / th * k + (1.0 - np.cos(th)) / th ** 2 * (k @ k)
-
-
-def orthonormalized(pose: np.ndarray) -> np.ndarray:
-    """The nearest rigid transform: products of float rotations drift off SO(3), and invert_pose transposes."""
-    out = np.array(pose, dtype=np.float64, copy=True)
-    u, _, vt = np.linalg.svd(out[:3, :3])
-    out[:3, :3] = u @ vt
-    if np.linalg.det(out[:3, :3]) < 0:
-        u[:, -1] *= -1
-        out[:3, :3] = u @ vt
-    return out
 
 
 @dataclass(frozen=True)
@@ -289,7 +280,7 @@ def align(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np
     rms = float(np.sqrt(np.mean(r_geo[inliers] ** 2))) if inliers.any() else float("nan")
     correction = invert_pose(orthonormalized(ref_from_source_guess)) @ pose
     moved_m = float(np.linalg.norm(correction[:3, 3]))
-    turned_deg = float(np.degrees(np.arccos(np.clip((np.trace(correction[:3, :3]) - 1) / 2, -1, 1))))
+    turned_deg = rotation_angle_deg(np.eye(3), correction[:3, :3])
     ok = (well_posed and frac >= cfg.min_inlier_fraction and bool(np.all(np.isfinite(pose)))
           and moved_m <= cfg.max_correction_m and turned_deg <= cfg.max_correction_deg)
     return AlignResult(ref_from_source=pose, ok=ok, inlier_fraction=frac, rms_depth_m=rms, iterations=steps)

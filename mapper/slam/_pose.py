@@ -1,4 +1,4 @@
-"""Differentiable pose parameterisations (torch) used by tracking and the tests.
+"""Pose helpers: differentiable parameterisations (torch) used by tracking and the tests, and numpy utilities.
 
 Poses are (4, 4) matrices `a_from_b`; quaternions are (w, x, y, z).
 """
@@ -41,3 +41,15 @@ def rotation_angle_deg(r_a: np.ndarray, r_b: np.ndarray) -> float:
     """Angle (degrees) of the relative rotation between two (3, 3) rotations."""
     c = (np.trace(r_a.T @ r_b) - 1.0) / 2.0
     return float(np.degrees(np.arccos(np.clip(c, -1.0, 1.0))))
+
+
+def orthonormalized(pose: np.ndarray) -> np.ndarray:
+    """The nearest rigid (4, 4) transform: products of float rotations drift off SO(3), and invert_pose transposes,
+    so a chain of them compounds the drift frame after frame."""
+    out = np.array(pose, dtype=np.float64, copy=True)
+    u, _, vt = np.linalg.svd(out[:3, :3])
+    out[:3, :3] = u @ vt
+    if np.linalg.det(out[:3, :3]) < 0:
+        u[:, -1] *= -1
+        out[:3, :3] = u @ vt
+    return out

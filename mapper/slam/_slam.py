@@ -28,11 +28,12 @@ import torch
 from mapstore import invert_pose
 
 from .._errors import InputError
-from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, orthonormalized, pyramid_strides
+from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, pyramid_strides
 from ._config import SlamConfig
 from ._gaussians import GaussianMap
 from ._keyframes import KeyframeData, KeyframeStore
 from ._mapping import View, densify, frame_tensors, optimise_map, prune
+from ._pose import orthonormalized
 from ._tracking import constant_velocity_guess, track_frame
 
 
@@ -209,10 +210,11 @@ class SplatSlam:
         tc = self.config.tracking
         acfg = self._align_config
         prev_pose, prev_pyramid = self._previous
-        res = align(pyramid, prev_pyramid, invert_pose(orthonormalized(prev_pose)) @ guess, cfg=acfg)
+        prev_pose = orthonormalized(prev_pose)
+        res = align(pyramid, prev_pyramid, invert_pose(prev_pose) @ guess, cfg=acfg)
         if not res.ok:
             return guess, False, res.rms_depth_m
-        pose = orthonormalized(orthonormalized(prev_pose) @ res.ref_from_source)
+        pose = orthonormalized(prev_pose @ res.ref_from_source)
         rms = res.rms_depth_m
         if tc.keyframe_overlap > 0 and len(self.keyframes):
             score = self.keyframes.overlap_scores(depth_m, pose, self.intrinsics,

@@ -18,7 +18,7 @@ from mapstore import invert_pose
 
 from ._config import TrackingConfig
 from ._gaussians import GaussianMap
-from ._pose import pose_from_quat_trans_t
+from ._pose import orthonormalized, pose_from_quat_trans_t
 
 
 @dataclass(frozen=True)
@@ -36,11 +36,7 @@ def constant_velocity_guess(poses: list[np.ndarray]) -> np.ndarray:
         return poses[-1].copy()
     prev, last = poses[-2], poses[-1]
     motion = invert_pose(prev) @ last        # prev_camera_from_last_camera
-    guess = last @ motion
-    # Re-orthonormalise the rotation (products of float64 rotations drift very slowly).
-    u, _, vt = np.linalg.svd(guess[:3, :3])
-    guess[:3, :3] = u @ vt
-    return guess
+    return orthonormalized(last @ motion)
 
 
 def tracking_loss(gmap: GaussianMap, params: dict, camera_from_world: torch.Tensor, rgb: torch.Tensor,

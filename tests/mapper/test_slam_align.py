@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from mapper.slam import load_config
-from mapper.slam._align import (AlignConfig, RgbdPyramid, align, gray_from_rgb, orthonormalized, residuals,
-                                rotation_from_vector)
+from mapper.slam._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, residuals, rotation_from_vector
 from mapper.slam._metrics import ate_rmse_cm
+from mapper.slam._pose import orthonormalized, rotation_angle_deg
 from mapper.slam._slam import SplatSlam
 from mapper.slam._synthetic import default_intrinsics, look_at, render_frame, trajectory
 from mapstore import invert_pose
@@ -25,8 +25,7 @@ def _pyramid(pose, intr=INTR):
 def _errors(est: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
     """(translation mm, rotation degrees) of est relative to truth."""
     e = invert_pose(truth) @ est
-    angle = np.degrees(np.arccos(np.clip((np.trace(e[:3, :3]) - 1) / 2, -1, 1)))
-    return float(np.linalg.norm(e[:3, 3]) * 1000), float(angle)
+    return float(np.linalg.norm(e[:3, 3]) * 1000), rotation_angle_deg(np.eye(3), e[:3, :3])
 
 
 def _step(xi: np.ndarray) -> np.ndarray:
@@ -53,6 +52,7 @@ def test_jacobians_match_finite_differences_of_the_residuals():
     r_geo, j_geo, _, r_col, j_col, _ = residuals(lev_s, lev_r, pose, cfg)
     assert len(r_geo) > 1000 and len(r_col) > 1000
     eps = 1e-6
+    compared = 0
     for k in range(6):
         d = np.zeros(6)
         d[k] = eps
@@ -64,10 +64,13 @@ def test_jacobians_match_finite_differences_of_the_residuals():
             # a few pixels switch their association under the step: compare the bulk
             close = np.abs(num - j_geo[:, k]) <= 1e-3 + 1e-3 * np.abs(j_geo[:, k])
             assert close.mean() > 0.98, f"geometric column {k}"
+            compared += 1
         if len(rp[3]) == len(rm[3]) == len(r_col):
             num = (rp[3] - rm[3]) / (2 * eps)
             close = np.abs(num - j_col[:, k]) <= 1e-5 + 1e-3 * np.abs(j_col[:, k])
             assert close.mean() > 0.98, f"photometric column {k}"
+            compared += 1
+    assert compared == 12, "a step changed the correspondence sets: no comparison for some columns"
 
 
 @pytest.mark.parametrize("step_m", [0.01, 0.04])
@@ -144,8 +147,8 @@ def test_slam_with_rgbd_alignment_tracks_a_short_log_to_a_millimetre():
 
 
 def test_alignment_failure_falls_back_to_splat_tracking():
-    """A frame whose alignment is refused (here: a tiny inlier requirement can never be met) is tracked by the
-    splat-loss gradient descent, and counted."""
+    """A frame whose alignment is refused (here: every result is marked not ok) is tracked by the splat-loss
+    gradient descent, and counted."""
     import mapper.slam._slam as slam_module
 
     cfg = load_config("fast").replace(mapping={"iterations": 3, "first_frame_iterations": 10},
