@@ -82,15 +82,12 @@ class _Level:
     cx: float
     cy: float
     depth: np.ndarray        # (h, w) metres
-    gray: np.ndarray         # (h, w)
-    grad_u: np.ndarray       # (h, w) d gray / d u
-    grad_v: np.ndarray       # (h, w) d gray / d v
     vertices: np.ndarray     # (h, w, 3) camera frame
     normals: np.ndarray      # (h, w, 3) unit, facing the camera
     normal_ok: np.ndarray    # (h, w) bool
     points: np.ndarray       # (M, 3) valid vertices (the source side)
     point_gray: np.ndarray   # (M,)
-    gray_grads: np.ndarray   # (h * w, 3) gray, grad_u, grad_v, for one interpolation of all three
+    gray_grads: np.ndarray   # (h * w, 3) per pixel: gray, d gray / d u, d gray / d v (interpolated together)
 
 
 def _vertices(depth: np.ndarray, fx: float, fy: float, cx: float, cy: float) -> np.ndarray:
@@ -167,7 +164,7 @@ class RgbdPyramid:
             normals, nok = _normals(d, verts)
             gv, gu = np.gradient(g)
             sel = d > 0
-            out[s] = _Level(s, fx, fy, cx, cy, d, g, gu, gv, verts, normals, nok, verts[sel], g[sel],
+            out[s] = _Level(s, fx, fy, cx, cy, d, verts, normals, nok, verts[sel], g[sel],
                             np.stack([g, gu, gv], -1).reshape(-1, 3))
         return cls(out)
 

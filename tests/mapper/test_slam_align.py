@@ -44,11 +44,10 @@ def test_jacobians_match_finite_differences_of_the_residuals():
     lev_s, lev_r = src.levels[1], ref.levels[1]
     # The photometric Jacobian uses the image gradient (central differences) while the residual interpolates
     # bilinearly; they agree exactly on an intensity ramp, which isolates the chain rule through the projection.
-    h, w = lev_r.gray.shape
+    h, w = lev_r.depth.shape
     vv, uu = np.mgrid[0:h, 0:w].astype(np.float64)
     ramp = np.stack([0.003 * uu - 0.002 * vv + 0.2, np.full((h, w), 0.003), np.full((h, w), -0.002)], -1)
-    lev_r = dataclasses.replace(lev_r, gray=ramp[..., 0], grad_u=ramp[..., 1], grad_v=ramp[..., 2],
-                                gray_grads=ramp.reshape(-1, 3))
+    lev_r = dataclasses.replace(lev_r, gray_grads=ramp.reshape(-1, 3))
     r_geo, j_geo, _, r_col, j_col, _ = residuals(lev_s, lev_r, pose, cfg)
     assert len(r_geo) > 1000 and len(r_col) > 1000
     eps = 1e-6
