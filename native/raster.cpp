@@ -70,6 +70,11 @@ struct ForwardState {
   std::vector<Splat> splats;          // visible Gaussians, depth order
   std::vector<int64_t> tile_offsets;  // (tiles + 1), into pairs
   std::vector<int32_t> pairs;         // splat ranks, per tile, front to back
+  // The backward writes one row of 2D gradients per pair; rows are laid out by Gaussian index (Gaussian i owns
+  // rows gauss_offsets[i] .. gauss_offsets[i + 1], one per tile it touches, none when culled) so that the chain
+  // rule reads them, and its inputs and outputs, sequentially.
+  std::vector<int64_t> gauss_offsets;  // (n + 1)
+  std::vector<int32_t> pair_rows;      // (pairs) row of each pair
   std::vector<float> t_final;         // (H W) transmittance after the last contribution
   std::vector<int32_t> last;          // (H W) position in the tile list of the last contribution, -1 = none
   int num_threads = 1;
@@ -89,8 +94,10 @@ struct ForwardState {
 typedef float v8f __attribute__((vector_size(32), __may_alias__, aligned(4)));
 typedef int32_t v8i __attribute__((vector_size(32), __may_alias__, aligned(4)));
 
-VINLINE v8f splat8(float x) { return v8f{x, x, x, x, x, x, x, x}; }
-VINLINE v8i splat8i(int32_t x) { return v8i{x, x, x, x, x, x, x, x}; }
+// Broadcast through a shuffle: GCC turns it into one vbroadcastss, where the 8-element initialiser became a chain
+// of vinsertps rebuilt on every use.
+VINLINE v8f splat8(float x) { return __builtin_shuffle(v8f{x}, v8i{}); }
+VINLINE v8i splat8i(int32_t x) { return __builtin_shuffle(v8i{x}, v8i{}); }
 VINLINE v8f select8(v8i m, v8f a, v8f b) { return m ? a : b; }
 typedef int64_t v4l __attribute__((vector_size(32), __may_alias__, aligned(4)));
 VINLINE float hsum8(v8f v) {  // shuffle tree: 3 adds instead of 8 lane extractions
@@ -114,13 +121,12 @@ VINLINE v8f exp8(v8f x) {
   const v8f n = t - magic;
   const v8i ni = (v8i)t - (v8i)magic;
   const v8f r = (x - n * splat8(0.693359375f)) - n * splat8(-2.12194440e-4f);
-  v8f y = splat8(1.9875691500e-4f);
-  y = y * r + splat8(1.3981999507e-3f);
-  y = y * r + splat8(8.3334519073e-3f);
-  y = y * r + splat8(4.1665795894e-2f);
-  y = y * r + splat8(1.6666665459e-1f);
-  y = y * r + splat8(5.0000001201e-1f);
-  y = y * (r * r) + r + splat8(1.0f);
+  // Estrin's scheme: the same polynomial as Horner's, in half the dependent steps (the loop is latency bound).
+  const v8f r2 = r * r, r4 = r2 * r2;
+  const v8f p01 = splat8(1.9875691500e-4f) * r + splat8(1.3981999507e-3f);
+  const v8f p23 = splat8(8.3334519073e-3f) * r + splat8(4.1665795894e-2f);
+  const v8f p45 = splat8(1.6666665459e-1f) * r + splat8(5.0000001201e-1f);
+  const v8f y = ((p45 + r2 * p23) + r4 * p01) * r2 + (r + splat8(1.0f));
   return y * (v8f)((ni + splat8i(127)) << 23);
 }
 
@@ -130,13 +136,20 @@ struct Alpha8 {
   v8f dx, q, gauss, alpha;
   v8i ok;
 };
-VINLINE Alpha8 eval_alpha8(const Splat& s, v8f u, float dy) {
+// A splat's fields broadcast once per (tile, splat), in locals: the tile buffers are written through may_alias
+// vector pointers, so fields read from the Splat itself would be reloaded (and re-broadcast) on every row.
+struct SplatV {
+  v8f mx, ca, cb2, op;
+  float my, cc;
+};
+VINLINE SplatV broadcast(const Splat& s) { return SplatV{splat8(s.mx), splat8(s.ca), splat8(2.0f * s.cb), splat8(s.opacity), s.my, s.cc}; }
+VINLINE Alpha8 eval_alpha8(const SplatV& s, v8f u, float dy) {
   Alpha8 a;
-  a.dx = u - splat8(s.mx);
+  a.dx = u - s.mx;
   const v8f vdy = splat8(dy);
-  a.q = splat8(s.ca) * a.dx * a.dx + splat8(2.0f * s.cb) * a.dx * vdy + splat8(s.cc * dy * dy);
+  a.q = s.ca * a.dx * a.dx + s.cb2 * a.dx * vdy + splat8(s.cc * dy * dy);
   a.gauss = exp8(splat8(-0.5f) * a.q);
-  const v8f raw = splat8(s.opacity) * a.gauss;
+  const v8f raw = s.op * a.gauss;
   a.alpha = raw < splat8(kMaxAlpha) ? raw : splat8(kMaxAlpha);
   a.ok = (a.q <= splat8(kMaxQ)) & (a.alpha >= splat8(kMinAlpha));
   return a;
@@ -283,17 +296,29 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
   for (const Splat& s : st->splats)
     for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
       for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) ++counts[y * tx + x];
+  st->gauss_offsets.assign(static_cast<size_t>(n) + 1, 0);
+  for (int64_t i = 0; i < n; ++i) {
+    const Splat& s = tmp[i];
+    const int64_t tiles = vis[i] ? (s.v1 / kTile - s.v0 / kTile + 1) * (s.u1 / kTile - s.u0 / kTile + 1) : 0;
+    st->gauss_offsets[i + 1] = st->gauss_offsets[i] + tiles;
+  }
   st->tile_offsets.assign(static_cast<size_t>(ntiles) + 1, 0);
   for (int t = 0; t < ntiles; ++t) st->tile_offsets[t + 1] = st->tile_offsets[t] + counts[t];
   const int64_t total = st->tile_offsets[ntiles];
   if (total > std::numeric_limits<int32_t>::max())
     throw std::length_error("too many Gaussian-tile pairs (" + std::to_string(total) + ") for one image");
   st->pairs.resize(static_cast<size_t>(total));
+  st->pair_rows.resize(static_cast<size_t>(total));
   std::vector<int64_t> cursor(st->tile_offsets.begin(), st->tile_offsets.end() - 1);
   for (size_t k = 0; k < nv; ++k) {
     const Splat& s = st->splats[k];
+    int64_t row = st->gauss_offsets[s.id];
     for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
-      for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) st->pairs[cursor[y * tx + x]++] = static_cast<int32_t>(k);
+      for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) {
+        const int64_t slot = cursor[y * tx + x]++;
+        st->pairs[slot] = static_cast<int32_t>(k);
+        st->pair_rows[slot] = static_cast<int32_t>(row++);
+      }
   }
   const auto t2 = std::chrono::steady_clock::now();
   st->ms_project = std::chrono::duration<double, std::milli>(t1 - t0).count();
@@ -325,7 +350,8 @@ void forward_tile(ForwardState& st, int t, float* out_color, float* out_depth, f
     int active = pw * ph;
     const int64_t begin = st.tile_offsets[t], end = st.tile_offsets[t + 1];
     for (int64_t k = begin; k < end && active > 0; ++k) {
-      const Splat& s = splats[pairs[k]];
+      const Splat s = splats[pairs[k]];
+      const SplatV sv = broadcast(s);
       const v8i vpos = splat8i(static_cast<int32_t>(k - begin));
       const int u0 = std::max(s.u0, px0), u1 = std::min(s.u1, px0 + pw - 1);
       const int v0 = std::max(s.v0, py0), v1 = std::min(s.v1, py0 + ph - 1);
@@ -338,7 +364,7 @@ void forward_tile(ForwardState& st, int t, float* out_color, float* out_depth, f
           v8i& dn = *reinterpret_cast<v8i*>(done + p);
           const v8i live = inspan & ~dn;
           if (!any8(live)) continue;
-          const Alpha8 a = eval_alpha8(s, u, static_cast<float>(v) - s.my);
+          const Alpha8 a = eval_alpha8(sv, u, static_cast<float>(v) - s.my);
           v8f& vt = *reinterpret_cast<v8f*>(T + p);
           const v8f tn = vt * (splat8(1.0f) - a.alpha);
           v8i draw = live & a.ok;
@@ -389,7 +415,7 @@ enum : int { kGMx, kGMy, kGA, kGB, kGC, kGOp, kGR, kGG, kGBl, kGZ, kG2D };
 
 __attribute__((target_clones("avx2", "default")))
 void backward_tile(const ForwardState& st, int t, const float* g_color, const float* g_depth, const float* g_sil,
-                   double* buf) {
+                   float* pair_grad) {
   const Camera& cam = st.cam;
   const int W = cam.width, H = cam.height, tx = cam.tiles_x();
   const Splat* splats = st.splats.data();
@@ -421,11 +447,15 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
           last[p] = st.last[o];
           max_last = std::max(max_last, last[p]);
         }
-      const int64_t begin = st.tile_offsets[t];
+      const int64_t begin = st.tile_offsets[t], end = st.tile_offsets[t + 1];
+      const int32_t* rows = st.pair_rows.data();
+      // Every row of the tile is written: behind every pixel's last contribution a splat has no gradient here.
+      for (int64_t k = begin + max_last + 1; k < end; ++k) std::fill_n(pair_grad + rows[k] * kG2D, kG2D, 0.0f);
       const v8f zero = splat8(0.0f), one = splat8(1.0f);
       for (int pos = max_last; pos >= 0; --pos) {
         const int32_t rank = pairs[begin + pos];
-        const Splat& s = splats[rank];
+        const Splat s = splats[rank];
+        const SplatV sv = broadcast(s);
         const v8i vpos = splat8i(pos);
         const int u0 = std::max(s.u0, px0), u1 = std::min(s.u1, px0 + pw - 1);
         const int v0 = std::max(s.v0, py0), v1 = std::min(s.v1, py0 + ph - 1);
@@ -444,7 +474,7 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
             const v8i cand = inspan & (vpos <= vl);
             if (!any8(cand)) continue;
             const float dy = static_cast<float>(v) - s.my;
-            const Alpha8 a = eval_alpha8(s, u, dy);
+            const Alpha8 a = eval_alpha8(sv, u, dy);
             const v8i m = cand & a.ok;
             any |= m;
             v8f& vt = *reinterpret_cast<v8f*>(T + p);
@@ -464,7 +494,7 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
             g_bl += w * pgb;
             g_z += w * pgd;
             // A clamped alpha carries no gradient (torch.clamp).
-            const v8f da = select8(m & (splat8(s.opacity) * a.gauss < splat8(kMaxAlpha)), d_alpha, zero);
+            const v8f da = select8(m & (sv.op * a.gauss < splat8(kMaxAlpha)), d_alpha, zero);
             g_op += da * a.gauss;
             const v8f d_q = splat8(-0.5f) * da * a.alpha;
             const v8f vdy = splat8(dy);
@@ -475,34 +505,46 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
             g_c += d_q * vdy * vdy;
           }
         }
-        if (!any8(any)) continue;
-        double* g = buf + static_cast<size_t>(rank) * kG2D;
-        g[kGMx] += hsum8(g_mx);
-        g[kGMy] += hsum8(g_my);
-        g[kGA] += hsum8(g_a);
-        g[kGB] += hsum8(g_b);
-        g[kGC] += hsum8(g_c);
-        g[kGOp] += hsum8(g_op);
-        g[kGR] += hsum8(g_r);
-        g[kGG] += hsum8(g_g);
-        g[kGBl] += hsum8(g_bl);
-        g[kGZ] += hsum8(g_z);
+        float* g = pair_grad + static_cast<int64_t>(rows[begin + pos]) * kG2D;
+        if (!any8(any)) {
+          std::fill(g, g + kG2D, 0.0f);
+          continue;
+        }
+        g[kGMx] = hsum8(g_mx);
+        g[kGMy] = hsum8(g_my);
+        g[kGA] = hsum8(g_a);
+        g[kGB] = hsum8(g_b);
+        g[kGC] = hsum8(g_c);
+        g[kGOp] = hsum8(g_op);
+        g[kGR] = hsum8(g_r);
+        g[kGG] = hsum8(g_g);
+        g[kGBl] = hsum8(g_bl);
+        g[kGZ] = hsum8(g_z);
       }
     }
 }
 
-// Chain the 2D gradients through conic -> cov2d -> (J, cov_cam) and mean2d -> means_cam, in double.
-void chain_projection(const ForwardState& st, const std::vector<double>& grad2d, const float* means, const float* cov,
+// Chain the 2D gradients through conic -> cov2d -> (J, cov_cam) and mean2d -> means_cam, in double. Walks the
+// Gaussians in index order, so every read and write is sequential (culled ones get zeros); a Gaussian's 2D
+// gradient is the sum of its tiles' rows, added in tile order whatever the thread count.
+void chain_projection(const ForwardState& st, const float* pair_grad, const float* means, const float* cov,
                       float* g_means, float* g_cov, float* g_colors, float* g_opac) {
   const Camera& cam = st.cam;
-  const int64_t nv = static_cast<int64_t>(st.splats.size());
   // Orphaned worksharing loop: called inside composite_backward's parallel region (one team for the whole
   // backward), it splits the Gaussians over that team.
 #pragma omp for schedule(static)
-  for (int64_t k = 0; k < nv; ++k) {
-    const Splat& s = st.splats[k];
-    const int64_t i = s.id;
-    const double* g = grad2d.data() + k * kG2D;
+  for (int64_t i = 0; i < st.n; ++i) {
+    const int64_t row0 = st.gauss_offsets[i], row1 = st.gauss_offsets[i + 1];
+    if (row0 == row1) {  // culled
+      std::fill_n(g_means + 3 * i, 3, 0.0f);
+      std::fill_n(g_cov + 9 * i, 9, 0.0f);
+      std::fill_n(g_colors + 3 * i, 3, 0.0f);
+      g_opac[i] = 0.0f;
+      continue;
+    }
+    double g[kG2D] = {};
+    for (const float* pg = pair_grad + row0 * kG2D; pg < pair_grad + row1 * kG2D; pg += kG2D)
+      for (int c = 0; c < kG2D; ++c) g[c] += pg[c];
     const float* m = means + 3 * i;
     const float* cv = cov + 9 * i;
     g_colors[3 * i] = static_cast<float>(g[kGR]);
@@ -572,32 +614,16 @@ void chain_projection(const ForwardState& st, const std::vector<double>& grad2d,
 void composite_backward(const ForwardState& st, const float* g_color, const float* g_depth, const float* g_sil,
                         const float* means, const float* cov, float* g_means, float* g_cov, float* g_colors,
                         float* g_opac) {
-  std::vector<double> grad2d;
   const int ntiles = st.cam.tiles_x() * st.cam.tiles_y();
-  const size_t nv = st.splats.size();
-  const int threads = st.num_threads;
-  // One buffer per thread, each nv x kG2D doubles; thread 0 writes straight into grad2d.
-  std::vector<std::vector<double>> extra(static_cast<size_t>(std::max(threads - 1, 0)));
-  grad2d.assign(nv * kG2D, 0.0);
-#pragma omp parallel num_threads(threads)
+  // One row of 2D gradients per Gaussian-tile pair, each written by the one thread that owns the tile: no
+  // per-thread copies to zero and reduce, and the same memory whatever the thread count.
+  std::unique_ptr<float[]> pair_grad(new float[static_cast<size_t>(st.num_pairs()) * kG2D]);
+#pragma omp parallel num_threads(st.num_threads)
   {
-    const int tid = omp_get_thread_num();
-    double* buf;
-    if (tid == 0) {
-      buf = grad2d.data();
-    } else {
-      extra[tid - 1].assign(nv * kG2D, 0.0);
-      buf = extra[tid - 1].data();
-    }
 #pragma omp for schedule(dynamic, 1)
-    for (int t = 0; t < ntiles; ++t) backward_tile(st, t, g_color, g_depth, g_sil, buf);
-    // Implicit barrier of omp for: every buffer is complete. Reduce into thread 0's buffer.
-#pragma omp for schedule(static)
-    for (int64_t k = 0; k < static_cast<int64_t>(nv * kG2D); ++k)
-      for (const auto& e : extra)
-        if (!e.empty()) grad2d[k] += e[k];  // a thread the runtime did not start has no buffer
-    // Implicit barrier again: grad2d is final.
-    chain_projection(st, grad2d, means, cov, g_means, g_cov, g_colors, g_opac);
+    for (int t = 0; t < ntiles; ++t) backward_tile(st, t, g_color, g_depth, g_sil, pair_grad.get());
+    // Implicit barrier of omp for: every slot is written.
+    chain_projection(st, pair_grad.get(), means, cov, g_means, g_cov, g_colors, g_opac);
   }
 }
 
@@ -647,10 +673,6 @@ py::tuple backward(const std::shared_ptr<ForwardState>& st, const farray& g_colo
       g_opac({n});
   {
     py::gil_scoped_release nogil;
-    std::fill_n(g_means.mutable_data(), 3 * n, 0.0f);
-    std::fill_n(g_cov.mutable_data(), 9 * n, 0.0f);
-    std::fill_n(g_colors.mutable_data(), 3 * n, 0.0f);
-    std::fill_n(g_opac.mutable_data(), n, 0.0f);
     composite_backward(*st, g_color.data(), g_depth.data(), g_sil.data(), means.data(), cov.data(),
                        g_means.mutable_data(), g_cov.mutable_data(), g_colors.mutable_data(), g_opac.mutable_data());
   }
