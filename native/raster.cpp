@@ -237,92 +237,162 @@ bool project_one(const Camera& cam, const float* m, const float* cv, const float
   return true;
 }
 
+// Number of tiles a splat's pixel box touches.
+inline int64_t tile_count(const Splat& s) {
+  return static_cast<int64_t>(s.v1 / kTile - s.v0 / kTile + 1) * (s.u1 / kTile - s.u0 / kTile + 1);
+}
+
+// [begin, end) of chunk c of n items split into nchunks contiguous chunks.
+inline int64_t chunk_begin(int64_t n, int c, int nchunks) { return n * c / nchunks; }
+
+// Stable LSD radix sort of (key, val) by key, 3 passes of 11 bits. Ties keep their input order.
+void radix_sort(std::vector<uint32_t>& key, std::vector<uint32_t>& val) {
+  const size_t nv = key.size();
+  std::vector<uint32_t> key2(nv), val2(nv);
+  for (int shift = 0; shift < 33; shift += 11) {
+    size_t count[2048] = {};
+    for (size_t k = 0; k < nv; ++k) ++count[(key[k] >> shift) & 2047u];
+    size_t sum = 0;
+    for (size_t& c : count) {
+      const size_t here = c;
+      c = sum;
+      sum += here;
+    }
+    for (size_t k = 0; k < nv; ++k) {
+      const size_t dst = count[(key[k] >> shift) & 2047u]++;
+      key2[dst] = key[k];
+      val2[dst] = val[k];
+    }
+    key.swap(key2);
+    val.swap(val2);
+  }
+}
+
 std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, const float* means, const float* cov,
                                                  const float* colors, const float* opac, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
   auto st = std::make_shared<ForwardState>();
-  st->cam = cam;
-  st->n = n;
-  st->num_threads = threads;
+  ForwardState& S = *st;
+  S.cam = cam;
+  S.n = n;
+  S.num_threads = threads;
+  const int tx = cam.tiles_x(), ntiles = tx * cam.tiles_y();
   std::vector<Splat> tmp(static_cast<size_t>(n));
   std::vector<uint8_t> vis(static_cast<size_t>(n));
-  // Cheap per Gaussian: fork a team only when there are enough of them to pay for the wake-up.
-#pragma omp parallel for num_threads(threads) schedule(static) if (n >= 65536)
-  for (int64_t i = 0; i < n; ++i)
-    vis[i] = project_one(cam, means + 3 * i, cov + 9 * i, colors + 3 * i, opac[i], static_cast<int32_t>(i), tmp[i]);
-
-  const auto t1 = std::chrono::steady_clock::now();
-  // Depth order, ties by index: z > 0.01 so its float bits order like the value; a stable LSD radix sort
-  // (3 passes of 11 bits) over Gaussians taken in index order keeps ties in index order, exactly the reference's
-  // stable sort.
+  S.gauss_offsets.assign(static_cast<size_t>(n) + 1, 0);
+  S.tile_offsets.assign(static_cast<size_t>(ntiles) + 1, 0);
   std::vector<uint32_t> key, val;
-  key.reserve(static_cast<size_t>(n));
-  val.reserve(static_cast<size_t>(n));
-  for (int64_t i = 0; i < n; ++i) {
-    if (!vis[i]) continue;
-    uint32_t zb;
-    std::memcpy(&zb, &tmp[i].z, sizeof zb);
-    key.push_back(zb);
-    val.push_back(static_cast<uint32_t>(i));
-  }
-  const size_t nv = key.size();
+  // Each phase splits its items into `threads` contiguous chunks, handled in chunk order wherever order matters,
+  // so the result is the same for every thread count: chunk c's share of each tile list follows chunk c - 1's.
+  std::vector<int64_t> chunk_vis(threads + 1, 0), chunk_rows(threads + 1, 0);
+  std::vector<int64_t> chunk_tile(static_cast<size_t>(threads) * ntiles, 0);  // per chunk, pairs per tile
+  std::chrono::steady_clock::time_point t1;
+  bool too_many = false;
+  // One team for the whole preprocessing; a fork per phase costs more than a phase at 20k Gaussians.
+#pragma omp parallel num_threads(threads)
   {
-    std::vector<uint32_t> key2(nv), val2(nv);
-    for (int shift = 0; shift < 33; shift += 11) {
-      size_t count[2048] = {};
-      for (size_t k = 0; k < nv; ++k) ++count[(key[k] >> shift) & 2047u];
-      size_t sum = 0;
-      for (size_t& c : count) {
-        const size_t here = c;
-        c = sum;
-        sum += here;
+    const int c = omp_get_thread_num(), nc = omp_get_num_threads();
+    // Phase 1, chunks of Gaussians: project, count the visible ones and their tile rows.
+    {
+      const int64_t i0 = chunk_begin(n, c, nc), i1 = chunk_begin(n, c + 1, nc);
+      int64_t nvis = 0, rows = 0;
+      for (int64_t i = i0; i < i1; ++i) {
+        vis[i] = project_one(cam, means + 3 * i, cov + 9 * i, colors + 3 * i, opac[i], static_cast<int32_t>(i), tmp[i]);
+        if (vis[i]) {
+          ++nvis;
+          rows += tile_count(tmp[i]);
+        }
+        S.gauss_offsets[i + 1] = rows;  // chunk-local for now
       }
-      for (size_t k = 0; k < nv; ++k) {
-        const size_t dst = count[(key[k] >> shift) & 2047u]++;
-        key2[dst] = key[k];
-        val2[dst] = val[k];
+      chunk_vis[c + 1] = nvis;
+      chunk_rows[c + 1] = rows;
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      t1 = std::chrono::steady_clock::now();
+      for (int k = 0; k < nc; ++k) {
+        chunk_vis[k + 1] += chunk_vis[k];
+        chunk_rows[k + 1] += chunk_rows[k];
       }
-      key.swap(key2);
-      val.swap(val2);
+      key.resize(static_cast<size_t>(chunk_vis[nc]));
+      val.resize(static_cast<size_t>(chunk_vis[nc]));
+    }  // implicit barrier
+    // Phase 2, same chunks: global row offsets, and sort keys in index order. z > 0.01, so its float bits order
+    // like the value; the stable radix sort over index order keeps ties in index order, as the reference does.
+    {
+      const int64_t i0 = chunk_begin(n, c, nc), i1 = chunk_begin(n, c + 1, nc);
+      const int64_t row_base = chunk_rows[c];
+      int64_t out = chunk_vis[c];
+      for (int64_t i = i0; i < i1; ++i) {
+        S.gauss_offsets[i + 1] += row_base;
+        if (!vis[i]) continue;
+        uint32_t zb;
+        std::memcpy(&zb, &tmp[i].z, sizeof zb);
+        key[out] = zb;
+        val[out] = static_cast<uint32_t>(i);
+        ++out;
+      }
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      radix_sort(key, val);
+      S.splats.resize(key.size());
+    }  // implicit barrier
+    const int64_t nv = static_cast<int64_t>(key.size());
+    const int64_t k0 = chunk_begin(nv, c, nc), k1 = chunk_begin(nv, c + 1, nc);
+    // Phase 3, chunks of splats in depth order: gather, and count each chunk's pairs per tile.
+    {
+      int64_t* counts = chunk_tile.data() + static_cast<size_t>(c) * ntiles;
+      for (int64_t k = k0; k < k1; ++k) {
+        const Splat& s = S.splats[k] = tmp[val[k]];
+        for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
+          for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) ++counts[y * tx + x];
+      }
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      // Tile t's list is chunk 0's splats in t, then chunk 1's, ...: turn counts into each chunk's start.
+      int64_t total = 0;
+      for (int t = 0; t < ntiles; ++t) {
+        S.tile_offsets[t] = total;
+        for (int k = 0; k < nc; ++k) {
+          int64_t& cnt = chunk_tile[static_cast<size_t>(k) * ntiles + t];
+          const int64_t here = cnt;
+          cnt = total;
+          total += here;
+        }
+      }
+      S.tile_offsets[ntiles] = total;
+      too_many = total > std::numeric_limits<int32_t>::max();
+      if (!too_many) {
+        S.pairs.resize(static_cast<size_t>(total));
+        S.pair_rows.resize(static_cast<size_t>(total));
+      }
+    }  // implicit barrier
+    // Phase 4, same chunks: fill the tile lists (depth order within each) and each pair's gradient row.
+    if (!too_many) {
+      int64_t* cursor = chunk_tile.data() + static_cast<size_t>(c) * ntiles;
+      for (int64_t k = k0; k < k1; ++k) {
+        const Splat& s = S.splats[k];
+        int64_t row = S.gauss_offsets[s.id];
+        for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
+          for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) {
+            const int64_t slot = cursor[y * tx + x]++;
+            S.pairs[slot] = static_cast<int32_t>(k);
+            S.pair_rows[slot] = static_cast<int32_t>(row++);
+          }
+      }
     }
   }
-  st->splats.resize(nv);
-  for (size_t k = 0; k < nv; ++k) st->splats[k] = tmp[val[k]];
-
-  // Counting sort into tiles; walking the splats in depth order keeps every tile list depth ordered.
-  const int tx = cam.tiles_x(), ty = cam.tiles_y();
-  const int ntiles = tx * ty;
-  std::vector<int64_t> counts(static_cast<size_t>(ntiles) + 1, 0);
-  for (const Splat& s : st->splats)
-    for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
-      for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) ++counts[y * tx + x];
-  st->gauss_offsets.assign(static_cast<size_t>(n) + 1, 0);
-  for (int64_t i = 0; i < n; ++i) {
-    const Splat& s = tmp[i];
-    const int64_t tiles = vis[i] ? (s.v1 / kTile - s.v0 / kTile + 1) * (s.u1 / kTile - s.u0 / kTile + 1) : 0;
-    st->gauss_offsets[i + 1] = st->gauss_offsets[i] + tiles;
-  }
-  st->tile_offsets.assign(static_cast<size_t>(ntiles) + 1, 0);
-  for (int t = 0; t < ntiles; ++t) st->tile_offsets[t + 1] = st->tile_offsets[t] + counts[t];
-  const int64_t total = st->tile_offsets[ntiles];
-  if (total > std::numeric_limits<int32_t>::max())
-    throw std::length_error("too many Gaussian-tile pairs (" + std::to_string(total) + ") for one image");
-  st->pairs.resize(static_cast<size_t>(total));
-  st->pair_rows.resize(static_cast<size_t>(total));
-  std::vector<int64_t> cursor(st->tile_offsets.begin(), st->tile_offsets.end() - 1);
-  for (size_t k = 0; k < nv; ++k) {
-    const Splat& s = st->splats[k];
-    int64_t row = st->gauss_offsets[s.id];
-    for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
-      for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) {
-        const int64_t slot = cursor[y * tx + x]++;
-        st->pairs[slot] = static_cast<int32_t>(k);
-        st->pair_rows[slot] = static_cast<int32_t>(row++);
-      }
-  }
+  if (too_many)
+    throw std::length_error("too many Gaussian-tile pairs (" + std::to_string(S.tile_offsets[ntiles]) +
+                            ") for one image");
   const auto t2 = std::chrono::steady_clock::now();
-  st->ms_project = std::chrono::duration<double, std::milli>(t1 - t0).count();
-  st->ms_sort_bin = std::chrono::duration<double, std::milli>(t2 - t1).count();
+  S.ms_project = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  S.ms_sort_bin = std::chrono::duration<double, std::milli>(t2 - t1).count();
   return st;
 }
 
@@ -460,8 +530,9 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
         const int u0 = std::max(s.u0, px0), u1 = std::min(s.u1, px0 + pw - 1);
         const int v0 = std::max(s.v0, py0), v1 = std::min(s.v1, py0 + ph - 1);
         const v8f c_r = splat8(s.r), c_g = splat8(s.g), c_b = splat8(s.b), c_z = splat8(s.z);
-        const v8f ca2 = splat8(2.0f * s.ca), cb2 = splat8(2.0f * s.cb), cc2 = splat8(2.0f * s.cc);
-        v8f g_mx = zero, g_my = zero, g_a = zero, g_b = zero, g_c = zero, g_op = zero;
+        // With e = dL/dalpha * gauss per pixel (dL/dq = -opacity e / 2), the conic and mean gradients are fixed
+        // combinations of the moments of e: sum e dx, e dy, e dx^2, e dx dy, e dy^2 (folded in after the loop).
+        v8f e0 = zero, e_x = zero, e_y = zero, e_xx = zero, e_xy = zero, e_yy = zero;
         v8f g_r = zero, g_g = zero, g_bl = zero, g_z = zero;
         v8i any = splat8i(0);
         for (int c0 = u0 - px0; c0 <= u1 - px0; c0 += 8) {
@@ -494,15 +565,15 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
             g_bl += w * pgb;
             g_z += w * pgd;
             // A clamped alpha carries no gradient (torch.clamp).
-            const v8f da = select8(m & (sv.op * a.gauss < splat8(kMaxAlpha)), d_alpha, zero);
-            g_op += da * a.gauss;
-            const v8f d_q = splat8(-0.5f) * da * a.alpha;
+            const v8f e = select8(m & (sv.op * a.gauss < splat8(kMaxAlpha)), d_alpha * a.gauss, zero);
             const v8f vdy = splat8(dy);
-            g_mx -= d_q * (ca2 * a.dx + cb2 * vdy);
-            g_my -= d_q * (cb2 * a.dx + cc2 * vdy);
-            g_a += d_q * a.dx * a.dx;
-            g_b += d_q * splat8(2.0f) * a.dx * vdy;
-            g_c += d_q * vdy * vdy;
+            const v8f ex = e * a.dx, ey = e * vdy;
+            e0 += e;
+            e_x += ex;
+            e_y += ey;
+            e_xx += ex * a.dx;
+            e_xy += ex * vdy;
+            e_yy += ey * vdy;
           }
         }
         float* g = pair_grad + static_cast<int64_t>(rows[begin + pos]) * kG2D;
@@ -510,12 +581,14 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
           std::fill(g, g + kG2D, 0.0f);
           continue;
         }
-        g[kGMx] = hsum8(g_mx);
-        g[kGMy] = hsum8(g_my);
-        g[kGA] = hsum8(g_a);
-        g[kGB] = hsum8(g_b);
-        g[kGC] = hsum8(g_c);
-        g[kGOp] = hsum8(g_op);
+        // q = A dx^2 + 2 B dx dy + C dy^2 with dx = u - mx, dy = v - my; alpha = opacity gauss, gauss = exp(-q / 2).
+        const double op = s.opacity, sx = hsum8(e_x), sy = hsum8(e_y);
+        g[kGMx] = static_cast<float>(op * (s.ca * sx + s.cb * sy));
+        g[kGMy] = static_cast<float>(op * (s.cb * sx + s.cc * sy));
+        g[kGA] = static_cast<float>(-0.5 * op * hsum8(e_xx));
+        g[kGB] = static_cast<float>(-op * hsum8(e_xy));
+        g[kGC] = static_cast<float>(-0.5 * op * hsum8(e_yy));
+        g[kGOp] = hsum8(e0);
         g[kGR] = hsum8(g_r);
         g[kGG] = hsum8(g_g);
         g[kGBl] = hsum8(g_bl);
