@@ -5,6 +5,7 @@ from setuptools import setup
 ext = Pybind11Extension(
     "mapper.slam._raster_native_ext",
     ["native/raster.cpp"],
+    depends=["native/raster_tiles.inc"],
     cxx_std=17,
     # -ffp-contract=off: no FMA contraction, so the avx2 and default clones (and forward vs backward) round alike.
     # -Wno-psabi: the vector helpers are force-inlined (native/raster.cpp), so the AVX-argument ABI note is moot.

@@ -15,6 +15,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <immintrin.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -39,8 +40,12 @@ constexpr float kMaxAlpha = 0.99f;
 constexpr float kMinAlpha = 1.0f / 255.0f;
 constexpr float kMinT = 1e-4f;
 constexpr float kMaxQ = 9.0f;
-constexpr int kTile = 16;
-constexpr int kTilePx = kTile * kTile;
+// Wide tiles: a splat whose box straddles a tile column boundary is evaluated once per tile on each of its rows,
+// so fewer column boundaries means fewer evaluations (measured at 160x120 / 20k: 16x16 7.9 ms, 32x16 7.0,
+// 64x16 6.6, 128x16 6.3 forward+backward on 2 threads); 64 x 16 keeps a tile's buffers (32 KB) in L1.
+constexpr int kTileW = 64;
+constexpr int kTileH = 16;
+constexpr int kTilePx = kTileW * kTileH;
 constexpr int kTilePad = kTilePx + 8;
 
 using farray = py::array_t<float, py::array::c_style | py::array::forcecast>;
@@ -59,9 +64,20 @@ struct Splat {
 struct Camera {
   double fx, fy, cx, cy;
   int width, height;
-  int tiles_x() const { return (width + kTile - 1) / kTile; }
-  int tiles_y() const { return (height + kTile - 1) / kTile; }
+  int tiles_x() const { return (width + kTileW - 1) / kTileW; }
+  int tiles_y() const { return (height + kTileH - 1) / kTileH; }
 };
+
+// Which compiled copy of the tile kernels runs (raster_tiles.inc).
+enum class Isa { kGeneric, kAvx2 };
+
+Isa detect_isa() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? Isa::kAvx2 : Isa::kGeneric;
+}
+Isa g_isa = detect_isa();  // changed only by set_isa (tests)
+
+const char* isa_name(Isa isa) { return isa == Isa::kAvx2 ? "avx2" : "generic"; }
 
 // Everything the backward needs from the forward; owned by the Python autograd context.
 struct ForwardState {
@@ -78,84 +94,19 @@ struct ForwardState {
   std::vector<float> t_final;         // (H W) transmittance after the last contribution
   std::vector<int32_t> last;          // (H W) position in the tile list of the last contribution, -1 = none
   int num_threads = 1;
+  Isa isa = Isa::kGeneric;  // the backward runs the same kernels as the forward did
   double ms_project = 0, ms_sort_bin = 0, ms_composite = 0;  // forward phase timings, for the benchmark
   int64_t num_pairs() const { return static_cast<int64_t>(pairs.size()); }
 };
 
-// 8-lane float vectors (GCC vector extensions): AVX in the avx2 clone, SSE pairs in the default one. Compiled
-// with -ffp-contract=off, so every lane of every clone rounds exactly like every other: forward and backward
-// take bit-identical decisions whatever the build picks.
-// Every helper taking or returning a vector is force-inlined: an out-of-line call from the avx2 clone into a
-// default-target helper would pass 32-byte vectors under two different ABIs (what -Wpsabi warns about); the -O1/-O2
-// build rendered garbage before this.
-#define VINLINE inline __attribute__((always_inline))
-// aligned(4): chunks start at any pixel of a tile row (a splat box of up to 8 px is one chunk, not two), so
-// loads and stores through these types are unaligned (vmovups).
+// 8-lane vectors (GCC vector extensions) for the tile kernels in native/raster_tiles.inc.
+// aligned(4): chunks start at any pixel of a tile row, so loads and stores through these types are unaligned.
 typedef float v8f __attribute__((vector_size(32), __may_alias__, aligned(4)));
 typedef int32_t v8i __attribute__((vector_size(32), __may_alias__, aligned(4)));
-
-// Broadcast through a shuffle: GCC turns it into one vbroadcastss, where the 8-element initialiser became a chain
-// of vinsertps rebuilt on every use.
-VINLINE v8f splat8(float x) { return __builtin_shuffle(v8f{x}, v8i{}); }
-VINLINE v8i splat8i(int32_t x) { return __builtin_shuffle(v8i{x}, v8i{}); }
-VINLINE v8f select8(v8i m, v8f a, v8f b) { return m ? a : b; }
 typedef int64_t v4l __attribute__((vector_size(32), __may_alias__, aligned(4)));
-VINLINE float hsum8(v8f v) {  // shuffle tree: 3 adds instead of 8 lane extractions
-  v += __builtin_shuffle(v, v8i{4, 5, 6, 7, 0, 1, 2, 3});
-  v += __builtin_shuffle(v, v8i{2, 3, 0, 1, 6, 7, 4, 5});
-  v += __builtin_shuffle(v, v8i{1, 0, 3, 2, 5, 4, 7, 6});
-  return v[0];
-}
-VINLINE bool any8(v8i m) {
-  const v4l x = (v4l)m;
-  return (x[0] | x[1] | x[2] | x[3]) != 0;
-}
 
-// exp for x in [-87.3, 88.3] (clamped), about 1 ulp: Cody-Waite range reduction + the Cephes expf polynomial.
-// Our own so forward and backward (and both clones) agree bit for bit; glibc's may vectorise differently.
-VINLINE v8f exp8(v8f x) {
-  x = x < splat8(-87.3f) ? splat8(-87.3f) : x;
-  x = x > splat8(88.3f) ? splat8(88.3f) : x;
-  const v8f magic = splat8(12582912.0f);  // 1.5 * 2^23: adding it rounds to an integer in the low mantissa bits
-  const v8f t = x * splat8(1.44269504088896341f) + magic;
-  const v8f n = t - magic;
-  const v8i ni = (v8i)t - (v8i)magic;
-  const v8f r = (x - n * splat8(0.693359375f)) - n * splat8(-2.12194440e-4f);
-  // Estrin's scheme: the same polynomial as Horner's, in half the dependent steps (the loop is latency bound).
-  const v8f r2 = r * r, r4 = r2 * r2;
-  const v8f p01 = splat8(1.9875691500e-4f) * r + splat8(1.3981999507e-3f);
-  const v8f p23 = splat8(8.3334519073e-3f) * r + splat8(4.1665795894e-2f);
-  const v8f p45 = splat8(1.6666665459e-1f) * r + splat8(5.0000001201e-1f);
-  const v8f y = ((p45 + r2 * p23) + r4 * p01) * r2 + (r + splat8(1.0f));
-  return y * (v8f)((ni + splat8i(127)) << 23);
-}
-
-// The one place alpha is evaluated, shared by forward and backward so both take identical decisions.
-// Lanes are pixels (u0 + lane, v) of one row. ok = entry the reference would draw (q <= 9, alpha >= 1/255).
-struct Alpha8 {
-  v8f dx, q, gauss, alpha;
-  v8i ok;
-};
-// A splat's fields broadcast once per (tile, splat), in locals: the tile buffers are written through may_alias
-// vector pointers, so fields read from the Splat itself would be reloaded (and re-broadcast) on every row.
-struct SplatV {
-  v8f mx, ca, cb2, op;
-  float my, cc;
-};
-VINLINE SplatV broadcast(const Splat& s) { return SplatV{splat8(s.mx), splat8(s.ca), splat8(2.0f * s.cb), splat8(s.opacity), s.my, s.cc}; }
-VINLINE Alpha8 eval_alpha8(const SplatV& s, v8f u, float dy) {
-  Alpha8 a;
-  a.dx = u - s.mx;
-  const v8f vdy = splat8(dy);
-  a.q = s.ca * a.dx * a.dx + s.cb2 * a.dx * vdy + splat8(s.cc * dy * dy);
-  a.gauss = exp8(splat8(-0.5f) * a.q);
-  const v8f raw = s.op * a.gauss;
-  a.alpha = raw < splat8(kMaxAlpha) ? raw : splat8(kMaxAlpha);
-  a.ok = (a.q <= splat8(kMaxQ)) & (a.alpha >= splat8(kMinAlpha));
-  return a;
-}
-
-const v8f kLane = {0, 1, 2, 3, 4, 5, 6, 7};
+// Per-Gaussian gradient w.r.t. the 2D quantities: one row of these per Gaussian-tile pair.
+enum : int { kGMx, kGMy, kGA, kGB, kGC, kGOp, kGR, kGG, kGBl, kGZ, kG2D };
 
 void check_shape(const farray& a, std::initializer_list<int64_t> shape, const char* name) {
   bool ok = a.ndim() == static_cast<py::ssize_t>(shape.size());
@@ -239,7 +190,7 @@ bool project_one(const Camera& cam, const float* m, const float* cv, const float
 
 // Number of tiles a splat's pixel box touches.
 inline int64_t tile_count(const Splat& s) {
-  return static_cast<int64_t>(s.v1 / kTile - s.v0 / kTile + 1) * (s.u1 / kTile - s.u0 / kTile + 1);
+  return static_cast<int64_t>(s.v1 / kTileH - s.v0 / kTileH + 1) * (s.u1 / kTileW - s.u0 / kTileW + 1);
 }
 
 // [begin, end) of chunk c of n items split into nchunks contiguous chunks.
@@ -276,6 +227,7 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
   S.cam = cam;
   S.n = n;
   S.num_threads = threads;
+  S.isa = g_isa;
   const int tx = cam.tiles_x(), ntiles = tx * cam.tiles_y();
   std::vector<Splat> tmp(static_cast<size_t>(n));
   std::vector<uint8_t> vis(static_cast<size_t>(n));
@@ -347,8 +299,8 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
       int64_t* counts = chunk_tile.data() + static_cast<size_t>(c) * ntiles;
       for (int64_t k = k0; k < k1; ++k) {
         const Splat& s = S.splats[k] = tmp[val[k]];
-        for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
-          for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) ++counts[y * tx + x];
+        for (int y = s.v0 / kTileH; y <= s.v1 / kTileH; ++y)
+          for (int x = s.u0 / kTileW; x <= s.u1 / kTileW; ++x) ++counts[y * tx + x];
       }
     }
 #pragma omp barrier
@@ -378,8 +330,8 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
       for (int64_t k = k0; k < k1; ++k) {
         const Splat& s = S.splats[k];
         int64_t row = S.gauss_offsets[s.id];
-        for (int y = s.v0 / kTile; y <= s.v1 / kTile; ++y)
-          for (int x = s.u0 / kTile; x <= s.u1 / kTile; ++x) {
+        for (int y = s.v0 / kTileH; y <= s.v1 / kTileH; ++y)
+          for (int x = s.u0 / kTileW; x <= s.u1 / kTileW; ++x) {
             const int64_t slot = cursor[y * tx + x]++;
             S.pairs[slot] = static_cast<int32_t>(k);
             S.pair_rows[slot] = static_cast<int32_t>(row++);
@@ -396,207 +348,36 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
   return st;
 }
 
-// Per-tile kernels carry the SIMD clones; the OpenMP loops stay in plain functions, because GCC mis-handles
-// target_clones on functions that contain OpenMP regions (the outlined region is cloned too and the -O2 build
-// rendered nothing).
-__attribute__((target_clones("avx2", "default")))
-void forward_tile(ForwardState& st, int t, float* out_color, float* out_depth, float* out_sil) {
-  const Camera& cam = st.cam;
-  const int W = cam.width, H = cam.height, tx = cam.tiles_x();
-  const Splat* splats = st.splats.data();
-  const int32_t* pairs = st.pairs.data();
-  {
-    const int px0 = (t % tx) * kTile, py0 = (t / tx) * kTile;
-    const int pw = std::min(kTile, W - px0), ph = std::min(kTile, H - py0);
-    // + 8: a chunk starting late in the last row reads (masked) lanes past the tile.
-    alignas(32) float T[kTilePad], cr[kTilePad], cg[kTilePad], cb[kTilePad], cd[kTilePad], cs[kTilePad];
-    alignas(32) int32_t last[kTilePad], done[kTilePad];
-    for (int p = 0; p < kTilePad; ++p) {
-      T[p] = 1.0f;
-      cr[p] = cg[p] = cb[p] = cd[p] = cs[p] = 0.0f;
-      last[p] = -1;
-      done[p] = 0;
-    }
-    int active = pw * ph;
-    const int64_t begin = st.tile_offsets[t], end = st.tile_offsets[t + 1];
-    for (int64_t k = begin; k < end && active > 0; ++k) {
-      const Splat s = splats[pairs[k]];
-      const SplatV sv = broadcast(s);
-      const v8i vpos = splat8i(static_cast<int32_t>(k - begin));
-      const int u0 = std::max(s.u0, px0), u1 = std::min(s.u1, px0 + pw - 1);
-      const int v0 = std::max(s.v0, py0), v1 = std::min(s.v1, py0 + ph - 1);
-      const v8f c_r = splat8(s.r), c_g = splat8(s.g), c_b = splat8(s.b), c_z = splat8(s.z);
-      for (int c0 = u0 - px0; c0 <= u1 - px0; c0 += 8) {  // 8-pixel chunks of the box's tile columns
-        const v8f u = splat8(static_cast<float>(px0 + c0)) + kLane;
-        const v8i inspan = (u >= splat8(static_cast<float>(u0))) & (u <= splat8(static_cast<float>(u1)));
-        for (int v = v0; v <= v1; ++v) {
-          const int p = (v - py0) * kTile + c0;
-          v8i& dn = *reinterpret_cast<v8i*>(done + p);
-          const v8i live = inspan & ~dn;
-          if (!any8(live)) continue;
-          const Alpha8 a = eval_alpha8(sv, u, static_cast<float>(v) - s.my);
-          v8f& vt = *reinterpret_cast<v8f*>(T + p);
-          const v8f tn = vt * (splat8(1.0f) - a.alpha);
-          v8i draw = live & a.ok;
-          const v8i stop = draw & (tn < splat8(kMinT));  // stop before this Gaussian, for good
-          if (any8(stop)) {  // rare: once per pixel
-            dn |= stop;
-            for (int l = 0; l < 8; ++l) active += stop[l];  // stop lanes are -1
-            draw &= ~stop;
-          }
-          const v8f w = select8(draw, a.alpha * vt, splat8(0.0f));
-          *reinterpret_cast<v8f*>(cr + p) += w * c_r;
-          *reinterpret_cast<v8f*>(cg + p) += w * c_g;
-          *reinterpret_cast<v8f*>(cb + p) += w * c_b;
-          *reinterpret_cast<v8f*>(cd + p) += w * c_z;
-          *reinterpret_cast<v8f*>(cs + p) += w;
-          vt = select8(draw, tn, vt);
-          v8i& vl = *reinterpret_cast<v8i*>(last + p);
-          vl = draw ? vpos : vl;
-        }
-      }
-    }
-    for (int v = 0; v < ph; ++v)
-      for (int u = 0; u < pw; ++u) {
-        const int p = v * kTile + u;
-        const int64_t o = static_cast<int64_t>(py0 + v) * W + (px0 + u);
-        out_color[3 * o] = cr[p];
-        out_color[3 * o + 1] = cg[p];
-        out_color[3 * o + 2] = cb[p];
-        out_depth[o] = cd[p];
-        out_sil[o] = cs[p];
-        st.t_final[o] = T[p];
-        st.last[o] = last[p];
-      }
-  }
-}
+// The tile kernels, compiled for two targets; see raster_tiles.inc. The OpenMP loops stay out here, in plain
+// functions: GCC mis-handles target-specific code in functions that contain OpenMP regions.
+namespace generic {
+#include "raster_tiles.inc"
+}  // namespace generic
+#pragma GCC push_options
+#pragma GCC target("avx2,fma")
+#define GOSLAM_AVX2 1
+namespace avx2 {
+#include "raster_tiles.inc"
+}  // namespace avx2
+#undef GOSLAM_AVX2
+#pragma GCC pop_options
+
+using ForwardTileFn = void (*)(ForwardState&, int, float*, float*, float*);
+using BackwardTileFn = void (*)(const ForwardState&, int, const float*, const float*, const float*, float*);
+ForwardTileFn forward_tile_fn(Isa isa) { return isa == Isa::kAvx2 ? avx2::forward_tile : generic::forward_tile; }
+BackwardTileFn backward_tile_fn(Isa isa) { return isa == Isa::kAvx2 ? avx2::backward_tile : generic::backward_tile; }
 
 void composite_forward(ForwardState& st, float* out_color, float* out_depth, float* out_sil) {
   const Camera& cam = st.cam;
   const int ntiles = cam.tiles_x() * cam.tiles_y();
   st.t_final.assign(static_cast<size_t>(cam.width) * cam.height, 1.0f);
   st.last.assign(static_cast<size_t>(cam.width) * cam.height, -1);
+  const ForwardTileFn tile = forward_tile_fn(st.isa);
 #pragma omp parallel for num_threads(st.num_threads) schedule(dynamic, 1)
-  for (int t = 0; t < ntiles; ++t) forward_tile(st, t, out_color, out_depth, out_sil);
+  for (int t = 0; t < ntiles; ++t) tile(st, t, out_color, out_depth, out_sil);
 }
 
 // Per-Gaussian gradient w.r.t. the 2D quantities, accumulated per thread.
-enum : int { kGMx, kGMy, kGA, kGB, kGC, kGOp, kGR, kGG, kGBl, kGZ, kG2D };
-
-__attribute__((target_clones("avx2", "default")))
-void backward_tile(const ForwardState& st, int t, const float* g_color, const float* g_depth, const float* g_sil,
-                   float* pair_grad) {
-  const Camera& cam = st.cam;
-  const int W = cam.width, H = cam.height, tx = cam.tiles_x();
-  const Splat* splats = st.splats.data();
-  const int32_t* pairs = st.pairs.data();
-  {
-      const int px0 = (t % tx) * kTile, py0 = (t / tx) * kTile;
-      const int pw = std::min(kTile, W - px0), ph = std::min(kTile, H - py0);
-      // Per pixel: transmittance after the Gaussian being visited (recovered back to front by dividing by
-      // 1 - alpha, as 3DGS does), and acc = sum over later contributions of w_j (c_j . gC + z_j gD + gS).
-      alignas(32) float T[kTilePad], acc[kTilePad], gr[kTilePad], gg[kTilePad], gb[kTilePad], gd[kTilePad],
-          gs[kTilePad];
-      alignas(32) int32_t last[kTilePad];
-      for (int p = 0; p < kTilePad; ++p) {
-        T[p] = 1.0f;
-        acc[p] = gr[p] = gg[p] = gb[p] = gd[p] = gs[p] = 0.0f;
-        last[p] = -1;
-      }
-      int max_last = -1;
-      for (int v = 0; v < ph; ++v)
-        for (int u = 0; u < pw; ++u) {
-          const int p = v * kTile + u;
-          const int64_t o = static_cast<int64_t>(py0 + v) * W + (px0 + u);
-          T[p] = st.t_final[o];
-          gr[p] = g_color[3 * o];
-          gg[p] = g_color[3 * o + 1];
-          gb[p] = g_color[3 * o + 2];
-          gd[p] = g_depth[o];
-          gs[p] = g_sil[o];
-          last[p] = st.last[o];
-          max_last = std::max(max_last, last[p]);
-        }
-      const int64_t begin = st.tile_offsets[t], end = st.tile_offsets[t + 1];
-      const int32_t* rows = st.pair_rows.data();
-      // Every row of the tile is written: behind every pixel's last contribution a splat has no gradient here.
-      for (int64_t k = begin + max_last + 1; k < end; ++k) std::fill_n(pair_grad + rows[k] * kG2D, kG2D, 0.0f);
-      const v8f zero = splat8(0.0f), one = splat8(1.0f);
-      for (int pos = max_last; pos >= 0; --pos) {
-        const int32_t rank = pairs[begin + pos];
-        const Splat s = splats[rank];
-        const SplatV sv = broadcast(s);
-        const v8i vpos = splat8i(pos);
-        const int u0 = std::max(s.u0, px0), u1 = std::min(s.u1, px0 + pw - 1);
-        const int v0 = std::max(s.v0, py0), v1 = std::min(s.v1, py0 + ph - 1);
-        const v8f c_r = splat8(s.r), c_g = splat8(s.g), c_b = splat8(s.b), c_z = splat8(s.z);
-        // With e = dL/dalpha * gauss per pixel (dL/dq = -opacity e / 2), the conic and mean gradients are fixed
-        // combinations of the moments of e: sum e dx, e dy, e dx^2, e dx dy, e dy^2 (folded in after the loop).
-        v8f e0 = zero, e_x = zero, e_y = zero, e_xx = zero, e_xy = zero, e_yy = zero;
-        v8f g_r = zero, g_g = zero, g_bl = zero, g_z = zero;
-        v8i any = splat8i(0);
-        for (int c0 = u0 - px0; c0 <= u1 - px0; c0 += 8) {
-          const v8f u = splat8(static_cast<float>(px0 + c0)) + kLane;
-          const v8i inspan = (u >= splat8(static_cast<float>(u0))) & (u <= splat8(static_cast<float>(u1)));
-          for (int v = v0; v <= v1; ++v) {
-            const int p = (v - py0) * kTile + c0;
-            const v8i& vl = *reinterpret_cast<const v8i*>(last + p);
-            // Contributed in the forward: before (or at) this pixel's last contribution and drawn.
-            const v8i cand = inspan & (vpos <= vl);
-            if (!any8(cand)) continue;
-            const float dy = static_cast<float>(v) - s.my;
-            const Alpha8 a = eval_alpha8(sv, u, dy);
-            const v8i m = cand & a.ok;
-            any |= m;
-            v8f& vt = *reinterpret_cast<v8f*>(T + p);
-            v8f& va = *reinterpret_cast<v8f*>(acc + p);
-            const v8f pgr = *reinterpret_cast<const v8f*>(gr + p), pgg = *reinterpret_cast<const v8f*>(gg + p);
-            const v8f pgb = *reinterpret_cast<const v8f*>(gb + p), pgd = *reinterpret_cast<const v8f*>(gd + p);
-            const v8f pgs = *reinterpret_cast<const v8f*>(gs + p);
-            const v8f inv_oma = one / (one - a.alpha);  // alpha <= 0.99, so at most 100
-            const v8f t_before = vt * inv_oma;
-            const v8f w = select8(m, a.alpha * t_before, zero);
-            const v8f f = c_r * pgr + c_g * pgg + c_b * pgb + c_z * pgd + pgs;
-            const v8f d_alpha = t_before * f - va * inv_oma;
-            va = select8(m, va + w * f, va);
-            vt = select8(m, t_before, vt);
-            g_r += w * pgr;
-            g_g += w * pgg;
-            g_bl += w * pgb;
-            g_z += w * pgd;
-            // A clamped alpha carries no gradient (torch.clamp).
-            const v8f e = select8(m & (sv.op * a.gauss < splat8(kMaxAlpha)), d_alpha * a.gauss, zero);
-            const v8f vdy = splat8(dy);
-            const v8f ex = e * a.dx, ey = e * vdy;
-            e0 += e;
-            e_x += ex;
-            e_y += ey;
-            e_xx += ex * a.dx;
-            e_xy += ex * vdy;
-            e_yy += ey * vdy;
-          }
-        }
-        float* g = pair_grad + static_cast<int64_t>(rows[begin + pos]) * kG2D;
-        if (!any8(any)) {
-          std::fill(g, g + kG2D, 0.0f);
-          continue;
-        }
-        // q = A dx^2 + 2 B dx dy + C dy^2 with dx = u - mx, dy = v - my; alpha = opacity gauss, gauss = exp(-q / 2).
-        const double op = s.opacity, sx = hsum8(e_x), sy = hsum8(e_y);
-        g[kGMx] = static_cast<float>(op * (s.ca * sx + s.cb * sy));
-        g[kGMy] = static_cast<float>(op * (s.cb * sx + s.cc * sy));
-        g[kGA] = static_cast<float>(-0.5 * op * hsum8(e_xx));
-        g[kGB] = static_cast<float>(-op * hsum8(e_xy));
-        g[kGC] = static_cast<float>(-0.5 * op * hsum8(e_yy));
-        g[kGOp] = hsum8(e0);
-        g[kGR] = hsum8(g_r);
-        g[kGG] = hsum8(g_g);
-        g[kGBl] = hsum8(g_bl);
-        g[kGZ] = hsum8(g_z);
-      }
-    }
-}
-
 // Chain the 2D gradients through conic -> cov2d -> (J, cov_cam) and mean2d -> means_cam, in double. Walks the
 // Gaussians in index order, so every read and write is sequential (culled ones get zeros); a Gaussian's 2D
 // gradient is the sum of its tiles' rows, added in tile order whatever the thread count.
@@ -691,10 +472,11 @@ void composite_backward(const ForwardState& st, const float* g_color, const floa
   // One row of 2D gradients per Gaussian-tile pair, each written by the one thread that owns the tile: no
   // per-thread copies to zero and reduce, and the same memory whatever the thread count.
   std::unique_ptr<float[]> pair_grad(new float[static_cast<size_t>(st.num_pairs()) * kG2D]);
+  const BackwardTileFn tile = backward_tile_fn(st.isa);
 #pragma omp parallel num_threads(st.num_threads)
   {
 #pragma omp for schedule(dynamic, 1)
-    for (int t = 0; t < ntiles; ++t) backward_tile(st, t, g_color, g_depth, g_sil, pair_grad.get());
+    for (int t = 0; t < ntiles; ++t) tile(st, t, g_color, g_depth, g_sil, pair_grad.get());
     // Implicit barrier of omp for: every slot is written.
     chain_projection(st, pair_grad.get(), means, cov, g_means, g_cov, g_colors, g_opac);
   }
@@ -756,11 +538,13 @@ py::tuple backward(const std::shared_ptr<ForwardState>& st, const farray& g_colo
 
 PYBIND11_MODULE(_raster_native_ext, mod) {
   mod.doc() = "Native CPU Gaussian rasterizer (OpenMP over 16x16 tiles); see mapper/slam/_raster_native.py";
-  mod.attr("TILE_PX") = kTile;
+  mod.attr("TILE_W") = kTileW;
+  mod.attr("TILE_H") = kTileH;
   py::class_<ForwardState, std::shared_ptr<ForwardState>>(mod, "ForwardState")
       .def_property_readonly("num_visible", [](const ForwardState& s) { return s.splats.size(); })
       .def_property_readonly("num_pairs", &ForwardState::num_pairs)
       .def_readonly("num_threads", &ForwardState::num_threads)
+      .def_property_readonly("isa", [](const ForwardState& s) { return std::string(isa_name(s.isa)); })
       .def_property_readonly("timings_ms", [](const ForwardState& s) {
         py::dict d;
         d["project"] = s.ms_project;
@@ -775,5 +559,21 @@ PYBIND11_MODULE(_raster_native_ext, mod) {
   mod.def("backward", &backward, py::arg("state"), py::arg("grad_color"), py::arg("grad_depth"),
           py::arg("grad_silhouette"), py::arg("means_cam"), py::arg("cov_cam"),
           "Gradients (means_cam (N, 3), cov_cam (N, 3, 3), colors (N, 3), opacities (N,)) of the forward in state.");
+  mod.def("isa", []() { return std::string(isa_name(g_isa)); },
+          "Which compiled copy of the tile kernels renders: 'avx2' (AVX2 + FMA) or 'generic' (SSE2, no FMA).");
+  mod.def(
+      "set_isa",
+      [](const std::string& name) {
+        const Isa best = detect_isa();
+        if (name == "generic") {
+          g_isa = Isa::kGeneric;
+        } else if (name == "avx2" || name == "auto") {
+          if (name == "avx2" && best != Isa::kAvx2) throw std::invalid_argument("this CPU has no AVX2 + FMA");
+          g_isa = best;
+        } else {
+          throw std::invalid_argument("isa must be 'auto', 'avx2' or 'generic', got '" + name + "'");
+        }
+      },
+      py::arg("name"), "Pick the tile kernels for later renders (for tests comparing the two copies).");
   mod.def("max_threads", []() { return omp_get_max_threads(); });
 }

@@ -17,6 +17,19 @@ from mapper.slam._raster_native import NativeRasterError, rasterize_camera_nativ
 
 OUT_TOL = dict(atol=1e-4, rtol=1e-3)
 
+_EXT = _raster_native._ext
+_BEST_ISA = _EXT.isa()
+# Both compiled copies of the tile kernels (AVX2 + FMA where this CPU has it, and the SSE2 fallback every x86-64
+# user without AVX2 gets) must match the reference: every test here runs once per copy.
+_ISAS = sorted({"generic", _BEST_ISA})
+
+
+@pytest.fixture(params=_ISAS, autouse=True)
+def isa(request):
+    _EXT.set_isa(request.param)
+    yield request.param
+    _EXT.set_isa("auto")
+
 
 def _intrinsics(width, height, f=None):
     f = f or 0.9 * width
@@ -243,7 +256,7 @@ def test_empty_and_fully_culled_scenes():
 
 
 def test_thread_count_does_not_change_the_result():
-    # Big splats spanning every tile make many threads add into the same Gaussians' gradients at once.
+    # Big splats spanning every tile put each of those Gaussians in many threads' tiles at once.
     small = _random_scene(500, seed=8, scale=(0.01, 0.1))
     big = _random_scene(40, seed=9, iso=True, spread=(0.2, 0.2), scale=(0.5, 1.0), opacity=(0.02, 0.1))
     scene = [torch.cat(ts) for ts in zip(small, big)]
@@ -258,7 +271,7 @@ def test_thread_count_does_not_change_the_result():
         for a, b in zip(outs, res[0][0]):
             assert torch.equal(a, b)  # forward is per tile: bit-identical whatever the team size
         for a, b in zip(grads, res[0][1]):
-            torch.testing.assert_close(a, b, rtol=1e-5, atol=1e-5)
+            assert torch.equal(a, b)  # each pair's row is summed in tile order, not in thread order
 
 
 def test_bad_inputs_get_clear_errors():
@@ -295,3 +308,28 @@ def test_missing_extension_fails_cleanly(monkeypatch):
         sys.modules.pop("mapper.slam._raster_native", None)
         monkeypatch.undo()
     assert importlib.import_module("mapper.slam._raster_native").available()
+
+
+@pytest.mark.skipif(_BEST_ISA != "avx2", reason="this CPU has no AVX2 + FMA: only one copy of the kernels runs")
+def test_backward_runs_the_kernels_its_forward_ran(isa):
+    # The two copies round differently (FMA), so the backward must replay the forward's copy, whatever is picked in
+    # between: otherwise its alpha decisions could disagree with the forward's.
+    scene = _random_scene(300, seed=12)
+    intr = _intrinsics(40, 30)
+    other = "generic" if isa == "avx2" else "avx2"
+    grads = []
+    for switch in (False, True):
+        _EXT.set_isa(isa)
+        xs = [t.clone().requires_grad_(True) for t in scene]
+        out = rasterize_camera_native(*xs, **intr)
+        if switch:
+            _EXT.set_isa(other)
+        (out[0].sum() + out[1].sum() + out[2].sum()).backward()
+        grads.append([x.grad for x in xs])
+    for a, b in zip(*grads):
+        assert torch.equal(a, b)
+
+
+def test_isa_choice_is_checked():
+    with pytest.raises(ValueError, match="isa must be"):
+        _EXT.set_isa("avx9000")
