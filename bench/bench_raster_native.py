@@ -17,6 +17,9 @@ import sys
 # spin by default, which on a small shared machine steals the cores the kernels need (both rasterizers).
 if "--omp-passive" in sys.argv[1:]:
     os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
+# What libgomp will read when torch loads it below; `mapper` sets PASSIVE too, but only for processes that import
+# it before torch, which this one does not.
+_OMP_POLICY = os.environ.get("OMP_WAIT_POLICY", "unset (libgomp spins a while before sleeping)")
 
 import argparse
 import math
@@ -198,7 +201,7 @@ def main(argv: list[str] | None = None) -> int:
              f"Machine: {platform.machine()}, {os.cpu_count()} logical CPUs (1-min load average {load:.1f} at start: "
              f"the cores are shared, so wall times carry contention), native kernel on {threads} OpenMP threads, "
              f"torch {torch.__version__} ({torch.get_num_threads()} intra-op threads), "
-             f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY', 'unset (libgomp spins)')}. Room scene seeded from a depth "
+             f"OMP_WAIT_POLICY={_OMP_POLICY}, native kernels {_raster_native._ext.isa()}. Room scene seeded from a depth "
              "image (scale = depth / focal, like SplaTAM), rendered 5 cm / 2 deg off the seeding pose; forward + "
              f"backward of a loss on colour, depth and silhouette; median of {repeats} runs (best in brackets), CPU = "
              "process CPU time of all threads.", ""]

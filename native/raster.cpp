@@ -68,6 +68,26 @@ struct Camera {
   int tiles_y() const { return (height + kTileH - 1) / kTileH; }
 };
 
+// A buffer that every element of is written before it is read: resize skips std::vector's zero fill (a few
+// MB per render at 20k Gaussians, comparable with the sort).
+template <class T>
+class Uninit {
+ public:
+  void resize(size_t n) {
+    data_.reset(new T[n]);  // default-initialised: no fill for trivial T
+    size_ = n;
+  }
+  T* data() { return data_.get(); }
+  const T* data() const { return data_.get(); }
+  size_t size() const { return size_; }
+  T& operator[](size_t i) { return data_[i]; }
+  const T& operator[](size_t i) const { return data_[i]; }
+
+ private:
+  std::unique_ptr<T[]> data_;
+  size_t size_ = 0;
+};
+
 // Which compiled copy of the tile kernels runs (raster_tiles.inc).
 enum class Isa { kGeneric, kAvx2 };
 
@@ -83,16 +103,16 @@ const char* isa_name(Isa isa) { return isa == Isa::kAvx2 ? "avx2" : "generic"; }
 struct ForwardState {
   Camera cam{};
   int64_t n = 0;
-  std::vector<Splat> splats;          // visible Gaussians, depth order
+  Uninit<Splat> splats;               // visible Gaussians, depth order
   std::vector<int64_t> tile_offsets;  // (tiles + 1), into pairs
-  std::vector<int32_t> pairs;         // splat ranks, per tile, front to back
+  Uninit<int32_t> pairs;              // splat ranks, per tile, front to back
   // The backward writes one row of 2D gradients per pair; rows are laid out by Gaussian index (Gaussian i owns
   // rows gauss_offsets[i] .. gauss_offsets[i + 1], one per tile it touches, none when culled) so that the chain
   // rule reads them, and its inputs and outputs, sequentially.
   std::vector<int64_t> gauss_offsets;  // (n + 1)
-  std::vector<int32_t> pair_rows;      // (pairs) row of each pair
-  std::vector<float> t_final;         // (H W) transmittance after the last contribution
-  std::vector<int32_t> last;          // (H W) position in the tile list of the last contribution, -1 = none
+  Uninit<int32_t> pair_rows;          // (pairs) row of each pair
+  Uninit<float> t_final;              // (H W) transmittance after the last contribution
+  Uninit<int32_t> last;               // (H W) position in the tile list of the last contribution, -1 = none
   int num_threads = 1;
   Isa isa = Isa::kGeneric;  // the backward runs the same kernels as the forward did
   double ms_project = 0, ms_sort_bin = 0, ms_composite = 0;  // forward phase timings, for the benchmark
@@ -229,7 +249,8 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
   S.num_threads = threads;
   S.isa = g_isa;
   const int tx = cam.tiles_x(), ntiles = tx * cam.tiles_y();
-  std::vector<Splat> tmp(static_cast<size_t>(n));
+  Uninit<Splat> tmp;
+  tmp.resize(static_cast<size_t>(n));
   std::vector<uint8_t> vis(static_cast<size_t>(n));
   S.gauss_offsets.assign(static_cast<size_t>(n) + 1, 0);
   S.tile_offsets.assign(static_cast<size_t>(ntiles) + 1, 0);
@@ -370,8 +391,8 @@ BackwardTileFn backward_tile_fn(Isa isa) { return isa == Isa::kAvx2 ? avx2::back
 void composite_forward(ForwardState& st, float* out_color, float* out_depth, float* out_sil) {
   const Camera& cam = st.cam;
   const int ntiles = cam.tiles_x() * cam.tiles_y();
-  st.t_final.assign(static_cast<size_t>(cam.width) * cam.height, 1.0f);
-  st.last.assign(static_cast<size_t>(cam.width) * cam.height, -1);
+  st.t_final.resize(static_cast<size_t>(cam.width) * cam.height);  // every pixel is some tile's
+  st.last.resize(static_cast<size_t>(cam.width) * cam.height);
   const ForwardTileFn tile = forward_tile_fn(st.isa);
 #pragma omp parallel for num_threads(st.num_threads) schedule(dynamic, 1)
   for (int t = 0; t < ntiles; ++t) tile(st, t, out_color, out_depth, out_sil);
