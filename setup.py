@@ -7,8 +7,9 @@ ext = Pybind11Extension(
     ["native/raster.cpp"],
     depends=["native/raster_tiles.inc"],
     cxx_std=17,
-    # -ffp-contract=off: no FMA contraction, so the avx2 and default clones (and forward vs backward) round alike.
-    # -Wno-psabi: the vector helpers are force-inlined (native/raster.cpp), so the AVX-argument ABI note is moot.
+    # -ffp-contract=off: the compiler fuses nothing by itself; the AVX2 kernels use FMA only where the source says
+    # (native/raster_tiles.inc), identically in forward and backward. -Wno-psabi: the vector helpers are
+    # force-inlined, so the AVX-argument ABI note is moot.
     extra_compile_args=["-O3", "-fopenmp", "-fno-math-errno", "-ffp-contract=off", "-Wno-psabi"],
     extra_link_args=["-fopenmp"],
 )

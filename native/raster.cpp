@@ -4,12 +4,14 @@
 //   front to back by camera z (ties by index); stop *before* a Gaussian when T (1 - alpha) < 1e-4;
 //   color = sum w c, depth = sum w z, silhouette = sum w, w = alpha T, background 0.
 //
-// Layout: per-Gaussian preprocessing (parallel, double precision so thin Gaussians keep their conic),
-// one global depth sort, counting-sort binning into 16x16 tiles (each tile list is then depth ordered),
-// and per-tile compositing parallelised over tiles with OpenMP. Inside a tile the loop is Gaussian-outer,
-// pixel-inner over (Gaussian box intersect tile): every pixel still sees the Gaussians front to back, and
-// the backward can sum a Gaussian's gradient over its pixels in registers before one write per
-// (thread, Gaussian) into a per-thread buffer (no races, no atomics), reduced at the end.
+// Layout: per-Gaussian preprocessing (double precision so thin Gaussians keep their conic), one global depth
+// sort, counting-sort binning into 64x16 tiles (each tile list is then depth ordered), all in one OpenMP team;
+// then per-tile compositing, parallel over tiles. Inside a tile the loop is Gaussian-outer, pixel-inner over
+// (Gaussian box intersect tile): every pixel still sees the Gaussians front to back, and the backward sums a
+// Gaussian's gradient over its pixels in registers before one write to that (tile, Gaussian) pair's own row
+// (no races, no atomics); the chain rule then adds each Gaussian's rows in tile order, so results do not
+// depend on the thread count. The tile kernels are compiled for AVX2 + FMA and for plain SSE2
+// (raster_tiles.inc), picked at load.
 //
 // Memory is O(N + Gaussian-tile pairs + pixels), never N x pixels.
 #include <pybind11/numpy.h>
@@ -558,7 +560,7 @@ py::tuple backward(const std::shared_ptr<ForwardState>& st, const farray& g_colo
 }  // namespace
 
 PYBIND11_MODULE(_raster_native_ext, mod) {
-  mod.doc() = "Native CPU Gaussian rasterizer (OpenMP over 16x16 tiles); see mapper/slam/_raster_native.py";
+  mod.doc() = "Native CPU Gaussian rasterizer (OpenMP over 64x16 tiles); see mapper/slam/_raster_native.py";
   mod.attr("TILE_W") = kTileW;
   mod.attr("TILE_H") = kTileH;
   py::class_<ForwardState, std::shared_ptr<ForwardState>>(mod, "ForwardState")

@@ -1,7 +1,8 @@
 """Native CPU rasterizer: torch autograd wrapper around the C++/OpenMP kernel `_raster_native_ext`.
 
 Same math and signature as `mapper.slam._raster_ref.rasterize_camera_ref` (see docs/ARCHITECTURE.md); forward and
-hand-written backward run in float32 over 16x16 tiles, parallel over tiles on every available core.
+hand-written backward run in float32 over 64x16 tiles, parallel over tiles on every available core (AVX2 + FMA
+kernels where the CPU has them, SSE2 otherwise: `_raster_native_ext.isa()`).
 
 Using it::
 
