@@ -52,6 +52,7 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
     # Builds, `--jobs` at a time (each single-threaded then, so s/frame is one core's under that load).
     todo = [s for s in scenes if not (args.reuse and (args.dir / f"{s}.map").exists())]
+    reused = [s for s in scenes if s not in todo]
     env = dict(os.environ, **({"OMP_NUM_THREADS": "1"} if args.jobs > 1 else {}))
     build_s: dict[str, float] = {}
     for i in range(0, len(todo), args.jobs):
@@ -103,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
              "annotations segmenter, default query sets (queryd/queries/*.json, half paraphrased). "
              + (f"Maps built {args.jobs} at a time on the shared cores, single-threaded each: s/frame is one "
                 "core's under that load." if args.jobs > 1 else "Maps built one at a time.")
-             + (" Maps reused from an earlier run of this benchmark." if args.reuse else ""), "",
+             + (f" Maps of {', '.join(reused)} reused from an earlier run of this benchmark." if reused else ""), "",
              "| scene | ATE cm | PSNR dB | depth L1 cm | s/frame (track + map) | Gaussians | keyframes | objects |",
              "|---|---:|---:|---:|---:|---:|---:|---:|"]
     for scene, met, n_obj, _ in rows:

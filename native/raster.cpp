@@ -25,6 +25,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <exception>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -263,6 +264,9 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
   std::vector<int64_t> chunk_tile(static_cast<size_t>(threads) * ntiles, 0);  // per chunk, pairs per tile
   std::chrono::steady_clock::time_point t1;
   bool too_many = false;
+  // An exception must not leave an OpenMP region (that aborts the process): the allocations in the `single`
+  // blocks park theirs here, the later phases skip, and it is rethrown after the region.
+  std::exception_ptr error;
   // One team for the whole preprocessing; a fork per phase costs more than a phase at 20k Gaussians.
 #pragma omp parallel num_threads(threads)
   {
@@ -290,12 +294,16 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
         chunk_vis[k + 1] += chunk_vis[k];
         chunk_rows[k + 1] += chunk_rows[k];
       }
-      key.resize(static_cast<size_t>(chunk_vis[nc]));
-      val.resize(static_cast<size_t>(chunk_vis[nc]));
+      try {
+        key.resize(static_cast<size_t>(chunk_vis[nc]));
+        val.resize(static_cast<size_t>(chunk_vis[nc]));
+      } catch (...) {
+        error = std::current_exception();
+      }
     }  // implicit barrier
     // Phase 2, same chunks: global row offsets, and sort keys in index order. z > 0.01, so its float bits order
     // like the value; the stable radix sort over index order keeps ties in index order, as the reference does.
-    {
+    if (!error) {
       const int64_t i0 = chunk_begin(n, c, nc), i1 = chunk_begin(n, c + 1, nc);
       const int64_t row_base = chunk_rows[c];
       int64_t out = chunk_vis[c];
@@ -311,11 +319,13 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
     }
 #pragma omp barrier
 #pragma omp single
-    {
+    if (!error) try {
       radix_sort(key, val);
       S.splats.resize(key.size());
+    } catch (...) {
+      error = std::current_exception();
     }  // implicit barrier
-    const int64_t nv = static_cast<int64_t>(key.size());
+    const int64_t nv = error ? 0 : static_cast<int64_t>(key.size());
     const int64_t k0 = chunk_begin(nv, c, nc), k1 = chunk_begin(nv, c + 1, nc);
     // Phase 3, chunks of splats in depth order: gather, and count each chunk's pairs per tile.
     {
@@ -342,13 +352,15 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
       }
       S.tile_offsets[ntiles] = total;
       too_many = total > std::numeric_limits<int32_t>::max();
-      if (!too_many) {
+      if (!too_many && !error) try {
         S.pairs.resize(static_cast<size_t>(total));
         S.pair_rows.resize(static_cast<size_t>(total));
+      } catch (...) {
+        error = std::current_exception();
       }
     }  // implicit barrier
     // Phase 4, same chunks: fill the tile lists (depth order within each) and each pair's gradient row.
-    if (!too_many) {
+    if (!too_many && !error) {
       int64_t* cursor = chunk_tile.data() + static_cast<size_t>(c) * ntiles;
       for (int64_t k = k0; k < k1; ++k) {
         const Splat& s = S.splats[k];
@@ -362,6 +374,7 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
       }
     }
   }
+  if (error) std::rethrow_exception(error);
   if (too_many)
     throw std::length_error("too many Gaussian-tile pairs (" + std::to_string(S.tile_offsets[ntiles]) +
                             ") for one image");
