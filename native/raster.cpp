@@ -21,6 +21,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -98,7 +99,7 @@ Isa detect_isa() {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? Isa::kAvx2 : Isa::kGeneric;
 }
-Isa g_isa = detect_isa();  // changed only by set_isa (tests)
+std::atomic<Isa> g_isa{detect_isa()};  // changed only by set_isa (tests); read once per render
 
 const char* isa_name(Isa isa) { return isa == Isa::kAvx2 ? "avx2" : "generic"; }
 
@@ -250,7 +251,7 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
   S.cam = cam;
   S.n = n;
   S.num_threads = threads;
-  S.isa = g_isa;
+  S.isa = g_isa.load();
   const int tx = cam.tiles_x(), ntiles = tx * cam.tiles_y();
   Uninit<Splat> tmp;
   tmp.resize(static_cast<size_t>(n));
@@ -595,7 +596,7 @@ PYBIND11_MODULE(_raster_native_ext, mod) {
   mod.def("backward", &backward, py::arg("state"), py::arg("grad_color"), py::arg("grad_depth"),
           py::arg("grad_silhouette"), py::arg("means_cam"), py::arg("cov_cam"),
           "Gradients (means_cam (N, 3), cov_cam (N, 3, 3), colors (N, 3), opacities (N,)) of the forward in state.");
-  mod.def("isa", []() { return std::string(isa_name(g_isa)); },
+  mod.def("isa", []() { return std::string(isa_name(g_isa.load())); },
           "Which compiled copy of the tile kernels renders: 'avx2' (AVX2 + FMA) or 'generic' (SSE2, no FMA).");
   mod.def(
       "set_isa",
