@@ -218,9 +218,11 @@ def build_map(opts: BuildOptions) -> dict:
                 track_s += stats.tracking_s
                 map_s += stats.mapping_s
                 if show:
-                    # align_mm: RMS point-to-plane residual of the RGB-D alignment; fallbacks: frames it refused;
+                    # align_mm: RMS point-to-plane residual of the RGB-D alignment; relocalized: frames it tracked
+                    # only from a global guess; fallbacks: frames it refused;
                     # loss: the splat loss of tracking (fallback frames) or of the mapping round, when one ran
-                    post = {"align_mm": f"{stats.align_rms_m * 1000:.2f}", "fallbacks": slam.tracking_fallbacks}
+                    post = {"align_mm": f"{stats.align_rms_m * 1000:.2f}", "relocalized": slam.relocalizations,
+                            "fallbacks": slam.tracking_fallbacks}
                     for loss in (stats.tracking_loss, stats.mapping_loss):
                         if math.isfinite(loss):
                             post["loss"] = f"{loss:.3g}"
@@ -261,6 +263,7 @@ def build_map(opts: BuildOptions) -> dict:
                 "raster_backend": backend,
                 "tracking": "log" if opts.poses == "log" else cfg.tracking.align,
                 "tracking_fallback_frames": slam.tracking_fallbacks,
+                "relocalized_frames": slam.relocalizations,
                 "device": opts.device,
                 "poses": opts.poses,
                 "preset": opts.preset,

@@ -43,6 +43,10 @@ class TrackingConfig:
     keyframe_overlap: float = 0.7    # 0 off: re-align to the oldest keyframe that sees this fraction of the frame
     max_keyframe_correction_m: float = 0.05  # a keyframe re-alignment moving the pose further is refused
     refine_after_align: bool = False  # also run the splat gradient descent from the aligned pose
+    relocalize: bool = True          # when the alignment to the previous frame is refused, try again from global
+                                     # FPFH + RANSAC motion guesses (mapper/slam/_reloc.py) before falling back
+    reloc_voxel_m: float = 0.03      # cloud resolution of that matching, metres
+    reloc_tries: int = 3             # RANSAC runs (seeds), each refined and vetted by the alignment
     iterations: int = 40             # Adam steps per frame
     lr_rotation: float = 0.0004      # on the unnormalised quaternion (w, x, y, z) of camera_from_world
     lr_translation: float = 0.002    # metres per step (roughly)

@@ -34,6 +34,7 @@ from ._gaussians import GaussianMap
 from ._keyframes import KeyframeData, KeyframeStore
 from ._mapping import View, densify, frame_tensors, optimise_map, prune
 from ._pose import orthonormalized
+from ._reloc import RelocConfig, motion_hypotheses
 from ._tracking import constant_velocity_guess, track_frame
 
 
@@ -50,6 +51,7 @@ class FrameStats:
     tracking_loss: float              # splat loss of the tracked pose; nan when gradient descent did not run
     align_rms_m: float                # RMS point-to-plane residual of the RGB-D alignment; nan when not aligned
     tracking_fallback: bool           # the RGB-D alignment failed and the splat gradient descent tracked the frame
+    relocalized: bool                 # the alignment from the guess failed and one from a global guess succeeded
     mapping_loss: float               # nan when no mapping round ran
     gaussians: int
     added: int
@@ -75,6 +77,7 @@ class SplatSlam:
         self.frame_indices: list[int] = []
         self.scene_radius_m = 0.0
         self.tracking_fallbacks = 0       # frames the RGB-D alignment could not track
+        self.relocalizations = 0          # frames it tracked only from a global (relocalisation) guess
         self._previous: tuple[np.ndarray, RgbdPyramid] | None = None   # last frame's pose and pyramid
         self._keyframe_pyramids: OrderedDict[int, RgbdPyramid] = OrderedDict()
         self._align_config = AlignConfig(levels=pyramid_strides(intrinsics.width, intrinsics.height),
@@ -104,7 +107,7 @@ class SplatSlam:
         n = len(self.poses)
         t_rgb, t_depth = frame_tensors(rgb, depth_m, device=self.device)
         track_loss = map_loss = align_rms = float("nan")
-        fallback = False
+        fallback = relocalized = False
         t0 = time.perf_counter()
         pyramid = None
         if cfg.tracking.align == "rgbd" and not self.use_log_poses:
@@ -124,8 +127,9 @@ class SplatSlam:
             guess = constant_velocity_guess(self.poses) if cfg.tracking.constant_velocity else self.poses[-1].copy()
             aligned = False
             if pyramid is not None:
-                pose, aligned, align_rms = self._align(pyramid, depth_m, guess)
+                pose, aligned, align_rms, relocalized = self._align(pyramid, depth_m, guess)
                 fallback = not aligned
+                self.relocalizations += int(relocalized)
                 self.tracking_fallbacks += int(fallback)
             if not aligned or cfg.tracking.refine_after_align:
                 tr = track_frame(self.gaussians, t_rgb, t_depth, pose if aligned else guess, self.intrinsics,
@@ -183,7 +187,7 @@ class SplatSlam:
         self.stamps_ns.append(int(stamp_ns))
         self.frame_indices.append(int(index))
         return FrameStats(index=index, stamp_ns=int(stamp_ns), world_from_camera=pose, tracking_loss=track_loss,
-                          align_rms_m=align_rms, tracking_fallback=fallback, mapping_loss=map_loss, gaussians=len(self.gaussians), added=added, pruned=pruned,
+                          align_rms_m=align_rms, tracking_fallback=fallback, relocalized=relocalized, mapping_loss=map_loss, gaussians=len(self.gaussians), added=added, pruned=pruned,
                           keyframe_slot=slot, tracking_s=t1 - t0, mapping_s=t2 - t1)
 
     _KEYFRAME_PYRAMIDS = 6   # pyramids kept in RAM (about 2 MB each at 160x120); older ones are rebuilt
@@ -203,17 +207,29 @@ class SplatSlam:
         self._keyframe_pyramids.move_to_end(slot)
         return self._keyframe_pyramids[slot]
 
-    def _align(self, pyramid: RgbdPyramid, depth_m: np.ndarray, guess: np.ndarray) -> tuple[np.ndarray, bool, float]:
-        """world_from_camera by RGB-D alignment: to the previous frame from the guess, then to the oldest keyframe
-        that sees `keyframe_overlap` of the view (so drift only grows while the camera explores new space).
-        Returns (pose, ok, RMS point-to-plane residual in metres)."""
+    def _align(self, pyramid: RgbdPyramid, depth_m: np.ndarray,
+               guess: np.ndarray) -> tuple[np.ndarray, bool, float, bool]:
+        """world_from_camera by RGB-D alignment: to the previous frame from the guess (or, when that is refused and
+        `relocalize` is on, from global motion guesses), then to the oldest keyframe that sees `keyframe_overlap` of
+        the view (so drift only grows while the camera explores new space).
+        Returns (pose, ok, RMS point-to-plane residual in metres, relocalised)."""
         tc = self.config.tracking
         acfg = self._align_config
         prev_pose, prev_pyramid = self._previous
         prev_pose = orthonormalized(prev_pose)
         res = align(pyramid, prev_pyramid, invert_pose(prev_pose) @ guess, cfg=acfg)
+        relocalized = False
+        if not res.ok and tc.relocalize:
+            best = None
+            rcfg = RelocConfig(voxel_m=tc.reloc_voxel_m, tries=tc.reloc_tries)
+            for hypothesis in motion_hypotheses(pyramid, prev_pyramid, rcfg, seed=self.config.seed):
+                r = align(pyramid, prev_pyramid, hypothesis, cfg=acfg)
+                if r.ok and (best is None or r.inlier_fraction > best.inlier_fraction):
+                    best = r
+            if best is not None:
+                res, relocalized = best, True
         if not res.ok:
-            return guess, False, res.rms_depth_m
+            return guess, False, res.rms_depth_m, False
         pose = orthonormalized(prev_pose @ res.ref_from_source)
         rms = res.rms_depth_m
         if tc.keyframe_overlap > 0 and len(self.keyframes):
@@ -230,7 +246,7 @@ class SplatSlam:
                     kpose = orthonormalized(kf_pose @ kres.ref_from_source)
                     if np.linalg.norm(kpose[:3, 3] - pose[:3, 3]) <= tc.max_keyframe_correction_m:
                         pose, rms = kpose, kres.rms_depth_m
-        return pose, True, rms
+        return pose, True, rms, relocalized
 
     def render_keyframe(self, kf: KeyframeData):
         """Render the current map from a keyframe's pose (no grad); returns RenderResult."""

@@ -151,7 +151,7 @@ def test_alignment_failure_falls_back_to_splat_tracking():
     import mapper.slam._slam as slam_module
 
     cfg = load_config("fast").replace(mapping={"iterations": 3, "first_frame_iterations": 10},
-                                      tracking={"iterations": 5})
+                                      tracking={"iterations": 5, "reloc_tries": 1})
     real = slam_module.align
 
     def refuse(*args, **kw):
@@ -163,7 +163,7 @@ def test_alignment_failure_falls_back_to_splat_tracking():
         slam, truth, stats = _run_slam(cfg, n=4)
     finally:
         slam_module.align = real
-    assert slam.tracking_fallbacks == 3
+    assert slam.tracking_fallbacks == 3 and slam.relocalizations == 0   # relocalising was refused too
     assert all(s.tracking_fallback and np.isfinite(s.tracking_loss) for s in stats[1:])
 
 

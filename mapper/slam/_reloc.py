@@ -1,0 +1,65 @@
+"""Relocalisation: a global guess of the motion between two RGB-D frames when the local alignment cannot find it.
+
+The dense alignment (`_align.py`) refines a guess within a few centimetres and degrees of the truth. A log with
+dropped frames (or a fast turn) moves further than that between two frames, the constant-velocity guess is wrong,
+and the alignment is refused. Then both frames' points are matched by their FPFH geometry descriptors and RANSAC
+finds the rigid motion most matches agree on (open3d's feature-based global registration); the dense alignment
+refines each hypothesis and vets it with its own tests (inliers, conditioning, distance from the hypothesis).
+
+Frames: both clouds in their own camera frame; the result is reference_from_source, like `align`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._align import RgbdPyramid
+
+
+@dataclass(frozen=True)
+class RelocConfig:
+    voxel_m: float = 0.03            # cloud resolution for descriptors and RANSAC (FPFH radius 5x, normals 2.5x)
+    max_iterations: int = 100_000    # RANSAC hypotheses per try (it stops earlier at 99.9% confidence)
+    tries: int = 3                   # RANSAC runs with different seeds; each result is refined and vetted
+
+
+_MIN_POINTS = 30   # fewer voxels than this (an empty or nearly empty frame) cannot be matched
+
+
+def _cloud(pyramid: RgbdPyramid, voxel_m: float):
+    """(voxelised cloud, FPFH features) of the finest level's valid points, or None when there are too few."""
+    import open3d as o3d
+
+    level = pyramid.levels[min(pyramid.levels)]     # the finest level
+    pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(level.points, np.float64)))
+    pc = pc.voxel_down_sample(voxel_m)
+    if len(pc.points) < _MIN_POINTS:
+        return None
+    pc.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=2.5 * voxel_m, max_nn=30))
+    features = o3d.pipelines.registration.compute_fpfh_feature(
+        pc, o3d.geometry.KDTreeSearchParamHybrid(radius=5.0 * voxel_m, max_nn=100))
+    return pc, features
+
+
+def motion_hypotheses(source: RgbdPyramid, reference: RgbdPyramid, config: RelocConfig = RelocConfig(), *,
+                      seed: int = 0) -> list[np.ndarray]:
+    """reference_from_source (4, 4) candidates, one per RANSAC try (fewer when a cloud is too small to match)."""
+    import open3d as o3d
+
+    reg = o3d.pipelines.registration
+    src, ref = _cloud(source, config.voxel_m), _cloud(reference, config.voxel_m)
+    if src is None or ref is None:
+        return []
+    (src, src_f), (ref, ref_f) = src, ref
+    dist = 1.5 * config.voxel_m
+    out = []
+    for k in range(config.tries):
+        o3d.utility.random.seed(seed + k)   # reproducible builds
+        res = reg.registration_ransac_based_on_feature_matching(
+            src, ref, src_f, ref_f, True, dist, reg.TransformationEstimationPointToPoint(False), 3,
+            [reg.CorrespondenceCheckerBasedOnEdgeLength(0.9), reg.CorrespondenceCheckerBasedOnDistance(dist)],
+            reg.RANSACConvergenceCriteria(config.max_iterations, 0.999))
+        if res.fitness > 0:
+            out.append(np.asarray(res.transformation, np.float64).copy())
+    return out

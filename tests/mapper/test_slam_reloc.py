@@ -1,0 +1,60 @@
+"""Relocalisation (mapper/slam/_reloc.py): a jump the local alignment cannot bridge is found from a global guess."""
+from __future__ import annotations
+
+import numpy as np
+
+from mapper.slam import load_config
+from mapper.slam._align import RgbdPyramid, gray_from_rgb
+from mapper.slam._pose import rotation_angle_deg
+from mapper.slam._reloc import RelocConfig, motion_hypotheses
+from mapper.slam._slam import SplatSlam
+from mapper.slam._synthetic import default_intrinsics, render_frame, trajectory
+from mapstore import invert_pose
+
+INTR = default_intrinsics(160, 120)
+
+
+def _pyramid(pose):
+    rgb, depth = render_frame(pose, INTR)
+    return RgbdPyramid.build(depth, gray_from_rgb(rgb), INTR)
+
+
+def _track(relocalize: bool, *, step_m: float):
+    cfg = load_config("fast").replace(mapping={"iterations": 3, "first_frame_iterations": 10},
+                                      tracking={"relocalize": relocalize, "iterations": 5})
+    poses = trajectory(3, step_m=step_m)
+    slam = SplatSlam(INTR, cfg)
+    stats = []
+    for i, pose in enumerate(poses):
+        rgb, depth = render_frame(pose, INTR)
+        stats.append(slam.process(index=i, stamp_ns=i * 33_000_000, rgb=rgb, depth_m=depth,
+                                  world_from_camera=pose if i == 0 else None))
+    errors_mm = [float(np.linalg.norm(e[:3, 3] - t[:3, 3]) * 1000) for e, t in zip(slam.poses, poses)]
+    return slam, stats, errors_mm
+
+
+def test_a_gap_of_dropped_frames_is_relocalised():
+    # 25 cm between frames and no velocity yet: the guess (the previous pose) is outside the alignment's basin.
+    slam, stats, errors_mm = _track(False, step_m=0.25)
+    assert stats[1].tracking_fallback and max(errors_mm) > 100      # lost without relocalisation
+    slam, stats, errors_mm = _track(True, step_m=0.25)
+    assert stats[1].relocalized and not stats[1].tracking_fallback
+    assert slam.relocalizations == 1 and slam.tracking_fallbacks == 0
+    assert max(errors_mm) < 2.0
+    assert not stats[2].relocalized     # with the motion known, the next frame aligns from its guess again
+
+
+def test_motion_hypotheses_contain_the_true_motion():
+    poses = trajectory(2, step_m=0.25)
+    truth = invert_pose(poses[0]) @ poses[1]        # reference (frame 0) from source (frame 1)
+    hyps = motion_hypotheses(_pyramid(poses[1]), _pyramid(poses[0]), RelocConfig(tries=2))
+    assert 1 <= len(hyps) <= 2
+    errors = [(np.linalg.norm(h[:3, 3] - truth[:3, 3]), rotation_angle_deg(h[:3, :3], truth[:3, :3])) for h in hyps]
+    assert min(t for t, _ in errors) < 0.05 and min(r for _, r in errors) < 5.0
+
+
+def test_motion_hypotheses_of_an_empty_frame_are_none():
+    pose = trajectory(1)[0]
+    empty = RgbdPyramid.build(np.zeros((INTR.height, INTR.width), np.float32),
+                              np.zeros((INTR.height, INTR.width)), INTR)
+    assert motion_hypotheses(empty, _pyramid(pose)) == []
