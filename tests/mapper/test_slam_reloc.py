@@ -7,9 +7,9 @@ from mapper.slam import load_config
 from mapper.slam._align import RgbdPyramid, gray_from_rgb
 from mapper.slam._pose import rotation_angle_deg
 from mapper.slam._reloc import RelocConfig, motion_hypotheses
-from mapper.slam._slam import SplatSlam
 from mapper.slam._synthetic import default_intrinsics, render_frame, trajectory
 from mapstore import invert_pose
+from tests.mapper.test_slam_align import _run_slam
 
 INTR = default_intrinsics(160, 120)
 
@@ -22,14 +22,8 @@ def _pyramid(pose):
 def _track(relocalize: bool, *, step_m: float):
     cfg = load_config("fast").replace(mapping={"iterations": 3, "first_frame_iterations": 10},
                                       tracking={"relocalize": relocalize, "iterations": 5})
-    poses = trajectory(3, step_m=step_m)
-    slam = SplatSlam(INTR, cfg)
-    stats = []
-    for i, pose in enumerate(poses):
-        rgb, depth = render_frame(pose, INTR)
-        stats.append(slam.process(index=i, stamp_ns=i * 33_000_000, rgb=rgb, depth_m=depth,
-                                  world_from_camera=pose if i == 0 else None))
-    errors_mm = [float(np.linalg.norm(e[:3, 3] - t[:3, 3]) * 1000) for e, t in zip(slam.poses, poses)]
+    slam, truth, stats = _run_slam(cfg, n=3, step_m=step_m)
+    errors_mm = [float(np.linalg.norm(e[:3, 3] - t[:3, 3]) * 1000) for e, t in zip(slam.poses, truth)]
     return slam, stats, errors_mm
 
 
