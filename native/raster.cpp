@@ -414,7 +414,6 @@ void composite_forward(ForwardState& st, float* out_color, float* out_depth, flo
   for (int t = 0; t < ntiles; ++t) tile(st, t, out_color, out_depth, out_sil);
 }
 
-// Per-Gaussian gradient w.r.t. the 2D quantities, accumulated per thread.
 // Chain the 2D gradients through conic -> cov2d -> (J, cov_cam) and mean2d -> means_cam, in double. Walks the
 // Gaussians in index order, so every read and write is sequential (culled ones get zeros); a Gaussian's 2D
 // gradient is the sum of its tiles' rows, added in tile order whatever the thread count.
