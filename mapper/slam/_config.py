@@ -211,3 +211,5 @@ def _validate(cfg: SlamConfig) -> None:
             raise ConfigError(f"[{section}] {key}", "must be >= 1")
     if not 0 <= cfg.mapping.ssim_weight <= 1:
         raise ConfigError("[mapping] ssim_weight", "must be in [0, 1]")
+    if cfg.tracking.relocalize and not cfg.tracking.reloc_voxel_m > 0:
+        raise ConfigError("[tracking] reloc_voxel_m", "must be > 0 when relocalize is on")

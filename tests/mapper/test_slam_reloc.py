@@ -2,9 +2,11 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from mapper.slam import load_config
 from mapper.slam._align import RgbdPyramid, gray_from_rgb
+from mapper.slam._config import ConfigError
 from mapper.slam._pose import rotation_angle_deg
 from mapper.slam._reloc import RelocConfig, motion_hypotheses
 from mapper.slam._synthetic import default_intrinsics, render_frame, trajectory
@@ -52,3 +54,12 @@ def test_motion_hypotheses_of_an_empty_frame_are_none():
     empty = RgbdPyramid.build(np.zeros((INTR.height, INTR.width), np.float32),
                               np.zeros((INTR.height, INTR.width)), INTR)
     assert motion_hypotheses(empty, _pyramid(pose)) == []
+
+
+def test_config_refuses_a_zero_relocalisation_voxel(tmp_path):
+    path = tmp_path / "c.toml"
+    path.write_text("[tracking]\nreloc_voxel_m = 0.0\n")
+    with pytest.raises(ConfigError, match="reloc_voxel_m"):
+        load_config("fast", path)
+    path.write_text("[tracking]\nrelocalize = false\nreloc_voxel_m = 0.0\n")
+    assert not load_config("fast", path).tracking.relocalize
