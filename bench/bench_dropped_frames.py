@@ -1,11 +1,12 @@
 """Tracking across dropped frames: SLAM on every k-th frame of the simulated loops, with and without relocalisation.
 
     python -m bench.bench_dropped_frames [--scenes office,living,bedroom] [--strides 8,12] [--preset fast]
-                                         [--dir DIR] [--jobs 3] [--no-write]
+                                         [--depth-noise] [--dir DIR] [--jobs 3] [--no-write]
 
 Keeping every k-th frame of a 300-frame loop is a log that dropped k - 1 frames in a row everywhere (at k = 8 about
 13-23 cm and 5-14 degrees between frames). Only the SLAM runs (no segmentation or map writing). The logs are those of
-`bench_build` (simulated when missing). Writes the `bench_dropped_frames` section of bench/RESULTS.md.
+`bench_build` (simulated when missing; --depth-noise: its Kinect-like noisy ones). Writes the `bench_dropped_frames`
+(`bench_dropped_frames_noisy`) section of bench/RESULTS.md.
 """
 from __future__ import annotations
 
@@ -20,7 +21,6 @@ from pathlib import Path
 
 from bench._results import write_section
 
-SECTION = "bench_dropped_frames"
 
 
 def _track(log: str, stride: int, preset: str, relocalize: bool) -> dict:
@@ -54,17 +54,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenes", default="office,living,bedroom")
     ap.add_argument("--strides", default="8,12")
     ap.add_argument("--preset", default="fast", choices=("fast", "accurate"))
-    ap.add_argument("--dir", type=Path, default=Path("/tmp/goslam-bench-build"))
+    ap.add_argument("--depth-noise", action="store_true")
+    ap.add_argument("--dir", type=Path, default=None, help="default /tmp/goslam-bench-build[-noisy]")
     ap.add_argument("--jobs", type=int, default=3, help="runs at a time (each single-threaded)")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args(argv)
     scenes, strides = args.scenes.split(","), [int(s) for s in args.strides.split(",")]
+    args.dir = args.dir or Path("/tmp/goslam-bench-build" + ("-noisy" if args.depth_noise else ""))
+    section = "bench_dropped_frames" + ("_noisy" if args.depth_noise else "")
     args.dir.mkdir(parents=True, exist_ok=True)
     for scene in scenes:
         log = args.dir / f"{scene}.mcap"
         if not log.exists():
             r = subprocess.run([sys.executable, "-m", "mapper.cli", "simulate", "--scene", scene, "--frames", "300",
-                                "--out", str(log)], capture_output=True, text=True)
+                                "--out", str(log), *(["--depth-noise"] if args.depth_noise else [])],
+                               capture_output=True, text=True)
             if r.returncode:
                 print(r.stderr, file=sys.stderr)
                 return 1
@@ -72,10 +76,13 @@ def main(argv: list[str] | None = None) -> int:
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         futures = {c: pool.submit(_track, str(args.dir / f"{c[0]}.mcap"), c[1], args.preset, c[2]) for c in cases}
         results = {c: f.result() for c, f in futures.items()}
-    lines = [f"## Tracking across dropped frames (`python -m bench.bench_dropped_frames --preset {args.preset}`)", "",
+    flags = f" --preset {args.preset} --scenes {args.scenes} --strides {args.strides}" + (
+        " --depth-noise" if args.depth_noise else "")
+    lines = [f"## Tracking across dropped frames (`python -m bench.bench_dropped_frames{flags}`)", "",
              f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), {args.jobs} runs at a time, single-threaded "
              f"each. SLAM only, preset `{args.preset}`, on every k-th frame of the simulated 300-frame loops "
-             "(`bench_build`'s logs): k - 1 frames dropped between any two. Relocalisation: when the alignment from "
+             f"(`bench_build`'s logs{', with Kinect-like depth noise and holes' if args.depth_noise else ''}): k - 1 "
+             "frames dropped between any two. Relocalisation: when the alignment from "
              "the constant-velocity guess is refused, FPFH + RANSAC motion guesses refined and vetted by the same "
              "alignment (`[tracking] relocalize`).", "",
              "| scene | every k-th frame | frames | relocalisation | ATE cm | relocalised frames | fallback frames "
@@ -88,8 +95,8 @@ def main(argv: list[str] | None = None) -> int:
         print(line, flush=True)
         lines.append(line)
     if not args.no_write:
-        write_section(SECTION, "\n".join(lines))
-        print(f"wrote section {SECTION} of bench/RESULTS.md")
+        write_section(section, "\n".join(lines))
+        print(f"wrote section {section} of bench/RESULTS.md")
     return 0
 
 
