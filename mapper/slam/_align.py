@@ -17,6 +17,7 @@ T <- exp(xi) T with xi = (omega, upsilon): rotation vector (rad) and translation
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,7 +52,8 @@ def pyramid_strides(width: int, height: int, *, max_points: int = 19_200, levels
 @dataclass(frozen=True)
 class AlignResult:
     ref_from_source: np.ndarray   # (4, 4) float64
-    ok: bool                      # converged with enough inliers and a well-posed system
+    ok: bool                      # converged with enough inliers and a well-posed system, near the guess
+    converged: bool               # the same wherever it ended, however far from the guess
     inlier_fraction: float        # geometric inliers at the finest level / valid source pixels
     rms_depth_m: float            # RMS point-to-plane residual of the inliers at the finest level
     iterations: int
@@ -278,6 +280,18 @@ def align(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np
     correction = invert_pose(orthonormalized(ref_from_source_guess)) @ pose
     moved_m = float(np.linalg.norm(correction[:3, 3]))
     turned_deg = rotation_angle_deg(np.eye(3), correction[:3, :3])
-    ok = (well_posed and frac >= cfg.min_inlier_fraction and bool(np.all(np.isfinite(pose)))
-          and moved_m <= cfg.max_correction_m and turned_deg <= cfg.max_correction_deg)
-    return AlignResult(ref_from_source=pose, ok=ok, inlier_fraction=frac, rms_depth_m=rms, iterations=steps)
+    converged = well_posed and frac >= cfg.min_inlier_fraction and bool(np.all(np.isfinite(pose)))
+    ok = converged and moved_m <= cfg.max_correction_m and turned_deg <= cfg.max_correction_deg
+    return AlignResult(ref_from_source=pose, ok=ok, converged=converged, inlier_fraction=frac, rms_depth_m=rms,
+                       iterations=steps)
+
+
+def photometric_error(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source: np.ndarray, *,
+                      cfg: AlignConfig = AlignConfig()) -> float:
+    """Median |reference intensity - source intensity| (gray in [0, 1]) over the source pixels that land on valid
+    reference depth at the finest level, at this pose; inf when none do. Geometry alone cannot tell poses slid
+    along a flat wall apart, texture can."""
+    s = cfg.levels[-1]
+    *_, r_col, _, _ = residuals(source.levels[s], reference.levels[s], ref_from_source,
+                                dataclasses.replace(cfg, color_weight=max(cfg.color_weight, 1e-6)))
+    return float(np.median(np.abs(r_col))) if len(r_col) else float("inf")

@@ -46,7 +46,9 @@ class TrackingConfig:
     relocalize: bool = True          # when the alignment to the previous frame is refused, try again from global
                                      # FPFH + RANSAC motion guesses (mapper/slam/_reloc.py) before falling back
     reloc_voxel_m: float = 0.03      # cloud resolution of that matching, metres
-    reloc_tries: int = 3             # RANSAC runs (seeds), each refined and vetted by the alignment
+    reloc_tries: int = 3             # RANSAC runs (seeds), each refined by the alignment
+    reloc_max_photometric: float = 0.025  # a relocalised pose must match the texture: median gray residual (0-1) at
+                                         # most this (raise it for logs whose exposure changes between frames)
     iterations: int = 40             # Adam steps per frame
     lr_rotation: float = 0.0004      # on the unnormalised quaternion (w, x, y, z) of camera_from_world
     lr_translation: float = 0.002    # metres per step (roughly)

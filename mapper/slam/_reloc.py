@@ -4,24 +4,30 @@ The dense alignment (`_align.py`) refines a guess within a few centimetres and d
 dropped frames (or a fast turn) moves further than that between two frames, the constant-velocity guess is wrong,
 and the alignment is refused. Then both frames' points are matched by their FPFH geometry descriptors and RANSAC
 finds the rigid motion most matches agree on (open3d's feature-based global registration); the dense alignment
-refines each hypothesis and vets it with its own tests (inliers, conditioning, distance from the hypothesis).
+refines each hypothesis. `choose` then picks among those fits and the refused one from the guess: in a room, flat
+walls let several poses fit the geometry equally well (80 cm apart along a wall, 83-96% inliers each), and only
+the texture tells them apart.
 
 Frames: both clouds in their own camera frame; the result is reference_from_source, like `align`.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable, Sequence
 
 import numpy as np
 
-from ._align import RgbdPyramid
+from ._align import AlignResult, RgbdPyramid
 
 
 @dataclass(frozen=True)
 class RelocConfig:
     voxel_m: float = 0.03            # cloud resolution for descriptors and RANSAC (FPFH radius 5x, normals 2.5x)
     max_iterations: int = 100_000    # RANSAC hypotheses per try (it stops earlier at 99.9% confidence)
-    tries: int = 3                   # RANSAC runs with different seeds; each result is refined and vetted
+    tries: int = 3                   # RANSAC runs with different seeds; the alignment refines each result
+    max_photometric: float = 0.025   # a relocalised fit is trusted only if its median intensity residual (gray,
+                                     # 0-1) is this low: right fits measured 0.0007-0.02, fits slid along a wall or
+                                     # RANSAC's wrong guesses 0.027-0.089 (the loops at every 12th frame)
 
 
 _MIN_POINTS = 30   # fewer voxels than this (an empty or nearly empty frame) cannot be matched
@@ -63,3 +69,18 @@ def motion_hypotheses(source: RgbdPyramid, reference: RgbdPyramid, config: Reloc
         if res.fitness > 0:
             out.append(np.asarray(res.transformation, np.float64).copy())
     return out
+
+
+def choose(candidates: Sequence[AlignResult], photometric_error: Callable[[AlignResult], float],
+           config: RelocConfig = RelocConfig()) -> AlignResult | None:
+    """The fit to keep among the refused fit from the constant-velocity guess and the fits from global guesses, or
+    None. A fit is eligible if it converged (well posed, enough inliers; however far it moved from where it
+    started, since a wrong guess is why we are here) and matches the texture: photometric error <=
+    max_photometric. The eligible fit with the lowest photometric error wins."""
+    best, best_error = None, config.max_photometric
+    for r in candidates:
+        if r.converged:
+            error = photometric_error(r)
+            if error <= best_error:
+                best, best_error = r, error
+    return best

@@ -28,13 +28,13 @@ import torch
 from mapstore import invert_pose
 
 from .._errors import InputError
-from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, pyramid_strides
+from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, photometric_error, pyramid_strides
 from ._config import SlamConfig
 from ._gaussians import GaussianMap
 from ._keyframes import KeyframeData, KeyframeStore
 from ._mapping import View, densify, frame_tensors, optimise_map, prune
 from ._pose import orthonormalized
-from ._reloc import RelocConfig, motion_hypotheses
+from ._reloc import RelocConfig, choose, motion_hypotheses
 from ._tracking import constant_velocity_guess, track_frame
 
 
@@ -220,15 +220,15 @@ class SplatSlam:
         res = align(pyramid, prev_pyramid, invert_pose(prev_pose) @ guess, cfg=acfg)
         relocalized = False
         if not res.ok and tc.relocalize:
-            best = None
-            rcfg = RelocConfig(voxel_m=tc.reloc_voxel_m, tries=tc.reloc_tries)
-            for hypothesis in motion_hypotheses(pyramid, prev_pyramid, rcfg, seed=self.config.seed):
-                r = align(pyramid, prev_pyramid, hypothesis, cfg=acfg)
-                if r.ok and (best is None or r.inlier_fraction > best.inlier_fraction):
-                    best = r
+            rcfg = RelocConfig(voxel_m=tc.reloc_voxel_m, tries=tc.reloc_tries,
+                               max_photometric=tc.reloc_max_photometric)
+            fits = [align(pyramid, prev_pyramid, h, cfg=acfg)
+                    for h in motion_hypotheses(pyramid, prev_pyramid, rcfg, seed=self.config.seed)]
+            best = choose([res, *fits], lambda r: photometric_error(pyramid, prev_pyramid, r.ref_from_source,
+                                                                     cfg=acfg), rcfg)
             if best is not None:
                 res, relocalized = best, True
-        if not res.ok:
+        if not (res.ok or relocalized):
             return guess, False, res.rms_depth_m, False
         pose = orthonormalized(prev_pose @ res.ref_from_source)
         rms = res.rms_depth_m

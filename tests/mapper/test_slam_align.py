@@ -156,7 +156,7 @@ def test_alignment_failure_falls_back_to_splat_tracking():
 
     def refuse(*args, **kw):
         res = real(*args, **kw)
-        return dataclasses.replace(res, ok=False)
+        return dataclasses.replace(res, ok=False, converged=False)
 
     slam_module.align = refuse
     try:

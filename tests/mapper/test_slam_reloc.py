@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 
 from mapper.slam import load_config
-from mapper.slam._align import RgbdPyramid, gray_from_rgb
+from mapper.slam._align import AlignResult, RgbdPyramid, align, gray_from_rgb, photometric_error
 from mapper.slam._config import ConfigError
 from mapper.slam._pose import rotation_angle_deg
-from mapper.slam._reloc import RelocConfig, motion_hypotheses
+from mapper.slam._reloc import RelocConfig, choose, motion_hypotheses
 from mapper.slam._synthetic import default_intrinsics, render_frame, trajectory
 from mapstore import invert_pose
 from tests.mapper.test_slam_align import _run_slam
@@ -63,3 +63,32 @@ def test_config_refuses_a_zero_relocalisation_voxel(tmp_path):
         load_config("fast", path)
     path.write_text("[tracking]\nrelocalize = false\nreloc_voxel_m = 0.0\n")
     assert not load_config("fast", path).tracking.relocalize
+
+
+def _fit(converged: bool, x_m: float) -> AlignResult:
+    pose = np.eye(4)
+    pose[0, 3] = x_m
+    return AlignResult(ref_from_source=pose, ok=False, converged=converged, inlier_fraction=0.9, rms_depth_m=0.001,
+                       iterations=5)
+
+
+def test_choose_keeps_the_converged_fit_that_matches_the_texture():
+    # Three fits slid along a wall fit the geometry alike; the texture (photometric error) picks the right one, a
+    # fit that did not converge never competes, and nothing is kept when no fit matches the texture.
+    error_of = {0.0: 0.05, 0.3: 0.002, 0.7: 0.04, 0.5: 0.0}
+    err = lambda r: error_of[float(r.ref_from_source[0, 3])]  # noqa: E731
+    fits = [_fit(True, 0.0), _fit(True, 0.3), _fit(True, 0.7), _fit(False, 0.5)]
+    assert choose(fits, err).ref_from_source[0, 3] == 0.3
+    assert choose([fits[0], fits[2], fits[3]], err) is None
+    assert choose([fits[0]], err, RelocConfig(max_photometric=0.06)) is fits[0]
+
+
+def test_photometric_error_is_low_at_the_true_pose_and_high_slid_along_the_view():
+    poses = trajectory(2, step_m=0.05)
+    src, ref = _pyramid(poses[1]), _pyramid(poses[0])
+    truth = invert_pose(poses[0]) @ poses[1]
+    fit = align(src, ref, truth)
+    assert fit.ok and fit.converged
+    slid = truth.copy()
+    slid[:3, 3] += truth[:3, :3] @ np.array([0.3, 0.0, 0.0])    # 30 cm sideways in the source camera
+    assert photometric_error(src, ref, fit.ref_from_source) < 0.01 < photometric_error(src, ref, slid)
