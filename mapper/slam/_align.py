@@ -292,6 +292,7 @@ def photometric_error(source: RgbdPyramid, reference: RgbdPyramid, ref_from_sour
     reference depth at the finest level, at this pose; inf when none do. Geometry alone cannot tell poses slid
     along a flat wall apart, texture can."""
     s = cfg.levels[-1]
+    # residuals() skips the colour term at weight 0; the residual it returns is unweighted either way.
     *_, r_col, _, _ = residuals(source.levels[s], reference.levels[s], ref_from_source,
                                 dataclasses.replace(cfg, color_weight=max(cfg.color_weight, 1e-6)))
     return float(np.median(np.abs(r_col))) if len(r_col) else float("inf")

@@ -51,7 +51,7 @@ class FrameStats:
     tracking_loss: float              # splat loss of the tracked pose; nan when gradient descent did not run
     align_rms_m: float                # RMS point-to-plane residual of the RGB-D alignment; nan when not aligned
     tracking_fallback: bool           # the RGB-D alignment failed and the splat gradient descent tracked the frame
-    relocalized: bool                 # the alignment from the guess failed and one from a global guess succeeded
+    relocalized: bool                 # the alignment from the guess was refused and relocalisation kept a fit
     mapping_loss: float               # nan when no mapping round ran
     gaussians: int
     added: int
@@ -82,6 +82,9 @@ class SplatSlam:
         self._keyframe_pyramids: OrderedDict[int, RgbdPyramid] = OrderedDict()
         self._align_config = AlignConfig(levels=pyramid_strides(intrinsics.width, intrinsics.height),
                                          color_weight=config.tracking.align_color_weight)
+        tc = config.tracking
+        self._reloc_config = RelocConfig(voxel_m=tc.reloc_voxel_m, tries=tc.reloc_tries,
+                                         max_photometric=tc.reloc_max_photometric)
         torch.manual_seed(config.seed)
 
     def _t(self, pose: np.ndarray) -> torch.Tensor:
@@ -220,8 +223,7 @@ class SplatSlam:
         res = align(pyramid, prev_pyramid, invert_pose(prev_pose) @ guess, cfg=acfg)
         relocalized = False
         if not res.ok and tc.relocalize:
-            rcfg = RelocConfig(voxel_m=tc.reloc_voxel_m, tries=tc.reloc_tries,
-                               max_photometric=tc.reloc_max_photometric)
+            rcfg = self._reloc_config
             fits = [align(pyramid, prev_pyramid, h, cfg=acfg)
                     for h in motion_hypotheses(pyramid, prev_pyramid, rcfg, seed=self.config.seed)]
             best = choose([res, *fits], lambda r: photometric_error(pyramid, prev_pyramid, r.ref_from_source,
