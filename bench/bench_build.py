@@ -26,6 +26,27 @@ def _run(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", *args], capture_output=True, text=True)
 
 
+def default_dir(depth_noise: bool) -> Path:
+    """Where the simulated logs (and maps) of this benchmark live; other benchmarks reuse the logs."""
+    return Path("/tmp/goslam-bench-build" + ("-noisy" if depth_noise else ""))
+
+
+def simulate_logs(directory: Path, scenes: list[str], *, frames: int = 300, depth_noise: bool = False,
+                  reuse: bool = True) -> bool:
+    """`mapper simulate` DIR/SCENE.mcap for each scene (kept when reuse and it exists); False (stderr printed)
+    when a simulation fails."""
+    directory.mkdir(parents=True, exist_ok=True)
+    for scene in scenes:
+        log = directory / f"{scene}.mcap"
+        if not (reuse and log.exists()):
+            r = _run("mapper.cli", "simulate", "--scene", scene, "--frames", str(frames), "--out", str(log),
+                     *(["--depth-noise"] if depth_noise else []))
+            if r.returncode:
+                print(r.stderr, file=sys.stderr)
+                return False
+    return True
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenes", default="office,living,bedroom")
@@ -38,18 +59,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--refuse", action="store_true")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args(argv)
-    args.dir = args.dir or Path("/tmp/goslam-bench-build" + ("-noisy" if args.depth_noise else ""))
-    args.dir.mkdir(parents=True, exist_ok=True)
+    args.dir = args.dir or default_dir(args.depth_noise)
     rows, evals = [], {}
     scenes = args.scenes.split(",")
-    for scene in scenes:
-        log = args.dir / f"{scene}.mcap"
-        if not (args.reuse and log.exists()):
-            r = _run("mapper.cli", "simulate", "--scene", scene, "--frames", str(args.frames), "--out", str(log),
-                     *(["--depth-noise"] if args.depth_noise else []))
-            if r.returncode:
-                print(r.stderr, file=sys.stderr)
-                return 1
+    if not simulate_logs(args.dir, scenes, frames=args.frames, depth_noise=args.depth_noise, reuse=args.reuse):
+        return 1
     # Builds, `--jobs` at a time (each single-threaded then, so s/frame is one core's under that load).
     todo = [s for s in scenes if not (args.reuse and (args.dir / f"{s}.map").exists())]
     reused = [s for s in scenes if s not in todo]

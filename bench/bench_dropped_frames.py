@@ -13,13 +13,12 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import subprocess
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from bench._results import write_section
+from bench.bench_build import default_dir, simulate_logs
 
 
 
@@ -60,18 +59,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args(argv)
     scenes, strides = args.scenes.split(","), [int(s) for s in args.strides.split(",")]
-    args.dir = args.dir or Path("/tmp/goslam-bench-build" + ("-noisy" if args.depth_noise else ""))
+    args.dir = args.dir or default_dir(args.depth_noise)
     section = "bench_dropped_frames" + ("_noisy" if args.depth_noise else "")
-    args.dir.mkdir(parents=True, exist_ok=True)
-    for scene in scenes:
-        log = args.dir / f"{scene}.mcap"
-        if not log.exists():
-            r = subprocess.run([sys.executable, "-m", "mapper.cli", "simulate", "--scene", scene, "--frames", "300",
-                                "--out", str(log), *(["--depth-noise"] if args.depth_noise else [])],
-                               capture_output=True, text=True)
-            if r.returncode:
-                print(r.stderr, file=sys.stderr)
-                return 1
+    if not simulate_logs(args.dir, scenes, depth_noise=args.depth_noise):
+        return 1
     cases = [(scene, stride, reloc) for stride in strides for scene in scenes for reloc in (False, True)]
     with ProcessPoolExecutor(max_workers=args.jobs) as pool:
         futures = {c: pool.submit(_track, str(args.dir / f"{c[0]}.mcap"), c[1], args.preset, c[2]) for c in cases}
