@@ -439,6 +439,7 @@ class Planner:
         # Face connectivity only: two face-adjacent valid voxels are joined by a segment that stays inside them, so a
         # component is truly connected for the segment check (diagonal pinches are not).
         self.components, self.n_components = ndimage.label(self.valid)
+        self._component_voxels = np.bincount(self.components.ravel(), minlength=self.n_components + 1)
         self._valid_flat = np.flatnonzero(self.valid)
         self._origin_t = tuple(float(v) for v in self.grid.origin)
         self._diag_m = float(self.grid.resolution_m * np.sqrt(self.grid.dim)) * 1.0001
@@ -638,8 +639,14 @@ class Planner:
 
     # ------------------------------------------------------------------------------------------ planning
 
+    # A free component smaller than a 3-voxel cube (square for ground robots) is a pocket between obstacles, not space
+    # to move in: snapping a start into one (the nearest valid voxel of a built office map was such a single voxel)
+    # leaves every goal unreachable.
+    _MIN_SNAP_COMPONENT_SIDE = 3
+
     def _snap(self, s: np.ndarray) -> np.ndarray | None:
-        """The centre of the nearest valid voxel within max_snap_m of state s, None if there is none."""
+        """The centre of the nearest valid voxel within max_snap_m of state s that is not in a pocket (a component
+        of fewer than 3^dim voxels), None if there is none."""
         g = self.grid
         r = int(np.ceil(self.config.max_snap_m / g.resolution_m)) + 1
         c = g.index_of(s[None])[0]
@@ -649,6 +656,8 @@ class Planner:
             return None
         window = self.valid[tuple(slice(a, b) for a, b in zip(lo, hi))]
         cand = np.argwhere(window) + lo
+        pocket = self._component_voxels[self.components[tuple(cand.T)]] < self._MIN_SNAP_COMPONENT_SIDE ** g.dim
+        cand = cand[~pocket]
         if len(cand) == 0:
             return None
         centres = g.centre_of(cand)

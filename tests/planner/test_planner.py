@@ -409,3 +409,28 @@ def test_wide_keyframes_are_min_pooled_with_matching_intrinsics(pillar):
     x_cam = (u - cam.cx) / cam.fx
     assert x_cam == pytest.approx((3 * u + 1 - intr.cx) / f)
     assert (v - cam.cy) / cam.fy == pytest.approx((3 * v + 1 - intr.cy) / f)
+
+
+def test_a_blocked_start_is_not_snapped_into_a_pocket(pillar, pillar_planner):
+    # A solid 1 m cube in the room with a sealed cavity at its centre just big enough for one valid voxel; the start
+    # is blocked, one voxel beside it. The nearest valid voxel is the pocket, from which no goal is reachable: the
+    # start must snap out of the cube into the room instead.
+    p = pillar_planner
+    g = p.grid3
+    c = g.index_of(np.array([[1.2, 3.3, 1.4]]))[0]
+    k = int(np.ceil(p.inflation_m / g.resolution_m)) - 1   # cavity half-width: only its centre clears the robot
+    half = k + 3                                            # walls 3 voxels thick
+    occupied, observed = p.occupied.copy(), p.observed.copy()
+    assert p.valid[tuple(c)]                                # free room space before the cube goes in
+    occupied[tuple(slice(i - half, i + half + 1) for i in c)] = True
+    cavity = tuple(slice(i - k, i + k + 1) for i in c)
+    occupied[cavity], observed[cavity] = False, True
+    pocketed = Planner(grid3=g, occupied=occupied, observed=observed, robot=p.robot, config=p.config,
+                       first_camera_xyz=p.first_camera_xyz, floor_z_m=p.floor_z_m)
+    assert pocketed.is_valid(g.centre_of(c[None]))[0]       # the pocket is there, one voxel from the start
+    start = g.centre_of(c[None])[0] + np.array([g.resolution_m, 0.0, 0.0])
+    assert not pocketed.is_valid(start[None])[0]
+    r = pocketed.plan(start, *pillar.objects["stool"], time_limit_s=0.5)
+    assert r.ok, r.reason
+    assert r.start_snapped and r.start_snap_m > half * g.resolution_m    # out of the cube, not into the pocket
+    assert_collision_free(pocketed, r)
