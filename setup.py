@@ -3,7 +3,7 @@ from pybind11.setup_helpers import Pybind11Extension, build_ext
 from setuptools import setup
 
 ext = Pybind11Extension(
-    "mapper.slam._raster_native_ext",
+    "splatraster._native_ext",
     ["native/raster.cpp"],
     depends=["native/raster_tiles.inc"],
     cxx_std=17,

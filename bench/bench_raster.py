@@ -14,9 +14,9 @@ import time
 import torch
 
 from bench._results import write_section
-from mapper.slam._project import to_camera
-from mapper.slam._raster import native_available
-from mapper.slam._raster_torch import rasterize_camera_torch
+from splatraster._project import to_camera
+from splatraster._dispatch import native_available
+from splatraster._torch import rasterize_camera_torch
 
 
 def slam_like_scene(n: int, width: int, height: int, *, device: str, seed: int = 0):
@@ -72,7 +72,7 @@ def main(argv=None) -> int:
     repeats = args.repeats or (2 if args.quick else 5)
     backends = {"torch": rasterize_camera_torch}
     if native_available() and args.device == "cpu":
-        from mapper.slam._raster_native import rasterize_camera_native  # type: ignore
+        from splatraster._native import rasterize_camera_native  # type: ignore
 
         backends["native"] = rasterize_camera_native
 

@@ -32,7 +32,7 @@ import numpy as np
 import torch
 
 from bench._results import write_section
-from mapper.slam import _raster_native
+from splatraster import _native as _raster_native
 
 SECTION = "bench_raster_native"
 
@@ -174,7 +174,7 @@ def time_kernel(tensors, intr, *, threads: int, repeats: int) -> tuple[float, fl
 
 def _torch_twin():
     try:
-        from mapper.slam._raster_torch import rasterize_camera_torch
+        from splatraster._torch import rasterize_camera_torch
     except ImportError:
         return None
     return rasterize_camera_torch
@@ -232,11 +232,11 @@ def main(argv: list[str] | None = None) -> int:
         lines += ["", f"Speed-up of native over the torch twin, forward+backward: **{ratio:.1f}x** (medians), "
                   f"{best_ratio:.1f}x (best runs), {tw.cpu_total_ms / nat.cpu_total_ms:.1f}x (CPU time)."]
     else:
-        from mapper.slam._raster_ref import rasterize_camera_ref
+        from splatraster._reference import rasterize_camera_reference
 
         small, sintr = room_scene(1_000, width=40, height=30)
         ns = time_fwd_bwd(native, small, sintr, repeats=repeats)
-        rs = time_fwd_bwd(rasterize_camera_ref, small, sintr, repeats=1, warmup=0)
+        rs = time_fwd_bwd(rasterize_camera_reference, small, sintr, repeats=1, warmup=0)
         print(f"(torch twin missing) reference 40x30 1k: {rs.total_ms:.0f} ms vs native {ns.total_ms:.2f} ms")
         lines.append(f"| 40x30, 1k Gaussians | native C++ | {fmt(ns)} |")
         lines.append(f"| 40x30, 1k Gaussians | brute-force reference | {fmt(rs)} |")

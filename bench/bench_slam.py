@@ -108,7 +108,7 @@ def main(argv=None) -> int:
 
     from mapper._build import BuildOptions, build_map
     from mapper.sim import simulate_log
-    from mapper.slam._raster import backend_name
+    from splatraster._dispatch import backend_name
 
     args.workdir.mkdir(parents=True, exist_ok=True)
     rows = []

@@ -1,23 +1,25 @@
-"""`mapper build LOG --out MAP_DIR`: ingest -> SLAM -> segmentation + fusion -> metrics -> mapstore.MapWriter.
+"""`mapper build LOG --out MAP_DIR` as a library call: open the source, track and map, semantics, write.
 
 Streams the log frame by frame; keyframes are written into the map as they are made (their images are held only
 in the SLAM keyframe store's bounded cache, older ones spill to a temporary directory). With /tf in the log the
 first frame's pose anchors the map (map coordinates = the log's `map` frame); `--poses log` uses every log pose
 as is and skips tracking. Quality metrics (ATE against /tf, PSNR and depth L1 of keyframes rendered from the final
-map) go into the map's metrics and are printed.
+map) go into the map's metrics and the returned `BuildResult`; printing is the CLI's.
 """
 from __future__ import annotations
 
-import json
 import math
-import sys
+import os
 import time
-import warnings
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any, Literal
 
 import numpy as np
 
+from mapstore import Intrinsics
+
+from ._config import BuildConfig, load_build_config
 from ._errors import InputError
 
 
@@ -28,58 +30,41 @@ class BuildOptionError(InputError):
 
 @dataclass(frozen=True)
 class BuildOptions:
+    """What `mapper build` was asked for (flags); the tunable settings are in the config tree (`--config`)."""
+
     log: Path
     out: Path
     preset: str = "fast"
     config_path: Path | None = None
-    poses: str = "slam"                 # "slam" | "log"
+    poses: Literal["slam", "log"] = "slam"
     segmenter: str | None = None        # None: annotations when the log has instances, else none
     stride: int = 1
     max_frames: int | None = None
     downscale: float = 1.0
     device: str = "cpu"
-    json: bool = False
-    topics: object = None               # mapper.ingest.Topics
+    topics: Any = None                  # mapper.ingest.Topics; None: the contract defaults
 
 
-def options_from_args(args) -> BuildOptions:
-    topics = None
-    if any(k.startswith("topic_") for k in vars(args)):
-        from .cli import topics_from_args
+@dataclass(frozen=True)
+class BuildResult:
+    """What a build wrote: the map directory, its metrics (as stored in the map) and how it was made."""
 
-        topics = topics_from_args(args)
-    return BuildOptions(log=Path(args.log), out=Path(args.out), preset=args.preset,
-                        config_path=Path(args.config) if args.config else None, poses=args.poses,
-                        segmenter=args.segmenter, stride=args.stride, max_frames=args.max_frames,
-                        downscale=args.downscale, device=args.device, json=bool(getattr(args, "json", False)),
-                        topics=topics)
+    map_dir: Path
+    metrics: dict
+    objects: int
+    raster_backend: str
+    segmenter: str
+    intrinsics: Intrinsics
+    seconds: float
 
-
-def run_build(args) -> int:
-    summary = build_map(options_from_args(args))
-    if summary.get("json"):
-        print(json.dumps(summary["report"], indent=2, sort_keys=True))
-    else:
-        r = summary["report"]
-        m = r["metrics"]
-        parts = [f"frames {m['frames']}", f"keyframes {m['keyframes']}", f"gaussians {m['gaussians']}",
-                 f"objects {r['objects']}", f"{m['seconds_per_frame']:.2f} s/frame ({r['raster_backend']} rasterizer)"]
-        q = []
-        if m.get("ate_rmse_cm") is not None:
-            q.append(f"ATE {m['ate_rmse_cm']:.2f} cm")
-        if m.get("psnr_db") is not None:
-            q.append(f"PSNR {m['psnr_db']:.2f} dB")
-        if m.get("depth_l1_cm") is not None:
-            q.append(f"depth L1 {m['depth_l1_cm']:.2f} cm")
-        print(f"mapper build: wrote {r['map']}: " + ", ".join(parts))
-        if q:
-            print("quality: " + ", ".join(q))
-    return 0
+    def to_json(self) -> dict:
+        return {"map": str(self.map_dir), "metrics": self.metrics, "objects": self.objects,
+                "raster_backend": self.raster_backend, "segmenter": self.segmenter,
+                "intrinsics": self.intrinsics.to_dict(), "seconds": self.seconds}
 
 
-def _check(opts: BuildOptions) -> None:
-    import torch
-
+def check_options(opts: BuildOptions) -> None:
+    """Every flag checked before anything is read (each error names its flag)."""
     if opts.stride < 1:
         raise BuildOptionError("--stride", f"must be >= 1, got {opts.stride}")
     if opts.max_frames is not None and opts.max_frames < 1:
@@ -88,37 +73,162 @@ def _check(opts: BuildOptions) -> None:
         raise BuildOptionError("--downscale", f"must be a number >= 1 (1/F resolution), got {opts.downscale}")
     if opts.poses not in ("slam", "log"):
         raise BuildOptionError("--poses", f"must be slam or log, got {opts.poses!r}")
-    if opts.device == "cuda" and not torch.cuda.is_available():
-        raise BuildOptionError("--device", "cuda requested but torch sees no CUDA device")
     if opts.device not in ("cpu", "cuda"):
         raise BuildOptionError("--device", f"must be cpu or cuda, got {opts.device!r}")
+    if opts.device == "cuda":
+        import torch
+
+        if not torch.cuda.is_available():
+            raise BuildOptionError("--device", "cuda requested but torch sees no CUDA device")
 
 
-def _stage_sections(config_path: Path | None) -> tuple[dict, dict]:
-    """The [segment] and [fuse] tables of the build TOML (the SLAM preset loader skips them)."""
-    if config_path is None:
-        return {}, {}
-    import tomllib
+@dataclass(frozen=True)
+class _Source:
+    """The opened log and what the build decided from it."""
 
+    reader: Any                 # mapper.ingest.LogReader
+    info: Any                   # mapper.ingest.LogInfo
+    intrinsics: Intrinsics      # at the processing resolution (after --downscale)
+    segmenter_name: str
+    total_frames: int | None    # frames the build will read, when the log's summary says
+
+
+@dataclass
+class _Tracked:
+    """The SLAM state after the last frame, and what it measured on the way."""
+
+    slam: Any                   # mapper.slam.SplatSlam (closed by build_map)
+    keyframe_ids: list[int]
+    log_poses: list             # (4, 4) world_from_camera from /tf per frame, or None
+    tracking_s: float = 0.0
+    mapping_s: float = 0.0
+    seconds: float = 0.0
+
+
+@dataclass(frozen=True)
+class _Semantics:
+    objects: int
+    splat_object_ids: np.ndarray | None
+    config: dict = field(default_factory=dict)
+
+
+def open_source(opts: BuildOptions) -> _Source:
+    """Open the log, pick the segmenter and the processing resolution; bad combinations are refused here."""
+    from .ingest import LogReader, Topics
+
+    reader = LogReader(opts.log, topics=opts.topics or Topics())
+    info = reader.info()
+    full = reader.intrinsics
+    intr = full.scaled(1.0 / opts.downscale) if opts.downscale != 1.0 else full
+    if opts.poses == "log" and not info.has_poses:
+        raise BuildOptionError("--poses log", f"{opts.log} has no /tf poses")
+    seg_name = opts.segmenter or ("annotations" if info.has_instances else "none")
+    if seg_name == "annotations" and not info.has_instances:
+        raise BuildOptionError("--segmenter annotations", f"{opts.log} has no instance topic; use grounded or none")
+    total = info.frame_count
+    total = (total + opts.stride - 1) // opts.stride if total else None
+    if total is not None and opts.max_frames is not None:
+        total = min(total, opts.max_frames)
+    return _Source(reader=reader, info=info, intrinsics=intr, segmenter_name=seg_name, total_frames=total)
+
+
+def _make_semantic_models(seg_name: str, config: BuildConfig, device: str):
+    """(segmenter, embedder), both None for `none`; model files and services are checked before the first frame."""
+    if seg_name == "none":
+        return None, None
+    from ._semantic import make_build_segmenter
+    from .embed import make_embedder
+
+    section = dict(config.segment)
+    embedder = make_embedder(section.pop("embedder", "minilm"))
+    segmenter = make_build_segmenter(seg_name, section, embedder=embedder, device=device, base_dir=config.base_dir)
+    return segmenter, embedder
+
+
+def track_and_map(source: _Source, opts: BuildOptions, config: BuildConfig, writer, *, progress: bool) -> _Tracked:
+    """Every frame through the SLAM; keyframes go into `writer` as they are made."""
+    from .slam import SplatSlam
+
+    intr = source.intrinsics
+    keyframe_ids: list[int] = []
+    current: dict = {}
+
+    def on_keyframe(kf):
+        keyframe_ids.append(writer.add_keyframe(frame_index=kf.frame_index, stamp_ns=kf.stamp_ns,
+                                                world_from_camera=kf.world_from_camera, rgb=kf.rgb,
+                                                depth_m=kf.depth_m, instances=current.get("instances")))
+
+    slam = SplatSlam(intr, config.slam, device=opts.device, use_log_poses=opts.poses == "log", on_keyframe=on_keyframe)
+    out = _Tracked(slam=slam, keyframe_ids=keyframe_ids, log_poses=[])
     try:
-        with open(config_path, "rb") as f:
-            data = tomllib.load(f)
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise BuildOptionError("--config", f"cannot read {config_path}: {exc}") from None
-    seg, fuse = data.get("segment", {}), data.get("fuse", {})
-    if not isinstance(seg, dict) or not isinstance(fuse, dict):
-        raise BuildOptionError("--config", "[segment] and [fuse] must be tables")
-    return seg, fuse
+        _run_frames(out, source, opts, current, progress=progress)
+    except BaseException:
+        slam.close()
+        raise
+    return out
 
 
-def _quality(slam, gt_poses: list, progress: bool) -> dict:
+def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, current: dict, *, progress: bool) -> None:
+    from tqdm import tqdm
+
+    from .slam import resize_nearest, resize_rgb
+
+    slam, intr = out.slam, source.intrinsics
+    t_start = time.perf_counter()
+    bar = tqdm(source.reader.frames(stride=opts.stride, max_frames=opts.max_frames), total=source.total_frames,
+               unit="frame", desc="build", disable=not progress, dynamic_ncols=True)
+    for frame in bar:
+        t0 = time.perf_counter()
+        rgb = resize_rgb(frame.rgb, intr.width, intr.height)
+        depth = resize_nearest(frame.depth_m, intr.width, intr.height)
+        inst = None if frame.instances is None else resize_nearest(frame.instances, intr.width, intr.height)
+        current["instances"] = inst
+        stats = slam.process(index=frame.index, stamp_ns=frame.stamp_ns, rgb=rgb, depth_m=depth,
+                             world_from_camera=frame.world_from_camera, instances=inst,
+                             labels=dict(frame.labels or {}))
+        out.log_poses.append(frame.world_from_camera)
+        out.tracking_s += stats.tracking_s
+        out.mapping_s += stats.mapping_s
+        if progress:
+            # align_mm: RMS point-to-plane residual of the RGB-D alignment; relocalized: frames it tracked
+            # only from a global guess; fallbacks: frames it refused;
+            # loss: the splat loss of tracking (fallback frames) or of the mapping round, when one ran
+            post = {"align_mm": f"{stats.align_rms_m * 1000:.2f}", "relocalized": slam.relocalizations,
+                    "fallbacks": slam.tracking_fallbacks}
+            for loss in (stats.tracking_loss, stats.mapping_loss):
+                if math.isfinite(loss):
+                    post["loss"] = f"{loss:.3g}"
+                    break
+            bar.set_postfix(**post, gaussians=stats.gaussians, s_per_frame=f"{time.perf_counter() - t0:.2f}")
+    bar.close()
+    out.seconds = time.perf_counter() - t_start
+    if not slam.poses:
+        raise InputError(f"{opts.log}: no frames to build from (stride {opts.stride})")
+
+
+def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_means: np.ndarray, writer, *,
+              segmenter, embedder, progress: bool) -> _Semantics:
+    """Segment the keyframes, fuse objects, vote per Gaussian; objects, observations and classes go into `writer`."""
+    if segmenter is None or not len(tracked.slam.keyframes):
+        return _Semantics(objects=0, splat_object_ids=None, config={"segmenter": source.segmenter_name})
+    from ._semantic import semantic_pass
+
+    sem = semantic_pass(tracked.slam.keyframes, keyframe_ids=tracked.keyframe_ids, splat_means=splat_means,
+                        intrinsics=source.intrinsics, segmenter=segmenter, embedder=embedder,
+                        segmenter_name=source.segmenter_name, segmenter_section=dict(config.segment),
+                        fuse_config=config.fuse, base_dir=config.base_dir, progress=progress)
+    sem.write_to(writer)
+    return _Semantics(objects=len(sem.objects), splat_object_ids=sem.splat_object_ids, config=sem.config)
+
+
+def _quality(slam, log_poses: list) -> dict:
     """ATE (cm) against the log poses when every frame has one; PSNR / depth L1 of keyframes from the final map."""
-    from .slam._metrics import ate_rmse_cm, depth_l1_cm, psnr_db
+    from .slam import ate_rmse_cm, depth_l1_cm, psnr_db
 
     out: dict = {"ate_rmse_cm": None, "psnr_db": None, "depth_l1_cm": None}
-    have = [i for i, p in enumerate(gt_poses) if p is not None]
-    if have and len(have) == len(gt_poses):
-        out["ate_rmse_cm"] = ate_rmse_cm(np.stack([slam.poses[i] for i in have]), np.stack([gt_poses[i] for i in have]))
+    have = [i for i, p in enumerate(log_poses) if p is not None]
+    if have and len(have) == len(log_poses):
+        out["ate_rmse_cm"] = ate_rmse_cm(np.stack([slam.poses[i] for i in have]), np.stack([log_poses[i] for i in have]))
     psnrs, l1s = [], []
     for kf in slam.keyframes:
         r = slam.render_keyframe(kf)
@@ -133,147 +243,71 @@ def _quality(slam, gt_poses: list, progress: bool) -> dict:
     return out
 
 
-def build_map(opts: BuildOptions) -> dict:
-    """Build MAP_DIR from LOG; returns {"report": {...}, "json": bool}. Raises InputError on bad input."""
+def write_results(writer, tracked: _Tracked, sem: _Semantics, splats, opts: BuildOptions, config: BuildConfig,
+                  backend: str) -> dict:
+    """Splats, trajectory, metrics and the resolved config into `writer`; returns the metrics."""
+    slam = tracked.slam
+    if sem.splat_object_ids is not None:
+        splats = replace(splats, object_ids=sem.splat_object_ids)
+    writer.set_splats(splats)
+    writer.set_frame_poses(np.asarray(slam.stamps_ns, np.int64), np.stack(slam.poses),
+                           frame_indices=np.asarray(slam.frame_indices, np.int64))
+    n_frames = len(slam.poses)
+    metrics = {
+        **_quality(slam, tracked.log_poses),
+        "frames": n_frames,
+        "keyframes": len(slam.keyframes),
+        "gaussians": len(splats.means),
+        "seconds_per_frame": tracked.seconds / n_frames,
+        "tracking_s_per_frame": tracked.tracking_s / n_frames,
+        "mapping_s_per_frame": tracked.mapping_s / n_frames,
+        "raster_backend": backend,
+        "tracking": "log" if opts.poses == "log" else config.slam.tracking.align,
+        "tracking_fallback_frames": slam.tracking_fallbacks,
+        "relocalized_frames": slam.relocalizations,
+        "device": opts.device,
+        "poses": opts.poses,
+        "preset": opts.preset,
+    }
+    writer.set_metrics(metrics)
+    writer.set_config({"slam": config.slam.to_dict(), "build": config.to_table(), "poses": opts.poses,
+                       "stride": opts.stride, "max_frames": opts.max_frames, "downscale": opts.downscale,
+                       "device": opts.device, "raster_backend": backend, **sem.config})
+    return metrics
+
+
+def build_map(opts: BuildOptions, *, config: BuildConfig | None = None, progress: bool = False) -> BuildResult:
+    """Build MAP_DIR from LOG (atomically: nothing is left at `opts.out` unless the build succeeds).
+
+    config: the resolved tree; default `load_build_config(opts.preset, opts.config_path)`. progress: a tqdm bar
+    on stderr. Raises `InputError` subclasses (and `ConfigError`) on bad input.
+    """
     import torch
-    from tqdm import tqdm
 
     from mapstore import MapWriter
+    from splatraster import backend_name
 
-    from .ingest import LogReader, Topics
-    from .slam._config import load_config
-    from .slam._frames import resize_nearest, resize_rgb
-    from .slam._raster import backend_name
-    from .slam._slam import SplatSlam
-
-    _check(opts)
+    check_options(opts)
+    config = config or load_build_config(opts.preset, opts.config_path)
     if opts.device == "cpu":
         # The SLAM's tensors are small (one 160x120 frame): torch's intra-op threads cost more than they give, and
         # they compete with the native rasterizer's own OpenMP threads (measured 10-25x slower with 2).
-        import os
-
         torch.set_num_threads(int(os.environ.get("GOSLAM_TORCH_THREADS", "1")))
-    cfg = load_config(opts.preset, opts.config_path)
-    show = (not opts.json) and sys.stderr.isatty()
-
-    def warn(msg: str) -> None:
-        warnings.warn(msg, stacklevel=2)
-        if not opts.json:
-            print(f"mapper build: warning: {msg}", file=sys.stderr)
-
-    reader = LogReader(opts.log, topics=opts.topics or Topics())
-    info = reader.info()
-    full = reader.intrinsics
-    intr = full.scaled(1.0 / opts.downscale) if opts.downscale != 1.0 else full
-    if opts.poses == "log" and not info.has_poses:
-        raise BuildOptionError("--poses log", f"{opts.log} has no /tf poses")
-    seg_name = opts.segmenter or ("annotations" if info.has_instances else "none")
-    if seg_name == "annotations" and not info.has_instances:
-        raise BuildOptionError("--segmenter annotations", f"{opts.log} has no instance topic; use grounded or none")
-    seg_section, fuse_section = _stage_sections(opts.config_path)
-    base_dir = opts.config_path.resolve().parent if opts.config_path else None
-    embedder = None
-    segmenter = None
-    if seg_name != "none":
-        from ._semantic import make_build_segmenter
-        from .embed import make_embedder
-
-        embedder = make_embedder(seg_section.get("embedder", "minilm"))
-        # Model files, signatures and the VLM server are checked here, before the first frame.
-        segmenter = make_build_segmenter(seg_name, {k: v for k, v in seg_section.items() if k != "embedder"},
-                                         embedder=embedder, device=opts.device, base_dir=base_dir)
-    backend = backend_name(opts.device)
-
-    total = info.frame_count
-    total = (total + opts.stride - 1) // opts.stride if total else None
-    if total is not None and opts.max_frames is not None:
-        total = min(total, opts.max_frames)
-
     t_start = time.perf_counter()
-    with MapWriter.create(opts.out, intrinsics=intr, source_log=opts.log) as writer:
-        keyframe_ids: list[int] = []
-        current = {}
-
-        def on_keyframe(kf):
-            keyframe_ids.append(writer.add_keyframe(frame_index=kf.frame_index, stamp_ns=kf.stamp_ns,
-                                                    world_from_camera=kf.world_from_camera, rgb=kf.rgb,
-                                                    depth_m=kf.depth_m, instances=current.get("instances")))
-
-        slam = SplatSlam(intr, cfg, device=opts.device, use_log_poses=opts.poses == "log", on_keyframe=on_keyframe)
-        gt_poses: list = []
-        track_s = map_s = 0.0
+    source = open_source(opts)
+    segmenter, embedder = _make_semantic_models(source.segmenter_name, config, opts.device)
+    backend = backend_name(opts.device)
+    with MapWriter.create(opts.out, intrinsics=source.intrinsics, source_log=opts.log) as writer:
+        tracked = None
         try:
-            bar = tqdm(reader.frames(stride=opts.stride, max_frames=opts.max_frames), total=total, unit="frame",
-                       desc="build", disable=not show, dynamic_ncols=True)
-            for frame in bar:
-                t0 = time.perf_counter()
-                rgb = resize_rgb(frame.rgb, intr.width, intr.height)
-                depth = resize_nearest(frame.depth_m, intr.width, intr.height)
-                inst = None if frame.instances is None else resize_nearest(frame.instances, intr.width, intr.height)
-                current["instances"] = inst
-                stats = slam.process(index=frame.index, stamp_ns=frame.stamp_ns, rgb=rgb, depth_m=depth,
-                                     world_from_camera=frame.world_from_camera, instances=inst,
-                                     labels=dict(frame.labels or {}))
-                gt_poses.append(frame.world_from_camera)
-                track_s += stats.tracking_s
-                map_s += stats.mapping_s
-                if show:
-                    # align_mm: RMS point-to-plane residual of the RGB-D alignment; relocalized: frames it tracked
-                    # only from a global guess; fallbacks: frames it refused;
-                    # loss: the splat loss of tracking (fallback frames) or of the mapping round, when one ran
-                    post = {"align_mm": f"{stats.align_rms_m * 1000:.2f}", "relocalized": slam.relocalizations,
-                            "fallbacks": slam.tracking_fallbacks}
-                    for loss in (stats.tracking_loss, stats.mapping_loss):
-                        if math.isfinite(loss):
-                            post["loss"] = f"{loss:.3g}"
-                            break
-                    bar.set_postfix(**post, gaussians=stats.gaussians, s_per_frame=f"{time.perf_counter() - t0:.2f}")
-            bar.close()
-            n_frames = len(slam.poses)
-            if n_frames == 0:
-                raise InputError(f"{opts.log}: no frames to build from (stride {opts.stride})")
-            slam_s = time.perf_counter() - t_start
-
-            splats = slam.gaussians.to_splats()
-            n_objects = 0
-            semantic_config: dict = {"segmenter": seg_name}
-            if segmenter is not None and len(slam.keyframes):
-                from ._semantic import semantic_pass
-
-                sem = semantic_pass(slam.keyframes, keyframe_ids=keyframe_ids, splat_means=splats.means,
-                                    intrinsics=intr, segmenter=segmenter, embedder=embedder,
-                                    segmenter_name=seg_name, segmenter_section=seg_section,
-                                    fuse_section=fuse_section, base_dir=base_dir, progress=show)
-                splats = replace(splats, object_ids=sem.splat_object_ids)
-                sem.write_to(writer)
-                n_objects = len(sem.objects)
-                semantic_config = sem.config
-            writer.set_splats(splats)
-            writer.set_frame_poses(np.asarray(slam.stamps_ns, np.int64), np.stack(slam.poses),
-                                   frame_indices=np.asarray(slam.frame_indices, np.int64))
-            quality = _quality(slam, gt_poses, show)
-            metrics = {
-                **quality,
-                "frames": n_frames,
-                "keyframes": len(slam.keyframes),
-                "gaussians": len(splats.means),
-                "seconds_per_frame": slam_s / n_frames,
-                "tracking_s_per_frame": track_s / n_frames,
-                "mapping_s_per_frame": map_s / n_frames,
-                "raster_backend": backend,
-                "tracking": "log" if opts.poses == "log" else cfg.tracking.align,
-                "tracking_fallback_frames": slam.tracking_fallbacks,
-                "relocalized_frames": slam.relocalizations,
-                "device": opts.device,
-                "poses": opts.poses,
-                "preset": opts.preset,
-            }
-            writer.set_metrics(metrics)
-            writer.set_config({"slam": cfg.to_dict(), "poses": opts.poses, "stride": opts.stride,
-                               "max_frames": opts.max_frames, "downscale": opts.downscale, "device": opts.device,
-                               "raster_backend": backend, **semantic_config})
+            tracked = track_and_map(source, opts, config, writer, progress=progress)
+            splats = tracked.slam.gaussians.to_splats()
+            sem = semantics(tracked, source, config, splats.means, writer, segmenter=segmenter, embedder=embedder,
+                            progress=progress)
+            metrics = write_results(writer, tracked, sem, splats, opts, config, backend)
         finally:
-            slam.close()
-    report = {"map": str(opts.out), "metrics": metrics, "objects": n_objects, "raster_backend": backend,
-              "segmenter": seg_name, "intrinsics": intr.to_dict(), "seconds": time.perf_counter() - t_start}
-    return {"report": report, "json": opts.json}
+            if tracked is not None:
+                tracked.slam.close()
+    return BuildResult(map_dir=Path(opts.out), metrics=metrics, objects=sem.objects, raster_backend=backend,
+                       segmenter=source.segmenter_name, intrinsics=source.intrinsics,
+                       seconds=time.perf_counter() - t_start)

@@ -63,7 +63,7 @@ def _absolute_paths(section: dict, base_dir: Path | None) -> dict:
 
 def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: np.ndarray,
                   intrinsics: Intrinsics, segmenter, embedder, segmenter_name: str,
-                  segmenter_section: dict | None = None, fuse_section: dict | None = None,
+                  segmenter_section: dict | None = None, fuse_config=None,
                   base_dir: Path | None = None,
                   warn: Callable[[str], None] = lambda m: None, progress: bool = False) -> SemanticResult:
     """keyframes: objects with .slot, .rgb, .depth_m, .instances, .labels, .world_from_camera (SLAM keyframes)."""
@@ -81,7 +81,6 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
             dets = segmenter.segment(kf.rgb, depth_m=kf.depth_m, instances=kf.instances, labels=kf.labels)
             yield keyframe_ids[kf.slot], dets, kf.depth_m, kf.world_from_camera
 
-    fuse_config = FuseConfig.from_dict(fuse_section) if fuse_section else None
     result = fuse_objects(items(), splat_means, intrinsics, fuse_config, embedder=embedder, progress=progress)
     ids = np.asarray(result.splat_object_ids, dtype=np.int32)
     fused = list(result.objects)

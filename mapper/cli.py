@@ -1,14 +1,14 @@
 """`mapper` command line: a thin argparse shell over typed functions (see CONTRACT.md section 2).
 
-Exit status: 0 ok, 2 bad usage or bad input (one-line reason on stderr), 1 internal failure.
+Each `_cmd_*` turns its arguments into one typed library call and prints what it returns (text, or `--json`).
+Exit status (`schemas.report_error`): 0 ok, 2 bad usage or bad input (one-line reason on stderr), 1 internal failure.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
-
-from ._errors import MapperError, InputError
 
 
 def _add_topic_flags(p: argparse.ArgumentParser) -> None:
@@ -20,7 +20,7 @@ def _add_topic_flags(p: argparse.ArgumentParser) -> None:
                        metavar="TOPIC", help=f"(default {getattr(defaults, name)})")
 
 
-def topics_from_args(args: argparse.Namespace):
+def _topics(args: argparse.Namespace):
     from .ingest import Topics
 
     return Topics(**{name: getattr(args, f"topic_{name}") for name in Topics.__dataclass_fields__})
@@ -44,6 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("format", choices=["tum", "replica"])
     p.add_argument("src_dir", type=Path)
     p.add_argument("--out", required=True, type=Path)
+    p.add_argument("--json", action="store_true", help="print the import summary as JSON")
 
     p = sub.add_parser("info", help="summarise a log")
     p.add_argument("log", type=Path)
@@ -67,28 +68,78 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .sim import simulate_log
+
+    out = simulate_log(args.scene, args.out, frames=args.frames, width=args.width, height=args.height,
+                       seed=args.seed, depth_noise=args.depth_noise, color_format=args.color_format)
+    if sys.stderr.isatty():
+        print(f"wrote {out}", file=sys.stderr)
+    return 0
+
+
+def _cmd_import(args: argparse.Namespace) -> int:
+    from .importers import import_replica, import_tum
+
+    res = {"tum": import_tum, "replica": import_replica}[args.format](args.src_dir, args.out)
+    summary = {"out": str(res.out), "frames": res.frame_count, "posed_frames": res.posed_frame_count,
+               "skipped": res.skipped, "intrinsics": res.intrinsics.to_dict(),
+               "intrinsics_source": res.intrinsics_source}
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"wrote {res.out}: {res.frame_count} frames ({res.posed_frame_count} with poses, {res.skipped} skipped), "
+              f"intrinsics from {res.intrinsics_source}", file=sys.stderr)
+    return 0
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    import warnings
+
+    from .ingest import LogReader, format_info
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        info = LogReader(args.log, topics=_topics(args)).info()
+    print(json.dumps(info.to_dict()) if args.json else format_info(info))
+    for w in caught:
+        print(f"mapper info: warning: {w.message}", file=sys.stderr)
+    return 0
+
+
+def _cmd_build(args: argparse.Namespace) -> int:
+    from ._build import BuildOptions, build_map
+
+    opts = BuildOptions(log=args.log, out=args.out, preset=args.preset, config_path=args.config, poses=args.poses,
+                        segmenter=args.segmenter, stride=args.stride, max_frames=args.max_frames,
+                        downscale=args.downscale, device=args.device, topics=_topics(args))
+    result = build_map(opts, progress=not args.json and sys.stderr.isatty())
+    if args.json:
+        print(json.dumps(result.to_json(), indent=2, sort_keys=True))
+        return 0
+    m = result.metrics
+    parts = [f"frames {m['frames']}", f"keyframes {m['keyframes']}", f"gaussians {m['gaussians']}",
+             f"objects {result.objects}", f"{m['seconds_per_frame']:.2f} s/frame ({result.raster_backend} rasterizer)"]
+    quality = [f"{name} {m[key]:.2f} {unit}" for name, key, unit in
+               (("ATE", "ate_rmse_cm", "cm"), ("PSNR", "psnr_db", "dB"), ("depth L1", "depth_l1_cm", "cm"))
+               if m.get(key) is not None]
+    print(f"mapper build: wrote {result.map_dir}: " + ", ".join(parts))
+    if quality:
+        print("quality: " + ", ".join(quality))
+    return 0
+
+
+_COMMANDS = {"simulate": _cmd_simulate, "import": _cmd_import, "info": _cmd_info, "build": _cmd_build}
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    from schemas import report_error
+
+    args = build_parser().parse_args(argv)
     try:
-        if args.command == "simulate":
-            from .sim import run_simulate as run
-        elif args.command == "import":
-            from .importers import run_import as run
-        elif args.command == "info":
-            from .ingest import run_info as run
-        else:
-            from .slam import run_build as run
-        return int(run(args) or 0)
-    except InputError as exc:
-        print(f"mapper {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except MapperError as exc:
-        print(f"mapper {args.command}: internal error: {exc}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        print(f"mapper {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return _COMMANDS[args.command](args)
+    except BaseException as exc:   # noqa: BLE001  (the one error rule: schemas.report_error)
+        return report_error(exc, prog=f"mapper {args.command}")
 
 
 if __name__ == "__main__":

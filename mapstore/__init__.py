@@ -6,7 +6,7 @@ memory-mapped), check with `verify(path)`.
 from ._camera import Intrinsics, backproject, invert_pose, matrix_to_quat, pose_from_quat_trans, quat_to_matrix
 from ._errors import (
     CorruptMapError,
-    InputError,
+    MapInputError,
     MapstoreError,
     MapWriteError,
     NotAMapError,
@@ -31,7 +31,7 @@ def render_top_down(*args, **kwargs):
 
 __all__ = [
     "Intrinsics", "backproject", "invert_pose", "matrix_to_quat", "pose_from_quat_trans", "quat_to_matrix",
-    "MapstoreError", "InputError", "NotAMapError", "UnsupportedVersionError", "CorruptMapError", "MapWriteError",
+    "MapstoreError", "MapInputError", "NotAMapError", "UnsupportedVersionError", "CorruptMapError", "MapWriteError",
     "RenderUnavailableError",
     "Splats", "LazySplats", "MapObject", "Observation", "Keyframe", "ClassEntry", "FramePoses",
     "MapWriter", "Map", "open_map", "verify", "VerifyReport", "Problem", "migrate", "render_top_down",

@@ -1,32 +1,28 @@
 """The root error of the mapstore package; each subclass builds its own message.
 
-`input_error = True` marks errors caused by what the user handed us (a path that is not a map, a damaged or
-too-new map, a bad argument): the CLI maps those to exit status 2, anything else to 1.
+Errors caused by what the user handed us (a path that is not a map, a damaged or too-new map, a bad argument) also
+derive from `schemas.UserInputError`: every CLI exits 2 on those, 1 on anything else (`schemas.exit_code`).
 """
 from __future__ import annotations
 
 from pathlib import Path
 
+from schemas import GoslamError, UserInputError
 
-class MapstoreError(Exception):
+
+class MapstoreError(GoslamError):
     """Root of every error mapstore raises on purpose."""
 
-    input_error = False
 
-
-class InputError(MapstoreError):
+class MapInputError(MapstoreError, UserInputError):
     """Bad input (an argument, an array of the wrong shape, a missing source file)."""
-
-    input_error = True
 
     def __init__(self, what: str) -> None:
         super().__init__(what)
 
 
-class NotAMapError(MapstoreError):
+class NotAMapError(MapstoreError, UserInputError):
     """The path is not a committed map directory (missing, a temp dir, no manifest)."""
-
-    input_error = True
 
     def __init__(self, path: str | Path, reason: str) -> None:
         self.path = Path(path)
@@ -34,10 +30,8 @@ class NotAMapError(MapstoreError):
         super().__init__(f"{path}: not a goslam map ({reason})")
 
 
-class UnsupportedVersionError(MapstoreError):
+class UnsupportedVersionError(MapstoreError, UserInputError):
     """The map was written by a newer (or unknown) format version than this reader supports."""
-
-    input_error = True
 
     def __init__(self, path: str | Path, found: object, supported: int) -> None:
         self.path = Path(path)
@@ -49,10 +43,8 @@ class UnsupportedVersionError(MapstoreError):
         )
 
 
-class CorruptMapError(MapstoreError):
+class CorruptMapError(MapstoreError, UserInputError):
     """A file of the map is damaged, missing or inconsistent with the manifest."""
-
-    input_error = True
 
     def __init__(self, file: str | Path, detail: str) -> None:
         self.file = str(file)
@@ -69,10 +61,8 @@ class MapWriteError(MapstoreError):
         super().__init__(f"cannot write map {path}: {detail}")
 
 
-class RenderUnavailableError(MapstoreError):
+class RenderUnavailableError(MapstoreError, UserInputError):
     """A rendering backend (the mapper rasterizer) is not installed or not importable."""
-
-    input_error = True
 
     def __init__(self, what: str, cause: str) -> None:
         super().__init__(f"{what} is unavailable: {cause}")

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from ._errors import CorruptMapError, InputError
+from ._errors import CorruptMapError, MapInputError
 
 DEPTH_SCALE_MM_PER_M = 1000.0
 MAX_DEPTH_MM = 65535
@@ -22,7 +22,7 @@ def write_rgb(path: Path, rgb: np.ndarray) -> None:
     """rgb: (H, W, 3) uint8."""
     a = np.asarray(rgb)
     if a.ndim != 3 or a.shape[2] != 3 or a.dtype != np.uint8:
-        raise InputError(f"keyframe rgb must be (H, W, 3) uint8, got {a.shape} {a.dtype}")
+        raise MapInputError(f"keyframe rgb must be (H, W, 3) uint8, got {a.shape} {a.dtype}")
     _save_png(Image.fromarray(np.ascontiguousarray(a)), path)
 
 
@@ -46,16 +46,16 @@ def _write_u16(path: Path, a: np.ndarray) -> None:
 def write_depth(path: Path, depth_m: np.ndarray) -> None:
     a = np.asarray(depth_m)
     if a.ndim != 2 or not np.issubdtype(a.dtype, np.floating):
-        raise InputError(f"keyframe depth_m must be (H, W) float metres, got {a.shape} {a.dtype}")
+        raise MapInputError(f"keyframe depth_m must be (H, W) float metres, got {a.shape} {a.dtype}")
     _write_u16(path, depth_to_mm(a))
 
 
 def write_instances(path: Path, instances: np.ndarray) -> None:
     a = np.asarray(instances)
     if a.ndim != 2 or a.dtype not in (np.uint16, np.int32, np.int64, np.uint8, np.uint32):
-        raise InputError(f"keyframe instances must be (H, W) uint16, got {a.shape} {a.dtype}")
+        raise MapInputError(f"keyframe instances must be (H, W) uint16, got {a.shape} {a.dtype}")
     if a.size and (a.min() < 0 or a.max() > 65535):
-        raise InputError("keyframe instance ids must fit in uint16 (0..65535)")
+        raise MapInputError("keyframe instance ids must fit in uint16 (0..65535)")
     _write_u16(path, a.astype(np.uint16))
 
 

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _db, _manifest as mf
-from ._errors import CorruptMapError, InputError
+from ._errors import CorruptMapError, MapInputError
 from ._types import Observation, Splats
 
 V1_SPLATS = "splats.npz"
@@ -29,7 +29,7 @@ def _load_splats_v1(path: Path, manifest: dict) -> Splats:
                        opacities=z["opacities"], object_ids=z["object_ids"].astype(np.int32))
     except FileNotFoundError:
         raise CorruptMapError(V1_SPLATS, "is missing") from None
-    except (KeyError, ValueError, OSError, zipfile.BadZipFile, InputError) as e:
+    except (KeyError, ValueError, OSError, zipfile.BadZipFile, MapInputError) as e:
         raise CorruptMapError(V1_SPLATS, f"cannot be read ({e})") from None
     if s.count != manifest["num_splats"]:
         raise CorruptMapError(V1_SPLATS, f"holds {s.count} splats but the manifest records {manifest['num_splats']}")
@@ -92,7 +92,7 @@ def migrate(path: str | Path, *, out: str | Path | None = None) -> Path:
     m = open_map(path)
     try:
         if m.format_version != 1:
-            raise InputError(f"{path} is already format version {m.format_version}; nothing to migrate")
+            raise MapInputError(f"{path} is already format version {m.format_version}; nothing to migrate")
         src = m.manifest.get("source_log")
         log = Path(src) if src and Path(src).is_file() else None
         with MapWriter.create(out if out is not None else path, intrinsics=m.intrinsics, source_log=log) as w:

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._errors import CorruptMapError, InputError
+from ._errors import CorruptMapError, MapInputError
 from ._types import Splats
 
 SH_C0 = 0.28209479177387814
@@ -100,7 +100,7 @@ def write_ply(path: str | Path, splats: Splats, *, chunk: int = 1 << 18) -> int:
     """Write `splats` to `path` (not atomically: callers write into a temp dir). Returns the file size in bytes."""
     path = Path(path)
     if not np.all(np.isfinite(np.asarray(splats.means))):
-        raise InputError("splat means contain NaN or inf")
+        raise MapInputError("splat means contain NaN or inf")
     with open(path, "wb") as f:
         f.write(header_bytes(splats.count, isotropic=splats.isotropic))
         for start in range(0, splats.count, chunk):

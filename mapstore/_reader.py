@@ -12,7 +12,7 @@ import numpy as np
 
 from . import _db, _images, _manifest as mf, _ply
 from ._camera import Intrinsics
-from ._errors import CorruptMapError, InputError, MapstoreError
+from ._errors import CorruptMapError, MapInputError, MapstoreError
 from ._types import ClassEntry, FramePoses, Keyframe, MapObject, Observation, Splats
 
 
@@ -97,7 +97,7 @@ class Map:
         try:
             return self._object_by_id[int(object_id)]
         except KeyError:
-            raise InputError(f"map {self.path.name} has no object {object_id}") from None
+            raise MapInputError(f"map {self.path.name} has no object {object_id}") from None
 
     @cached_property
     def observations(self) -> list[Observation]:
@@ -167,14 +167,14 @@ class Map:
             return sorted(int(r[0]) for r in rows)
         if order == "pixels":
             return [int(r[0]) for r in sorted(rows, key=lambda r: (-r[1], r[0]))]
-        raise InputError(f"keyframes_showing order must be 'id' or 'pixels', got {order!r}")
+        raise MapInputError(f"keyframes_showing order must be 'id' or 'pixels', got {order!r}")
 
     # -- keyframes ----------------------------------------------------------------------------------------------
     def keyframe(self, k: int) -> Keyframe:
         try:
             return self._keyframe_by_id[int(k)]
         except KeyError:
-            raise InputError(f"map {self.path.name} has no keyframe {k} (it has {len(self.keyframes)})") from None
+            raise MapInputError(f"map {self.path.name} has no keyframe {k} (it has {len(self.keyframes)})") from None
 
     def keyframe_pose(self, k: int) -> np.ndarray:
         """world_from_camera (4, 4) float64 of keyframe k."""
@@ -234,10 +234,10 @@ class Map:
             return []
         q = np.asarray(vec, dtype=np.float32).reshape(1, -1)
         if q.shape[1] != index.d:
-            raise InputError(f"query embedding has dim {q.shape[1]} but the class index has dim {index.d}")
+            raise MapInputError(f"query embedding has dim {q.shape[1]} but the class index has dim {index.d}")
         n = float(np.linalg.norm(q))
         if not np.isfinite(n) or n == 0:
-            raise InputError("query embedding is zero or not finite")
+            raise MapInputError("query embedding is zero or not finite")
         scores, rows = index.search(q / n, min(int(k), index.ntotal))
         labels = [c.label for c in self.classes]
         return [(labels[r], float(s)) for s, r in zip(scores[0], rows[0]) if r >= 0]

@@ -14,7 +14,7 @@ from typing import Iterable, Sequence
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from ._errors import InputError, RenderUnavailableError
+from ._errors import MapInputError, RenderUnavailableError
 
 BACKGROUND = (250, 250, 250)
 GREY = (150, 150, 150)
@@ -42,7 +42,7 @@ def _font(size: int):
 def save_png_atomic(img: Image.Image, out: str | Path) -> Path:
     out = Path(out)
     if not out.parent.is_dir():
-        raise InputError(f"output directory {out.parent} does not exist")
+        raise MapInputError(f"output directory {out.parent} does not exist")
     fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
@@ -80,7 +80,7 @@ def render_top_down(m, *, out: str | Path | None = None, path_xyz: np.ndarray | 
     Saved atomically to `out` when given; returns the PIL image.
     """
     if size_px < 64:
-        raise InputError(f"render size must be at least 64 px, got {size_px}")
+        raise MapInputError(f"render size must be at least 64 px, got {size_px}")
     means = np.asarray(m.splats.means)
     ids = np.asarray(m.splats.object_ids)
     if max_z_m is not None:
@@ -157,16 +157,16 @@ def render_top_down(m, *, out: str | Path | None = None, path_xyz: np.ndarray | 
 
 def render_keyframe(m, k: int, *, out: str | Path | None = None, highlight_ids: Iterable[int] | None = None,
                     device: str = "cpu", min_width_px: int = 320) -> Image.Image:
-    """The stored keyframe k (left) next to the map rendered from its pose with mapper.slam.rasterize (right).
+    """The stored keyframe k (left) next to the map rendered from its pose with splatraster.rasterize (right).
 
     Small keyframes are enlarged by an integer factor to at least `min_width_px` per half; highlighted objects'
     observation boxes are drawn on both halves. Raises RenderUnavailableError when the rasterizer is missing.
     """
     try:
         import torch
-        from mapper.slam import rasterize
-    except Exception as e:  # ImportError or a broken build of the other package
-        raise RenderUnavailableError("the map rasterizer mapper.slam.rasterize", f"{type(e).__name__}: {e}") from None
+        from splatraster import rasterize
+    except Exception as e:  # ImportError (torch is optional for reading maps) or a broken build
+        raise RenderUnavailableError("the map rasterizer splatraster.rasterize", f"{type(e).__name__}: {e}") from None
     kf = m.keyframe(k)
     stored = m.keyframe_rgb(k)
     intr = m.intrinsics
@@ -181,7 +181,7 @@ def render_keyframe(m, k: int, *, out: str | Path | None = None, highlight_ids: 
                         rotations=None if s.log_scales.shape[1] == 1 else t(s.rotations))
     rendered = (res.color.clamp(0, 1).cpu().numpy() * 255 + 0.5).astype(np.uint8)
     if rendered.shape != stored.shape:
-        raise InputError(f"rendered {rendered.shape} but keyframe {k} is {stored.shape}")
+        raise MapInputError(f"rendered {rendered.shape} but keyframe {k} is {stored.shape}")
     h, w = stored.shape[:2]
     f = max(1, -(-min_width_px // w))
     both = np.concatenate([stored, rendered], axis=1)
@@ -201,25 +201,41 @@ def render_keyframe(m, k: int, *, out: str | Path | None = None, highlight_ids: 
     return img
 
 
-def match_objects(m, text: str, *, min_score: float = 0.5, device: str = "cpu") -> tuple[list[int], str]:
+EMBEDDER_ENTRY_POINTS = "goslam.text_embedders"
+
+
+def plugin_embedder(spec: str, *, device: str = "cpu"):
+    """The text embedder named `spec` (a map's manifest `embedder`), from the `goslam.text_embedders` entry points.
+
+    mapstore sits below the packages that implement embedders, so it finds them the way pluggable backends are found
+    (mapper registers `mapper.embed:make_embedder` in pyproject.toml); None when no factory is installed or it fails.
+    """
+    from importlib.metadata import entry_points
+
+    for ep in entry_points(group=EMBEDDER_ENTRY_POINTS):
+        try:
+            return ep.load()(spec, device=device)
+        except Exception:   # the embedder is optional here: the caller falls back to substring matching
+            continue
+    return None
+
+
+def match_objects(m, text: str, *, min_score: float = 0.5, embedder=None) -> tuple[list[int], str]:
     """Object ids whose label matches `text`, and how they were found.
 
-    With a class index and the map's embedder available (mapper.embed.make_embedder(manifest embedder)), the
-    best-scoring class (cosine >= min_score) selects its objects; objects whose label contains the text (or is
-    contained in it, case-insensitive) are always added. Without an embedder: substring match only.
+    With a class index and an `embedder` (a `TextEmbedder`: `.embed(texts) -> (n, D)` unit rows, the one the map
+    was built with), the best-scoring class (cosine >= min_score) selects its objects; objects whose label contains
+    the text (or is contained in it, case-insensitive) are always added. Without an embedder: substring match only.
     """
     q = text.strip().lower()
     if not q:
-        raise InputError("--highlight text is empty")
+        raise MapInputError("--highlight text is empty")
     ids = {o.id for o in m.objects if q in o.label.lower() or o.label.lower() in q}
     how = "substring"
-    if m.classes and m.embedder:
+    if m.classes and embedder is not None:
         try:
-            from mapper.embed import make_embedder
-
-            emb = make_embedder(m.embedder, device=device)
-            hits = m.search_classes(emb.embed([text])[0], 1)
-        except Exception:   # the embedder is optional here: fall back to substring matching
+            hits = m.search_classes(embedder.embed([text])[0], 1)
+        except Exception:   # a wrong-dimension embedder: fall back to substring matching
             hits = []
         if hits and hits[0][1] >= min_score:
             label = hits[0][0]

@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._errors import InputError
+from ._errors import MapInputError
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,12 +37,12 @@ class Splats:
             ("object_ids", self.object_ids, (n,)),
         ]
         if n < 0:
-            raise InputError(f"Splats.means must be (N, 3), got shape {np.shape(self.means)}")
+            raise MapInputError(f"Splats.means must be (N, 3), got shape {np.shape(self.means)}")
         for name, arr, shape in checks:
             if np.shape(arr) != shape:
-                raise InputError(f"Splats.{name} must have shape {shape}, got {np.shape(arr)}")
+                raise MapInputError(f"Splats.{name} must have shape {shape}, got {np.shape(arr)}")
         if np.ndim(self.log_scales) != 2 or np.shape(self.log_scales)[0] != n or np.shape(self.log_scales)[1] not in (1, 3):
-            raise InputError(f"Splats.log_scales must be (N, 1) or (N, 3) with N={n}, got {np.shape(self.log_scales)}")
+            raise MapInputError(f"Splats.log_scales must be (N, 1) or (N, 3) with N={n}, got {np.shape(self.log_scales)}")
 
     @property
     def count(self) -> int:
@@ -88,20 +88,20 @@ class MapObject:
 
     def __post_init__(self) -> None:
         if int(self.id) <= 0:
-            raise InputError(f"MapObject.id must be a positive int (0 means 'no object'), got {self.id}")
+            raise MapInputError(f"MapObject.id must be a positive int (0 means 'no object'), got {self.id}")
         if not isinstance(self.label, str) or not self.label:
-            raise InputError(f"MapObject {self.id}: label must be a non-empty string")
+            raise MapInputError(f"MapObject {self.id}: label must be a non-empty string")
         for name in ("bbox_min", "bbox_max"):
             if np.shape(getattr(self, name)) != (3,):
-                raise InputError(f"MapObject {self.id}: {name} must be (3,), got {np.shape(getattr(self, name))}")
+                raise MapInputError(f"MapObject {self.id}: {name} must be (3,), got {np.shape(getattr(self, name))}")
         if self.centroid is not None and np.shape(self.centroid) != (3,):
-            raise InputError(f"MapObject {self.id}: centroid must be (3,) or None")
+            raise MapInputError(f"MapObject {self.id}: centroid must be (3,) or None")
         for name in ("bbox_min", "bbox_max", "centroid"):
             v = getattr(self, name)
             if v is not None and not np.all(np.isfinite(np.asarray(v, dtype=np.float64))):
-                raise InputError(f"MapObject {self.id}: {name} is not finite ({list(np.asarray(v))})")
+                raise MapInputError(f"MapObject {self.id}: {name} is not finite ({list(np.asarray(v))})")
         if np.any(np.asarray(self.bbox_min) > np.asarray(self.bbox_max)):
-            raise InputError(f"MapObject {self.id}: bbox_min {list(self.bbox_min)} > bbox_max {list(self.bbox_max)}")
+            raise MapInputError(f"MapObject {self.id}: bbox_min {list(self.bbox_min)} > bbox_max {list(self.bbox_max)}")
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, MapObject):
@@ -126,7 +126,7 @@ class Observation:
     def __post_init__(self) -> None:
         box = tuple(float(v) for v in np.asarray(self.box_xyxy, dtype=np.float64).reshape(-1))
         if len(box) != 4 or not all(np.isfinite(box)):
-            raise InputError(f"Observation box_xyxy must be 4 finite numbers, got {box}")
+            raise MapInputError(f"Observation box_xyxy must be 4 finite numbers, got {box}")
         object.__setattr__(self, "box_xyxy", box)
         object.__setattr__(self, "keyframe_id", int(self.keyframe_id))
         object.__setattr__(self, "object_id", int(self.object_id))

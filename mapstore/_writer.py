@@ -25,7 +25,7 @@ import numpy as np
 
 from . import _db, _images, _manifest as mf, _ply
 from ._camera import Intrinsics
-from ._errors import InputError, MapstoreError, MapWriteError
+from ._errors import MapInputError, MapstoreError, MapWriteError
 from ._types import MapObject, Observation, Splats
 
 
@@ -41,7 +41,7 @@ def _creator_version() -> str:
 def _pose_array(pose, what: str) -> np.ndarray:
     p = np.asarray(pose, dtype=np.float64)
     if p.shape != (4, 4) or not np.all(np.isfinite(p)):
-        raise InputError(f"{what} must be a finite (4, 4) matrix, got shape {p.shape}")
+        raise MapInputError(f"{what} must be a finite (4, 4) matrix, got shape {p.shape}")
     return p
 
 
@@ -49,7 +49,7 @@ def _json_safe(obj, what: str):
     try:
         return json.loads(json.dumps(obj, allow_nan=False, default=_json_default))
     except (TypeError, ValueError) as e:
-        raise InputError(f"{what} is not JSON-serialisable: {e}") from None
+        raise MapInputError(f"{what} is not JSON-serialisable: {e}") from None
 
 
 def _json_default(o):
@@ -102,9 +102,9 @@ class MapWriter:
         """
         path = Path(path).absolute()
         if not isinstance(intrinsics, Intrinsics):
-            raise InputError(f"intrinsics must be a mapstore.Intrinsics, got {type(intrinsics).__name__}")
+            raise MapInputError(f"intrinsics must be a mapstore.Intrinsics, got {type(intrinsics).__name__}")
         if not path.parent.is_dir():
-            raise InputError(f"cannot create map {path}: parent directory {path.parent} does not exist")
+            raise MapInputError(f"cannot create map {path}: parent directory {path.parent} does not exist")
         if path.exists():
             if not replace:
                 raise MapWriteError(path, "exists (pass replace=True to rebuild it)")
@@ -116,7 +116,7 @@ class MapWriter:
         if source_log is not None:
             log = Path(source_log)
             if not log.is_file():
-                raise InputError(f"source log {log} does not exist")
+                raise MapInputError(f"source log {log} does not exist")
             src = {"path": str(log.absolute()), "sha256": source_log_sha256 or mf.sha256_file(log),
                    "size": log.stat().st_size}
         tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}{mf.TEMP_MARK}", dir=path.parent))
@@ -153,7 +153,7 @@ class MapWriter:
         h, w = self.intrinsics.height, self.intrinsics.width
         for name, arr in (("rgb", rgb), ("depth_m", depth_m), ("instances", instances)):
             if arr is not None and np.shape(arr)[:2] != (h, w):
-                raise InputError(f"keyframe {name} is {np.shape(arr)[1::-1][:2]} (W, H) but the map intrinsics "
+                raise MapInputError(f"keyframe {name} is {np.shape(arr)[1::-1][:2]} (W, H) but the map intrinsics "
                                  f"are {w}x{h}")
         kid = len(self._keyframe_ids)
         rgb_file = f"{mf.KEYFRAMES_DIR}/{kid:06d}_rgb.png"
@@ -177,32 +177,32 @@ class MapWriter:
         stamps = np.asarray(stamps_ns, dtype=np.int64).reshape(-1)
         poses = np.asarray(world_from_camera, dtype=np.float64)
         if poses.shape != (stamps.shape[0], 4, 4):
-            raise InputError(f"set_frame_poses: world_from_camera must be ({stamps.shape[0]}, 4, 4), got {poses.shape}")
+            raise MapInputError(f"set_frame_poses: world_from_camera must be ({stamps.shape[0]}, 4, 4), got {poses.shape}")
         if not np.all(np.isfinite(poses)):
-            raise InputError("set_frame_poses: poses contain NaN or inf")
+            raise MapInputError("set_frame_poses: poses contain NaN or inf")
         idx = np.arange(stamps.shape[0]) if frame_indices is None else np.asarray(frame_indices, np.int64).reshape(-1)
         if idx.shape != stamps.shape or len(np.unique(idx)) != len(idx):
-            raise InputError("set_frame_poses: frame_indices must be unique, one per stamp")
+            raise MapInputError("set_frame_poses: frame_indices must be unique, one per stamp")
         self._frame_poses = (idx, stamps, poses)
 
     def set_splats(self, splats: Splats) -> None:
         self._check_open()
         if not isinstance(splats, Splats):
-            raise InputError(f"set_splats expects mapstore.Splats, got {type(splats).__name__}")
+            raise MapInputError(f"set_splats expects mapstore.Splats, got {type(splats).__name__}")
         self._splats = splats
 
     def add_object(self, obj: MapObject) -> None:
         self._check_open()
         if not isinstance(obj, MapObject):
-            raise InputError(f"add_object expects mapstore.MapObject, got {type(obj).__name__}")
+            raise MapInputError(f"add_object expects mapstore.MapObject, got {type(obj).__name__}")
         if int(obj.id) in self._objects:
-            raise InputError(f"object id {obj.id} added twice")
+            raise MapInputError(f"object id {obj.id} added twice")
         self._objects[int(obj.id)] = obj
 
     def add_observation(self, obs: Observation) -> None:
         self._check_open()
         if not isinstance(obs, Observation):
-            raise InputError(f"add_observation expects mapstore.Observation, got {type(obs).__name__}")
+            raise MapInputError(f"add_observation expects mapstore.Observation, got {type(obs).__name__}")
         self._observations.append(obs)
 
     def set_classes(self, labels: Sequence[str], embeddings: np.ndarray, *, embedder: str) -> None:
@@ -211,16 +211,16 @@ class MapWriter:
         labels = [str(s) for s in labels]
         emb = np.ascontiguousarray(np.asarray(embeddings, dtype=np.float32))
         if emb.ndim != 2 or emb.shape[0] != len(labels) or emb.shape[1] < 1:
-            raise InputError(f"set_classes: embeddings must be ({len(labels)}, D), got {emb.shape}")
+            raise MapInputError(f"set_classes: embeddings must be ({len(labels)}, D), got {emb.shape}")
         if len(set(labels)) != len(labels):
-            raise InputError("set_classes: labels must be unique")
+            raise MapInputError("set_classes: labels must be unique")
         if any(not s for s in labels):
-            raise InputError("set_classes: labels must be non-empty")
+            raise MapInputError("set_classes: labels must be non-empty")
         norms = np.linalg.norm(emb, axis=1)
         if len(labels) and (not np.all(np.isfinite(norms)) or np.max(np.abs(norms - 1.0)) > 1e-3):
-            raise InputError("set_classes: embeddings must be unit rows (|row| = 1)")
+            raise MapInputError("set_classes: embeddings must be unit rows (|row| = 1)")
         if not embedder:
-            raise InputError("set_classes: embedder name is required")
+            raise MapInputError("set_classes: embedder name is required")
         self._classes = (labels, emb, str(embedder))
 
     def set_metrics(self, metrics: Mapping[str, object]) -> None:
@@ -268,13 +268,13 @@ class MapWriter:
         known = set(self._objects)
         unknown = sorted(set(np.unique(ids).tolist()) - known - {0})
         if unknown:
-            raise InputError(f"splats reference object ids with no MapObject: {unknown[:10]}")
+            raise MapInputError(f"splats reference object ids with no MapObject: {unknown[:10]}")
         kf = set(self._keyframe_ids)
         for o in self._observations:
             if o.keyframe_id not in kf:
-                raise InputError(f"observation names keyframe {o.keyframe_id}, which was never added")
+                raise MapInputError(f"observation names keyframe {o.keyframe_id}, which was never added")
             if o.object_id not in known:
-                raise InputError(f"observation names object {o.object_id}, which was never added")
+                raise MapInputError(f"observation names object {o.object_id}, which was never added")
 
         # centroids: given, else the mean of the object's splats, else the box centre
         centroids: dict[int, np.ndarray] = {}
@@ -366,7 +366,7 @@ class MapWriter:
         }
         for k in ("fx", "fy", "cx", "cy"):
             if not math.isfinite(manifest["intrinsics"][k]):
-                raise InputError(f"intrinsics {k} is not finite")
+                raise MapInputError(f"intrinsics {k} is not finite")
         mf.validate_manifest(manifest)
         return manifest
 

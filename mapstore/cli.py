@@ -17,7 +17,7 @@ import numpy as np
 
 from . import _manifest as mf
 from ._camera import matrix_to_quat
-from ._errors import CorruptMapError, InputError, MapstoreError
+from ._errors import CorruptMapError, MapInputError, MapstoreError
 from ._reader import Map, open_map
 
 
@@ -71,7 +71,7 @@ def objects_rows(m: Map) -> list[dict]:
 
 def _atomic_target(out: Path):
     if not out.parent.is_dir():
-        raise InputError(f"output directory {out.parent} does not exist")
+        raise MapInputError(f"output directory {out.parent} does not exist")
     fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
     return os.fdopen(fd, "wb"), Path(tmp)
 
@@ -238,11 +238,12 @@ def _run(args) -> int:
             else:
                 sys.stdout.write(text)
         elif args.command == "render":
-            from ._render import match_objects, render_keyframe, render_top_down
+            from ._render import match_objects, plugin_embedder, render_keyframe, render_top_down
 
             hot, how = (None, None)
             if args.highlight:
-                hot, how = match_objects(m, args.highlight, device=args.device)
+                embedder = plugin_embedder(m.embedder, device=args.device) if m.classes and m.embedder else None
+                hot, how = match_objects(m, args.highlight, embedder=embedder)
                 print(f"highlight {args.highlight!r}: objects {hot} ({how})", file=sys.stderr)
             if args.keyframe is not None:
                 img = render_keyframe(m, args.keyframe, out=args.out, highlight_ids=hot, device=args.device)
@@ -253,20 +254,13 @@ def _run(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from schemas import report_error
+
     args = build_parser().parse_args(argv)
     try:
         return _run(args)
-    except MapstoreError as e:
-        print(f"mapstore {args.command}: {e}", file=sys.stderr)
-        return 2 if e.input_error else 1
-    except KeyboardInterrupt:
-        print(f"mapstore {args.command}: interrupted", file=sys.stderr)
-        return 1
-    except BrokenPipeError:
-        return 0
-    except Exception as e:  # an internal fault: one line, exit 1
-        print(f"mapstore {args.command}: internal error: {type(e).__name__}: {e}", file=sys.stderr)
-        return 1
+    except BaseException as exc:   # noqa: BLE001  (the one error rule: schemas.report_error)
+        return report_error(exc, prog=f"mapstore {args.command}")
 
 
 if __name__ == "__main__":

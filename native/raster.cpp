@@ -572,8 +572,8 @@ py::tuple backward(const std::shared_ptr<ForwardState>& st, const farray& g_colo
 
 }  // namespace
 
-PYBIND11_MODULE(_raster_native_ext, mod) {
-  mod.doc() = "Native CPU Gaussian rasterizer (OpenMP over 64x16 tiles); see mapper/slam/_raster_native.py";
+PYBIND11_MODULE(_native_ext, mod) {
+  mod.doc() = "Native CPU Gaussian rasterizer (OpenMP over 64x16 tiles); see splatraster/_native.py";
   mod.attr("TILE_W") = kTileW;
   mod.attr("TILE_H") = kTileH;
   py::class_<ForwardState, std::shared_ptr<ForwardState>>(mod, "ForwardState")

@@ -1,15 +1,15 @@
 """The root error of the planner package; each subclass builds its own message."""
 from __future__ import annotations
 
+from schemas import GoslamError, UserInputError
 
-class PlannerError(Exception):
+
+class PlannerError(GoslamError):
     """Root of every error the planner raises on purpose."""
 
 
-class PlannerInputError(PlannerError):
+class PlannerInputError(PlannerError, UserInputError):
     """Bad input (points, bounds, a start, a goal box, a config value): the CLI exits 2."""
-
-    is_input_error = True
 
     def __init__(self, what: str, problem: str) -> None:
         super().__init__(f"{what}: {problem}")

@@ -60,7 +60,7 @@ class Client:
             else:
                 try:
                     err = json.loads(r.err.payload.to_bytes())
-                    errors.append(RemoteError(str(err.get("error", "error")), str(err.get("message", ""))))
+                    errors.append(RemoteError.of(str(err.get("error", "error")), str(err.get("message", ""))))
                 except ValueError:
                     errors.append(RemoteError("error", r.err.payload.to_bytes().decode("utf-8", "replace")))
         if not answers:

@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from schemas import UserInputError
+
 from ._errors import QuerydError
 
 IOU_TP = 0.25
@@ -36,7 +38,7 @@ COCO80 = (
 )
 
 
-class EvalInputError(QuerydError):
+class EvalInputError(QuerydError, UserInputError):
     def __init__(self, what: str, problem: str) -> None:
         super().__init__(f"eval: {what}: {problem}")
 
@@ -218,30 +220,3 @@ def format_table(scene_results: dict[str, dict]) -> str:
             cells += [f"{r['precision']:.2f}", f"{r['recall']:.2f}", f"{r['iou']:.2f}"]
         rows.append(f"| {m} | " + " | ".join(cells) + " |")
     return "\n".join(rows)
-
-
-def run_eval(args) -> int:
-    if not args.log.exists():
-        raise EvalInputError(str(args.log), "no such file")
-    queries_file = args.queries
-    scene = args.map_dir.resolve().name
-    result = evaluate(args.map_dir, args.log, queries_file=queries_file)
-    if args.out:
-        import os
-        import tempfile
-
-        fd, tmp = tempfile.mkstemp(dir=Path(args.out).resolve().parent, suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            json.dump(result, f, indent=1)
-        os.replace(tmp, args.out)
-    if args.json:
-        json.dump(result, sys.stdout)
-        print()
-    else:
-        print(format_table({scene: result}))
-        for m in METHODS:
-            for q in result["methods"][m]["queries"]:
-                if m == "go-slam":
-                    print(f"  {q['text']!r:28} targets={len(q['targets'])} returned={q['returned']} "
-                          f"P={q['precision']:.2f} R={q['recall']:.2f} IoU={q['iou']:.2f}")
-    return 0

@@ -12,7 +12,7 @@ import sys
 import threading
 from pathlib import Path
 
-from ._errors import NoDaemonError, QuerydError, RemoteError
+from ._errors import QuerydError
 from ._zconfig import DEFAULT_ENDPOINT
 
 
@@ -141,31 +141,42 @@ def run_ask(args: argparse.Namespace) -> int:
 
 
 def run_eval(args: argparse.Namespace) -> int:
-    from ._eval import run_eval as impl
+    import os
+    import tempfile
 
-    return impl(args)
+    from ._eval import METHODS, EvalInputError, evaluate, format_table
+
+    if not args.log.exists():
+        raise EvalInputError(str(args.log), "no such file")
+    scene = args.map_dir.resolve().name
+    result = evaluate(args.map_dir, args.log, queries_file=args.queries)
+    if args.out:
+        fd, tmp = tempfile.mkstemp(dir=Path(args.out).resolve().parent, suffix=".tmp")
+        with os.fdopen(fd, "w") as f:
+            json.dump(result, f, indent=1)
+        os.replace(tmp, args.out)
+    if args.json:
+        json.dump(result, sys.stdout)
+        print()
+    else:
+        print(format_table({scene: result}))
+        for m in METHODS:
+            for q in result["methods"][m]["queries"]:
+                if m == "go-slam":
+                    print(f"  {q['text']!r:28} targets={len(q['targets'])} returned={q['returned']} "
+                          f"P={q['precision']:.2f} R={q['recall']:.2f} IoU={q['iou']:.2f}")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
+    from schemas import report_error
+
     parser = build_parser()
     args = parser.parse_args(argv)
-    from mapstore import MapstoreError
-
-    from mapper import InputError
-
     try:
         return {"serve": run_serve, "ask": run_ask, "eval": run_eval}[args.command](args)
-    except (NoDaemonError, RemoteError) as exc:
-        print(f"queryd {args.command}: {exc}", file=sys.stderr)
-        return 2 if isinstance(exc, RemoteError) and exc.kind == "bad_request" else 1
-    except (MapstoreError, InputError) as exc:
-        print(f"queryd {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except QuerydError as exc:
-        print(f"queryd {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        return 130
+    except BaseException as exc:   # noqa: BLE001  (the one error rule: schemas.report_error)
+        return report_error(exc, prog=f"queryd {args.command}")
 
 
 if __name__ == "__main__":

@@ -145,22 +145,6 @@ class FuseConfig:
         if self.max_depth_m <= self.min_depth_m:
             raise FuseInputError("FuseConfig.max_depth_m", "must be larger than min_depth_m")
 
-    @classmethod
-    def from_dict(cls, d: dict) -> "FuseConfig":
-        """Config from a mapping (e.g. the [fuse] table of a build TOML); unknown keys are an input error."""
-        known = {f.name: f for f in fields(cls)}
-        unknown = sorted(set(d) - set(known))
-        if unknown:
-            raise FuseInputError("fuse config", f"unknown key(s) {unknown}; known: {sorted(known)}")
-        kw = {}
-        for k, v in d.items():
-            default = known[k].default
-            if isinstance(default, int) and not isinstance(default, bool) and not isinstance(v, bool) \
-                    and isinstance(v, (int, float)) and float(v).is_integer():
-                v = int(v)
-            kw[k] = v
-        return cls(**kw)
-
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 

@@ -14,15 +14,15 @@ and warns (LogDamageWarning, with the byte offset); one damaged before its first
 from ._errors import (BadMessageError, BadOptionError, CorruptLogError, DatasetError, ImageSizeMismatchError,
                       IngestError, LogDamageWarning, LogNotFoundError, MissingTopicError, NoPairedFramesError,
                       NotMcapError, UnsupportedEncodingError, WrongTopicTypeError)
-from ._info import format_info, run_info, topics_from_namespace
+from ._info import format_info
 from ._reader import LogReader
 from ._stream import Damage
 from ._types import CAMERA_FRAME, PAIR_TOLERANCE_NS, WORLD_FRAME, Frame, GroundTruthObject, LogInfo, TopicInfo, Topics
 from ._writer import COLOR_FORMATS, DEPTH_FORMATS, LogWriter
 
 __all__ = [
-    "Topics", "Frame", "GroundTruthObject", "LogInfo", "TopicInfo", "LogReader", "LogWriter", "run_info",
-    "format_info", "topics_from_namespace", "Damage", "CAMERA_FRAME", "WORLD_FRAME", "PAIR_TOLERANCE_NS",
+    "Topics", "Frame", "GroundTruthObject", "LogInfo", "TopicInfo", "LogReader", "LogWriter",
+    "format_info", "Damage", "CAMERA_FRAME", "WORLD_FRAME", "PAIR_TOLERANCE_NS",
     "COLOR_FORMATS", "DEPTH_FORMATS",
     "IngestError", "MissingTopicError", "CorruptLogError", "UnsupportedEncodingError", "ImageSizeMismatchError",
     "NotMcapError", "LogNotFoundError", "WrongTopicTypeError", "BadMessageError", "BadOptionError", "DatasetError",

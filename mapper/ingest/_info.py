@@ -1,19 +1,7 @@
-"""`mapper info LOG.mcap [--json]`: what a log holds, without decoding a single pixel."""
+"""What a log holds, as `mapper info` prints it (the `LogInfo` comes from `LogReader.info()`)."""
 from __future__ import annotations
 
-import json
-import sys
-import warnings
-
-from ._reader import LogReader
-from ._types import LogInfo, Topics
-
-
-def topics_from_namespace(args) -> Topics:
-    """Topics from the CLI's --*-topic flags (dest topic_<field>); a flag that is absent keeps its default."""
-    defaults = Topics()
-    return Topics(**{name: getattr(args, f"topic_{name}", None) or getattr(defaults, name)
-                     for name in Topics.__dataclass_fields__})
+from ._types import LogInfo
 
 
 def _mib(n: int) -> str:
@@ -48,20 +36,3 @@ def format_info(info: LogInfo) -> str:
         enc = "" if t.message_encoding == "cdr" else f"  ({t.message_encoding})"
         lines.append(f"  {t.name:<{width}}  {t.type:<{twidth}}  {t.count:>7}{enc}")
     return "\n".join(lines)
-
-
-def run_info(args) -> int:
-    """CLI entry: args.log (path), args.json (bool), args.topic_* (topic overrides)."""
-    topics = topics_from_namespace(args)
-    as_json = bool(getattr(args, "json", False))
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        reader = LogReader(args.log, topics=topics)
-    info = reader.info()
-    if as_json:
-        print(json.dumps(info.to_dict(), indent=None, sort_keys=False))
-    else:
-        print(format_info(info))
-    for w in caught:
-        print(f"mapper info: warning: {w.message}", file=sys.stderr)
-    return 0

@@ -10,7 +10,7 @@ so they carry no label and are not in the ground truth. World frame: z-up metres
 """
 from ._errors import SimulateOptionError, UnknownSceneError
 from ._layouts import SCENES, make_scene
-from ._log import run_simulate, simulate_log
+from ._log import simulate_log
 from ._render import Renderer, SimFrame, intrinsics_for, kinect_noise, render_frames
 from ._scene import CameraPath, GroundTruthBox, Light, Material, Part, Scene, SceneObject, ground_truth_objects
 from ._trajectory import camera_trajectory
@@ -18,5 +18,5 @@ from ._trajectory import camera_trajectory
 __all__ = [
     "SCENES", "CameraPath", "GroundTruthBox", "Light", "Material", "Part", "Renderer", "Scene", "SceneObject",
     "SimFrame", "SimulateOptionError", "UnknownSceneError", "camera_trajectory", "ground_truth_objects",
-    "intrinsics_for", "kinect_noise", "make_scene", "render_frames", "run_simulate", "simulate_log",
+    "intrinsics_for", "kinect_noise", "make_scene", "render_frames", "simulate_log",
 ]

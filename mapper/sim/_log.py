@@ -60,14 +60,3 @@ def simulate_log(name: str, out, *, frames: int = 300, width: int = 160, height:
                                world_from_camera=f.world_from_camera, instances=f.instances,
                                labels=dict(f.labels), color_format=color_format, depth_format=depth_format)
     return out
-
-
-def run_simulate(args) -> int:
-    """CLI entry: `mapper simulate --scene NAME --out LOG.mcap [...]` (argparse namespace from mapper.cli)."""
-    out = simulate_log(args.scene, args.out, frames=args.frames, width=args.width, height=args.height,
-                       seed=args.seed, depth_noise=bool(getattr(args, "depth_noise", False)),
-                       color_format=getattr(args, "color_format", "rgb8"))
-    if not sys.stderr.isatty():
-        return 0
-    print(f"wrote {out}", file=sys.stderr)
-    return 0

@@ -1,27 +1,21 @@
 """SLAM configuration: frozen dataclasses loaded from a TOML preset plus optional user overrides.
 
 Presets live in `mapper/slam/presets/{fast,accurate}.toml`; every key is documented there with its unit.
-`load_config(preset, override_path)` merges the override file (same sections and keys) over the preset; an
-unknown section or key, or a value of the wrong type, is an `InputError` naming it.
+`load_config(preset, override_path)` merges the override file (same sections and keys) over the preset with the one
+config loader (`schemas.config`); an unknown section or key, a value of the wrong type or out of range is a
+`ConfigError` naming the file, table and key. Every number is >= 0 unless a section says otherwise.
 """
 from __future__ import annotations
 
 import dataclasses
-import tomllib
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
-from .._errors import InputError
+from schemas.config import ConfigError, check_at_least, check_non_negative, merge_table, read_toml
 
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 PRESETS = ("fast", "accurate")
-
-
-class ConfigError(InputError):
-    """A bad preset name, config file, section, key or value."""
-
-    def __init__(self, where: str, problem: str) -> None:
-        super().__init__(f"config {where}: {problem}")
 
 
 @dataclass(frozen=True)
@@ -31,10 +25,14 @@ class InitConfig:
     scale_factor: float = 1.0        # initial radius = factor * subsample_px * depth / focal (metres)
     max_depth_m: float = 10.0        # ignore depth beyond this when seeding
 
+    def __post_init__(self) -> None:
+        check_non_negative(self, signed=("opacity_logit",))
+        check_at_least(self, 1, "subsample_px")
+
 
 @dataclass(frozen=True)
 class TrackingConfig:
-    align: str = "rgbd"              # "rgbd": dense RGB-D alignment (mapper/slam/_align.py) to the previous frame,
+    align: Literal["rgbd", "none"] = "rgbd"  # "rgbd": dense RGB-D alignment (mapper/slam/_align.py) to the previous frame,
                                      # then to the oldest keyframe seeing keyframe_overlap of the view; the splat
                                      # gradient descent below runs only where it fails (or with refine_after_align).
                                      # "none": SplaTAM's splat-loss gradient descent alone.
@@ -61,6 +59,12 @@ class TrackingConfig:
                                      # poses that shrink the overlap, but a fixed one keeps pixels that leave the
                                      # map; measured worse on the office log). SplaTAM re-masks every step.
 
+    def __post_init__(self) -> None:
+        check_non_negative(self)
+        check_at_least(self, 1, "early_stop_window")
+        if self.relocalize and not self.reloc_voxel_m > 0:
+            raise ValueError("reloc_voxel_m must be > 0 when relocalize is on")
+
 
 @dataclass(frozen=True)
 class MappingConfig:
@@ -76,12 +80,22 @@ class MappingConfig:
     ssim_weight: float = 0.2
     first_frame_iterations: int = 60  # mapping steps on the first frame (the map starts there)
 
+    def __post_init__(self) -> None:
+        check_non_negative(self)
+        check_at_least(self, 1, "every_n_frames", "window_size")
+        if not 0 <= self.ssim_weight <= 1:
+            raise ValueError(f"ssim_weight must be in [0, 1], got {self.ssim_weight}")
+
 
 @dataclass(frozen=True)
 class DensifyConfig:
     silhouette_threshold: float = 0.5   # add Gaussians where the rendered silhouette is below this ...
     depth_error_factor: float = 50.0    # ... or where |depth error| > factor * median error and the observation is in front
     subsample_px: int = 1               # ... at every k-th such pixel in u and v
+
+    def __post_init__(self) -> None:
+        check_non_negative(self)
+        check_at_least(self, 1, "subsample_px")
 
 
 @dataclass(frozen=True)
@@ -90,11 +104,17 @@ class PruneConfig:
     max_scale_m: float = 0.5         # ... or larger than this radius (metres)
     max_scale_frac_of_scene: float = 0.1  # ... or than this fraction of the scene radius (half the first frame's max depth)
 
+    def __post_init__(self) -> None:
+        check_non_negative(self)
+
 
 @dataclass(frozen=True)
 class KeyframeConfig:
     every_n_frames: int = 5          # every n-th processed frame (the first included) is a keyframe
     cache_in_memory: int = 16        # keyframe images held in RAM; older ones spill to a temporary directory
+
+    def __post_init__(self) -> None:
+        check_at_least(self, 1, "every_n_frames", "cache_in_memory")
 
 
 @dataclass(frozen=True)
@@ -107,6 +127,9 @@ class SlamConfig:
     prune: PruneConfig = field(default_factory=PruneConfig)
     keyframes: KeyframeConfig = field(default_factory=KeyframeConfig)
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        check_non_negative(self)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
@@ -124,94 +147,26 @@ _SECTION_TYPES = {"init": InitConfig, "tracking": TrackingConfig, "mapping": Map
                   "densify": DensifyConfig, "prune": PruneConfig, "keyframes": KeyframeConfig}
 
 
-# Tables of the same build TOML that belong to later stages (mapper/_semantic.py reads them).
+# Tables of the same build TOML that belong to later stages (mapper.BuildConfig reads them).
 OTHER_STAGE_SECTIONS = ("segment", "fuse")
 
-_SIGNED_KEYS = {"opacity_logit"}   # the only settings that may be negative
 
-
-_CHOICES = {"align": ("rgbd", "none")}
-
-
-def _coerce(where: str, value, default):
-    if isinstance(default, bool):
-        if not isinstance(value, bool):
-            raise ConfigError(where, f"expected true/false, got {value!r}")
-        return value
-    if isinstance(default, int):
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(where, f"expected an integer, got {value!r}")
-        if value < 0:
-            raise ConfigError(where, f"must be >= 0, got {value}")
-        return value
-    if isinstance(default, str):
-        choices = _CHOICES.get(where.rsplit(" ", 1)[-1])
-        if not isinstance(value, str):
-            raise ConfigError(where, f"expected a string, got {value!r}")
-        if choices is not None and value not in choices:
-            raise ConfigError(where, f"expected one of {', '.join(choices)}, got {value!r}")
-        return value
-    if isinstance(default, float):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(where, f"expected a number, got {value!r}")
-        if value < 0 and where.rsplit(" ", 1)[-1] not in _SIGNED_KEYS:
-            raise ConfigError(where, f"must be >= 0, got {value}")
-        return float(value)
-    return value
-
-
-def _merge(cfg: SlamConfig, data: dict, source: str) -> SlamConfig:
-    top = {}
-    sections = {}
-    for key, value in data.items():
-        if key in ("preset",) or key in OTHER_STAGE_SECTIONS:
-            continue
-        if key == "seed":
-            top["seed"] = _coerce(f"{source}: seed", value, 0)
-        elif key in _SECTION_TYPES:
-            if not isinstance(value, dict):
-                raise ConfigError(f"{source}: [{key}]", "must be a table")
-            cur = getattr(cfg, key)
-            known = {f.name: getattr(cur, f.name) for f in fields(cur)}
-            upd = {}
-            for k, v in value.items():
-                if k not in known:
-                    raise ConfigError(f"{source}: [{key}] {k}", f"unknown key (known: {', '.join(known)})")
-                upd[k] = _coerce(f"{source}: [{key}] {k}", v, known[k])
-            sections[key] = dataclasses.replace(cur, **upd)
-        else:
-            raise ConfigError(f"{source}: {key}", f"unknown section (known: {', '.join(_SECTION_TYPES)}, seed)")
-    return dataclasses.replace(cfg, **top, **sections)
-
-
-def _read_toml(path: Path) -> dict:
-    try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
-    except FileNotFoundError:
-        raise ConfigError(str(path), "file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(str(path), f"not valid TOML ({exc})") from None
+def slam_table(data: dict) -> dict:
+    """The SLAM part of a build TOML: everything but the later stages' tables (and the preset name)."""
+    return {k: v for k, v in data.items() if k not in OTHER_STAGE_SECTIONS and k != "preset"}
 
 
 def load_config(preset: str = "fast", override_path: str | Path | None = None) -> SlamConfig:
     """Preset `fast` or `accurate`, with an optional TOML file of overrides on top."""
-    if preset not in PRESETS:
-        raise ConfigError("preset", f"unknown {preset!r}; choose one of {', '.join(PRESETS)}")
-    cfg = _merge(SlamConfig(preset=preset), _read_toml(PRESET_DIR / f"{preset}.toml"), f"preset {preset}")
+    cfg = preset_config(preset)
     if override_path is not None:
-        cfg = _merge(cfg, _read_toml(Path(override_path)), str(override_path))
-    _validate(cfg)
+        cfg = merge_table(cfg, slam_table(read_toml(override_path)), source=str(override_path))
     return cfg
 
 
-def _validate(cfg: SlamConfig) -> None:
-    for section, key in (("init", "subsample_px"), ("densify", "subsample_px"), ("mapping", "every_n_frames"),
-                         ("keyframes", "every_n_frames"), ("mapping", "window_size"), ("keyframes", "cache_in_memory"),
-                         ("tracking", "early_stop_window")):
-        if getattr(getattr(cfg, section), key) < 1:
-            raise ConfigError(f"[{section}] {key}", "must be >= 1")
-    if not 0 <= cfg.mapping.ssim_weight <= 1:
-        raise ConfigError("[mapping] ssim_weight", "must be in [0, 1]")
-    if cfg.tracking.relocalize and not cfg.tracking.reloc_voxel_m > 0:
-        raise ConfigError("[tracking] reloc_voxel_m", "must be > 0 when relocalize is on")
+def preset_config(preset: str) -> SlamConfig:
+    """The SLAM settings of preset `fast` or `accurate` (mapper/slam/presets/*.toml)."""
+    if preset not in PRESETS:
+        raise ConfigError("preset", f"unknown {preset!r}; choose one of {', '.join(PRESETS)}")
+    return merge_table(SlamConfig(preset=preset), slam_table(read_toml(PRESET_DIR / f"{preset}.toml")),
+                       source=f"preset {preset}")

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from ._raster import RenderResult, rasterize
+from splatraster import RenderResult, rasterize
 
 
 # SLAM-side view culling before rasterizing (the rasterizer math itself is fixed, docs/ARCHITECTURE.md): a Gaussian

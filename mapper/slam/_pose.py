@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from ._project import quat_to_rotmat
+from splatraster import quat_to_rotmat
 
 
 def pose_from_quat_trans_t(q_wxyz: torch.Tensor, t_xyz: torch.Tensor) -> torch.Tensor:

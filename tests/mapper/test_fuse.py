@@ -359,8 +359,12 @@ def test_bad_input_gets_a_clear_error():
         fuser2.add_keyframe(3, [], depth, pose)
     with pytest.raises(FuseInputError, match="splat_means"):
         fuser2.finalize(np.zeros((4, 2), np.float32))
-    with pytest.raises(FuseInputError, match="unknown key"):
-        FuseConfig.from_dict({"voxel_size": 0.1})
+    from schemas.config import ConfigError, merge_table
+
+    with pytest.raises(ConfigError, match=r"b.toml: \[fuse\] voxel_size: unknown key"):
+        merge_table(FuseConfig(), {"voxel_size": 0.1}, source="b.toml", table_name="fuse")
+    with pytest.raises(ConfigError, match=r"b.toml: \[fuse\].*min_vote_share"):
+        merge_table(FuseConfig(), {"min_vote_share": 1.5}, source="b.toml", table_name="fuse")
     with pytest.raises(FuseInputError, match="min_vote_share"):
         FuseConfig(min_vote_share=1.5)
     err = FuseInputError("a", "b")

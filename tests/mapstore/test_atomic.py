@@ -43,7 +43,7 @@ def test_failed_rebuild_keeps_old_map(map_copy):
             w.set_splats(c["splats"])
             raise KeyboardInterrupt
     # a failure inside commit (bad content found at the end) also keeps it
-    with pytest.raises(ms.InputError):
+    with pytest.raises(ms.MapInputError):
         with ms.MapWriter.create(map_copy, intrinsics=INTR) as w:
             w.set_splats(c["splats"])    # object ids 1..3 have no MapObject
     assert _fingerprint(map_copy) == before

@@ -143,15 +143,15 @@ def test_console_script(built_map, tmp_path):
 
 
 def test_render_keyframe_without_rasterizer(built_map, capsys, tmp_path, monkeypatch):
-    monkeypatch.setitem(sys.modules, "mapper.slam", None)     # makes `from mapper.slam import ...` fail
+    monkeypatch.setitem(sys.modules, "splatraster", None)     # makes `from splatraster import ...` fail
     rc, _, err = run(capsys, "render", built_map, "--out", tmp_path / "kf.png", "--keyframe", 0)
-    assert rc == 2 and "mapper.slam.rasterize is unavailable" in err and err.count("\n") == 1
+    assert rc == 2 and "splatraster.rasterize is unavailable" in err and err.count("\n") == 1
     assert not (tmp_path / "kf.png").exists()
 
 
 def test_highlight_uses_the_class_index(built_map, content, monkeypatch):
     """With the map's embedder available, the best class wins even when no label contains the text."""
-    from mapstore._render import match_objects
+    from mapstore._render import match_objects, plugin_embedder
 
     class FakeEmbedder:
         name, dim = "test-embedder", 16
@@ -164,9 +164,10 @@ def test_highlight_uses_the_class_index(built_map, content, monkeypatch):
     seen = []
     monkeypatch.setattr(mapper.embed, "make_embedder", lambda spec, **kw: seen.append(spec) or FakeEmbedder())
     m = ms.open_map(built_map)
-    ids, how = match_objects(m, "desk")
+    embedder = plugin_embedder(m.embedder)  # found through the entry point mapper registers
+    ids, how = match_objects(m, "desk", embedder=embedder)
     assert seen == ["test-embedder"] and ids == [2] and "class 'table'" in how
-    ids, how = match_objects(m, "lamp")     # substring hits are kept too
+    ids, how = match_objects(m, "lamp", embedder=embedder)     # substring hits are kept too
     assert ids == [2, 3]
 
 

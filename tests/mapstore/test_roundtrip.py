@@ -84,7 +84,7 @@ def test_keyframes_round_trip(built_map, content):
             assert inst is None and k.instances_file is None
         else:
             assert inst.dtype == np.uint16 and np.array_equal(inst, kf["instances"])
-    with pytest.raises(ms.InputError, match="no keyframe 7"):
+    with pytest.raises(ms.MapInputError, match="no keyframe 7"):
         m.keyframe_rgb(7)
 
 
@@ -122,7 +122,7 @@ def test_class_search(built_map, content):
         hits = m.search_classes(vec * 3.0, 2)      # any norm: normalised before the search
         assert hits[0][0] == label and hits[0][1] == pytest.approx(1.0, abs=1e-5)
         assert len(hits) == 2 and hits[1][1] < hits[0][1]
-    with pytest.raises(ms.InputError, match="dim"):
+    with pytest.raises(ms.MapInputError, match="dim"):
         m.search_classes(np.ones(5), 1)
 
 
@@ -156,23 +156,23 @@ def test_ply_opens_in_open3d(built_map, content):
 
 def test_writer_rejects_bad_input(tmp_path):
     c = make_content(seed=2, n_keyframes=1, n_splats=16)
-    with pytest.raises(ms.InputError, match="rgb"):
+    with pytest.raises(ms.MapInputError, match="rgb"):
         with ms.MapWriter.create(tmp_path / "m", intrinsics=INTR) as w:
             w.add_keyframe(frame_index=0, stamp_ns=0, world_from_camera=np.eye(4),
                            rgb=np.zeros((10, 10, 3), np.uint8), depth_m=np.zeros((24, 32), np.float32))
-    with pytest.raises(ms.InputError, match="keyframe 5"):
+    with pytest.raises(ms.MapInputError, match="keyframe 5"):
         with ms.MapWriter.create(tmp_path / "m", intrinsics=INTR) as w:
             w.add_observation(ms.Observation(5, 1, (0, 0, 1, 1), 3))
-    with pytest.raises(ms.InputError, match=r"object ids with no MapObject: \[1, 2, 3\]"):
+    with pytest.raises(ms.MapInputError, match=r"object ids with no MapObject: \[1, 2, 3\]"):
         with ms.MapWriter.create(tmp_path / "m", intrinsics=INTR) as w:
             w.set_splats(make_splats(40))
-    with pytest.raises(ms.InputError, match="unit rows"):
+    with pytest.raises(ms.MapInputError, match="unit rows"):
         with ms.MapWriter.create(tmp_path / "m", intrinsics=INTR) as w:
             w.set_classes(["a"], np.ones((1, 4)), embedder="x")
-    with pytest.raises(ms.InputError, match=r"log_scales must be \(N, 1\) or \(N, 3\)"):
+    with pytest.raises(ms.MapInputError, match=r"log_scales must be \(N, 1\) or \(N, 3\)"):
         ms.Splats(means=np.zeros((3, 3)), log_scales=np.zeros((3, 2)), rotations=np.zeros((3, 4)),
                   colors=np.zeros((3, 3)), opacities=np.zeros(3), object_ids=np.zeros(3))
-    with pytest.raises(ms.InputError, match="source log"):
+    with pytest.raises(ms.MapInputError, match="source log"):
         ms.MapWriter.create(tmp_path / "m", intrinsics=INTR, source_log=tmp_path / "missing.mcap")
     assert list(tmp_path.iterdir()) == []   # nothing left behind by any failed write
 

@@ -72,7 +72,7 @@ def test_migrate_in_place(v1_map, content, capsys):
         np.testing.assert_allclose(o.centroid, sel.mean(0), atol=1e-12)
     assert m.search_classes(content["embeddings"][0], 1)[0][0] == "chair"
     assert sorted(p.name for p in v1_map.parent.iterdir()) == ["old"]
-    with pytest.raises(ms.InputError, match="already format version 2"):
+    with pytest.raises(ms.MapInputError, match="already format version 2"):
         ms.migrate(v1_map)
 
 

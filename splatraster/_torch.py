@@ -56,7 +56,7 @@ def rasterize_camera_torch(
 
     means_cam (N, 3) metres, camera frame; cov_cam (N, 3, 3) metres^2; colors (N, 3); opacities (N,) in (0, 1).
     Returns color (H, W, 3), depth (H, W) = sum w z (not normalised), silhouette (H, W) = sum w; background 0.
-    Same semantics as `rasterize_camera_ref` (see docs/ARCHITECTURE.md); differentiable w.r.t. every input.
+    Same semantics as `rasterize_camera_reference` (see docs/ARCHITECTURE.md); differentiable w.r.t. every input.
     """
     dtype, device = means_cam.dtype, means_cam.device
     n_pix = height * width

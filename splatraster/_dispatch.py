@@ -1,8 +1,8 @@
 """Public rasterizer entry point: world-frame Gaussians + camera -> colour, depth, silhouette.
 
 Backends implement only the camera-frame half (`rasterize_camera_*`, see docs/ARCHITECTURE.md):
-- "torch": `_raster_torch.rasterize_camera_torch`, any device, autograd backward;
-- "native": `_raster_native.rasterize_camera_native` (C++, CPU only), written separately; optional.
+- "torch": `_torch.rasterize_camera_torch`, any device, autograd backward;
+- "native": `_native.rasterize_camera_native` (C++, CPU only), written separately; optional.
 
 Choice: the `backend` argument, else env `GOSLAM_RASTER=torch|native`, else native when it imports and the tensors
 are on the CPU, otherwise torch.
@@ -16,21 +16,14 @@ from typing import Callable
 
 import torch
 
-from .._errors import InputError
+from ._errors import RasterBackendError
 from ._project import to_camera
-from ._raster_torch import rasterize_camera_torch
+from ._torch import rasterize_camera_torch
 
 BACKENDS = ("torch", "native")
 ENV_VAR = "GOSLAM_RASTER"
 
 _native_cache: list = []  # [callable or None, import error message]
-
-
-class RasterBackendError(InputError):
-    """An unknown or unavailable rasterizer backend was requested."""
-
-    def __init__(self, what: str) -> None:
-        super().__init__(f"rasterizer backend: {what}")
 
 
 @dataclass(frozen=True)
@@ -45,7 +38,7 @@ class RenderResult:
 def _native() -> Callable | None:
     if not _native_cache:
         try:
-            from ._raster_native import rasterize_camera_native  # type: ignore[attr-defined]
+            from ._native import rasterize_camera_native  # type: ignore[attr-defined]
 
             _native_cache[:] = [rasterize_camera_native, ""]
         except Exception as exc:  # ImportError, or a broken extension build: fall back to torch
@@ -69,7 +62,7 @@ def backend_name(device: str | torch.device = "cpu", backend: str | None = None)
         return "torch"
     if requested == "native":
         if not native_available():
-            raise RasterBackendError(f"'native' requested but mapper.slam._raster_native does not import "
+            raise RasterBackendError(f"'native' requested but splatraster._native does not import "
                                      f"({_native_cache[1]}); set {ENV_VAR}=torch")
         if device.type != "cpu":
             warnings.warn(f"native rasterizer is CPU-only; using torch on {device}", stacklevel=2)

@@ -7,10 +7,10 @@ import pytest
 import torch
 
 from mapper.slam._pose import pose_from_axis_angle_trans_t, pose_from_quat_trans_t
-from mapper.slam._project import to_camera
-from mapper.slam._raster import RasterBackendError, backend_name, rasterize
-from mapper.slam._raster_ref import rasterize_camera_ref
-from mapper.slam._raster_torch import rasterize_camera_torch
+from splatraster._project import to_camera
+from splatraster import RasterBackendError, backend_name, rasterize
+from splatraster._reference import rasterize_camera_reference
+from splatraster._torch import rasterize_camera_torch
 from mapstore import Intrinsics
 
 D = torch.float64
@@ -67,7 +67,7 @@ def _compare(params, *, axis_angle=False, rtol=1e-7, atol=1e-9):
     rot_leaf = rot.clone().requires_grad_(True) if rot is not None else None
     grads = {}
     outs = {}
-    for name, fn in (("ref", rasterize_camera_ref), ("torch", rasterize_camera_torch)):
+    for name, fn in (("ref", rasterize_camera_reference), ("torch", rasterize_camera_torch)):
         out = _render(fn, *leaves[:4], rot_leaf, leaves[4], leaves[5], axis_angle=axis_angle)
         wrt = leaves + ([rot_leaf] if rot_leaf is not None else [])
         grads[name] = torch.autograd.grad(_loss(out), wrt)
@@ -111,7 +111,7 @@ def test_culled_cases_render_nothing():
     cov = torch.eye(3, dtype=dtype).expand(4, 3, 3) * 0.01
     colors = torch.ones(4, 3, dtype=dtype)
     ops = torch.tensor([0.9, 0.9, 0.9, 1.0 / 256.0], dtype=dtype)  # last one is below 1/255 everywhere
-    for fn in (rasterize_camera_ref, rasterize_camera_torch):
+    for fn in (rasterize_camera_reference, rasterize_camera_torch):
         c, d, s = fn(means, cov, colors, ops, **K)
         assert s.abs().max() == 0 and c.abs().max() == 0 and d.abs().max() == 0
 
@@ -121,7 +121,7 @@ def test_float32_matches_reference():
     means, ls, logits, colors, _ = params
     pose = torch.eye(4)
     mc, cc = to_camera(means, ls, pose)
-    ref = rasterize_camera_ref(mc, cc, colors, torch.sigmoid(logits), **K)
+    ref = rasterize_camera_reference(mc, cc, colors, torch.sigmoid(logits), **K)
     out = rasterize_camera_torch(mc, cc, colors, torch.sigmoid(logits), **K)
     for a, b in zip(ref, out):
         assert b.dtype == torch.float32
@@ -153,7 +153,7 @@ def test_public_rasterize_matches_camera_frame_path_and_env_backend(monkeypatch)
     assert backend_name("cpu") == "torch"
     r = rasterize(means, colors, torch.sigmoid(logits), ls, pose, intr)
     mc, cc = to_camera(means, ls, pose)
-    ref = rasterize_camera_ref(mc, cc, colors, torch.sigmoid(logits), **K)
+    ref = rasterize_camera_reference(mc, cc, colors, torch.sigmoid(logits), **K)
     torch.testing.assert_close(r.color, ref[0])
     torch.testing.assert_close(r.depth, ref[1])
     torch.testing.assert_close(r.silhouette, ref[2])

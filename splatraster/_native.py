@@ -1,16 +1,16 @@
-"""Native CPU rasterizer: torch autograd wrapper around the C++/OpenMP kernel `_raster_native_ext`.
+"""Native CPU rasterizer: torch autograd wrapper around the C++/OpenMP kernel `_native_ext`.
 
-Same math and signature as `mapper.slam._raster_ref.rasterize_camera_ref` (see docs/ARCHITECTURE.md); forward and
+Same math and signature as `splatraster._reference.rasterize_camera_reference` (see docs/ARCHITECTURE.md); forward and
 hand-written backward run in float32 over 64x16 tiles, parallel over tiles on every available core (AVX2 + FMA
-kernels where the CPU has them, SSE2 otherwise: `_raster_native_ext.isa()`).
+kernels where the CPU has them, SSE2 otherwise: `_native_ext.isa()`).
 
 Using it::
 
-    from mapper.slam import _raster_native
-    if _raster_native.available():
-        color, depth, sil = _raster_native.rasterize_camera_native(means_cam, cov_cam, colors, opacities, fx=...,)
+    from splatraster import _native
+    if _native.available():
+        color, depth, sil = _native.rasterize_camera_native(means_cam, cov_cam, colors, opacities, fx=...,)
 
-`from mapper.slam._raster_native import rasterize_camera_native` raises ImportError (with the build command) when
+`from splatraster._native import rasterize_camera_native` raises ImportError (with the build command) when
 the extension was not built, so a dispatcher may also guard the import itself.
 
 Gradient convention for `cov_cam`: the kernel returns exactly what autograd of the reference returns, i.e. each
@@ -25,10 +25,10 @@ import os
 
 import torch
 
-from .._errors import MapperError
+from ._errors import NativeRasterError
 
 try:
-    from . import _raster_native_ext as _ext
+    from . import _native_ext as _ext
 except ImportError as exc:  # not built (optional extension): the torch path is the fallback
     _ext = None
     _IMPORT_ERROR: ImportError | None = exc
@@ -36,13 +36,6 @@ else:
     _IMPORT_ERROR = None
 
 _BUILD_HINT = "build it with `pip install --no-build-isolation -e .` or `python setup.py build_ext --inplace`"
-
-
-class NativeRasterError(MapperError, ValueError):
-    """Input the native rasterizer cannot take (wrong device, shape or dtype)."""
-
-    def __init__(self, what: str) -> None:
-        super().__init__(f"native rasterizer: {what}")
 
 
 def available() -> bool:

@@ -10,7 +10,7 @@ import torch
 from ._project import MAX_ALPHA, MAX_MAHALANOBIS_SQ, MIN_ALPHA, MIN_TRANSMITTANCE, NEAR_M, project_2d
 
 
-def rasterize_camera_ref(
+def rasterize_camera_reference(
     means_cam: torch.Tensor,
     cov_cam: torch.Tensor,
     colors: torch.Tensor,

@@ -6,14 +6,14 @@ import math
 import pytest
 import torch
 
-from mapper.slam import _raster_native
-from mapper.slam._project import MIN_ALPHA, to_camera
-from mapper.slam._raster_ref import rasterize_camera_ref
+from splatraster import _native as _raster_native
+from splatraster._project import MIN_ALPHA, to_camera
+from splatraster._reference import rasterize_camera_reference
 
 if not _raster_native.available():
     pytest.skip("native extension not built (pip install --no-build-isolation -e .)", allow_module_level=True)
 
-from mapper.slam._raster_native import NativeRasterError, rasterize_camera_native  # noqa: E402
+from splatraster._native import NativeRasterError, rasterize_camera_native  # noqa: E402
 
 OUT_TOL = dict(atol=1e-4, rtol=1e-3)
 
@@ -96,7 +96,7 @@ def _assert_grads_close(got, want, names):
 
 def _compare_to_ref(scene, intr, seed=0):
     out_n, grad_n = _run(rasterize_camera_native, scene, intr, torch.float32, seed)
-    out_r, grad_r = _run(rasterize_camera_ref, scene, intr, torch.float64, seed)
+    out_r, grad_r = _run(rasterize_camera_reference, scene, intr, torch.float64, seed)
     for a, b, name in zip(out_n, out_r, ("color", "depth", "silhouette")):
         torch.testing.assert_close(a.double(), b, **OUT_TOL, msg=lambda m: f"{name}: {m}")
     _assert_grads_close(grad_n, grad_r, ("means_cam", "cov_cam", "colors", "opacities"))
@@ -186,7 +186,7 @@ def test_pose_gradients_flow_through_to_camera():
     colors, opac = torch.rand(n, 3, generator=g), torch.rand(n, generator=g) * 0.8 + 0.1
     intr = _intrinsics(32, 24)
     results = []
-    for fn, dtype in ((rasterize_camera_native, torch.float32), (rasterize_camera_ref, torch.float64)):
+    for fn, dtype in ((rasterize_camera_native, torch.float32), (rasterize_camera_reference, torch.float64)):
         twist = torch.zeros(6, dtype=dtype, requires_grad=True)
         ls = log_scales.to(dtype).clone().requires_grad_(True)
         q = rot.to(dtype).clone().requires_grad_(True)
@@ -231,7 +231,7 @@ def test_finite_differences_smooth_case():
 
 
 def test_matches_torch_twin_when_present():
-    twin = pytest.importorskip("mapper.slam._raster_torch", reason="torch tiled rasterizer not written yet")
+    twin = pytest.importorskip("splatraster._torch", reason="torch tiled rasterizer not written yet")
     scene = _random_scene(600, seed=30, iso=False, scale=(0.01, 0.12), opacity=(0.2, 0.99))
     intr = _intrinsics(64, 48)
     out_n, grad_n = _run(rasterize_camera_native, scene, intr, torch.float32, 30)
@@ -293,21 +293,21 @@ def test_missing_extension_fails_cleanly(monkeypatch):
     import importlib
     import sys
 
-    import mapper.slam
+    import splatraster
 
-    monkeypatch.setattr(mapper.slam, "_raster_native", _raster_native)  # restored afterwards, like sys.modules
-    monkeypatch.setitem(sys.modules, "mapper.slam._raster_native_ext", None)  # makes the import raise ImportError
-    monkeypatch.delattr(mapper.slam, "_raster_native_ext", raising=False)
-    monkeypatch.delitem(sys.modules, "mapper.slam._raster_native")
-    mod = importlib.import_module("mapper.slam._raster_native")
+    monkeypatch.setattr(splatraster, "_native", _raster_native)  # restored afterwards, like sys.modules
+    monkeypatch.setitem(sys.modules, "splatraster._native_ext", None)  # makes the import raise ImportError
+    monkeypatch.delattr(splatraster, "_native_ext", raising=False)
+    monkeypatch.delitem(sys.modules, "splatraster._native")
+    mod = importlib.import_module("splatraster._native")
     try:
         assert not mod.available()
         with pytest.raises(ImportError, match="not built"):
-            from mapper.slam._raster_native import rasterize_camera_native as _  # noqa: F401
+            from splatraster._native import rasterize_camera_native as _  # noqa: F401
     finally:
-        sys.modules.pop("mapper.slam._raster_native", None)
+        sys.modules.pop("splatraster._native", None)
         monkeypatch.undo()
-    assert importlib.import_module("mapper.slam._raster_native").available()
+    assert importlib.import_module("splatraster._native").available()
 
 
 @pytest.mark.skipif(_BEST_ISA != "avx2", reason="this CPU has no AVX2 + FMA: only one copy of the kernels runs")
