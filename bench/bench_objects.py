@@ -2,7 +2,7 @@
 
     python -m bench.bench_objects                       # short: 3 simulated scenes, 120 frames at 160x120
     python -m bench.bench_objects --frames 600 --width 320 --height 240 --stride 10   # fuller run
-    python -m bench.bench_objects --source synthetic    # the numpy box scenes of mapper.fuse._synthetic
+    python -m bench.bench_objects --source synthetic    # the numpy box scenes of mapper.testing.fuse_scene
     python -m bench.bench_objects --scale-splats 500000 # also time finalize with that many Gaussians
 
 Poses are the log's ground truth (`--poses log` equivalent) and detections come from the annotations backend.
@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from mapper.fuse import FuseConfig, ObjectFuser
-from mapper.fuse import _synthetic as S
+from mapper.testing import fuse_scene as S
 
 MIN_VISIBLE_PX = 200
 

@@ -102,7 +102,7 @@ def _map_dirs(args):
 
 
 def _synthetic_maps():
-    from planner._synthetic import SCENES
+    from planner.testing import SCENES
 
     for name, make in SCENES.items():
         sc = make()

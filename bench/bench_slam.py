@@ -120,9 +120,8 @@ def main(argv=None) -> int:
         for preset in presets:
             out = args.workdir / f"map_{scene}_{preset}"
             t0, c0 = time.perf_counter(), time.process_time()
-            rep = build_map(BuildOptions(log=log, out=out, preset=preset, segmenter="none", json=True,
-                                         device=args.device, max_frames=args.max_frames))["report"]
-            m = rep["metrics"]
+            m = build_map(BuildOptions(log=log, out=out, preset=preset, segmenter="none", device=args.device,
+                                       max_frames=args.max_frames)).metrics
             # CPU seconds of this process (all its threads) per frame: steadier than wall time on a shared machine
             cpu_s = (time.process_time() - c0) / max(1, m["frames"])
             rows.append((scene, preset, m, time.perf_counter() - t0, cpu_s))

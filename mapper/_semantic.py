@@ -67,8 +67,7 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
                   base_dir: Path | None = None,
                   warn: Callable[[str], None] = lambda m: None, progress: bool = False) -> SemanticResult:
     """keyframes: objects with .slot, .rgb, .depth_m, .instances, .labels, .world_from_camera (SLAM keyframes)."""
-    from .fuse import FuseConfig, fuse_objects
-    from .fuse._amodal import View, complete_boxes, floor_height, observed_points
+    from .fuse import View, complete_boxes, floor_height, fuse_objects, observed_points
 
     keyframes = list(keyframes)
     instance_labels: dict[str, str] = {}

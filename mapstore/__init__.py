@@ -3,7 +3,8 @@
 Write with `MapWriter.create(...)` (atomic, manifest last), read with `open_map(path)` (read-only, splats
 memory-mapped), check with `verify(path)`.
 """
-from ._camera import Intrinsics, backproject, invert_pose, matrix_to_quat, pose_from_quat_trans, quat_to_matrix
+from ._camera import (Intrinsics, backproject, invert_pose, look_at, matrix_to_quat, pose_from_quat_trans,
+                      quat_to_matrix)
 from ._errors import (
     CorruptMapError,
     MapInputError,
@@ -13,8 +14,8 @@ from ._errors import (
     RenderUnavailableError,
     UnsupportedVersionError,
 )
-from ._legacy import migrate
 from ._manifest import FORMAT_VERSION
+from ._migrate import migrate
 from ._ply import SH_C0, LazySplats, canonical_colors, canonical_opacities
 from ._reader import Map, open_map
 from ._types import ClassEntry, FramePoses, Keyframe, MapObject, Observation, Splats
@@ -30,7 +31,7 @@ def render_top_down(*args, **kwargs):
 
 
 __all__ = [
-    "Intrinsics", "backproject", "invert_pose", "matrix_to_quat", "pose_from_quat_trans", "quat_to_matrix",
+    "Intrinsics", "backproject", "invert_pose", "look_at", "matrix_to_quat", "pose_from_quat_trans", "quat_to_matrix",
     "MapstoreError", "MapInputError", "NotAMapError", "UnsupportedVersionError", "CorruptMapError", "MapWriteError",
     "RenderUnavailableError",
     "Splats", "LazySplats", "MapObject", "Observation", "Keyframe", "ClassEntry", "FramePoses",

@@ -95,6 +95,25 @@ def pose_from_quat_trans(q_wxyz: np.ndarray, t_xyz: np.ndarray) -> np.ndarray:
     return pose
 
 
+def look_at(eye, target, *, up=(0.0, 0.0, 1.0), roll_rad: float = 0.0) -> np.ndarray:
+    """(4, 4) float64 world_from_camera of an optical-frame camera (x right, y down, z forward) at `eye` looking at
+    `target` (both (3,) metres, world), with the image's x axis level to `up` (z-up world) and then rolled by
+    `roll_rad` about the optical axis."""
+    eye, target, up = (np.asarray(a, np.float64) for a in (eye, target, up))
+    z = target - eye
+    z = z / np.linalg.norm(z)
+    x = np.cross(z, up)
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    if roll_rad:
+        c, s = np.cos(roll_rad), np.sin(roll_rad)
+        x, y = c * x + s * y, -s * x + c * y
+    pose = np.eye(4)
+    pose[:3, :3] = np.stack([x, y, z], axis=1)
+    pose[:3, 3] = eye
+    return pose
+
+
 def invert_pose(a_from_b: np.ndarray) -> np.ndarray:
     """Inverse of a rigid (4, 4) transform, b_from_a."""
     r = a_from_b[:3, :3]

@@ -3,7 +3,8 @@
 Version-1 layout: manifest.json (no checksums; `num_splats`, `classes: {embedder, labels}`), map.sqlite with schema
 1 (poses as JSON text, no centroids, no classes table), splats.npz (the Splats arrays), classes.npy (C, D) float32,
 keyframes/NNNNNN_rgb.png and NNNNNN_depth.png. Opening one runs the SQL migrations on an in-memory copy of the
-database, so the rest of mapstore only ever sees schema 2. `migrate(path)` rewrites the map as version 2.
+database, so the rest of mapstore only ever sees schema 2. `mapstore.migrate(path)` (in _migrate.py) rewrites the map
+as version 2.
 """
 from __future__ import annotations
 
@@ -59,9 +60,8 @@ def migrated_connection(path: Path, manifest: dict) -> sqlite3.Connection:
     return mem
 
 
-def open_v1(path: Path, manifest: dict):
-    from ._reader import Map
-
+def load_v1(path: Path, manifest: dict) -> tuple[sqlite3.Connection, Splats, np.ndarray | None]:
+    """The parts `mapstore.Map` is made of, read from a version-1 map: the migrated database, splats, class rows."""
     for rel in V1_FILES:
         if not (path / rel).is_file():
             raise CorruptMapError(rel, "is missing")
@@ -76,45 +76,4 @@ def open_v1(path: Path, manifest: dict):
         if emb.ndim != 2 or emb.shape[0] != len(manifest["classes"]["labels"]):
             raise CorruptMapError(V1_CLASSES, f"has shape {emb.shape}, expected "
                                               f"({len(manifest['classes']['labels'])}, D)")
-    return Map(path, manifest, conn, splats, class_source=emb)
-
-
-def migrate(path: str | Path, *, out: str | Path | None = None) -> Path:
-    """Rewrite the version-1 map at `path` as a version-2 map at `out` (default: in place, atomically).
-
-    Centroids become the mean of each object's splats (the writer's rule); poses, images and tables carry over
-    exactly (depth stays at millimetre resolution).
-    """
-    from ._reader import open_map
-    from ._writer import MapWriter
-
-    path = Path(path)
-    m = open_map(path)
-    try:
-        if m.format_version != 1:
-            raise MapInputError(f"{path} is already format version {m.format_version}; nothing to migrate")
-        src = m.manifest.get("source_log")
-        log = Path(src) if src and Path(src).is_file() else None
-        with MapWriter.create(out if out is not None else path, intrinsics=m.intrinsics, source_log=log) as w:
-            new_id = {}
-            for kf in m.keyframes:
-                new_id[kf.id] = w.add_keyframe(frame_index=kf.frame_index, stamp_ns=kf.stamp_ns, world_from_camera=kf.world_from_camera,
-                               rgb=m.keyframe_rgb(kf.id), depth_m=m.keyframe_depth(kf.id),
-                               instances=m.keyframe_instances(kf.id))
-            fp = m.frame_poses()
-            if len(fp):
-                w.set_frame_poses(fp.stamps_ns, fp.world_from_camera, frame_indices=fp.frame_indices)
-            w.set_splats(m.splats)
-            from ._types import MapObject
-
-            for o in m.objects:
-                w.add_object(MapObject(o.id, o.label, o.bbox_min, o.bbox_max, o.splat_count))
-            for ob in m.observations:
-                w.add_observation(Observation(new_id[ob.keyframe_id], ob.object_id, ob.box_xyxy, ob.pixel_count))
-            if m.classes:
-                w.set_classes([c.label for c in m.classes], m._class_source, embedder=m.embedder or "unknown")
-            w.set_metrics(m.metrics)
-            w.set_config(m.config)
-    finally:
-        m.close()
-    return Path(out if out is not None else path)
+    return conn, splats, emb

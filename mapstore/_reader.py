@@ -253,9 +253,10 @@ def open_map(path: str | Path) -> Map:
     path = Path(path)
     manifest = mf.load_manifest(path)
     if manifest["format_version"] == 1:
-        from ._legacy import open_v1
+        from ._legacy import load_v1
 
-        return open_v1(path, manifest)
+        conn, splats, class_rows = load_v1(path, manifest)
+        return Map(path, manifest, conn, splats, class_source=class_rows)
     for rel, meta in manifest["files"].items():
         p = path / rel
         try:

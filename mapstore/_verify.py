@@ -141,7 +141,8 @@ def verify(path: str | Path) -> VerifyReport:
 
 
 def _verify_v1(path: Path, manifest: dict) -> VerifyReport:
-    from ._legacy import V1_CLASSES, V1_FILES, open_v1
+    from ._legacy import V1_CLASSES, V1_FILES
+    from ._reader import open_map
 
     problems: list[Problem] = []
     for rel in V1_FILES + ((V1_CLASSES,) if manifest.get("classes") else ()):
@@ -151,7 +152,7 @@ def _verify_v1(path: Path, manifest: dict) -> VerifyReport:
         problems += _sqlite_checks(path / mf.SQLITE, 1, None)
     if not problems:
         try:
-            m = open_v1(path, manifest)
+            m = open_map(path)
             for kf in m.keyframes:
                 for rel in (kf.rgb_file, kf.depth_file):
                     if not (path / rel).is_file():

@@ -207,7 +207,7 @@ def _run(args) -> int:
                 print(f"DAMAGED {p.file}: {p.detail}", file=sys.stderr)
         return 0 if rep.ok else 1
     if args.command == "migrate":
-        from ._legacy import migrate
+        from ._migrate import migrate
 
         out = migrate(args.map_dir, out=args.out)
         print(f"migrated {args.map_dir} -> {out} (format v{mf.FORMAT_VERSION})")

@@ -1,6 +1,6 @@
 """Voxel occupancy from Gaussian centres, free-space carving along camera rays, obstacle inflation, segment checks.
 
-Every fast (vectorised) kernel here has a slow reference twin (`*_ref`) that the tests compare it with.
+Every fast (vectorised) kernel here has a slow reference twin (`*_reference`) that the tests compare it with.
 Conventions: a grid has `origin` (D,) float64 metres, world = the min corner of voxel (0, ..., 0), cubic voxels of
 `resolution_m`, and `shape` (D,). Point p lies in voxel floor((p - origin) / resolution_m).
 """
@@ -85,7 +85,7 @@ def opacity_sum(grid: VoxelGrid, means: np.ndarray, opacities: np.ndarray) -> np
     return sums.astype(np.float32).reshape(grid.shape)
 
 
-def opacity_sum_ref(grid: VoxelGrid, means: np.ndarray, opacities: np.ndarray) -> np.ndarray:
+def opacity_sum_reference(grid: VoxelGrid, means: np.ndarray, opacities: np.ndarray) -> np.ndarray:
     """Reference twin of `opacity_sum`: one Python step per Gaussian."""
     out = np.zeros(grid.shape, np.float64)
     for p, a in zip(np.asarray(means, np.float64), np.asarray(opacities, np.float64)):
@@ -154,7 +154,7 @@ def carve_observed(grid: VoxelGrid, occupied: np.ndarray, cameras_xyz: np.ndarra
     return observed.reshape(grid.shape)
 
 
-def carve_observed_ref(grid: VoxelGrid, occupied: np.ndarray, cameras_xyz: np.ndarray, targets_xyz: np.ndarray, *,
+def carve_observed_reference(grid: VoxelGrid, occupied: np.ndarray, cameras_xyz: np.ndarray, targets_xyz: np.ndarray, *,
                        step_m: float) -> np.ndarray:
     """Reference twin of `carve_observed`: one Python step per ray sample."""
     observed = np.zeros(grid.shape, bool)
@@ -191,7 +191,7 @@ def clearance_m(grid: VoxelGrid, blocked: np.ndarray) -> np.ndarray:
     return dist[inner].astype(np.float32)
 
 
-def clearance_m_ref(grid: VoxelGrid, blocked: np.ndarray) -> np.ndarray:
+def clearance_m_reference(grid: VoxelGrid, blocked: np.ndarray) -> np.ndarray:
     """Reference twin of `clearance_m`: brute force over every blocked voxel (tiny grids only)."""
     blocked = np.asarray(blocked, bool)
     shape = np.asarray(grid.shape)
@@ -250,7 +250,7 @@ def segment_is_free(grid: VoxelGrid, valid: np.ndarray, a: np.ndarray, b: np.nda
     return bool(valid[tuple(idx.T)].all())
 
 
-def segment_is_free_ref(grid: VoxelGrid, valid: np.ndarray, a: np.ndarray, b: np.ndarray, *, step_m: float) -> bool:
+def segment_is_free_reference(grid: VoxelGrid, valid: np.ndarray, a: np.ndarray, b: np.ndarray, *, step_m: float) -> bool:
     """Reference twin: walk the segment in steps of `step_m` (much finer than a voxel), one lookup per step."""
     a = np.asarray(a, np.float64)
     b = np.asarray(b, np.float64)
@@ -455,7 +455,7 @@ def carve_depth(grid: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsi
     return observed.reshape(grid.shape)
 
 
-def carve_depth_ref(grid: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsics, *, margin_m: float,
+def carve_depth_reference(grid: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsics, *, margin_m: float,
                     floor_z_m: float | None = None, floor_tol_m: float = 0.03, skip: np.ndarray | None = None,
                     near_m: float = 0.05) -> np.ndarray:
     """Reference twin of `carve_depth`: one Python step per voxel, keyframe and window pixel (tiny grids only)."""
@@ -562,7 +562,7 @@ def depth_hit_counts(grid: VoxelGrid, depths, world_from_camera: np.ndarray, int
     return counts.reshape(grid.shape).astype(np.int32)
 
 
-def depth_hit_counts_ref(grid: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsics, *,
+def depth_hit_counts_reference(grid: VoxelGrid, depths, world_from_camera: np.ndarray, intrinsics, *,
                          floor_z_m: float | None = None, floor_tol_m: float = 0.03) -> np.ndarray:
     """Reference twin of `depth_hit_counts`: one Python step per pixel."""
     cam = DepthCamera.of(intrinsics)

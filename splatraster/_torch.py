@@ -1,4 +1,4 @@
-"""Pure-torch differentiable rasterizer: the math of `_raster_ref`, memory bounded by Gaussian-pixel overlaps.
+"""Pure-torch differentiable rasterizer: the math of `_reference.rasterize_camera_reference`, memory bounded by Gaussian-pixel overlaps.
 
 Pipeline (all vectorised, device-agnostic, autograd does the backward pass):
 

@@ -10,7 +10,7 @@ Heavy imports (torch, sentence-transformers, onnxruntime) happen only when an em
 """
 from __future__ import annotations
 
-from ._errors import ModelConfigError, ModelFileError, ModelRuntimeError, ModelSignatureError
+from .._model_errors import ModelConfigError, ModelFileError, ModelRuntimeError, ModelSignatureError
 from ._factory import make_embedder
 from ._protocol import TextEmbedder, unit_rows
 

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ._errors import ModelConfigError, ModelFileError, ModelRuntimeError, ModelSignatureError
-from ._onnx import TensorSpec, open_onnx
+from .._model_errors import ModelConfigError, ModelFileError, ModelRuntimeError, ModelSignatureError
+from .._onnx import TensorSpec, open_onnx
 from ._protocol import check_texts, unit_rows
 
 EMBEDDING_OUTPUTS = ("text_embeds", "pooler_output", "pooled_output", "text_features", "sentence_embedding",

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ._errors import ModelConfigError
+from .._model_errors import ModelConfigError
 from ._protocol import TextEmbedder
 
 SPECS = ("minilm", "all-MiniLM-L6-v2", "clip-onnx:MODEL.onnx")

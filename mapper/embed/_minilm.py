@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ._errors import ModelConfigError, ModelFileError
+from .._model_errors import ModelConfigError, ModelFileError
 from ._protocol import check_texts, unit_rows
 
 BACKENDS = ("numpy", "sentence-transformers")

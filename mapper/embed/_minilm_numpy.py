@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._errors import ModelFileError
+from .._model_errors import ModelFileError
 
 
 # Below this many tokens the GEMMs are too small to gain from BLAS threads, and on a busy machine OpenBLAS's spinning

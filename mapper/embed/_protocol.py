@@ -6,7 +6,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from ._errors import ModelConfigError
+from .._model_errors import ModelConfigError
 
 
 @runtime_checkable

@@ -30,7 +30,7 @@ import numpy as np
 from mapstore import Intrinsics, pose_from_quat_trans
 
 from ..ingest import DatasetError, ImageSizeMismatchError, LogWriter
-from ..ingest._pairing import pair_nearest
+from ..ingest import pair_nearest
 from ._common import image_format, progress, read_depth_png, require_dir, require_file, seconds_to_ns
 
 TUM_DEPTH_SCALE = 5000.0

@@ -15,13 +15,14 @@ from ._errors import (BadMessageError, BadOptionError, CorruptLogError, DatasetE
                       IngestError, LogDamageWarning, LogNotFoundError, MissingTopicError, NoPairedFramesError,
                       NotMcapError, UnsupportedEncodingError, WrongTopicTypeError)
 from ._info import format_info
+from ._pairing import pair_nearest
 from ._reader import LogReader
 from ._stream import Damage
 from ._types import CAMERA_FRAME, PAIR_TOLERANCE_NS, WORLD_FRAME, Frame, GroundTruthObject, LogInfo, TopicInfo, Topics
 from ._writer import COLOR_FORMATS, DEPTH_FORMATS, LogWriter
 
 __all__ = [
-    "Topics", "Frame", "GroundTruthObject", "LogInfo", "TopicInfo", "LogReader", "LogWriter",
+    "Topics", "Frame", "GroundTruthObject", "LogInfo", "TopicInfo", "LogReader", "LogWriter", "pair_nearest",
     "format_info", "Damage", "CAMERA_FRAME", "WORLD_FRAME", "PAIR_TOLERANCE_NS",
     "COLOR_FORMATS", "DEPTH_FORMATS",
     "IngestError", "MissingTopicError", "CorruptLogError", "UnsupportedEncodingError", "ImageSizeMismatchError",

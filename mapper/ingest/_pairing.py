@@ -38,7 +38,7 @@ def pair_nearest(a_ns, b_ns, tol_ns: int) -> np.ndarray:
     return out
 
 
-def pair_nearest_ref(a_ns, b_ns, tol_ns: int) -> np.ndarray:
+def pair_nearest_reference(a_ns, b_ns, tol_ns: int) -> np.ndarray:
     """Obviously correct O(n*m) twin of pair_nearest (used by the tests)."""
     a = [int(v) for v in a_ns]
     b = [int(v) for v in b_ns]

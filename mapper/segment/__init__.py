@@ -10,7 +10,7 @@ Models and their expected ONNX signatures: docs/MODELS.md. onnxruntime is import
 """
 from __future__ import annotations
 
-from ..embed._errors import ModelConfigError, ModelFileError, ModelRuntimeError, ModelSignatureError
+from .._model_errors import ModelConfigError, ModelFileError, ModelRuntimeError, ModelSignatureError
 from ._annotations import AnnotationsSegmenter, LabelMatch, LabelMatcher
 from ._factory import SEGMENTERS, AnnotationsConfig, GroundedConfig, make_segmenter
 from ._grounded import GroundedSegmenter, NullSegmenter

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..embed._protocol import TextEmbedder
+from ..embed import TextEmbedder
 from ._types import (Detection, SegmentInputError, box_from_mask, check_prompts, check_rgb, normalize_label)
 
 

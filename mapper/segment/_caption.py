@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..embed._errors import ModelConfigError, ModelFileError
+from .._model_errors import ModelConfigError, ModelFileError
 from ._types import normalize_label
 
 SPECIAL_TOKENS = ("[CLS]", "[SEP]", ".", "?")   # phrase delimiters of Grounding DINO

@@ -24,8 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..embed._errors import ModelConfigError
-from ..embed._protocol import TextEmbedder
+from .._model_errors import ModelConfigError
+from ..embed import TextEmbedder
 from ._types import Segmenter
 from ._vlm import VlmConfig
 

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..embed._errors import ModelRuntimeError, ModelSignatureError
-from ..embed._onnx import TensorSpec, open_onnx
+from .._model_errors import ModelRuntimeError, ModelSignatureError
+from .._onnx import TensorSpec, open_onnx
 from ._caption import Caption, CaptionBuilder
 from ._ops import resize_rgb, short_side_size, sigmoid, to_nchw_normalized
 

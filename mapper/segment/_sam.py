@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..embed._errors import ModelRuntimeError, ModelSignatureError
-from ..embed._onnx import TensorSpec, open_onnx
+from .._model_errors import ModelRuntimeError, ModelSignatureError
+from .._onnx import TensorSpec, open_onnx
 from ._ops import long_side_size, resize_bilinear, resize_rgb, to_nchw_normalized
 
 SAM_MEAN = np.array([123.675, 116.28, 103.53], np.float32) / 255.0

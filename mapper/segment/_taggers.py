@@ -14,7 +14,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from ..embed._errors import ModelConfigError
+from .._model_errors import ModelConfigError
 from ._types import normalize_label
 
 

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._errors import InputError, MapperError
-from ..embed._errors import ModelConfigError
+from .._model_errors import ModelConfigError
 from ._taggers import parse_labels
 
 DEFAULT_BASE_URL = "https://api.openai.com/v1"

@@ -15,7 +15,7 @@ from functools import lru_cache
 import numpy as np
 import open3d as o3d
 
-from ..ingest._types import GroundTruthObject
+from ..ingest import GroundTruthObject
 
 Vec3 = tuple[float, float, float]
 

@@ -48,7 +48,7 @@ def value_noise(points: np.ndarray, cell_m: float, seed: int) -> np.ndarray:
     return out
 
 
-def value_noise_ref(point, cell_m: float, seed: int) -> float:
+def value_noise_reference(point, cell_m: float, seed: int) -> float:
     """Reference twin of `value_noise` for one point: explicit corner loop in plain Python floats."""
     import math
 

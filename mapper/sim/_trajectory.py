@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ._scene import Scene
+from mapstore import look_at
 
 FPS = 30.0
 START_NS = 1_700_000_000 * 10**9
@@ -19,20 +20,6 @@ def stamps_ns(frames: int) -> np.ndarray:
     """(frames,) int64 stamps at 30 Hz."""
     return START_NS + np.round(np.arange(frames) * (1e9 / FPS)).astype(np.int64)
 
-
-def look_at(position: np.ndarray, target: np.ndarray, roll_rad: float = 0.0) -> np.ndarray:
-    """(4, 4) world_from_camera, optical frame (x right, y down, z forward) looking from position at target."""
-    z = target - position
-    z = z / np.linalg.norm(z)
-    x = np.cross(z, np.array([0.0, 0.0, 1.0]))
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    c, s = np.cos(roll_rad), np.sin(roll_rad)
-    x, y = c * x + s * y, -s * x + c * y
-    pose = np.eye(4)
-    pose[:3, :3] = np.stack([x, y, z], axis=1)
-    pose[:3, 3] = position
-    return pose
 
 
 def camera_positions_targets(scene: Scene, frames: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -60,4 +47,4 @@ def camera_positions_targets(scene: Scene, frames: int) -> tuple[np.ndarray, np.
 def camera_trajectory(scene: Scene, frames: int) -> np.ndarray:
     """(frames, 4, 4) float64 world_from_camera (optical frame) poses of the loop."""
     pos, tgt, roll = camera_positions_targets(scene, frames)
-    return np.stack([look_at(p, t, r) for p, t, r in zip(pos, tgt, roll)]) if frames else np.zeros((0, 4, 4))
+    return np.stack([look_at(p, t, roll_rad=r) for p, t, r in zip(pos, tgt, roll)]) if frames else np.zeros((0, 4, 4))

@@ -105,7 +105,7 @@ def ssim(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     """Mean SSIM of two (H, W, 3) images in [0, 1] (zero padding at the borders, like 3DGS); differentiable.
 
     The 11 x 11 Gaussian window is separable, so the blur is two banded matrix products (B_h X B_w^T) over the five
-    stacked moment images at once: the same sums as the 2D convolution (`ssim_conv_ref`), but ~20x cheaper
+    stacked moment images at once: the same sums as the 2D convolution (`ssim_conv_reference`), but ~20x cheaper
     forward + backward on the CPU than conv2d's backward with one thread (which dominated a mapping step).
     """
     h, w = a.shape[0], a.shape[1]
@@ -119,7 +119,7 @@ def ssim(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     return _ssim_map(mu_x, mu_y, exx - mu_x ** 2, eyy - mu_y ** 2, exy - mu_x * mu_y).mean()
 
 
-def ssim_conv_ref(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+def ssim_conv_reference(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     """Reference twin of `ssim`: the textbook 2D conv2d with the 11 x 11 window (slow backward on CPU)."""
     x = a.permute(2, 0, 1)[:, None]       # (3, 1, H, W)
     y = b.permute(2, 0, 1)[:, None]

@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from mapper.cli import main
-from mapper.slam._synthetic import default_intrinsics, render_frame, trajectory
+from mapper.testing.slam_scene import default_intrinsics, render_frame, trajectory
 
 ingest = pytest.importorskip("mapper.ingest", reason="mapper.ingest (LogWriter/LogReader) not available yet")
 mapstore = pytest.importorskip("mapstore")

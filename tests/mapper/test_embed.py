@@ -219,7 +219,7 @@ def test_cuda_device_falls_back_to_cpu_with_a_warning(clip, caplog):
     import onnxruntime as ort
 
     from mapper.embed import OnnxClipTextEmbedder
-    from mapper.embed._onnx import providers_for
+    from mapper._onnx import providers_for
 
     if "CUDAExecutionProvider" in ort.get_available_providers():
         assert providers_for("cuda")[0] == "CUDAExecutionProvider"

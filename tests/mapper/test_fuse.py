@@ -9,7 +9,7 @@ import pytest
 from mapper import InputError, MapperError
 from mapper.fuse import FuseConfig, FuseInputError, FusionResult, ObjectFuser, fuse_objects
 from mapper.fuse import _geometry as geo
-from mapper.fuse import _synthetic as S
+from mapper.testing import fuse_scene as S
 from mapper.fuse._votes import VoteAccumulator, decide, project_keyframe, vote_reference
 
 K = S.SynthIntrinsics(fx=100.0, fy=100.0, cx=63.5, cy=47.5, width=128, height=96)

@@ -10,7 +10,7 @@ from mcap_ros2.decoder import DecoderFactory
 from mapper.ingest import LogWriter
 from mapper.ingest import _msgdefs as md
 from mapper.ingest._images import decode_depth, parse_compressed, parse_image, parse_tf_message
-from mapper.ingest._pairing import pair_nearest, pair_nearest_ref
+from mapper.ingest._pairing import pair_nearest, pair_nearest_reference
 from mapper.ingest._stream import McapScan
 from mapper.ingest._tf import TfBuffer
 from mapstore import Intrinsics, pose_from_quat_trans
@@ -84,7 +84,7 @@ def test_pair_nearest_matches_brute_force(seed):
     a = np.sort(rng.integers(0, 2000, 40)) * MS // 10
     b = np.concatenate([a[rng.random(40) < 0.8] + rng.integers(-30, 30, 1) * MS, rng.integers(0, 200, 5) * MS])
     rng.shuffle(b)
-    np.testing.assert_array_equal(pair_nearest(a, b, 20 * MS), pair_nearest_ref(a, b, 20 * MS))
+    np.testing.assert_array_equal(pair_nearest(a, b, 20 * MS), pair_nearest_reference(a, b, 20 * MS))
 
 
 def test_tf_lookup_matches_matrix_products():

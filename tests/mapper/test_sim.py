@@ -10,8 +10,8 @@ import pytest
 from mapper import InputError
 from mapper.sim import (SCENES, Renderer, SimulateOptionError, UnknownSceneError, camera_trajectory,
                         ground_truth_objects, intrinsics_for, kinect_noise, make_scene, render_frames)
-from mapper.sim._texture import value_noise, value_noise_ref
-from mapper.sim._trajectory import look_at
+from mapper.sim._texture import value_noise, value_noise_reference
+from mapstore import look_at
 from mapstore import backproject
 
 SPECIAL = {"guitar", "backpack", "whiteboard", "water bottle", "sports bag", "desktop monitor", "tablet",
@@ -253,7 +253,7 @@ def test_value_noise_matches_reference_twin():
     rng = np.random.default_rng(0)
     pts = rng.uniform(-3, 6, size=(40, 3))
     fast = value_noise(pts, 0.13, seed=17)
-    ref = np.array([value_noise_ref(p, 0.13, 17) for p in pts])
+    ref = np.array([value_noise_reference(p, 0.13, 17) for p in pts])
     assert np.allclose(fast, ref, atol=1e-12)
     assert 0.0 <= fast.min() and fast.max() <= 1.0 and fast.std() > 0.05
 

@@ -12,10 +12,10 @@ from mapper.slam._config import ConfigError, load_config
 from mapper.slam._gaussians import GaussianMap, seed_gaussians
 from mapper.slam._keyframes import KeyframeStore
 from mapper.slam._mapping import frame_tensors
-from mapper.slam._metrics import align_rigid, ate_rmse_cm, depth_l1_cm, psnr_db, ssim, ssim_conv_ref
+from mapper.slam._metrics import align_rigid, ate_rmse_cm, depth_l1_cm, psnr_db, ssim, ssim_conv_reference
 from mapper.slam._pose import rotation_angle_deg
 from mapper.slam._slam import SplatSlam
-from mapper.slam._synthetic import default_intrinsics, render_frame, trajectory
+from mapper.testing.slam_scene import default_intrinsics, render_frame, trajectory
 from mapper.slam._tracking import constant_velocity_guess, track_frame, tracking_loss
 from mapstore import invert_pose, pose_from_quat_trans
 
@@ -221,7 +221,7 @@ def test_separable_ssim_matches_conv2d_reference_value_and_gradient(shape):
     b = (a.detach() * 0.7 + 0.3 * torch.rand(*shape, generator=g, dtype=torch.float64)).clamp(0, 1)
     fast = ssim(a, b)
     (g_fast,) = torch.autograd.grad(fast, a)
-    ref = ssim_conv_ref(a, b)
+    ref = ssim_conv_reference(a, b)
     (g_ref,) = torch.autograd.grad(ref, a)
     assert float(fast) == pytest.approx(float(ref), abs=1e-12)
     torch.testing.assert_close(g_fast, g_ref, atol=1e-12, rtol=1e-9)

@@ -11,7 +11,7 @@ from mapper.slam._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, r
 from mapper.slam._metrics import ate_rmse_cm
 from mapper.slam._pose import orthonormalized, rotation_angle_deg
 from mapper.slam._slam import SplatSlam
-from mapper.slam._synthetic import default_intrinsics, look_at, render_frame, trajectory
+from mapper.testing.slam_scene import default_intrinsics, look_at, render_frame, trajectory
 from mapstore import invert_pose
 
 INTR = default_intrinsics(160, 120)

@@ -9,7 +9,7 @@ from mapper.slam._align import AlignResult, RgbdPyramid, align, gray_from_rgb, p
 from mapper.slam._config import ConfigError
 from mapper.slam._pose import rotation_angle_deg
 from mapper.slam._reloc import RelocConfig, choose, motion_hypotheses
-from mapper.slam._synthetic import default_intrinsics, render_frame, trajectory
+from mapper.testing.slam_scene import default_intrinsics, render_frame, trajectory
 from mapstore import invert_pose
 from tests.mapper.test_slam_align import _run_slam
 

@@ -1,19 +1,7 @@
 """Test helper: exact depth images of axis-aligned solid boxes (the synthetic rooms' ground truth), ray-box slabs."""
 import numpy as np
+from mapstore import look_at  # noqa: F401  (the tests import it from here)
 
-
-def look_at(position, target) -> np.ndarray:
-    """(4, 4) world_from_camera, optical frame (x right, y down, z forward), z-up world."""
-    p = np.asarray(position, np.float64)
-    z = np.asarray(target, np.float64) - p
-    z /= np.linalg.norm(z)
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    pose = np.eye(4)
-    pose[:3, :3] = np.stack([x, y, z], axis=1)
-    pose[:3, 3] = p
-    return pose
 
 
 def render_depth(solids, world_from_camera, fx, fy, cx, cy, width, height) -> np.ndarray:

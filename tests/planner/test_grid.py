@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from planner import PlannerInputError, astar
-from planner._grid import (carve_observed, carve_observed_ref, clearance_m, clearance_m_ref, make_grid, opacity_sum,
-                           opacity_sum_ref, segment_is_free, segment_is_free_ref, segment_voxels)
+from planner._grid import (carve_observed, carve_observed_reference, clearance_m, clearance_m_reference, make_grid, opacity_sum,
+                           opacity_sum_reference, segment_is_free, segment_is_free_reference, segment_voxels)
 
 
 def test_opacity_sum_matches_reference_and_ignores_outside_points():
@@ -15,7 +15,7 @@ def test_opacity_sum_matches_reference_and_ignores_outside_points():
     pts = rng.uniform(-0.2, 1.2, (3000, 3))
     op = rng.uniform(0.0, 1.0, 3000)
     fast = opacity_sum(g, pts, op)
-    np.testing.assert_allclose(fast, opacity_sum_ref(g, pts, op), rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(fast, opacity_sum_reference(g, pts, op), rtol=1e-5, atol=1e-5)
     inside = np.all((pts >= 0) & (pts < g.bounds_max), axis=1)
     assert fast.sum() == pytest.approx(op[inside].sum(), rel=1e-4)
 
@@ -28,7 +28,7 @@ def test_carving_matches_reference_and_stops_at_walls():
     cams = np.array([[0.25, 0.5, 0.25], [0.15, 0.15, 0.35]])
     targets = g.centre_of(np.argwhere(occ))
     fast = carve_observed(g, occ, cams, targets, step_m=0.05, max_samples_per_chunk=500)
-    ref = carve_observed_ref(g, occ, cams, targets, step_m=0.05)
+    ref = carve_observed_reference(g, occ, cams, targets, step_m=0.05)
     np.testing.assert_array_equal(fast, ref)
     assert not fast[7:].any(), "free space was carved behind the wall"
     assert fast[2:6, 5, 2].all(), "the line of sight from the camera to the wall was not carved"
@@ -40,10 +40,10 @@ def test_clearance_matches_brute_force():
     rng = np.random.default_rng(1)
     g = make_grid(np.zeros(3), np.array([0.8, 0.7, 0.5]), 0.1)
     blocked = rng.random(g.shape) < 0.08
-    np.testing.assert_allclose(clearance_m(g, blocked), clearance_m_ref(g, blocked), atol=1e-5)
+    np.testing.assert_allclose(clearance_m(g, blocked), clearance_m_reference(g, blocked), atol=1e-5)
     g2 = make_grid(np.zeros(2), np.array([1.0, 0.6]), 0.05)
     b2 = rng.random(g2.shape) < 0.1
-    np.testing.assert_allclose(clearance_m(g2, b2), clearance_m_ref(g2, b2), atol=1e-5)
+    np.testing.assert_allclose(clearance_m(g2, b2), clearance_m_reference(g2, b2), atol=1e-5)
 
 
 def test_exact_segment_traversal_covers_dense_sampling():
@@ -59,7 +59,7 @@ def test_exact_segment_traversal_covers_dense_sampling():
         assert dense <= exact, "the exact traversal missed a voxel the segment passes through"
         assert len(exact - dense) <= 2          # only corner grazes shorter than a dense step
         fast = segment_is_free(g, valid, a, b)
-        ref = segment_is_free_ref(g, valid, a, b, step_m=0.003)
+        ref = segment_is_free_reference(g, valid, a, b, step_m=0.003)
         assert not (fast and not ref), "segment reported free though a sample lies in a blocked voxel"
         disagree += fast != ref
     assert disagree <= 3
@@ -96,9 +96,9 @@ def test_bad_grid_input_is_named():
 
 # ---------------------------------------------------------------------------------------------- depth carving
 
-from planner._grid import (FOOTPRINT_HALF_PX, carve_depth, carve_depth_ref, depth_hit_counts,  # noqa: E402
-                           depth_hit_counts_ref, floor_from_depth, floor_seen_cells, footprint_min_depth)
-from planner._synthetic import pillar_room  # noqa: E402
+from planner._grid import (FOOTPRINT_HALF_PX, carve_depth, carve_depth_reference, depth_hit_counts,  # noqa: E402
+                           depth_hit_counts_reference, floor_from_depth, floor_seen_cells, footprint_min_depth)
+from planner.testing import pillar_room  # noqa: E402
 
 from ._depth import look_at, render_depth  # noqa: E402
 
@@ -136,7 +136,7 @@ def test_depth_carving_matches_reference_with_and_without_floor():
     for floor in (None, 0.0):
         kw = dict(margin_m=0.05, floor_z_m=floor, floor_tol_m=0.03, skip=occ)
         fast = carve_depth(g, depths, poses, CAM, **kw)
-        ref = carve_depth_ref(g, depths, poses, CAM, **kw)
+        ref = carve_depth_reference(g, depths, poses, CAM, **kw)
         assert fast.sum() > 40
         np.testing.assert_array_equal(fast, ref)
         assert not fast[occ].any()
@@ -197,7 +197,7 @@ def test_depth_hit_counts_match_reference_and_skip_the_floor():
     g = make_grid(sc.bounds_min, sc.bounds_max, 0.1)
     for floor in (None, 0.0):
         fast = depth_hit_counts(g, depths, poses, CAM, floor_z_m=floor)
-        np.testing.assert_array_equal(fast, depth_hit_counts_ref(g, depths, poses, CAM, floor_z_m=floor))
+        np.testing.assert_array_equal(fast, depth_hit_counts_reference(g, depths, poses, CAM, floor_z_m=floor))
     assert fast.sum() > 100
     # Every hit voxel touches a solid; with the floor known, none lies in the floor's layer.
     hit_centres = g.centre_of(np.argwhere(fast > 0))

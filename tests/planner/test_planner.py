@@ -9,8 +9,8 @@ import pytest
 from PIL import Image
 
 from planner import Planner, PlannerConfig, PlannerInputError, PlanResult, RobotModel, render_plan_png
-from planner._grid import segment_is_free_ref
-from planner._synthetic import door_room, pillar_room, sealed_room
+from planner._grid import segment_is_free_reference
+from planner.testing import door_room, pillar_room, sealed_room
 
 FAST = PlannerConfig(resolution_m=0.1, roadmap_time_s=0.4, seed=3)
 
@@ -52,7 +52,7 @@ def assert_collision_free(planner, result):
     assert result.ok, result.reason
     w = planner.to_state(result.waypoints)
     for a, b in zip(w[:-1], w[1:]):
-        assert segment_is_free_ref(planner.grid, planner.valid, a, b, step_m=planner.resolution_m / 10)
+        assert segment_is_free_reference(planner.grid, planner.valid, a, b, step_m=planner.resolution_m / 10)
 
 
 def test_path_goes_through_the_door_not_the_wall(door, door_planner):
@@ -376,7 +376,7 @@ def test_ground_robot_on_a_keyframe_map_avoids_furniture_no_camera_saw(tmp_path)
     w = r.waypoints
     dense = np.concatenate([a + np.linspace(0, 1, 100)[:, None] * (b - a) for a, b in zip(w[:-1], w[1:])])
     col = np.concatenate([np.c_[dense[:, :2], np.full(len(dense), z)] for z in np.linspace(0.05, 1.0, 5)])
-    from planner._synthetic import Scene
+    from planner.testing import Scene
 
     gt = Scene("gt", sc.means, sc.opacities, sc.cameras_xyz, sc.bounds_min, sc.bounds_max, solids=solids)
     assert gt.distance_to_solids(col, skip_floor=True).min() >= 0.2 - 0.05

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ._errors import ModelConfigError, ModelFileError, ModelSignatureError
+from ._model_errors import ModelConfigError, ModelFileError, ModelSignatureError
 
 log = logging.getLogger(__name__)
 

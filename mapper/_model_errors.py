@@ -4,7 +4,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path
 
-from .._errors import InputError, MapperError
+from ._errors import InputError, MapperError
 
 
 class ModelConfigError(InputError):

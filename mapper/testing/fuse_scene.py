@@ -13,7 +13,8 @@ from scipy import ndimage
 
 from mapstore import Intrinsics
 
-from ..segment._types import Detection
+from ..segment import Detection
+from mapstore import look_at
 
 
 # The real types: fusion is tested with what the segmenter and the map store hand it.
@@ -65,18 +66,6 @@ def box(instance_id: int, label: str, lo, hi) -> Shape:
 def sphere(instance_id: int, label: str, center, radius: float) -> Shape:
     return Shape(instance_id, label, "sphere", tuple(map(float, center)), (float(radius), 0.0, 0.0))
 
-
-def look_at(eye, target, up=(0.0, 0.0, 1.0)) -> np.ndarray:
-    """(4, 4) world_from_camera of an optical-frame camera at eye looking at target (z-up world)."""
-    eye, target, up = (np.asarray(a, float) for a in (eye, target, up))
-    fwd = target - eye
-    fwd /= np.linalg.norm(fwd)
-    right = np.cross(fwd, up)
-    right /= np.linalg.norm(right)
-    down = np.cross(fwd, right)
-    pose = np.eye(4)
-    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = right, down, fwd, eye
-    return pose
 
 
 def orbit_poses(n: int, *, center=(0.0, 0.0, 0.5), radius: float = 2.5, height: float = 1.4,

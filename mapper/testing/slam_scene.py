@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from mapstore import Intrinsics
+from mapstore import look_at
 
 ROOM_MIN = np.array([-2.0, -1.5, 0.0])
 ROOM_MAX = np.array([2.0, 1.5, 2.5])
@@ -17,18 +18,6 @@ BOXES = [  # (min, max, base colour)
     (np.array([1.2, -1.1, 0.0]), np.array([1.8, -0.5, 0.5]), np.array([0.3, 0.7, 0.3])),
 ]
 
-
-def look_at(eye, target, up=(0.0, 0.0, 1.0)) -> np.ndarray:
-    """(4, 4) world_from_camera, optical frame (x right, y down, z forward) looking from eye at target."""
-    eye, target, up = (np.asarray(a, dtype=np.float64) for a in (eye, target, up))
-    z = target - eye
-    z /= np.linalg.norm(z)
-    x = np.cross(z, up)
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    pose = np.eye(4)
-    pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = x, y, z, eye
-    return pose
 
 
 def _texture(p: np.ndarray, base: np.ndarray) -> np.ndarray:
