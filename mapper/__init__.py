@@ -11,4 +11,12 @@ _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 from ._errors import InputError, MapperError  # noqa: E402
 
-__all__ = ["InputError", "MapperError"]
+
+def load_build_config(preset: str = "fast", config_path=None):
+    """The build's config tree (`BuildConfig`: slam, segment, fuse) from a preset and an optional TOML file."""
+    from ._config import load_build_config as _load   # lazy: `mapper info` must not pay for torch
+
+    return _load(preset, config_path)
+
+
+__all__ = ["InputError", "MapperError", "load_build_config"]

@@ -56,7 +56,22 @@ def inspect_map(m: Map) -> dict:
         "embedder": m.embedder,
         "sizes_bytes": _dir_sizes(m.path),
         "metrics": m.metrics,
+        # The resolved config tree the map was built with (preset + --config), as `mapper build` stored it.
+        "config": m.config.get("build"),
     }
+
+
+def _config_lines(tree: dict, prefix: str = "") -> list[str]:
+    """One line per table of a config tree: `[slam.tracking] align = "rgbd", iterations = 10, ...`."""
+    scalars = {k: v for k, v in tree.items() if not isinstance(v, dict)}
+    lines = []
+    if scalars:
+        body = ", ".join(f"{k} = {json.dumps(v)}" for k, v in scalars.items())
+        lines.append(f"[{prefix}] {body}" if prefix else body)
+    for k, v in tree.items():
+        if isinstance(v, dict):
+            lines += _config_lines(v, f"{prefix}.{k}" if prefix else k)
+    return lines
 
 
 def objects_rows(m: Map) -> list[dict]:
@@ -189,6 +204,9 @@ def _print_inspect(info: dict) -> None:
     print("sizes        " + "  ".join(f"{k} {v / 1e6:.2f} MB" for k, v in s.items() if v))
     for k, v in info["metrics"].items():
         print(f"metric       {k} = {v}")
+    if info.get("config"):
+        for line in _config_lines(info["config"]):
+            print(f"config       {line}")
 
 
 def _run(args) -> int:

@@ -16,11 +16,13 @@ from collections import OrderedDict
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
 from mapper.segment import normalize_label
 from mapstore import Map, backproject, open_map
+from schemas.config import check_at_least, check_non_negative
 
 from ._request import QueryRequest
 
@@ -42,13 +44,17 @@ class EngineConfig:
     min_vote_share: float = 0.05      # ... and it holds this share of the labelled Gaussians in the box
     min_dominant_share: float = 0.5   # an ID holding this share of the box is in whatever its coverage
     min_support: float = 0.34         # groups seen in fewer than this share of the best group's keyframes are dropped
-    robot: str = "aerial"             # planner robot model: aerial | ground
+    robot: Literal["aerial", "ground"] = "aerial"   # planner robot model
     robot_radius_m: float = 0.15
     plan_time_limit_s: float = 0.25
     # Annotations backend at query time: a present label matches the query when cos >= this. all-MiniLM-L6-v2 puts
     # unrelated object names at <= 0.40 and most paraphrases at >= 0.45 (bench/RESULTS.md, bench_queryd).
     annotations_match_threshold: float = 0.45
     keyframe_cache_mb: float = 256.0  # decoded keyframes kept in memory (160x120: ~0.4 MB each)
+
+    def __post_init__(self) -> None:
+        check_non_negative(self)
+        check_at_least(self, 1, "keyframes_per_object", "max_keyframes")
 
 
 @dataclass(frozen=True)

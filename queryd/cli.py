@@ -38,8 +38,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", type=Path, help="zenoh JSON5 config file (for real networks)")
     p.add_argument("--workers", type=int, default=4, help="query worker threads")
     p.add_argument("--segmenter", choices=["annotations", "grounded"], help="default: the one the map was built with")
-    p.add_argument("--robot", choices=["aerial", "ground"], default="aerial")
-    p.add_argument("--robot-radius", type=float, default=0.15, help="metres")
+    p.add_argument("--query-config", type=Path, metavar="FILE.toml",
+                   help="query tuning: the [query] table (EngineConfig keys, see queryd/_config.py)")
+    p.add_argument("--robot", choices=["aerial", "ground"], help="planner robot model (default aerial)")
+    p.add_argument("--robot-radius", type=float, help="metres (default 0.15)")
     p.add_argument("--no-plan", action="store_true", help="never plan (no planner worker)")
 
     p = sub.add_parser("ask", help="ask the daemon(s) for an object")
@@ -66,7 +68,10 @@ def build_parser() -> argparse.ArgumentParser:
 def run_serve(args: argparse.Namespace) -> int:
     from mapstore import open_map
 
-    from ._engine import EngineConfig, QueryEngine
+    from schemas.config import merge_table
+
+    from ._config import load_engine_config
+    from ._engine import QueryEngine
     from ._server import QueryServer
     from ._zconfig import make_config
 
@@ -77,8 +82,9 @@ def run_serve(args: argparse.Namespace) -> int:
     qlog.setLevel(logging.INFO)
     map_dir: Path = args.map_dir
     key = args.key or f"goslam/{map_dir.resolve().name}"
+    flags = {k: v for k, v in (("robot", args.robot), ("robot_radius_m", args.robot_radius)) if v is not None}
+    config = merge_table(load_engine_config(args.query_config), flags, source="command line")
     open_map(map_dir)  # fail fast (exit 2) on a missing or damaged map, before models load
-    config = EngineConfig(robot=args.robot, robot_radius_m=args.robot_radius)
     engine = QueryEngine.from_map_dir(map_dir, segmenter=args.segmenter, config=config, plan=not args.no_plan)
     listen = args.listen or ([DEFAULT_ENDPOINT] if args.config is None else None)
     zconf = make_config(listen=listen, connect=args.connect, config_file=args.config)

@@ -176,11 +176,11 @@ def test_align_none_is_splatam_tracking_alone():
 
 
 def test_config_rejects_an_unknown_align_method(tmp_path):
-    from mapper import InputError
+    from schemas import UserInputError
 
     p = tmp_path / "c.toml"
     p.write_text('[tracking]\nalign = "orb"\n')
-    with pytest.raises(InputError, match="align.*rgbd, none"):
+    with pytest.raises(UserInputError, match="c.toml: \\[tracking\\] align: expected one of 'rgbd', 'none', got 'orb'"):
         load_config("fast", p)
 
 
