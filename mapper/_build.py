@@ -151,24 +151,23 @@ def track_and_map(source: _Source, opts: BuildOptions, config: BuildConfig, writ
 
     intr = source.intrinsics
     keyframe_ids: list[int] = []
-    current: dict = {}
 
     def on_keyframe(kf):
         keyframe_ids.append(writer.add_keyframe(frame_index=kf.frame_index, stamp_ns=kf.stamp_ns,
                                                 world_from_camera=kf.world_from_camera, rgb=kf.rgb,
-                                                depth_m=kf.depth_m, instances=current.get("instances")))
+                                                depth_m=kf.depth_m, instances=kf.instances))
 
     slam = SplatSlam(intr, config.slam, device=opts.device, use_log_poses=opts.poses == "log", on_keyframe=on_keyframe)
     out = _Tracked(slam=slam, keyframe_ids=keyframe_ids, log_poses=[])
     try:
-        _run_frames(out, source, opts, current, progress=progress)
+        _run_frames(out, source, opts, progress=progress)
     except BaseException:
         slam.close()
         raise
     return out
 
 
-def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, current: dict, *, progress: bool) -> None:
+def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, *, progress: bool) -> None:
     from tqdm import tqdm
 
     from .slam import resize_nearest, resize_rgb
@@ -182,7 +181,6 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, current: dic
         rgb = resize_rgb(frame.rgb, intr.width, intr.height)
         depth = resize_nearest(frame.depth_m, intr.width, intr.height)
         inst = None if frame.instances is None else resize_nearest(frame.instances, intr.width, intr.height)
-        current["instances"] = inst
         stats = slam.process(index=frame.index, stamp_ns=frame.stamp_ns, rgb=rgb, depth_m=depth,
                              world_from_camera=frame.world_from_camera, instances=inst,
                              labels=dict(frame.labels or {}))
