@@ -39,6 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--depth-noise", action="store_true", help="Kinect-like depth noise and holes")
     p.add_argument("--color-format", default="rgb8", choices=["rgb8", "bgr8", "jpeg", "png"])
+    p.add_argument("--json", action="store_true", help="print what was written as JSON, no progress bar")
 
     p = sub.add_parser("import", help="convert a dataset folder to a contract log")
     p.add_argument("format", choices=["tum", "replica"])
@@ -72,8 +73,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from .sim import simulate_log
 
     out = simulate_log(args.scene, args.out, frames=args.frames, width=args.width, height=args.height,
-                       seed=args.seed, depth_noise=args.depth_noise, color_format=args.color_format)
-    if sys.stderr.isatty():
+                       seed=args.seed, depth_noise=args.depth_noise, color_format=args.color_format,
+                       progress=False if args.json else None)
+    if args.json:
+        print(json.dumps({"out": str(out), "scene": args.scene, "frames": args.frames,
+                          "width": args.width, "height": args.height, "seed": args.seed}))
+    elif sys.stderr.isatty():
         print(f"wrote {out}", file=sys.stderr)
     return 0
 
