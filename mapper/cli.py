@@ -26,8 +26,18 @@ def _topics(args: argparse.Namespace):
     return Topics(**{name: getattr(args, f"topic_{name}") for name in Topics.__dataclass_fields__})
 
 
+def _goslam_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("goslam")
+    except PackageNotFoundError:   # run from a source tree that was never installed
+        return "unknown"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="mapper", description="Build goslam maps from ROS 2 MCAP RGB-D logs.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s (goslam) {_goslam_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("simulate", help="render a procedural indoor scene to a contract log")

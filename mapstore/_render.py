@@ -15,6 +15,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from ._errors import MapInputError, RenderUnavailableError
+from ._modes import honour_umask
 
 BACKGROUND = (250, 250, 250)
 GREY = (150, 150, 150)
@@ -45,6 +46,7 @@ def save_png_atomic(img: Image.Image, out: str | Path) -> Path:
         raise MapInputError(f"output directory {out.parent} does not exist")
     fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
     try:
+        honour_umask(tmp, directory=False)
         with os.fdopen(fd, "wb") as f:
             img.save(f, format="PNG")
         os.replace(tmp, out)

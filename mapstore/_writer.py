@@ -24,6 +24,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from . import _db, _images, _manifest as mf, _ply
+from ._modes import honour_umask
 from ._camera import Intrinsics
 from ._errors import MapInputError, MapstoreError, MapWriteError
 from ._types import MapObject, Observation, Splats
@@ -121,6 +122,7 @@ class MapWriter:
                    "size": log.stat().st_size}
         tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}{mf.TEMP_MARK}", dir=path.parent))
         try:
+            honour_umask(tmp, directory=True)   # the map directory is this temp dir once renamed into place
             return cls(path, tmp, intrinsics=intrinsics, source_log=src, replace=replace)
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)

@@ -26,8 +26,18 @@ def _parse_xyz(text: str) -> tuple[float, float, float]:
     return tuple(parts)  # type: ignore[return-value]
 
 
+def _goslam_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("goslam")
+    except PackageNotFoundError:   # run from a source tree that was never installed
+        return "unknown"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="queryd", description="Open-vocabulary object queries over goslam maps.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s (goslam) {_goslam_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("serve", help="serve a map on zenoh")
