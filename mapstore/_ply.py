@@ -262,3 +262,82 @@ class LazySplats:
             opacities=decode_opacities(v["opacity"]),
             object_ids=v["object_id"].astype(np.int32),
         )
+
+
+# -- export layouts (`mapstore export --ply`) ----------------------------------------------------------------------
+# The INRIA 3DGS loader (and gsplat-based viewers) look properties up by name and assert that exactly
+# 3 * (max_sh_degree + 1) ** 2 - 3 `f_rest_*` fields exist (45 for its default degree 3), so a degree-0 file fails
+# there. Degree 3 writes the 62 INRIA fields in INRIA's order, the view-dependent terms zero (the map has none).
+EXPORT_AXES = ("z-up", "opencv")
+EXPORT_SH_DEGREES = (0, 3)
+
+# world z-up (the map's frame) -> OpenCV / COLMAP convention (y down, z forward): x' = x, y' = -z, z' = y,
+# a rotation of +90 degrees about x, so world "up" becomes -y as viewers built on COLMAP scenes expect.
+OPENCV_FROM_ZUP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+_Q_OPENCV_FROM_ZUP = np.array([np.sqrt(0.5), np.sqrt(0.5), 0.0, 0.0])   # (w, x, y, z) of OPENCV_FROM_ZUP
+
+
+def export_fields(sh_degree: int) -> list[str]:
+    """The float32 vertex properties of an export of SH degree 0 or 3 (object_id, int32, follows them)."""
+    if sh_degree not in EXPORT_SH_DEGREES:
+        raise MapInputError(f"--sh-degree must be one of {list(EXPORT_SH_DEGREES)}, got {sh_degree}")
+    if sh_degree == 0:
+        return list(VERTEX_FIELDS)
+    n_rest = 3 * (sh_degree + 1) ** 2 - 3
+    return (["x", "y", "z", "nx", "ny", "nz", "f_dc_0", "f_dc_1", "f_dc_2"]
+            + [f"f_rest_{i}" for i in range(n_rest)]
+            + ["opacity", "scale_0", "scale_1", "scale_2", "rot_0", "rot_1", "rot_2", "rot_3"])
+
+
+def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Hamilton product a * b of (4,) and (N, 4) quaternions (w, x, y, z), float64."""
+    aw, ax, ay, az = a
+    bw, bx, by, bz = np.moveaxis(np.asarray(b, dtype=np.float64), -1, 0)
+    return np.stack([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+                     aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], axis=-1)
+
+
+def export_vertices(splats: Splats, *, sh_degree: int = 0, axes: str = "z-up") -> np.ndarray:
+    """Splats -> (N,) structured little-endian records of `export_fields(sh_degree)` + object_id.
+
+    axes="opencv" turns means and rotations by OPENCV_FROM_ZUP (scales, colours and opacities do not change:
+    the degree-0 term is the same from every direction).
+    """
+    return _export_records(splats_to_vertices(splats), sh_degree=sh_degree, axes=axes)
+
+
+def _export_records(base: np.ndarray, *, sh_degree: int, axes: str) -> np.ndarray:
+    """Stored records (the VERTEX_FIELDS + object_id of a map's PLY) -> export records; see export_vertices."""
+    if axes not in EXPORT_AXES:
+        raise MapInputError(f"--axes must be one of {list(EXPORT_AXES)}, got {axes!r}")
+    names = export_fields(sh_degree)
+    out = np.zeros(len(base), dtype=np.dtype([(n, "<f4") for n in names] + [("object_id", "<i4")]))
+    for n in VERTEX_FIELDS + ["object_id"]:
+        out[n] = base[n]
+    if axes == "opencv" and len(out):
+        xyz = np.stack([base["x"], base["y"], base["z"]], axis=1).astype(np.float64) @ OPENCV_FROM_ZUP.T
+        out["x"], out["y"], out["z"] = xyz[:, 0], xyz[:, 1], xyz[:, 2]
+        q = _quat_mul(_Q_OPENCV_FROM_ZUP, np.stack([base[f"rot_{i}"] for i in range(4)], axis=1))
+        for i in range(4):
+            out[f"rot_{i}"] = q[:, i]
+    return out
+
+
+def export_header_bytes(count: int, *, isotropic: bool, sh_degree: int, axes: str) -> bytes:
+    lines = ["ply", "format binary_little_endian 1.0", "comment goslam splats (3DGS convention)",
+             f"comment goslam isotropic {int(bool(isotropic))}", f"comment goslam sh_degree {int(sh_degree)}",
+             f"comment goslam axes {axes}", f"element vertex {int(count)}"]
+    lines += [f"property float {name}" for name in export_fields(sh_degree)]
+    lines += ["property int object_id", "end_header"]
+    return ("\n".join(lines) + "\n").encode("ascii")
+
+
+def write_export(f, splats, *, sh_degree: int, axes: str, chunk: int = 1 << 17) -> None:
+    """Write an export PLY of `splats` (Splats or LazySplats) to the open binary file `f`, chunk by chunk."""
+    n = len(splats)
+    f.write(export_header_bytes(n, isotropic=bool(splats.isotropic), sh_degree=sh_degree, axes=axes))
+    stored = getattr(splats, "vertices", None)   # a map's own records: copied bit for bit, not re-encoded
+    for start in range(0, n, chunk):
+        sl = slice(start, min(n, start + chunk))
+        base = np.asarray(stored[sl]) if stored is not None else splats_to_vertices(splats.subset(sl))
+        _export_records(base, sh_degree=sh_degree, axes=axes).tofile(f)

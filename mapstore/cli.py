@@ -18,6 +18,7 @@ import numpy as np
 from . import _manifest as mf
 from ._camera import matrix_to_quat
 from ._errors import CorruptMapError, MapInputError, MapstoreError
+from ._modes import honour_umask
 from ._reader import Map, open_map
 
 
@@ -88,37 +89,50 @@ def _atomic_target(out: Path):
     if not out.parent.is_dir():
         raise MapInputError(f"output directory {out.parent} does not exist")
     fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
+    honour_umask(tmp, directory=False)
     return os.fdopen(fd, "wb"), Path(tmp)
 
 
-def export_ply(m: Map, out: Path) -> Path:
+def export_ply(m: Map, out: Path, *, sh_degree: int = 0, axes: str = "z-up") -> Path:
     """Write the map's splats as a 3DGS-convention PLY (with the extra `object_id` property) to `out`, atomically.
 
-    A version-2 map's splats.ply is copied while its sha256 is checked against the manifest.
+    sh_degree 0: the map's own layout; 3: the 62 fields of the INRIA 3DGS layout (f_rest_* zero), which its loader
+    and gsplat-based viewers require. axes "z-up" (the map's frame) or "opencv" (y down, z forward, as COLMAP
+    scenes). A version-2 map's splats.ply has its sha256 checked against the manifest on the way.
     """
+    from . import _ply
+
     out = Path(out)
+    _ply.export_fields(sh_degree)   # refuse a bad option before creating anything
+    if axes not in _ply.EXPORT_AXES:
+        raise MapInputError(f"--axes must be one of {list(_ply.EXPORT_AXES)}, got {axes!r}")
+    verbatim = m.format_version >= 2 and sh_degree == 0 and axes == "z-up"
+    if m.format_version >= 2 and not verbatim:
+        _check_ply_sha256(m, None)
     f, tmp = _atomic_target(out)
     try:
         with f:
-            if m.format_version >= 2:
-                h = hashlib.sha256()
-                with open(m.path / mf.PLY, "rb") as src:
-                    while chunk := src.read(1 << 20):
-                        h.update(chunk)
-                        f.write(chunk)
-                if h.hexdigest() != m.manifest["files"][mf.PLY]["sha256"]:
-                    raise CorruptMapError(mf.PLY, "sha256 does not match the manifest: refusing to export it")
+            if verbatim:
+                _check_ply_sha256(m, f)
             else:
-                from ._ply import header_bytes, splats_to_vertices
-
-                s = m.splats
-                f.write(header_bytes(len(s), isotropic=s.isotropic))
-                splats_to_vertices(s).tofile(f)
+                _ply.write_export(f, m.splats, sh_degree=sh_degree, axes=axes)
         os.replace(tmp, out)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
     return out
+
+
+def _check_ply_sha256(m: Map, copy_to) -> None:
+    """Hash the map's splats.ply against its manifest, copying it to the open file `copy_to` when given."""
+    h = hashlib.sha256()
+    with open(m.path / mf.PLY, "rb") as src:
+        while chunk := src.read(1 << 20):
+            h.update(chunk)
+            if copy_to is not None:
+                copy_to.write(chunk)
+    if h.hexdigest() != m.manifest["files"][mf.PLY]["sha256"]:
+        raise CorruptMapError(mf.PLY, "sha256 does not match the manifest: refusing to export it")
 
 
 def trajectory_tum(m: Map) -> list[str]:
@@ -152,8 +166,18 @@ def write_text_atomic(out: Path, text: str) -> Path:
 
 
 # -- shell ----------------------------------------------------------------------------------------------------------
+def _goslam_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("goslam")
+    except PackageNotFoundError:   # run from a source tree that was never installed
+        return "unknown"
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="mapstore", description="Inspect, check and export goslam maps.")
+    parser.add_argument("--version", action="version", version=f"%(prog)s (goslam) {_goslam_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("inspect", help="summary: frames, keyframes, splats, objects, classes, sizes, metrics")
     p.add_argument("map_dir", type=Path)
@@ -161,9 +185,25 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("objects", help="one row per object: id, label, box, splat count, keyframes")
     p.add_argument("map_dir", type=Path)
     p.add_argument("--json", action="store_true")
-    p = sub.add_parser("export", help="write the splats as a 3DGS-convention PLY")
+    p = sub.add_parser("export", help="write the splats as a 3DGS-convention PLY and/or the map as Foxglove MCAP")
     p.add_argument("map_dir", type=Path)
-    p.add_argument("--ply", required=True, type=Path, metavar="OUT.ply")
+    p.add_argument("--ply", type=Path, metavar="OUT.ply")
+    p.add_argument("--sh-degree", type=int, choices=[0, 3], default=0,
+                   help="PLY: 3 writes the 62 INRIA 3DGS fields (f_rest_* zero) its loader requires (default 0)")
+    p.add_argument("--axes", choices=["z-up", "opencv"], default="z-up",
+                   help="PLY: the map's z-up frame, or OpenCV/COLMAP (y down, z forward) (default z-up)")
+    p.add_argument("--mcap", type=Path, metavar="OUT.mcap",
+                   help="the map as Foxglove messages: splats, object boxes, trajectory, keyframes, transforms")
+    p.add_argument("--max-splats", type=int, metavar="N", help="MCAP: thin the point cloud to at most N points")
+    p.add_argument("--json", action="store_true")
+    p = sub.add_parser("view", help="serve the map live to Foxglove over its WebSocket protocol")
+    p.add_argument("map_dir", type=Path)
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1)")
+    p.add_argument("--port", type=int, default=8765, help="WebSocket port; 0 picks a free one (default 8765)")
+    p.add_argument("--keyframe-period", type=float, default=1.0, metavar="S",
+                   help="seconds per keyframe of the camera loop; 0 shows the first only (default 1)")
+    p.add_argument("--max-splats", type=int, metavar="N", help="thin the point cloud to at most N points")
+    p.add_argument("--json", action="store_true", help="print the address as one JSON line")
     p = sub.add_parser("render", help="top-down view (default) or a keyframe re-rendered from the map")
     p.add_argument("map_dir", type=Path)
     p.add_argument("--out", required=True, type=Path, metavar="OUT.png")
@@ -246,8 +286,27 @@ def _run(args) -> int:
                     print(f"{r['id']:>5}  {r['label']:<20} {r['splat_count']:>8}  {fmt(r['bbox_min']):<24} "
                           f"{fmt(r['bbox_max']):<24} {kfs}")
         elif args.command == "export":
-            out = export_ply(m, args.ply)
-            print(f"wrote {out} ({len(m.splats)} splats)")
+            if args.ply is None and args.mcap is None:
+                raise MapInputError("export needs --ply OUT.ply and/or --mcap OUT.mcap")
+            done: dict = {}
+            if args.ply is not None:
+                out = export_ply(m, args.ply, sh_degree=args.sh_degree, axes=args.axes)
+                done["ply"] = {"path": str(out), "splats": len(m.splats), "sh_degree": args.sh_degree,
+                               "axes": args.axes}
+                if not args.json:
+                    print(f"wrote {out} ({len(m.splats)} splats, SH degree {args.sh_degree}, axes {args.axes})")
+            if args.mcap is not None:
+                from ._foxglove import export_mcap
+
+                res = export_mcap(m, args.mcap, max_splats=args.max_splats)
+                done["mcap"] = {"path": str(res.path), "messages": res.messages, "size_bytes": res.size_bytes}
+                if not args.json:
+                    print(f"wrote {res.path} ({sum(res.messages.values())} messages on {len(res.messages)} "
+                          f"topics, {res.size_bytes / 1e6:.2f} MB)")
+            if args.json:
+                print(json.dumps(done))
+        elif args.command == "view":
+            _serve_view(m, args)
         elif args.command == "trajectory":
             lines = trajectory_tum(m)
             text = "# timestamp tx ty tz qx qy qz qw\n" + "".join(l + "\n" for l in lines)
@@ -269,6 +328,26 @@ def _run(args) -> int:
                 img = render_top_down(m, out=args.out, highlight_ids=hot, size_px=args.size, max_z_m=args.max_z)
             print(f"wrote {args.out} ({img.width}x{img.height})")
     return 0
+
+
+def _serve_view(m: Map, args) -> None:
+    import signal
+    import threading
+
+    from ._view import MapView, ViewOptions
+
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    opts = ViewOptions(host=args.host, port=args.port, keyframe_period_s=args.keyframe_period,
+                       max_splats=args.max_splats, name=f"goslam {m.path.name}")
+    with MapView(m, options=opts) as view:
+        if args.json:
+            print(json.dumps({"url": view.url, "host": args.host, "port": view.port, "map": str(m.path)}), flush=True)
+        else:
+            print(f"serving {m.path} to Foxglove on {view.url} (Open connection > Foxglove WebSocket); "
+                  f"Ctrl-C stops", flush=True)
+        stop.wait()
 
 
 def main(argv: list[str] | None = None) -> int:
