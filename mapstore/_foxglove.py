@@ -2,15 +2,16 @@
 
 What is sent, every topic in the world frame `map` (z-up, metres, the frame of the source log):
 
-| topic                           | schema                     | content                                                    |
-|---------------------------------|----------------------------|------------------------------------------------------------|
-| /goslam/splats                  | foxglove.PointCloud        | splat centres; red/green/blue (uint8) from the SH DC term,  |
-|                                 |                            | alpha 255, opacity (float32), object_id (int32)            |
-| /goslam/objects                 | foxglove.SceneUpdate       | per object: translucent cube + edges + label, its colour   |
-| /goslam/trajectory              | foxglove.SceneUpdate       | the camera path (line strip) and a frustum per keyframe    |
-| /goslam/tf                      | foxglove.FrameTransform    | map -> goslam_camera (optical: x right, y down, z forward) |
-| /goslam/keyframe/image          | foxglove.CompressedImage   | keyframe colour (the stored PNG bytes), frame goslam_camera |
-| /goslam/keyframe/camera_info    | foxglove.CameraCalibration | the map intrinsics, frame goslam_camera                    |
+| topic                        | schema                     | content                                              |
+|------------------------------|----------------------------|------------------------------------------------------|
+| /goslam/splats               | foxglove.PointCloud        | splat centres; red/green/blue (uint8) from the SH DC |
+|                              |                            | term, alpha 255, opacity (f32), object_id (i32)      |
+| /goslam/objects              | foxglove.SceneUpdate       | per object: translucent cube, edges, label; a colour |
+|                              |                            | per object (the top-down PNG's)                      |
+| /goslam/trajectory           | foxglove.SceneUpdate       | camera path (line strip), a frustum per keyframe     |
+| /goslam/tf                   | foxglove.FrameTransform    | map -> goslam_camera (optical: x right, y down)      |
+| /goslam/keyframe/image       | foxglove.CompressedImage   | keyframe colour (the stored PNG), goslam_camera      |
+| /goslam/keyframe/camera_info | foxglove.CameraCalibration | the map intrinsics, frame goslam_camera              |
 
 In an MCAP export every message is stamped with the log's own time (the static ones at the first frame), so the
 file plays next to the source log in Foxglove; the camera frame is `goslam_camera`, not the log's optical frame, so

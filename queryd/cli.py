@@ -53,6 +53,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--robot", choices=["aerial", "ground"], help="planner robot model (default aerial)")
     p.add_argument("--robot-radius", type=float, help="metres (default 0.15)")
     p.add_argument("--no-plan", action="store_true", help="never plan (no planner worker)")
+    p.add_argument("--foxglove", type=int, metavar="PORT",
+                   help="also serve the map and each answer's boxes and path to Foxglove (WebSocket; 0: any port)")
+    p.add_argument("--foxglove-host", default="127.0.0.1", help="address of the Foxglove WebSocket (default 127.0.0.1)")
 
     p = sub.add_parser("ask", help="ask the daemon(s) for an object")
     p.add_argument("text")
@@ -64,7 +67,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, default=10.0, help="seconds")
     p.add_argument("--json", action="store_true", help="print exactly the reply object (one per daemon and line)")
     p.add_argument("--png", type=Path, help="also draw the answer and path over the map (needs the map locally)")
-    p.add_argument("--map", type=Path, help="the map directory for --png (default: the daemon's info)")
+    p.add_argument("--map", type=Path, help="the map directory for --png (default: the daemon's info); with --mcap, "
+                                            "the map is recorded too")
+    p.add_argument("--mcap", type=Path, metavar="OUT.mcap", help="record the answers' boxes and paths for Foxglove")
 
     p = sub.add_parser("eval", help="precision / recall / IoU of the Go-SLAM query and two baselines")
     p.add_argument("map_dir", type=Path)
@@ -101,7 +106,18 @@ def run_serve(args: argparse.Namespace) -> int:
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
+    view = None
     try:
+        if args.foxglove is not None:
+            from mapstore import MapView, ViewOptions
+
+            from ._foxglove import PublishingEngine
+
+            view = MapView(open_map(map_dir), options=ViewOptions(host=args.foxglove_host, port=args.foxglove,
+                                                                   name=f"queryd {key}"))
+            view.start()
+            engine = PublishingEngine(engine, view, key=key)
+            print(f"queryd: Foxglove view of {map_dir} and its answers on {view.url}", flush=True)
         with QueryServer(engine, key=key, config=zconf, workers=args.workers):
             print(f"queryd: serving {map_dir} on {key}/query (listening on {', '.join(listen or ['config'])})",
                   flush=True)
@@ -109,6 +125,9 @@ def run_serve(args: argparse.Namespace) -> int:
             print("queryd: shutting down, answering queries in flight", flush=True)
     finally:
         engine.close()
+        if view is not None:
+            view.stop()
+            view.map.close()
     return 0
 
 
@@ -141,6 +160,13 @@ def run_ask(args: argparse.Namespace) -> int:
         answers = client.ask(request, key=args.key, timeout_s=args.timeout)
         for a in answers:
             print(json.dumps(a.reply) if args.json else _format_human(a.key, a.reply))
+        if args.mcap:
+            from ._foxglove import write_answers_mcap
+
+            rec = write_answers_mcap([(a.key.removesuffix("/query"), a.reply) for a in answers], args.mcap,
+                                     map_dir=args.map)
+            if not args.json:
+                print(f"wrote {rec.path} ({len(answers)} answer(s))")
         if args.png:
             from ._draw import draw_answer
 
