@@ -240,3 +240,25 @@ def test_view_on_a_busy_port_exits_2_naming_it(built_map):
 def test_view_rejects_a_bad_port(built_map, capsys):
     assert main(["view", str(built_map), "--port", "70000"]) == 2
     assert "--port" in capsys.readouterr().err
+
+
+def test_export_mcap_of_an_empty_map_and_of_a_version_1_map(tmp_path, content):
+    from ._helpers import write_v1_map
+
+    with ms.MapWriter.create(tmp_path / "empty", intrinsics=INTR):
+        pass
+    assert main(["export", str(tmp_path / "empty"), "--mcap", str(tmp_path / "e.mcap")]) == 0
+    msgs = read_mcap(tmp_path / "e.mcap")
+    assert {t for t, _, _, _ in msgs} == {"/goslam/splats", "/goslam/objects", "/goslam/trajectory"}
+    (cloud,) = [m for t, _, _, m in msgs if t == "/goslam/splats"]
+    assert len(_cloud_records(cloud)) == 0
+
+    v1 = write_v1_map(tmp_path / "old", content)
+    assert main(["export", str(v1), "--mcap", str(tmp_path / "v1.mcap")]) == 0
+    msgs = read_mcap(tmp_path / "v1.mcap")
+    with ms.open_map(v1) as m:
+        (cloud,) = [msg for t, _, _, msg in msgs if t == "/goslam/splats"]
+        _check_cloud(cloud, m)
+        (objects,) = [msg for t, _, _, msg in msgs if t == "/goslam/objects"]
+        _check_objects(objects, m)
+        assert sum(t == "/goslam/keyframe/image" for t, _, _, _ in msgs) == len(m.keyframes)
