@@ -12,6 +12,7 @@ BENCHES = [
     ("bench.bench_ingest", []),
     ("bench.bench_sim", []),
     ("bench.bench_mapstore", []),
+    ("bench.bench_foxglove", []),
     ("bench.bench_raster", ["--quick"]),
     ("bench.bench_raster_native", ["--quick"]),
     ("bench.bench_slam", []),
