@@ -1,16 +1,13 @@
-"""The PRM planner on an inflated voxel occupancy built from a Gaussian-splat map.
+"""The PRM planner for one robot over a map's `Occupancy` (see _occupancy.py for how the occupancy is built).
 
-Build (numpy/scipy): opacity-weighted centres -> occupied voxels; observed free space is carved from the map's
-keyframe depth images (each valid pixel's ray is free up to its depth minus a margin, tested per voxel by projecting
-it into every keyframe: `carve_depth`), or, for callers with camera positions only, by rays from the cameras to the
-occupied voxels; unobserved counts as blocked by default. The floor height seen in the depth images frees the
-space above floor pixels, and for ground robots a floor cell a pixel hit directly counts as seen for the robot's
-column. Blocked space is inflated by the robot radius with a Euclidean distance transform, so a state check is one
-array lookup and a motion check is one exact voxel traversal.
+Configuration space (numpy/scipy): blocked space is the occupancy's occupied voxels plus, by default, the unobserved
+ones (for ground robots: any of them in the robot's column above the floor, except where a depth pixel hit the floor
+itself); it is inflated by the robot radius with a Euclidean distance transform, so a state check is one array
+lookup and a motion check is one exact voxel traversal.
 
 Query (OMPL 2.x nanobind): a PRM whose roadmap persists across queries on the same map (only the query is cleared),
 a Python MotionValidator subclass that checks a whole segment in one numpy call, OMPL path simplification, then our
-own re-check of every segment and a deterministic shortcut pass.
+own re-check of every segment and a deterministic shortcut pass; the grid A* path answers when the PRM misses.
 """
 from __future__ import annotations
 
@@ -23,88 +20,15 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from ._config import PlannerConfig
 from ._errors import PlannerError, PlannerInputError
-from ._grid import (DepthCamera, VoxelGrid, carve_depth, carve_observed, clearance_m, depth_hit_counts, floor_from_depth,
-                    floor_seen_cells, make_grid, opacity_sum, segment_voxels)
+from ._grid import VoxelGrid, clearance_m, segment_voxels
+from ._occupancy import Occupancy, _as_vec3
 from ._robot import RobotModel
 
+__all__ = ["Planner", "PlannerConfig", "PlanResult"]
+
 _SEEDED = False
-
-
-@dataclass(frozen=True)
-class PlannerConfig:
-    """How the occupancy is built and how queries are answered (metres, seconds).
-
-    resolution_m: voxel edge. occupancy_threshold: summed opacity of the centres in a voxel that makes it occupied.
-    padding_m: margin added around the splat (and camera) extents for the map bounds.
-    unobserved_blocked: voxels no camera ray traversed are obstacles (needs cameras; without any, all is observed).
-    inflation_margin_m: added to the robot radius when inflating (None = one voxel, which covers the voxel
-    half-widths of both the robot's voxel and the obstacle's).
-    standoff_m: goals lie within this distance of the object's box. max_snap_m: how far a blocked start may be moved.
-    roadmap_time_s: PRM roadmap construction time, spent once per map (on the first query or `build_roadmap`).
-    simplify_time_s: OMPL path simplification budget per query.
-    carve_step_m: ray sampling step (None = half a voxel). max_carve_cameras / max_carve_targets: subsampling caps
-    (ray carving from camera positions, used only without depth images).
-    carve_margin_m: with depth images (a map's keyframes), each valid pixel's ray is free up to its depth minus
-    this (and minus half a voxel diagonal for the voxel's own extent). floor_tol_m: a depth pixel whose hit lies
-    within this of the floor height saw the floor (its whole ray above the floor is free).
-    max_carve_keyframes: at most this many depth images carve (evenly spread over the keyframes).
-    floor_seen_frees_column: ground robots: a floor cell a depth pixel hit directly counts as observed for the
-    robot's whole column (occupied voxels in it still block).
-    occupancy_from_depth: with depth images, a voxel holding a back-projected (non-floor) depth pixel is occupied
-    too: a sparse splat map misses surfaces (a desk top) that its keyframes saw.
-    carried_column_m: radius of the vertical column under each camera (from the map's bottom to this much above
-    the camera) that counts as
-    observed: a hand-held or robot-mounted camera was carried through it, though it rarely looks straight down
-    (0 = off, the default: a hand-held camera is also held over furniture, e.g. the simulated bedroom's loop passes
-    over the foot of the bed, whose unseen lower part the column would wrongly free). Occupied voxels in it stay
-    occupied.
-    goal_candidates: how many of the nearest goal voxels the PRM may try (one solve each, in turn).
-    astar_fallback: when the PRM misses within the time limit although the grid shows start and goal connected,
-    answer with the shortcut grid A* path (planner="A*") instead of "goal unreachable within time limit".
-    seed: OMPL's and our sampler's random seed (per process).
-    """
-
-    resolution_m: float = 0.05
-    occupancy_threshold: float = 0.5
-    padding_m: float = 0.3
-    unobserved_blocked: bool = True
-    inflation_margin_m: float | None = None
-    standoff_m: float = 0.5
-    max_snap_m: float = 1.0
-    roadmap_time_s: float = 1.0
-    simplify_time_s: float = 0.05
-    carve_step_m: float | None = None
-    max_carve_cameras: int = 16
-    max_carve_targets: int = 60_000
-    goal_candidates: int = 4
-    carried_column_m: float = 0.0
-    carve_margin_m: float = 0.05
-    floor_tol_m: float = 0.03
-    max_carve_keyframes: int = 200
-    floor_seen_frees_column: bool = True
-    occupancy_from_depth: bool = True
-    astar_fallback: bool = True
-    max_nearest_neighbors: int = 10
-    seed: int = 0
-
-    def __post_init__(self) -> None:
-        for name in ("resolution_m", "occupancy_threshold", "roadmap_time_s"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise PlannerInputError(f"PlannerConfig.{name}", f"must be > 0, got {v!r}")
-        for name in ("padding_m", "standoff_m", "max_snap_m", "simplify_time_s"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise PlannerInputError(f"PlannerConfig.{name}", f"must be >= 0, got {v!r}")
-        for name in ("carve_margin_m", "floor_tol_m"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise PlannerInputError(f"PlannerConfig.{name}", f"must be >= 0, got {v!r}")
-        for name in ("max_carve_cameras", "max_carve_targets", "goal_candidates", "max_nearest_neighbors",
-                     "max_carve_keyframes"):
-            if int(getattr(self, name)) < 1:
-                raise PlannerInputError(f"PlannerConfig.{name}", f"must be >= 1, got {getattr(self, name)!r}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,60 +64,46 @@ class PlanResult:
         return json.dumps(self.to_json())
 
 
-def _as_points(name: str, a, cols: int = 3) -> np.ndarray:
-    arr = np.asarray(a, dtype=np.float64)
-    if arr.ndim != 2 or arr.shape[1] != cols:
-        raise PlannerInputError(name, f"must have shape (N, {cols}), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise PlannerInputError(name, "holds NaN or infinite values")
-    return arr
-
-
-def _as_vec3(name: str, a) -> np.ndarray:
-    arr = np.asarray(a, dtype=np.float64).reshape(-1)
-    if arr.shape != (3,):
-        raise PlannerInputError(name, f"must be 3 numbers (x, y, z), got shape {np.shape(a)}")
-    if not np.all(np.isfinite(arr)):
-        raise PlannerInputError(name, f"must be finite, got {arr.tolist()}")
-    return arr
-
-
-def _detect_floor_z(means: np.ndarray, opacities: np.ndarray, resolution_m: float) -> float:
-    """World z of the floor: the median height of the centres in the lowest dense horizontal layer.
-
-    A layer is dense when its summed opacity is at least half the densest layer's; falls back to the lowest centre.
-    """
-    z = means[:, 2]
-    if len(z) == 0:
-        raise PlannerInputError("means", "no Gaussians: cannot detect a floor (pass RobotModel.ground(floor_z_m=...))")
-    z0 = float(z.min())
-    layer = np.floor((z - z0) / resolution_m).astype(np.int64)
-    sums = np.bincount(layer, weights=opacities.astype(np.float64))
-    dense = np.flatnonzero(sums >= 0.5 * sums.max())
-    k = int(dense[0])
-    in_layer = layer == k
-    return float(np.median(z[in_layer])) if np.any(in_layer) else z0
-
-
 class Planner:
-    """Plans collision-free paths on one map for one robot model. Not thread-safe per instance (calls serialise).
+    """Plans collision-free paths for one robot model over one map's `Occupancy`. Not thread-safe per instance
+    (calls serialise).
 
-    Picklable: pickling keeps the occupancy arrays and drops the OMPL roadmap, which a worker rebuilds on its first
+    Build with `Planner(occupancy, robot=..., config=...)`, or from arrays / a map with `Planner.from_points` /
+    `Planner.from_map` (which build the occupancy first); `with_robot` reuses this planner's occupancy for another
+    robot. Picklable: pickling keeps the occupancy and drops the OMPL roadmap, which a worker rebuilds on its first
     query (`roadmap_time_s`).
     """
 
-    def __init__(self, *, grid3: VoxelGrid, occupied: np.ndarray, observed: np.ndarray, robot: RobotModel,
-                 config: PlannerConfig, first_camera_xyz: np.ndarray | None, floor_z_m: float | None,
-                 floor_seen: np.ndarray | None = None) -> None:
+    def __init__(self, occupancy: Occupancy, *, robot: RobotModel, config: PlannerConfig | None = None,
+                 floor_z_m: float | None = None) -> None:
+        """occupancy: the map's voxel occupancy. robot: the robot planned for. config: how queries are answered
+        (None = the occupancy's own; its resolution_m must be the occupancy's voxel size).
+        floor_z_m: world z (metres) of the floor a ground robot stands on; None = robot.floor_z_m, else the
+        occupancy's (the floor its carving used, else the one found in the splat centres).
+        """
+        if not isinstance(occupancy, Occupancy):
+            raise PlannerInputError("occupancy", f"must be an Occupancy, got {type(occupancy).__name__}")
+        if not isinstance(robot, RobotModel):
+            raise PlannerInputError("robot", f"must be a RobotModel, got {type(robot).__name__}")
+        config = occupancy.config if config is None else config
+        if not isinstance(config, PlannerConfig):
+            raise PlannerInputError("config", f"must be a PlannerConfig, got {type(config).__name__}")
+        if config.resolution_m != occupancy.grid3.resolution_m:
+            raise PlannerInputError("config.resolution_m", f"{config.resolution_m} m differs from the occupancy's "
+                                    f"voxel size {occupancy.grid3.resolution_m} m")
+        if floor_z_m is not None and not (isinstance(floor_z_m, (int, float)) and math.isfinite(floor_z_m)):
+            raise PlannerInputError("floor_z_m", f"must be a finite height in metres or None, got {floor_z_m!r}")
+        self._occupancy = occupancy
         self.robot = robot
         self.config = config
-        self.grid3 = grid3
-        self.occupied = np.asarray(occupied, bool)        # grid3.shape
-        self.observed = np.asarray(observed, bool)        # grid3.shape
-        self.first_camera_xyz = None if first_camera_xyz is None else np.asarray(first_camera_xyz, np.float64)
-        self.floor_z_m = floor_z_m
-        # (nx, ny) bool: cells whose floor a depth pixel hit directly (None without depth images).
-        self.floor_seen = None if floor_seen is None else np.asarray(floor_seen, bool)
+        # Aerial robots keep it too (with_robot to a ground robot reuses it).
+        floor = next((f for f in (floor_z_m, robot.floor_z_m, occupancy.floor_z_m) if f is not None), None)
+        if robot.kind == "ground" and floor is None:
+            floor = occupancy.centres_floor_z_m
+            if floor is None:
+                raise PlannerInputError("means", "no Gaussians: cannot detect a floor "
+                                        "(pass RobotModel.ground(floor_z_m=...))")
+        self.floor_z_m = None if floor is None else float(floor)
         self._derive()
         self._ompl = None
         self._lock = threading.Lock()
@@ -206,197 +116,73 @@ class Planner:
                     camera_xyz=None, camera_poses=None, camera_fov_deg: tuple[float, float] | None = None,
                     depth_images=None, depth_world_from_camera=None, intrinsics=None,
                     robot: RobotModel | None = None, config: PlannerConfig | None = None) -> "Planner":
-        """Build from plain arrays.
+        """Build the occupancy from plain arrays (`Occupancy.from_points`, the arguments' shapes and frames are
+        documented there), then the planner for `robot` (default aerial) over it.
 
-        means: (N, 3) float32 metres, world (Gaussian centres). opacities: (N,) in (0, 1].
-        bounds_min/bounds_max: (3,) metres, world; None = the centres' (and cameras') extents padded by padding_m.
-        first_camera_xyz: (3,) the default start. camera_xyz: (C, 3) camera positions; without depth images they
-        carve observed free space by rays to the occupied voxels; None (and no depth) = everything inside the bounds
-        counts as observed.
-        camera_poses: (C, 4, 4) world_from_camera (optical frame) instead of camera_xyz; with camera_fov_deg
-        (horizontal, vertical full angles, degrees) a camera only carves towards what was in its view frustum.
-        depth_images: (K, H, W) float32 metres, 0 = invalid (or a sequence of (H, W)), seen from
-        depth_world_from_camera (K, 4, 4) with intrinsics (fx, fy, cx, cy; e.g. mapstore.Intrinsics): observed free
-        space is then what these rays saw (`carve_depth`), plus the cameras' own voxels; the floor height seen in
-        them frees the space above floor pixels and is the ground robot's floor unless the robot names one.
+        A ground robot's floor_z_m, when given, is the floor the carving uses; otherwise the floor height seen in
+        the depth images is, and it is the ground robot's floor (without either, the centres' floor is).
         """
         robot = RobotModel.aerial() if robot is None else robot
         config = PlannerConfig() if config is None else config
         if not isinstance(robot, RobotModel):
             raise PlannerInputError("robot", f"must be a RobotModel, got {type(robot).__name__}")
-        means = _as_points("means", means)
-        opac = np.asarray(opacities, np.float64).reshape(-1)
-        if opac.shape != (len(means),):
-            raise PlannerInputError("opacities", f"must have shape ({len(means)},), got {np.shape(opacities)}")
-        if not np.all(np.isfinite(opac)) or np.any(opac < 0):
-            raise PlannerInputError("opacities", "must be finite and >= 0")
-        poses = None
-        if camera_poses is not None:
-            poses = np.asarray(camera_poses, np.float64)
-            if poses.ndim != 3 or poses.shape[1:] != (4, 4) or not np.all(np.isfinite(poses)):
-                raise PlannerInputError("camera_poses", f"must be finite (C, 4, 4) world_from_camera, got {poses.shape}")
-            if camera_xyz is None:
-                camera_xyz = poses[:, :3, 3]
-        if camera_fov_deg is not None:
-            fov = tuple(float(v) for v in camera_fov_deg)
-            if len(fov) != 2 or not all(0 < v < 180 for v in fov):
-                raise PlannerInputError("camera_fov_deg", f"must be (horizontal, vertical) in (0, 180), got {camera_fov_deg}")
-        depth_poses = None
-        if depth_images is not None:
-            if depth_world_from_camera is None or intrinsics is None:
-                raise PlannerInputError("depth_images", "need depth_world_from_camera (K, 4, 4) and intrinsics")
-            depth_poses = np.asarray(depth_world_from_camera, np.float64)
-            if depth_poses.ndim != 3 or depth_poses.shape[1:] != (4, 4) or not np.all(np.isfinite(depth_poses)):
-                raise PlannerInputError("depth_world_from_camera",
-                                        f"must be finite (K, 4, 4) world_from_camera, got {depth_poses.shape}")
-            if len(depth_images) != len(depth_poses):
-                raise PlannerInputError("depth_images", f"{len(depth_images)} images but {len(depth_poses)} poses")
-            DepthCamera.of(intrinsics)     # validates
-            if camera_xyz is None:
-                camera_xyz = depth_poses[:, :3, 3]
-        cams = None if camera_xyz is None else _as_points("camera_xyz", np.asarray(camera_xyz).reshape(-1, 3))
-        first = None if first_camera_xyz is None else _as_vec3("first_camera_xyz", first_camera_xyz)
-        if first is None and cams is not None and len(cams):
-            first = cams[0]
-        extent_pts = [means] + ([cams] if cams is not None and len(cams) else []) + ([first[None]] if first is not None else [])
-        allp = np.concatenate(extent_pts) if extent_pts else np.zeros((0, 3))
-        if bounds_min is None or bounds_max is None:
-            if len(allp) == 0:
-                raise PlannerInputError("means", "no points and no bounds: cannot size the map")
-        lo = allp.min(axis=0) - config.padding_m if bounds_min is None else _as_vec3("bounds_min", bounds_min)
-        hi = allp.max(axis=0) + config.padding_m if bounds_max is None else _as_vec3("bounds_max", bounds_max)
-        grid3 = make_grid(lo, hi, config.resolution_m)
-        occupied = opacity_sum(grid3, means, opac) >= config.occupancy_threshold
-        seen_floor = robot.floor_z_m
-        floor_seen = None
-        if depth_poses is not None and len(depth_poses):
-            if seen_floor is None:
-                seen_floor = floor_from_depth(depth_images, depth_poses, intrinsics)
-            if seen_floor is not None and config.unobserved_blocked and config.floor_seen_frees_column:
-                grid2 = VoxelGrid(origin=grid3.origin[:2].copy(), resolution_m=grid3.resolution_m, shape=grid3.shape[:2])
-                hits = floor_seen_cells(grid2, depth_images, depth_poses, intrinsics, floor_z_m=seen_floor,
-                                        floor_tol_m=config.floor_tol_m) > 0
-                # Far floor pixels land a few centimetres apart: close one-cell gaps between hit cells.
-                floor_seen = hits | ndimage.binary_closing(hits, structure=np.ones((3, 3), bool))
-            if config.occupancy_from_depth:
-                occupied |= depth_hit_counts(grid3, depth_images, depth_poses, intrinsics, floor_z_m=seen_floor,
-                                             floor_tol_m=config.floor_tol_m) > 0
-            if config.unobserved_blocked:
-                observed = carve_depth(grid3, depth_images, depth_poses, intrinsics, margin_m=config.carve_margin_m,
-                                       floor_z_m=seen_floor, floor_tol_m=config.floor_tol_m, skip=occupied)
-                cidx = grid3.index_of(cams)
-                observed[tuple(cidx[grid3.in_range(cidx)].T)] = True
-                observed |= Planner._carried_column(grid3, cams, config.carried_column_m)
-            else:
-                observed = np.ones(grid3.shape, bool)
-        elif cams is not None and len(cams) and config.unobserved_blocked:
-            observed = cls._carve(grid3, occupied, cams, config,
-                                  poses=poses if camera_fov_deg is not None else None, fov_deg=camera_fov_deg)
-        else:
-            observed = np.ones(grid3.shape, bool)
-        # Kept for aerial robots too (with_robot to a ground robot reuses the floor the depth images saw).
-        floor = seen_floor
-        if robot.kind == "ground" and floor is None:
-            floor = _detect_floor_z(means, opac, config.resolution_m)
-        return cls(grid3=grid3, occupied=occupied, observed=observed, robot=robot, config=config,
-                   first_camera_xyz=first, floor_z_m=floor, floor_seen=floor_seen)
+        occupancy = Occupancy.from_points(means, opacities, bounds_min, bounds_max, first_camera_xyz,
+                                          camera_xyz=camera_xyz, camera_poses=camera_poses,
+                                          camera_fov_deg=camera_fov_deg, depth_images=depth_images,
+                                          depth_world_from_camera=depth_world_from_camera, intrinsics=intrinsics,
+                                          floor_z_m=robot.floor_z_m, config=config)
+        return cls(occupancy, robot=robot, config=config)
 
     @classmethod
     def from_map(cls, m, *, robot: RobotModel | None = None, config: PlannerConfig | None = None) -> "Planner":
-        """Build from an open map (mapstore.open_map): splat centres/opacities, keyframe and frame camera poses.
-
-        When the map has keyframes with depth images (`m.keyframe_depth`) and intrinsics, observed free space is
-        carved from those depth images (at most config.max_carve_keyframes of them, evenly spread; images wider
-        than 320 px are min-pooled down first). Otherwise, with `m.intrinsics` (fx, fy, width, height) each camera
-        position carves by rays inside its view frustum.
-        """
+        """Build the occupancy from an open map (mapstore.open_map; `Occupancy.from_map`: splats, keyframe depth
+        images or camera poses), then the planner for `robot` (default aerial) over it."""
+        robot = RobotModel.aerial() if robot is None else robot
         config = PlannerConfig() if config is None else config
-        splats = m.splats
-        poses = _camera_poses_of(m)
-        first = poses[0, :3, 3] if len(poses) else None
-        intr = getattr(m, "intrinsics", None)
-        depth = _keyframe_depths_of(m, intr, config.max_carve_keyframes) if config.unobserved_blocked else None
-        if depth is not None:
-            images, kf_poses, cam = depth
-            return cls.from_points(np.asarray(splats.means), np.asarray(splats.opacities), first_camera_xyz=first,
-                                   camera_xyz=poses[:, :3, 3], depth_images=images, depth_world_from_camera=kf_poses,
-                                   intrinsics=cam, robot=robot, config=config)
-        fov = None
-        if intr is not None and all(hasattr(intr, a) for a in ("fx", "fy", "width", "height")):
-            fov = (float(np.degrees(2 * np.arctan(intr.width / (2.0 * intr.fx)))),
-                   float(np.degrees(2 * np.arctan(intr.height / (2.0 * intr.fy)))))
-        return cls.from_points(np.asarray(splats.means), np.asarray(splats.opacities),
-                               first_camera_xyz=first,
-                               camera_poses=poses if len(poses) else None, camera_fov_deg=fov,
-                               robot=robot, config=config)
+        if not isinstance(robot, RobotModel):
+            raise PlannerInputError("robot", f"must be a RobotModel, got {type(robot).__name__}")
+        return cls(Occupancy.from_map(m, config=config, floor_z_m=robot.floor_z_m), robot=robot, config=config)
 
     def with_robot(self, robot: RobotModel) -> "Planner":
-        """The same occupancy for another robot model (floor detection reuses the stored occupancy)."""
+        """The same occupancy for another robot model. A ground robot without its own floor_z_m stands on this
+        planner's floor, else on the lowest well-filled layer of occupied voxels (`Occupancy.occupied_floor_z_m`)."""
         floor = self.floor_z_m
         if robot.kind == "ground":
-            floor = robot.floor_z_m if robot.floor_z_m is not None else (floor if floor is not None else self._floor_from_grid())
-        return Planner(grid3=self.grid3, occupied=self.occupied, observed=self.observed, robot=robot,
-                       config=self.config, first_camera_xyz=self.first_camera_xyz, floor_z_m=floor,
-                       floor_seen=self.floor_seen)
+            floor = robot.floor_z_m if robot.floor_z_m is not None else (
+                floor if floor is not None else self._occupancy.occupied_floor_z_m())
+        return Planner(self._occupancy, robot=robot, config=self.config, floor_z_m=floor)
 
-    @staticmethod
-    def _carve(grid3: VoxelGrid, occupied: np.ndarray, cams: np.ndarray, config: PlannerConfig, *,
-               poses: np.ndarray | None = None, fov_deg: tuple[float, float] | None = None) -> np.ndarray:
-        chosen = np.arange(len(cams))
-        if len(cams) > config.max_carve_cameras:
-            # Farthest-point selection spreads the carving viewpoints over the trajectory.
-            chosen = [0]
-            d = np.linalg.norm(cams - cams[0], axis=1)
-            for _ in range(config.max_carve_cameras - 1):
-                chosen.append(int(np.argmax(d)))
-                d = np.minimum(d, np.linalg.norm(cams - cams[chosen[-1]], axis=1))
-            cams = cams[chosen]
-        targets = grid3.centre_of(np.argwhere(occupied))
-        if len(targets) > config.max_carve_targets:
-            rng = np.random.default_rng(config.seed)
-            targets = targets[rng.choice(len(targets), config.max_carve_targets, replace=False)]
-        step = config.carve_step_m if config.carve_step_m is not None else 0.5 * config.resolution_m
-        column = Planner._carried_column(grid3, cams, config.carried_column_m)
-        if poses is None or fov_deg is None:
-            # Positions only: every direction counts as seen (a 360-degree sensor; over-carves what no camera faced).
-            return carve_observed(grid3, occupied, cams, targets, step_m=step) | column
-        tan_h, tan_v = (np.tan(np.radians(v) / 2.0) for v in fov_deg)
-        observed = np.zeros(grid3.shape, bool)
-        for pose in np.asarray(poses)[chosen]:
-            # Only targets inside this camera's frustum (optical frame: z forward, x right, y down).
-            pc = (targets - pose[:3, 3]) @ pose[:3, :3]
-            z = pc[:, 2]
-            seen = (z > 0.05) & (np.abs(pc[:, 0]) <= z * tan_h) & (np.abs(pc[:, 1]) <= z * tan_v)
-            observed |= carve_observed(grid3, occupied, pose[None, :3, 3], targets[seen], step_m=step)
-        return observed | column
+    # ------------------------------------------------------------------------------------------ the occupancy
 
-    @staticmethod
-    def _carried_column(grid3: VoxelGrid, cams: np.ndarray, radius_m: float) -> np.ndarray:
-        """grid3.shape bool: voxels within radius_m (horizontally) of a camera, from the bottom to radius_m above it."""
-        out = np.zeros(grid3.shape, bool)
-        if radius_m <= 0:
-            return out
-        r = int(np.ceil(radius_m / grid3.resolution_m))
-        cx = grid3.centre_of(np.stack([np.arange(grid3.shape[0])] * 3, axis=1))[:, 0]
-        cy = grid3.centre_of(np.stack([np.arange(grid3.shape[1])] * 3, axis=1))[:, 1]
-        for c in cams:
-            i, j, k = grid3.index_of(c[None])[0]
-            if not grid3.in_range(np.array([[i, j, k]]))[0]:
-                continue
-            i0, i1 = max(0, i - r), min(grid3.shape[0], i + r + 1)
-            j0, j1 = max(0, j - r), min(grid3.shape[1], j + r + 1)
-            disc = (cx[i0:i1, None] - c[0]) ** 2 + (cy[None, j0:j1] - c[1]) ** 2 <= radius_m ** 2
-            # Down to the map's bottom and up by the carrier's head room (the column's radius; the camera rarely
-            # looks straight up either).
-            out[i0:i1, j0:j1, :k + r + 1] |= disc[:, :, None]
-        return out
+    @property
+    def occupancy(self) -> Occupancy:
+        """The robot-independent occupancy this planner plans over."""
+        return self._occupancy
 
-    def _floor_from_grid(self) -> float:
-        counts = self.occupied.sum(axis=(0, 1))
-        if counts.max() == 0:
-            raise PlannerInputError("map", "no occupied voxels: cannot detect a floor")
-        k = int(np.flatnonzero(counts >= 0.5 * counts.max())[0])
-        return float(self.grid3.origin[2] + (k + 0.5) * self.grid3.resolution_m)
+    @property
+    def grid3(self) -> VoxelGrid:
+        """The occupancy's 3D voxel grid (metres, world)."""
+        return self._occupancy.grid3
+
+    @property
+    def occupied(self) -> np.ndarray:
+        """grid3.shape bool (read-only): voxels holding matter."""
+        return self._occupancy.occupied
+
+    @property
+    def observed(self) -> np.ndarray:
+        """grid3.shape bool (read-only): voxels seen by a camera."""
+        return self._occupancy.observed
+
+    @property
+    def floor_seen(self) -> np.ndarray | None:
+        """(nx, ny) bool (read-only): cells whose floor a depth pixel hit directly; None without depth images."""
+        return self._occupancy.floor_seen
+
+    @property
+    def first_camera_xyz(self) -> np.ndarray | None:
+        """(3,) float64 metres, world: the default start; None without cameras."""
+        return self._occupancy.first_camera_xyz
 
     def _derive(self) -> None:
         """Blocked space, its inflation by the robot, the valid configuration grid and its connected components."""
@@ -630,12 +416,11 @@ class Planner:
         return int(self._ompl["prm"].milestoneCount()), int(self._ompl["prm"].edgeCount())
 
     def __getstate__(self) -> dict:
-        return {"grid3": self.grid3, "occupied": self.occupied, "observed": self.observed, "robot": self.robot,
-                "config": self.config, "first_camera_xyz": self.first_camera_xyz, "floor_z_m": self.floor_z_m,
-                "floor_seen": self.floor_seen}
+        return {"occupancy": self._occupancy, "robot": self.robot, "config": self.config, "floor_z_m": self.floor_z_m}
 
     def __setstate__(self, state: dict) -> None:
-        self.__init__(**state)
+        occupancy = state.pop("occupancy")
+        self.__init__(occupancy, **state)
 
     # ------------------------------------------------------------------------------------------ planning
 
@@ -845,77 +630,3 @@ class Planner:
         a = self.grid.index_of(self.to_state(_as_vec3("start_xyz", start_xyz))[None])[0]
         b = self.grid.index_of(self.to_state(_as_vec3("goal_xyz", goal_xyz))[None])[0]
         return astar(self.valid, tuple(a), tuple(b)) * self.grid.resolution_m
-
-
-def _camera_poses_of(m) -> np.ndarray:
-    """(C, 4, 4) world_from_camera of the map's keyframes, then its frames (duck-typed over mapstore's map)."""
-    poses = []
-    for kf in list(getattr(m, "keyframes", None) or []):
-        pose = getattr(kf, "world_from_camera", None)
-        if pose is None and hasattr(m, "keyframe_pose"):
-            pose = m.keyframe_pose(getattr(kf, "id", kf))
-        if pose is not None and np.shape(pose) == (4, 4):
-            poses.append(np.asarray(pose, np.float64))
-    fp = m.frame_poses() if hasattr(m, "frame_poses") else None
-    items = fp if isinstance(fp, (tuple, list)) else [fp]
-    for it in items:
-        if it is None:
-            continue
-        it = getattr(it, "world_from_camera", it)
-        arr = np.asarray(it)
-        if arr.ndim == 3 and arr.shape[1:] == (4, 4):
-            poses.extend(np.asarray(arr, np.float64))
-    poses = [p for p in poses if np.all(np.isfinite(p))]
-    return np.stack(poses) if poses else np.zeros((0, 4, 4))
-
-
-def _keyframe_depths_of(m, intr, max_keyframes: int):
-    """(images (K, H, W) float32, world_from_camera (K, 4, 4), DepthCamera) of the map's keyframes, None without.
-
-    At most max_keyframes, evenly spread; images wider than 320 px are min-pooled by an integer factor (a block's
-    smallest depth, 0 when any pixel of it is invalid: never frees more than the full image would), intrinsics
-    scaled to match.
-    """
-    kfs = list(getattr(m, "keyframes", None) or [])
-    if not kfs or intr is None or not hasattr(m, "keyframe_depth"):
-        return None
-    if not all(hasattr(intr, a) for a in ("fx", "fy", "cx", "cy")):
-        return None
-    if len(kfs) > max_keyframes:
-        kfs = [kfs[int(i)] for i in np.linspace(0, len(kfs) - 1, max_keyframes).round().astype(int)]
-    try:
-        from mapstore import MapstoreError
-        read_errors = (OSError, KeyError, ValueError, MapstoreError)
-    except ImportError:
-        read_errors = (OSError, KeyError, ValueError)
-    images, poses = [], []
-    cam = None
-    for kf in kfs:
-        k = getattr(kf, "id", kf)
-        pose = getattr(kf, "world_from_camera", None)
-        pose = m.keyframe_pose(k) if pose is None else pose
-        try:
-            d = np.asarray(m.keyframe_depth(k), np.float32)
-        except read_errors:
-            continue            # a damaged keyframe image carves nothing (less observed, never more)
-        if d.ndim != 2 or pose is None or np.shape(pose) != (4, 4) or not np.all(np.isfinite(pose)):
-            continue
-        h, w = d.shape
-        sx = w / float(getattr(intr, "width", w) or w)
-        sy = h / float(getattr(intr, "height", h) or h)
-        c = DepthCamera(fx=intr.fx * sx, fy=intr.fy * sy, cx=(intr.cx + 0.5) * sx - 0.5, cy=(intr.cy + 0.5) * sy - 0.5)
-        f = int(np.ceil(w / 320.0))
-        if f > 1:
-            hh, ww = (h // f) * f, (w // f) * f
-            blk = d[:hh, :ww].reshape(hh // f, f, ww // f, f)
-            d = np.where((blk > 0).all(axis=(1, 3)), blk.min(axis=(1, 3)), 0.0).astype(np.float32)
-            c = DepthCamera(fx=c.fx / f, fy=c.fy / f, cx=(c.cx - (f - 1) / 2.0) / f, cy=(c.cy - (f - 1) / 2.0) / f)
-        if cam is None:
-            cam = c
-        elif (c.fx, c.fy, c.cx, c.cy) != (cam.fx, cam.fy, cam.cx, cam.cy) or d.shape != images[0].shape:
-            continue          # one camera per map; a stray keyframe of another size is skipped
-        images.append(d)
-        poses.append(np.asarray(pose, np.float64))
-    if not images:
-        return None
-    return np.stack(images), np.stack(poses), cam

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from planner import Planner, PlannerConfig, PlannerInputError, PlanResult, RobotModel, render_plan_png
+from planner import Occupancy, Planner, PlannerConfig, PlannerInputError, PlanResult, RobotModel, render_plan_png
 from planner._grid import segment_is_free_reference
 from planner.testing import door_room, pillar_room, sealed_room
 
@@ -388,7 +388,7 @@ def test_ground_robot_on_a_keyframe_map_avoids_furniture_no_camera_saw(tmp_path)
 def test_wide_keyframes_are_min_pooled_with_matching_intrinsics(pillar):
     """Keyframes wider than 320 px are min-pooled (a block's nearest depth, 0 if any pixel is invalid) and the
     intrinsics follow: a pooled pixel back-projects onto the same surface the full-resolution image saw."""
-    from planner._planner import _keyframe_depths_of
+    from planner._occupancy import _keyframe_depths_of
 
     from ._depth import look_at, render_depth
 
@@ -425,8 +425,8 @@ def test_a_blocked_start_is_not_snapped_into_a_pocket(pillar, pillar_planner):
     occupied[tuple(slice(i - half, i + half + 1) for i in c)] = True
     cavity = tuple(slice(i - k, i + k + 1) for i in c)
     occupied[cavity], observed[cavity] = False, True
-    pocketed = Planner(grid3=g, occupied=occupied, observed=observed, robot=p.robot, config=p.config,
-                       first_camera_xyz=p.first_camera_xyz, floor_z_m=p.floor_z_m)
+    pocketed = Planner(Occupancy(grid3=g, occupied=occupied, observed=observed, first_camera_xyz=p.first_camera_xyz,
+                                 config=p.config), robot=p.robot)
     assert pocketed.is_valid(g.centre_of(c[None]))[0]       # the pocket is there, one voxel from the start
     start = g.centre_of(c[None])[0] + np.array([g.resolution_m, 0.0, 0.0])
     assert not pocketed.is_valid(start[None])[0]
