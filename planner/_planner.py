@@ -23,7 +23,7 @@ from scipy import ndimage
 from ._config import PlannerConfig
 from ._errors import PlannerError, PlannerInputError
 from ._grid import VoxelGrid, clearance_m, segment_voxels
-from ._occupancy import Occupancy, _as_vec3
+from ._occupancy import Occupancy, _as_vec3, _optional_z
 from ._robot import RobotModel
 
 __all__ = ["Planner", "PlannerConfig", "PlanResult"]
@@ -91,8 +91,7 @@ class Planner:
         if config.resolution_m != occupancy.grid3.resolution_m:
             raise PlannerInputError("config.resolution_m", f"{config.resolution_m} m differs from the occupancy's "
                                     f"voxel size {occupancy.grid3.resolution_m} m")
-        if floor_z_m is not None and not (isinstance(floor_z_m, (int, float)) and math.isfinite(floor_z_m)):
-            raise PlannerInputError("floor_z_m", f"must be a finite height in metres or None, got {floor_z_m!r}")
+        floor_z_m = _optional_z("floor_z_m", floor_z_m)
         self._occupancy = occupancy
         self.robot = robot
         self.config = config

@@ -106,6 +106,8 @@ def test_bad_occupancy_and_planner_arguments_are_named():
         Planner(occ, robot=AERIAL, config=PlannerConfig(resolution_m=0.05))
     with pytest.raises(PlannerInputError, match="robot"):
         Planner(occ, robot="aerial")
+    with pytest.raises(PlannerInputError, match="floor_z_m: must be a finite height"):
+        Planner(occ, robot=GROUND, floor_z_m=float("inf"))
     # No centres and no floor: a ground robot is refused as from_points refuses it, an aerial one plans.
     empty = Occupancy.from_points(np.zeros((0, 3)), np.zeros(0), sc.bounds_min, sc.bounds_max, config=FAST)
     assert empty.centres_floor_z_m is None
