@@ -214,15 +214,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=int, default=800, help="top-down picture size in pixels (square)")
     p.add_argument("--max-z", type=float, default=None, metavar="M", help="top-down: drop splats above M metres")
     p.add_argument("--device", default="cpu", choices=["cpu", "cuda"])
+    p.add_argument("--json", action="store_true", help="print what was written (and highlighted) as JSON")
     p = sub.add_parser("verify", help="integrity check (hashes, sqlite, PLY); exit 1 on damage")
     p.add_argument("map_dir", type=Path)
     p.add_argument("--json", action="store_true")
     p = sub.add_parser("trajectory", help="estimated camera trajectory in TUM format")
     p.add_argument("map_dir", type=Path)
     p.add_argument("--out", type=Path, metavar="FILE")
+    p.add_argument("--json", action="store_true", help="print the poses as JSON rows instead of TUM lines")
     p = sub.add_parser("migrate", help="rewrite a version-1 map as the current format (in place or to --out)")
     p.add_argument("map_dir", type=Path)
     p.add_argument("--out", type=Path, metavar="MAP_DIR")
+    p.add_argument("--json", action="store_true")
     return parser
 
 
@@ -268,7 +271,10 @@ def _run(args) -> int:
         from ._migrate import migrate
 
         out = migrate(args.map_dir, out=args.out)
-        print(f"migrated {args.map_dir} -> {out} (format v{mf.FORMAT_VERSION})")
+        if args.json:
+            print(json.dumps({"map": str(args.map_dir), "out": str(out), "format_version": mf.FORMAT_VERSION}))
+        else:
+            print(f"migrated {args.map_dir} -> {out} (format v{mf.FORMAT_VERSION})")
         return 0
     with open_map(args.map_dir) as m:
         if args.command == "inspect":
@@ -309,7 +315,10 @@ def _run(args) -> int:
             _serve_view(m, args)
         elif args.command == "trajectory":
             lines = trajectory_tum(m)
-            text = "# timestamp tx ty tz qx qy qz qw\n" + "".join(l + "\n" for l in lines)
+            if args.json:
+                text = json.dumps([_tum_row(line) for line in lines]) + "\n"
+            else:
+                text = "# timestamp tx ty tz qx qy qz qw\n" + "".join(l + "\n" for l in lines)
             if args.out:
                 write_text_atomic(args.out, text)
             else:
@@ -321,13 +330,26 @@ def _run(args) -> int:
             if args.highlight:
                 embedder = plugin_embedder(m.embedder, device=args.device) if m.classes and m.embedder else None
                 hot, how = match_objects(m, args.highlight, embedder=embedder)
-                print(f"highlight {args.highlight!r}: objects {hot} ({how})", file=sys.stderr)
+                if not args.json:
+                    print(f"highlight {args.highlight!r}: objects {hot} ({how})", file=sys.stderr)
             if args.keyframe is not None:
                 img = render_keyframe(m, args.keyframe, out=args.out, highlight_ids=hot, device=args.device)
             else:
                 img = render_top_down(m, out=args.out, highlight_ids=hot, size_px=args.size, max_z_m=args.max_z)
-            print(f"wrote {args.out} ({img.width}x{img.height})")
+            if args.json:
+                print(json.dumps({"out": str(args.out), "width": img.width, "height": img.height,
+                                  "highlight": args.highlight, "highlighted_objects": hot, "matched_by": how}))
+            else:
+                print(f"wrote {args.out} ({img.width}x{img.height})")
     return 0
+
+
+def _tum_row(line: str) -> dict:
+    """One TUM line as a JSON row; the stamp as integer nanoseconds (a float would lose them)."""
+    f = line.split()
+    sec, _, frac = f[0].partition(".")
+    return {"stamp_ns": int(sec) * 10**9 + int(frac.ljust(9, "0")[:9]),
+            **dict(zip(("tx", "ty", "tz", "qx", "qy", "qz", "qw"), map(float, f[1:])))}
 
 
 def _serve_view(m: Map, args) -> None:

@@ -59,6 +59,11 @@ def test_trajectory_tum(built_map, content, capsys, tmp_path):
         np.testing.assert_allclose(ms.quat_to_matrix([qw, qx, qy, qz]), pose[:3, :3], atol=1e-7)
     rc, _, _ = run(capsys, "trajectory", built_map, "--out", tmp_path / "traj.txt")
     assert rc == 0 and (tmp_path / "traj.txt").read_text() == out
+    rc, out, _ = run(capsys, "trajectory", built_map, "--json")
+    rows = json.loads(out)
+    assert rc == 0 and [r["stamp_ns"] for r in rows] == [int(s) for s in content["stamps"]]
+    np.testing.assert_allclose([[r["tx"], r["ty"], r["tz"]] for r in rows],
+                               [p[:3, 3] for p in content["poses"]], atol=1e-8)
 
 
 def test_export_ply(built_map, capsys, tmp_path):
@@ -96,6 +101,9 @@ def test_render_highlight(built_map, capsys, tmp_path):
     assert _colour_count(img, HIGHLIGHT) > 400                   # the chair's thick box
     assert _colour_count(img, object_color(1)) > 50              # chair splats keep their colour
     assert _colour_count(img, object_color(2)) == 0              # other objects are dimmed
+    rc, out_json, err = run(capsys, "render", built_map, "--out", out, "--highlight", "Chair", "--json")
+    reply = json.loads(out_json)
+    assert rc == 0 and err == "" and reply["highlighted_objects"] == [1] and reply["width"] == img.shape[1]
 
 
 def test_render_top_down_library_path(built_map, tmp_path):
