@@ -103,6 +103,7 @@ class _Tracked:
     tracking_s: float = 0.0
     mapping_s: float = 0.0
     seconds: float = 0.0
+    detections: dict | None = None  # {keyframe slot: detections on the SLAM frame}, from full-resolution frames
 
 
 @dataclass(frozen=True)
@@ -123,8 +124,11 @@ def open_source(opts: BuildOptions) -> _Source:
     if opts.poses == "log" and not info.has_poses:
         raise BuildOptionError("--poses log", f"{opts.log} has no /tf poses")
     seg_name = opts.segmenter or ("annotations" if info.has_instances else "none")
-    if seg_name == "annotations" and not info.has_instances:
-        raise BuildOptionError("--segmenter annotations", f"{opts.log} has no instance topic; use grounded or none")
+    from .segment import segmenter_backend
+
+    if segmenter_backend(seg_name).needs_instances and not info.has_instances:
+        raise BuildOptionError(f"--segmenter {seg_name}", f"{opts.log} has no instance topic; use detect, grounded "
+                               "or none")
     total = info.frame_count
     total = (total + opts.stride - 1) // opts.stride if total else None
     if total is not None and opts.max_frames is not None:
@@ -145,12 +149,16 @@ def _make_semantic_models(seg_name: str, config: BuildConfig, device: str):
     return segmenter, embedder
 
 
-def track_and_map(source: _Source, opts: BuildOptions, config: BuildConfig, writer, *, progress: bool) -> _Tracked:
-    """Every frame through the SLAM; keyframes go into `writer` as they are made."""
+def track_and_map(source: _Source, opts: BuildOptions, config: BuildConfig, writer, *, progress: bool,
+                  segmenter=None) -> _Tracked:
+    """Every frame through the SLAM; keyframes go into `writer` as they are made. A segmenter that wants the log's
+    own resolution (`full_resolution`, e.g. detect) segments each keyframe's full-resolution frame here."""
     from .slam import SplatSlam
 
     intr = source.intrinsics
     keyframe_ids: list[int] = []
+
+    detections: dict | None = {} if getattr(segmenter, "full_resolution", False) else None
 
     def on_keyframe(kf):
         keyframe_ids.append(writer.add_keyframe(frame_index=kf.frame_index, stamp_ns=kf.stamp_ns,
@@ -158,16 +166,16 @@ def track_and_map(source: _Source, opts: BuildOptions, config: BuildConfig, writ
                                                 depth_m=kf.depth_m, instances=kf.instances))
 
     slam = SplatSlam(intr, config.slam, device=opts.device, use_log_poses=opts.poses == "log", on_keyframe=on_keyframe)
-    out = _Tracked(slam=slam, keyframe_ids=keyframe_ids, log_poses=[])
+    out = _Tracked(slam=slam, keyframe_ids=keyframe_ids, log_poses=[], detections=detections)
     try:
-        _run_frames(out, source, opts, progress=progress)
+        _run_frames(out, source, opts, progress=progress, segmenter=segmenter)
     except BaseException:
         slam.close()
         raise
     return out
 
 
-def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, *, progress: bool) -> None:
+def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, *, progress: bool, segmenter=None) -> None:
     from tqdm import tqdm
 
     from .slam import resize_nearest, resize_rgb
@@ -184,6 +192,11 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, *, progress:
         stats = slam.process(index=frame.index, stamp_ns=frame.stamp_ns, rgb=rgb, depth_m=depth,
                              world_from_camera=frame.world_from_camera, instances=inst,
                              labels=dict(frame.labels or {}))
+        if out.detections is not None and stats.keyframe_slot is not None:
+            from ._semantic import segment_keyframe_full_resolution
+
+            out.detections[stats.keyframe_slot] = segment_keyframe_full_resolution(
+                segmenter, frame.rgb, frame.depth_m, width=intr.width, height=intr.height)
         out.log_poses.append(frame.world_from_camera)
         out.tracking_s += stats.tracking_s
         out.mapping_s += stats.mapping_s
@@ -205,7 +218,7 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, *, progress:
 
 
 def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_means: np.ndarray, writer, *,
-              segmenter, embedder, progress: bool) -> _Semantics:
+              segmenter, embedder, progress: bool, map_dir: Path | None = None) -> _Semantics:
     """Segment the keyframes, fuse objects, vote per Gaussian; objects, observations and classes go into `writer`."""
     if segmenter is None or not len(tracked.slam.keyframes):
         return _Semantics(objects=0, splat_object_ids=None, config={"segmenter": source.segmenter_name})
@@ -214,7 +227,8 @@ def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_mea
     sem = semantic_pass(tracked.slam.keyframes, keyframe_ids=tracked.keyframe_ids, splat_means=splat_means,
                         intrinsics=source.intrinsics, segmenter=segmenter, embedder=embedder,
                         segmenter_name=source.segmenter_name, segmenter_section=dict(config.segment),
-                        fuse_config=config.fuse, base_dir=config.base_dir, progress=progress)
+                        fuse_config=config.fuse, base_dir=config.base_dir, map_dir=map_dir,
+                        detections=tracked.detections, progress=progress)
     sem.write_to(writer)
     return _Semantics(objects=len(sem.objects), splat_object_ids=sem.splat_object_ids, config=sem.config)
 
@@ -298,10 +312,10 @@ def build_map(opts: BuildOptions, *, config: BuildConfig | None = None, progress
     with MapWriter.create(opts.out, intrinsics=source.intrinsics, source_log=opts.log) as writer:
         tracked = None
         try:
-            tracked = track_and_map(source, opts, config, writer, progress=progress)
+            tracked = track_and_map(source, opts, config, writer, progress=progress, segmenter=segmenter)
             splats = tracked.slam.gaussians.to_splats()
             sem = semantics(tracked, source, config, splats.means, writer, segmenter=segmenter, embedder=embedder,
-                            progress=progress)
+                            progress=progress, map_dir=opts.out)
             metrics = write_results(writer, tracked, sem, splats, opts, config, backend)
         finally:
             if tracked is not None:

@@ -13,6 +13,8 @@ import numpy as np
 
 from mapstore import Intrinsics, MapObject, Observation, invert_pose
 
+from .segment import record_model_paths
+
 
 @dataclass(frozen=True)
 class SemanticResult:
@@ -49,24 +51,71 @@ def make_build_segmenter(name: str, section: dict | None, *, embedder, device: s
     return seg
 
 
-def _absolute_paths(section: dict, base_dir: Path | None) -> dict:
-    """Model paths made absolute, so queryd can rebuild the segmenter from the map wherever it runs from."""
-    out = {}
-    for k, v in section.items():
-        if isinstance(v, str) and (k.endswith(("detector", "tokenizer", "encoder", "decoder", "model", "path"))):
-            p = Path(v)
-            out[k] = str((base_dir / p).resolve() if base_dir and not p.is_absolute() else p.resolve())
-        else:
-            out[k] = v
+def _centre_index(src: int, dst: int) -> np.ndarray:
+    """For each of dst output pixels, the source pixel under its centre ((i + 0.5) * src / dst)."""
+    return np.minimum(((np.arange(dst) + 0.5) * (src / dst)).astype(np.int64), src - 1)
+
+
+def carry_detections(detections, *, width: int, height: int) -> list:
+    """Detections on a full-resolution (H, W) image -> the same objects on the (height, width) SLAM frame: boxes
+    scaled about the pixel-centre convention (x' = (x + 0.5) * width / W - 0.5), masks sampled at the SLAM pixels'
+    centres; a mask that vanishes at the lower resolution is dropped."""
+    from .segment import Detection
+
+    out = []
+    for d in detections:
+        h, w = d.mask.shape
+        if (h, w) == (height, width):
+            out.append(d)
+            continue
+        sx, sy = width / w, height / h
+        mask = np.ascontiguousarray(np.asarray(d.mask, bool)[_centre_index(h, height)][:, _centre_index(w, width)])
+        if not mask.any():
+            continue
+        b = np.asarray(d.box_xyxy, np.float64)
+        box = np.array([(b[0] + 0.5) * sx - 0.5, (b[1] + 0.5) * sy - 0.5, (b[2] + 0.5) * sx - 0.5,
+                        (b[3] + 0.5) * sy - 0.5], np.float32)
+        out.append(Detection(label=d.label, score=d.score, box_xyxy=box, mask=mask, instance_id=d.instance_id))
     return out
+
+
+def segment_keyframe_full_resolution(segmenter, rgb: np.ndarray, depth_m: np.ndarray | None, *, width: int,
+                                     height: int) -> list:
+    """A keyframe segmented on the log's full-resolution colour (and depth), its detections carried to the SLAM
+    frame's (height, width): a cup 8 px wide at 160x120 is 32 px wide at 640x480, where a detector can see it."""
+    if depth_m is not None and depth_m.shape != rgb.shape[:2]:
+        h, w = rgb.shape[:2]
+        depth_m = depth_m[_centre_index(depth_m.shape[0], h)][:, _centre_index(depth_m.shape[1], w)]
+    return carry_detections(segmenter.segment(rgb, depth_m=depth_m), width=width, height=height)
+
+
+def class_embeddings(labels: list[str], *, embedder, segmenter) -> np.ndarray:
+    """(C, D) float32 unit rows, one per label: the label's own embedding, or, for a backend with synonyms
+    (`segmenter.class_texts(label)`: "couch" -> ("couch", "sofa", "lounge")), the normalised mean over the name and
+    its synonyms, so a query for any of them lands on the class."""
+    if not labels:
+        return np.zeros((0, embedder.dim), np.float32)
+    texts_of = getattr(segmenter, "class_texts", None)
+    if texts_of is None:
+        return np.asarray(embedder.embed(labels), np.float32)
+    rows = []
+    for label in labels:
+        v = np.asarray(embedder.embed(list(texts_of(label)) or [label]), np.float64).mean(axis=0)
+        rows.append(v / max(np.linalg.norm(v), 1e-12))
+    return np.stack(rows).astype(np.float32)
 
 
 def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: np.ndarray,
                   intrinsics: Intrinsics, segmenter, embedder, segmenter_name: str,
                   segmenter_section: dict | None = None, fuse_config=None,
-                  base_dir: Path | None = None,
+                  base_dir: Path | None = None, map_dir: Path | None = None,
+                  detections: dict | None = None,
                   warn: Callable[[str], None] = lambda m: None, progress: bool = False) -> SemanticResult:
-    """keyframes: objects with .slot, .rgb, .depth_m, .instances, .labels, .world_from_camera (SLAM keyframes)."""
+    """keyframes: objects with .slot, .rgb, .depth_m, .instances, .labels, .world_from_camera (SLAM keyframes).
+    base_dir: the config file's folder (relative model paths); map_dir: where the map goes (the recorded model paths
+    are relative to it where they can be, `segment.record_model_paths`); detections: {keyframe slot: detections on
+    the SLAM frame} made while the build ran (`segment_keyframe_full_resolution`), used instead of segmenting the
+    keyframe's SLAM-resolution image here."""
     from .fuse import View, complete_boxes, floor_height, fuse_objects, observed_points
 
     keyframes = list(keyframes)
@@ -77,7 +126,10 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
 
     def items():
         for kf in keyframes:
-            dets = segmenter.segment(kf.rgb, depth_m=kf.depth_m, instances=kf.instances, labels=kf.labels)
+            if detections is not None and kf.slot in detections:
+                dets = detections[kf.slot]
+            else:
+                dets = segmenter.segment(kf.rgb, depth_m=kf.depth_m, instances=kf.instances, labels=kf.labels)
             yield keyframe_ids[kf.slot], dets, kf.depth_m, kf.world_from_camera
 
     result = fuse_objects(items(), splat_means, intrinsics, fuse_config, embedder=embedder, progress=progress)
@@ -99,7 +151,8 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
     observations = [Observation(int(ob.keyframe_id), int(ob.object_id), tuple(float(v) for v in ob.box_xyxy),
                                 int(ob.pixel_count)) for ob in result.observations]
     labels = sorted({o.label for o in objects})
-    emb = embedder.embed(labels) if labels else np.zeros((0, embedder.dim), np.float32)
+    emb = class_embeddings(labels, embedder=embedder, segmenter=segmenter)
     config = {"segmenter": segmenter_name, "instance_labels": instance_labels,
-              "segmenter_config": _absolute_paths(dict(segmenter_section or {}), base_dir)}
+              "segmenter_config": record_model_paths(segmenter_name, dict(segmenter_section or {}),
+                                                     base_dir=base_dir, map_dir=map_dir)}
     return SemanticResult(objects, observations, ids, labels, np.asarray(emb, np.float32), embedder.name, config)

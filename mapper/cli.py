@@ -36,6 +36,8 @@ def _goslam_version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .segment import segmenter_names
+
     parser = argparse.ArgumentParser(prog="mapper", description="Build goslam maps from ROS 2 MCAP RGB-D logs.")
     parser.add_argument("--version", action="version", version=f"%(prog)s (goslam) {_goslam_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -68,8 +70,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--preset", default="fast", choices=["fast", "accurate"])
     p.add_argument("--config", type=Path, help="TOML file overriding the preset")
     p.add_argument("--poses", default="slam", choices=["slam", "log"])
-    p.add_argument("--segmenter", default=None, choices=["annotations", "grounded", "none"],
-                   help="default: annotations when the log has instance topics, else none")
+    p.add_argument("--segmenter", default=None, choices=segmenter_names(),
+                   help="default: annotations when the log has instance topics, else none (backends: "
+                        "docs/MODELS.md)")
     p.add_argument("--stride", type=int, default=1)
     p.add_argument("--max-frames", type=int, default=None)
     p.add_argument("--downscale", type=float, default=1.0, help="process frames at 1/F resolution")

@@ -230,7 +230,8 @@ class QueryEngine:
         seg_config = dict(m.config.get("segmenter_config") or {})
         if name == "annotations":
             seg_config.setdefault("match_threshold", config.annotations_match_threshold)
-        seg = make_segmenter(name, seg_config, embedder=embedder)
+        # Model paths recorded relative to the map folder (mapper.segment.record_model_paths) resolve against it.
+        seg = make_segmenter(name, seg_config, embedder=embedder, base_dir=m.path)
         return cls(m, embedder=embedder, segmenter=seg, config=config, plan=planner)
 
     def close(self) -> None:
@@ -268,6 +269,7 @@ class QueryEngine:
         timing["plan"] = (time.perf_counter() - t_plan) * 1e3
         timing["total"] = (time.perf_counter() - t0) * 1e3
         reply = {"query": request.text, "matched_class": loc.matched_class,
+                 "segmenter": getattr(self.segmenter, "name", None),
                  "class_score": None if loc.class_score is None else round(float(loc.class_score), 4),
                  "objects": [o.to_json() for o in loc.objects], "path": path,
                  "timing_ms": {k: round(v, 3) for k, v in timing.items()}}
@@ -292,12 +294,14 @@ class QueryEngine:
         timing["prune"] = (time.perf_counter() - t) * 1e3
 
         t = time.perf_counter()
-        detections = self._segment(pruned, text)
+        # A closed-vocabulary backend (detect) scores only the classes the text or its matched classes name.
+        prompts = [text, *classes] if getattr(self.segmenter, "closed_vocabulary", False) else [text]
+        detections = self._segment(pruned, prompts)
         searched = list(pruned)
         if not detections:
             rest = [k for k in self._all_keyframes if k not in set(pruned)]
             fallback = _spread(rest, cfg.max_keyframes * 2)
-            detections = self._segment(fallback, text)
+            detections = self._segment(fallback, prompts)
             searched += fallback
         timing["segment"] = (time.perf_counter() - t) * 1e3
 
@@ -338,12 +342,13 @@ class QueryEngine:
                 self._cache_bytes -= old.nbytes
         return data
 
-    def _segment(self, keyframes: list[int], text: str) -> list[tuple[int, object, np.ndarray]]:
-        """Re-segment keyframes with the full query text -> [(keyframe, detection, world points (M, 3))]."""
+    def _segment(self, keyframes: list[int], prompts: list[str]) -> list[tuple[int, object, np.ndarray]]:
+        """Re-segment keyframes with the full query text (and, for a closed-vocabulary backend, the matched
+        classes) -> [(keyframe, detection, world points (M, 3))]."""
         out = []
         for k in keyframes:
             kf = self._keyframe(k)
-            dets = self.segmenter.segment(kf.rgb, depth_m=kf.depth, prompts=[text], instances=kf.instances,
+            dets = self.segmenter.segment(kf.rgb, depth_m=kf.depth, prompts=prompts, instances=kf.instances,
                                           labels=self._instance_labels or None)
             for d in dets:
                 mask = np.asarray(d.mask, bool) & (kf.depth > 0)

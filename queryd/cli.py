@@ -36,6 +36,8 @@ def _goslam_version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from mapper.segment import segmenter_names
+
     parser = argparse.ArgumentParser(prog="queryd", description="Open-vocabulary object queries over goslam maps.")
     parser.add_argument("--version", action="version", version=f"%(prog)s (goslam) {_goslam_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -47,7 +49,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--connect", action="append", help="zenoh endpoint to connect to (a router or another peer)")
     p.add_argument("--config", type=Path, help="zenoh JSON5 config file (for real networks)")
     p.add_argument("--workers", type=int, default=4, help="query worker threads")
-    p.add_argument("--segmenter", choices=["annotations", "grounded"], help="default: the one the map was built with")
+    p.add_argument("--segmenter", choices=[n for n in segmenter_names() if n != "none"],
+                   help="re-segments keyframes at query time (default: the one the map was built with)")
     p.add_argument("--query-config", type=Path, metavar="FILE.toml",
                    help="query tuning: the [query] table (EngineConfig keys, see queryd/_config.py)")
     p.add_argument("--robot", choices=["aerial", "ground"], help="planner robot model (default aerial)")

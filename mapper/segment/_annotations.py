@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..embed import TextEmbedder
+from ._registry import SegmenterBackend, register_segmenter
 from ._types import (Detection, SegmentInputError, box_from_mask, check_prompts, check_rgb, normalize_label)
 
 
@@ -159,3 +160,22 @@ class AnnotationsSegmenter:
             mask = instances == inst
             out.append(Detection(label=label, score=1.0, box_xyxy=box_from_mask(mask), mask=mask, instance_id=inst))
         return out
+
+
+@dataclass(frozen=True)
+class AnnotationsConfig:
+    """[segment.annotations]: see the module doc for the matching thresholds."""
+
+    min_pixels: int = 20
+    match_threshold: float = 0.55
+    family_threshold: float = 0.80
+
+
+def _make(cfg: AnnotationsConfig, *, embedder=None, device: str = "cpu", base_dir=None) -> AnnotationsSegmenter:
+    return AnnotationsSegmenter(embedder=embedder, min_pixels=cfg.min_pixels, match_threshold=cfg.match_threshold,
+                                family_threshold=cfg.family_threshold)
+
+
+BACKEND = register_segmenter(SegmenterBackend(
+    name="annotations", config_type=AnnotationsConfig, factory=_make, needs_instances=True,
+    summary="the simulator's instance masks and labels"))
