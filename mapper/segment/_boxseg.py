@@ -1,21 +1,20 @@
-"""A box-prompted segmenter without weights: the depth-connected surface an object box is centred on.
+"""A box-prompted segmenter without weights: the depth-connected surface in a box that stands in front of the rest.
 
 Definition (`depth_box_mask`; `depth_box_mask_reference` is the same thing one pixel at a time):
 
-1. The box's pixels (centres inside it, `box_mask`) with a valid depth (finite, > 0) are the candidates.
-2. The dominant surface: candidate depths are binned on a log scale (bins `seed_bin_rel` wide, i.e. relative
-   depth); the surface is the nearest bin holding at least `seed_min_share` of the candidates (the fullest bin when
-   none does), and d0 the median depth in it. A box is drawn around its object, but a table's or a chair's box
-   mostly shows what is behind it; the object is the nearest surface that fills a good share of the box, while a
-   floor, seen at every depth, spreads thinly over many bins.
-3. Nodes: candidates with |d - d0| <= band_m + band_rel * d0 (an object's depth extent is bounded; the far wall is
-   not part of it). Seeds: nodes with |d - d0| <= gap(d0).
-4. Two 4-neighbouring nodes are joined when |d_p - d_q| <= gap(min(d_p, d_q)), gap(d) = gap_m + gap_rel * d (depth
-   noise grows with depth), and, with colour_gap > 0, when their colours differ by at most colour_gap (mean absolute
-   difference over R, G, B, 0..255): a chair leg meets the floor without a depth step, but usually with a colour one.
-5. The mask: the connected component holding the most seeds, and every other component holding at least
-   KEEP_SHARE (a quarter) as many (an object cut in two by a hole in the depth keeps both halves; a stray patch at
-   the same depth does not join).
+1. Candidates: the box's pixels (centres inside it, `box_mask`) with a valid depth (finite, > 0).
+2. Two 4-neighbouring candidates are joined when |d_p - d_q| <= gap(min(d_p, d_q)), gap(d) = gap_m + gap_rel * d
+   (depth noise grows with depth), and, with colour_gap > 0, when their colours differ by at most colour_gap (mean
+   absolute difference over R, G, B, 0..255): a chair leg meets the floor without a depth step, but usually with a
+   colour one. The joined candidates fall into connected components.
+3. Each component c is scored by how much it is in front: over the neighbour pairs that straddle a depth step
+   (|d_p - d_q| > gap, p in c, q in another component), F_c counts those where c is the nearer side and B_c those
+   where it is the farther one; score_c = A_c (F_c + 1) / (F_c + B_c + 2), A_c its pixel count. A detector box is
+   drawn around an object, and what else it holds (the wall, the floor behind a chair's legs) is behind the object
+   wherever the two meet at a step; an object larger in the box than its background still loses to nothing.
+4. The mask: the best-scoring component and every other one that is in front at least as often as behind
+   (F_c >= B_c) and scores at least KEEP_SHARE (a quarter) of the best (an object cut in two by a hole in the depth
+   keeps both halves; a stray patch, or the floor seen between its legs, does not join).
 
 Without any valid depth in the box the box itself is the mask (there is nothing to cut with).
 """
@@ -33,14 +32,10 @@ KEEP_SHARE = 0.25
 
 @dataclass(frozen=True)
 class BoxSegOptions:
-    """Depths in metres; colour_gap in 0..255 units (0 = depth only)."""
+    """Depth gaps in metres; colour_gap in 0..255 units (0 = depth only)."""
 
     gap_m: float = 0.02
     gap_rel: float = 0.02
-    band_m: float = 0.3
-    band_rel: float = 0.5
-    seed_min_share: float = 0.1
-    seed_bin_rel: float = 0.05
     colour_gap: float = 0.0
 
 
@@ -54,127 +49,118 @@ def _crop_bounds(box_xyxy: np.ndarray, height: int, width: int) -> tuple[int, in
     return v0, max(v1, v0), u0, max(u1, u0)
 
 
-def dominant_depth(depths: np.ndarray, bin_rel: float, min_share: float = 0.0) -> float | None:
-    """depths: (K,) valid metres -> d0, the median of the nearest log-depth bin holding >= min_share of them (the
-    fullest bin, ties nearer, when none does); None when K = 0."""
-    depths = np.asarray(depths, np.float64)
-    if depths.size == 0:
-        return None
-    step = np.log1p(bin_rel)
-    bins = np.floor(np.log(depths) / step).astype(np.int64)
-    uniq, counts = np.unique(bins, return_counts=True)          # sorted: nearest bin first
-    big = np.flatnonzero(counts >= min_share * depths.size) if min_share > 0 else np.zeros(0, np.int64)
-    best = uniq[big[0]] if big.size else uniq[np.flatnonzero(counts == counts.max())[0]]
-    return float(np.median(depths[bins == best]))
-
-
-def _setup(depth_m: np.ndarray, box_xyxy: np.ndarray, opts: BoxSegOptions):
-    """(crop bounds, crop depth, node mask, seed mask, d0) or None when the box has no valid depth."""
+def _crop(depth_m: np.ndarray, rgb: np.ndarray | None, box_xyxy: np.ndarray, opts: BoxSegOptions):
+    """(bounds, crop depth with 0 for invalid, valid mask, crop colour (h, w, 3) float or None)."""
     height, width = depth_m.shape
     v0, v1, u0, u1 = _crop_bounds(box_xyxy, height, width)
     d = np.asarray(depth_m[v0:v1, u0:u1], np.float64)
     valid = np.isfinite(d) & (d > 0)
-    if not valid.any():
-        return None
-    d0 = dominant_depth(d[valid], opts.seed_bin_rel, opts.seed_min_share)
-    dd = np.where(valid, d, 0.0)
-    nodes = valid & (np.abs(dd - d0) <= opts.band_m + opts.band_rel * d0)
-    seeds = nodes & (np.abs(dd - d0) <= opts.gap_m + opts.gap_rel * d0)
-    return (v0, v1, u0, u1), dd, nodes, seeds, d0
+    col = (np.asarray(rgb[v0:v1, u0:u1], np.float64) if opts.colour_gap > 0 and rgb is not None else None)
+    return (v0, v1, u0, u1), np.where(valid, d, 0.0), valid, col
 
 
-def _kept(labels: np.ndarray, seeds: np.ndarray, count: int) -> np.ndarray:
-    """(count,) bool: the components (labels 0..count-1) kept by rule 5."""
-    per = np.bincount(labels[seeds], minlength=count)
-    return (per > 0) & (per >= KEEP_SHARE * per.max())
-
-
-def _joined(dp, dq, cp, cq, opts: BoxSegOptions):
-    ok = np.abs(dp - dq) <= opts.gap_m + opts.gap_rel * np.minimum(dp, dq)
-    if opts.colour_gap > 0:
-        ok &= np.abs(cp - cq).mean(axis=-1) <= opts.colour_gap
-    return ok
+def _scores(area: np.ndarray, front: np.ndarray, behind: np.ndarray) -> np.ndarray:
+    return area * (front + 1.0) / (front + behind + 2.0)
 
 
 def depth_box_mask(depth_m: np.ndarray, box_xyxy: np.ndarray, *, rgb: np.ndarray | None = None,
                    options: BoxSegOptions = BoxSegOptions()) -> np.ndarray:
     """depth_m: (H, W) float32 metres (0 / NaN = none); box_xyxy: (4,) px, pixel-centre convention; rgb: (H, W, 3)
-    uint8, needed when options.colour_gap > 0 -> (H, W) bool mask (module doc)."""
+    uint8, used when options.colour_gap > 0 -> (H, W) bool mask (module doc)."""
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
     depth_m = np.asarray(depth_m)
     height, width = depth_m.shape
     out = np.zeros((height, width), bool)
-    setup = _setup(depth_m, box_xyxy, options)
-    if setup is None:
+    (v0, v1, u0, u1), d, valid, col = _crop(depth_m, rgb, box_xyxy, options)
+    if not valid.any():
         return box_mask(box_xyxy, height, width)
-    (v0, v1, u0, u1), d, nodes, seeds, _ = setup
-    if not seeds.any():
-        return out
     h, w = d.shape
-    col = (np.asarray(rgb[v0:v1, u0:u1], np.float32) if options.colour_gap > 0 and rgb is not None
-           else np.zeros((h, w, 1), np.float32))
     idx = np.arange(h * w).reshape(h, w)
-    rows, cols = [], []
-    # right neighbours, then down neighbours
+    pairs = []
     for sl_p, sl_q in (((slice(None), slice(0, w - 1)), (slice(None), slice(1, w))),
                        ((slice(0, h - 1), slice(None)), (slice(1, h), slice(None)))):
-        both = nodes[sl_p] & nodes[sl_q]
-        ok = both & _joined(d[sl_p], d[sl_q], col[sl_p], col[sl_q], options)
-        rows.append(idx[sl_p][ok])
-        cols.append(idx[sl_q][ok])
-    r = np.concatenate(rows)
-    c = np.concatenate(cols)
+        both = valid[sl_p] & valid[sl_q]
+        dp, dq = d[sl_p][both], d[sl_q][both]
+        near = np.abs(dp - dq) <= options.gap_m + options.gap_rel * np.minimum(dp, dq)
+        joined = near.copy()
+        if col is not None:
+            joined &= np.abs(col[sl_p][both] - col[sl_q][both]).mean(axis=-1) <= options.colour_gap
+        pairs.append((idx[sl_p][both], idx[sl_q][both], dp, dq, near, joined))
+    r = np.concatenate([p[0][p[5]] for p in pairs])
+    c = np.concatenate([p[1][p[5]] for p in pairs])
     graph = coo_matrix((np.ones(r.size, np.int8), (r, c)), shape=(h * w, h * w))
     count, comp = connected_components(graph, directed=False)
-    comp = comp.reshape(h, w)
-    out[v0:v1, u0:u1] = _kept(comp, seeds, count)[comp] & nodes
+    area = np.bincount(comp[valid.ravel()], minlength=count).astype(np.float64)
+    front = np.zeros(count)
+    behind = np.zeros(count)
+    for ip, iq, dp, dq, near, _ in pairs:
+        step = ~near
+        cp, cq = comp[ip[step]], comp[iq[step]]
+        other = cp != cq
+        cp, cq, p_nearer = cp[other], cq[other], (dp[step] < dq[step])[other]
+        front += np.bincount(cp[p_nearer], minlength=count) + np.bincount(cq[~p_nearer], minlength=count)
+        behind += np.bincount(cp[~p_nearer], minlength=count) + np.bincount(cq[p_nearer], minlength=count)
+    score = np.where(area > 0, _scores(area, front, behind), 0.0)
+    best = int(np.argmax(score))
+    keep = (score >= KEEP_SHARE * score[best]) & (front >= behind)
+    keep[best] = True
+    out[v0:v1, u0:u1] = keep[comp.reshape(h, w)] & valid
     return out
 
 
 def depth_box_mask_reference(depth_m: np.ndarray, box_xyxy: np.ndarray, *, rgb: np.ndarray | None = None,
                              options: BoxSegOptions = BoxSegOptions()) -> np.ndarray:
-    """The module doc's definition by breadth-first search from every seed, one neighbour pair at a time."""
+    """The module doc's definition: components by breadth-first search, then every neighbour pair counted."""
     depth_m = np.asarray(depth_m)
     height, width = depth_m.shape
     out = np.zeros((height, width), bool)
-    setup = _setup(depth_m, box_xyxy, options)
-    if setup is None:
+    (v0, v1, u0, u1), d, valid, col = _crop(depth_m, rgb, box_xyxy, options)
+    if not valid.any():
         return box_mask(box_xyxy, height, width)
-    (v0, v1, u0, u1), d, nodes, seeds, _ = setup
     h, w = d.shape
-    use_colour = options.colour_gap > 0 and rgb is not None
-    col = np.asarray(rgb[v0:v1, u0:u1], np.float64) if use_colour else None
-    # Label the components one flood at a time, then apply rule 5.
+
+    def near(a: float, b: float) -> bool:
+        return abs(a - b) <= options.gap_m + options.gap_rel * min(a, b)
+
+    def joined(p, q) -> bool:
+        if not near(float(d[p]), float(d[q])):
+            return False
+        return col is None or float(np.abs(col[p] - col[q]).mean()) <= options.colour_gap
+
     labels = np.full((h, w), -1, np.int64)
     count = 0
-    for sv, su in zip(*np.nonzero(nodes)):
+    for sv, su in zip(*np.nonzero(valid)):
         if labels[sv, su] >= 0:
             continue
         labels[sv, su] = count
         queue = deque([(int(sv), int(su))])
         while queue:
-            v, u = queue.popleft()
+            p = queue.popleft()
             for dv, du in ((0, 1), (0, -1), (1, 0), (-1, 0)):
-                y, x = v + dv, u + du
-                if not (0 <= y < h and 0 <= x < w) or labels[y, x] >= 0 or not nodes[y, x]:
-                    continue
-                a, b = float(d[v, u]), float(d[y, x])
-                if abs(a - b) > options.gap_m + options.gap_rel * min(a, b):
-                    continue
-                if use_colour and float(np.abs(col[v, u] - col[y, x]).mean()) > options.colour_gap:
-                    continue
-                labels[y, x] = count
-                queue.append((y, x))
+                q = (p[0] + dv, p[1] + du)
+                if 0 <= q[0] < h and 0 <= q[1] < w and labels[q] < 0 and valid[q] and joined(p, q):
+                    labels[q] = count
+                    queue.append(q)
         count += 1
-    if not seeds.any():
-        return out
-    seed_counts = {}
-    for v, u in zip(*np.nonzero(seeds)):
-        seed_counts[labels[v, u]] = seed_counts.get(labels[v, u], 0) + 1
-    most = max(seed_counts.values())
-    keep = {c for c, n in seed_counts.items() if n >= KEEP_SHARE * most}
-    for v, u in zip(*np.nonzero(nodes)):
+    area = [0.0] * count
+    front = [0.0] * count
+    behind = [0.0] * count
+    for v, u in zip(*np.nonzero(valid)):
+        area[labels[v, u]] += 1
+        for q in ((v, u + 1), (v + 1, u)):
+            if q[0] >= h or q[1] >= w or not valid[q] or near(float(d[v, u]), float(d[q])):
+                continue
+            a, b = labels[v, u], labels[q]
+            if a == b:
+                continue
+            nearer, farther = (a, b) if d[v, u] < d[q] else (b, a)
+            front[nearer] += 1
+            behind[farther] += 1
+    score = [area[k] * (front[k] + 1.0) / (front[k] + behind[k] + 2.0) for k in range(count)]
+    best = max(range(count), key=lambda k: (score[k], -k))
+    keep = {k for k in range(count) if k == best or (score[k] >= KEEP_SHARE * score[best] and front[k] >= behind[k])}
+    for v, u in zip(*np.nonzero(valid)):
         out[v0 + v, u0 + u] = labels[v, u] in keep
     return out

@@ -366,9 +366,6 @@ class DetectConfig:
     sam_image_size: int = 1024
     depth_gap_m: float = 0.02
     depth_gap_rel: float = 0.02
-    depth_band_m: float = 0.3
-    depth_band_rel: float = 0.5
-    depth_seed_min_share: float = 0.1
     depth_colour_gap: float = 0.0
     match_threshold: float = 0.55
 
@@ -470,9 +467,7 @@ def _make(cfg: DetectConfig, *, embedder=None, device: str = "cpu", base_dir: Pa
         sam = SamBoxSegmenter(model_path(cfg.sam_encoder, "sam_encoder", backend="detect", base_dir=base_dir, why=""),
                               model_path(cfg.sam_decoder, "sam_decoder", backend="detect", base_dir=base_dir, why=""),
                               device=device, image_size=cfg.sam_image_size)
-    options = BoxSegOptions(gap_m=cfg.depth_gap_m, gap_rel=cfg.depth_gap_rel, band_m=cfg.depth_band_m,
-                            band_rel=cfg.depth_band_rel, seed_min_share=cfg.depth_seed_min_share,
-                            colour_gap=cfg.depth_colour_gap)
+    options = BoxSegOptions(gap_m=cfg.depth_gap_m, gap_rel=cfg.depth_gap_rel, colour_gap=cfg.depth_colour_gap)
     return DetectSegmenter(detector=detector, synonyms=synonyms, embedder=embedder, sam=sam, mask=cfg.mask,
                            depth_options=options, min_pixels=cfg.min_pixels, match_threshold=cfg.match_threshold)
 

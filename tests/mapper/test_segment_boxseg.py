@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from mapper.segment import BoxSegOptions, box_from_mask, box_mask, depth_box_mask, depth_box_mask_reference
-from mapper.segment._boxseg import dominant_depth
 
 H, W = 120, 160
 FY, CY, CAM_HEIGHT_M = 120.0, 60.0, 1.0
@@ -31,6 +30,11 @@ def _room():
     return depth.astype(np.float32), rgb, table
 
 
+# At 160 x 120 the floor's depth steps by up to 0.1 m a row at 3.5 m; a wider relative gap keeps it one surface, as
+# it is at a real camera's resolution.
+ROOM = BoxSegOptions(gap_rel=0.05)
+
+
 def _iou(a, b):
     return np.count_nonzero(a & b) / max(np.count_nonzero(a | b), 1)
 
@@ -38,7 +42,7 @@ def _iou(a, b):
 def test_fast_and_reference_agree_on_the_room_and_on_noise():
     depth, rgb, table = _room()
     box = box_from_mask(table)
-    for opts in (BoxSegOptions(), BoxSegOptions(colour_gap=25.0), BoxSegOptions(gap_m=0.0, gap_rel=0.0)):
+    for opts in (BoxSegOptions(), ROOM, BoxSegOptions(colour_gap=25.0), BoxSegOptions(gap_m=0.0, gap_rel=0.0)):
         np.testing.assert_array_equal(depth_box_mask(depth, box, rgb=rgb, options=opts),
                                       depth_box_mask_reference(depth, box, rgb=rgb, options=opts))
     rng = np.random.default_rng(3)
@@ -54,29 +58,42 @@ def test_fast_and_reference_agree_on_the_room_and_on_noise():
                                       depth_box_mask_reference(d, b, rgb=c, options=opts), err_msg=f"trial {trial}")
 
 
-def test_the_table_is_cut_from_the_wall_and_with_colour_from_the_floor():
+def test_depth_alone_cuts_an_object_from_the_wall_behind_it():
+    depth, rgb, _ = _room()
+    screen = np.zeros((H, W), bool)
+    screen[10:40, 50:110] = True                              # a screen hanging 2 m away, clear of the floor
+    depth = np.where(screen, 2.0, depth).astype(np.float32)
+    box = box_from_mask(screen)
+    # the box with a margin, as a detector draws it: it holds wall all round
+    wide = box + np.array([-6, -6, 6, 6], np.float32)
+    assert _iou(depth_box_mask(depth, wide, options=ROOM), screen) == 1.0
+
+
+def test_colour_cuts_the_floor_the_legs_stand_on():
     depth, rgb, table = _room()
     box = box_from_mask(table)
-    depth_only = depth_box_mask(depth, box)
-    # Everything of the table is found and the wall at 4 m behind it is not (a depth discontinuity) ...
+    # By depth alone the floor between the legs joins them (no step where a leg meets it) and the wall joins the
+    # floor: one surface, so the mask leaks ...
+    depth_only = depth_box_mask(depth, box, options=ROOM)
+    floor = box_mask(box, H, W) & ~table & (depth < 3.99)
     assert np.count_nonzero(depth_only & table) == np.count_nonzero(table)
-    wall = box_mask(box, H, W) & (depth >= 3.99)
-    assert wall.any() and not (depth_only & wall).any()
-    # ... but the floor between the legs joins through them (no depth step where a leg meets the floor).
-    assert _iou(depth_only, table) < 0.9
-    with_colour = depth_box_mask(depth, box, rgb=rgb, options=BoxSegOptions(colour_gap=25.0))
+    assert np.count_nonzero(depth_only & floor) > 0.5 * np.count_nonzero(floor)
+    # ... and the colour step (brown table, grey floor) cuts it exactly.
+    with_colour = depth_box_mask(depth, box, rgb=rgb, options=BoxSegOptions(gap_rel=0.05, colour_gap=25.0))
     assert _iou(with_colour, table) == 1.0
 
 
-def test_the_seed_is_the_dominant_surface_not_the_nearest_pixel():
+def test_a_small_speck_in_front_does_not_win_and_a_hole_does_not_split_the_object():
     depth, rgb, table = _room()
     box = box_from_mask(table)
     depth = depth.copy()
     depth[54:57, 80:83] = 0.8                                     # a speck in front of the table top
-    mask = depth_box_mask(depth, box)
-    assert not mask[55, 81] and mask[55, 84]
-    assert dominant_depth(np.array([2.0, 2.01, 2.02, 3.5]), 0.05) == pytest.approx(2.01)
-    assert dominant_depth(np.array([]), 0.05) is None
+    mask = depth_box_mask(depth, box, options=ROOM)
+    assert not mask[55, 81] and mask[55, 84] and mask[50, 45]
+    # A column without depth through the top and a leg cuts the table in two; both halves stay.
+    depth[:, 78:80] = 0.0
+    mask = depth_box_mask(depth, box, rgb=rgb, options=BoxSegOptions(gap_rel=0.05, colour_gap=25.0))
+    assert mask[50, 45] and mask[50, 110] and _iou(mask, table & (depth > 0)) > 0.95
 
 
 def test_no_depth_in_the_box_gives_the_box_and_boxes_are_clipped():
