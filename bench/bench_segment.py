@@ -22,6 +22,7 @@ import argparse
 import json
 import os
 import platform
+import shutil
 import subprocess
 import sys
 import time
@@ -205,6 +206,9 @@ def bench_build(logs, args, options) -> dict:
     for scene in args.build_scenes:
         det_map = args.work / f"{scene}_detect.map"
         none_map = args.work / f"{scene}_none.map"
+        for old in (det_map, none_map):
+            if old.exists():
+                shutil.rmtree(old)
         det = _build(logs[scene], det_map, "detect", cfg, args)
         base = _build(logs[scene], none_map, "none", None, args)
         gt = LogReader(logs[scene]).ground_truth_objects()
@@ -222,6 +226,7 @@ def bench_build(logs, args, options) -> dict:
             engine.close()
         if args.pictures and scene == args.build_scenes[0]:
             pic = REPO / "docs" / "images" / f"detect_{scene}_topdown_chair.png"
+            pic.parent.mkdir(parents=True, exist_ok=True)
             subprocess.run([sys.executable, "-m", "mapstore.cli", "render", str(det_map), "--top-down", "--highlight",
                             "chair", "--size", "384", "--out", str(pic)], check=True, capture_output=True,
                            env={**os.environ, "PYTHONPATH": str(REPO)})
@@ -239,6 +244,7 @@ def detection_picture(path: Path) -> None:
     tiles = []
     for img in sorted((SUNRGBD / "image").glob("*.jpg")):
         im = Image.open(img).convert("RGB")
+        dets = seg.segment(np.asarray(im))            # before anything is drawn on it
         draw = ImageDraw.Draw(im)
         for line in (SUNRGBD / "label" / f"{img.stem}.txt").read_text().splitlines():
             p = line.split()
@@ -250,7 +256,7 @@ def detection_picture(path: Path) -> None:
                 draw.line([(x, y + k), (x, y + min(k + 6, h))], fill=(255, 255, 255), width=2)
                 draw.line([(x + w, y + k), (x + w, y + min(k + 6, h))], fill=(255, 255, 255), width=2)
             draw.text((x + 4, y + h - 14), p[0], fill=(255, 255, 255))
-        for d in seg.segment(np.asarray(im)):
+        for d in dets:
             x0, y0, x1, y1 = (float(v) + 0.5 for v in d.box_xyxy)
             draw.rectangle([x0, y0, x1, y1], outline=(255, 40, 40), width=3)
             draw.rectangle([x0, y0, x0 + 8 * len(d.label) + 40, y0 + 14], fill=(255, 40, 40))
@@ -262,7 +268,7 @@ def detection_picture(path: Path) -> None:
         sheet.paste(t, ((k % 2) * w, (k // 2) * h))
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(".tmp.png")
-    sheet.save(tmp, optimize=True)
+    sheet.quantize(colors=96, method=Image.Quantize.MEDIANCUT).save(tmp, optimize=True)   # small enough for git
     os.replace(tmp, path)
 
 

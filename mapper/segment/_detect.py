@@ -365,8 +365,8 @@ class DetectConfig:
     sam_decoder: str | None = None
     sam_image_size: int = 1024
     depth_gap_m: float = 0.02
-    depth_gap_rel: float = 0.02
-    depth_colour_gap: float = 0.0
+    depth_gap_rel: float = 0.05          # the defaults bench_segment chose on its tuning split (office)
+    depth_colour_gap: float = 30.0
     match_threshold: float = 0.55
 
 
