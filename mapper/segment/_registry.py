@@ -97,50 +97,15 @@ def _nested_fields(cls) -> dict[str, type]:
     return {k: t for k, t in _hints(cls).items() if _is_config(t)}
 
 
-def _coerce(where: str, value: Any, ftype: Any) -> Any:
-    args = typing.get_args(ftype)
-    optional = type(None) in args
-    base = next((a for a in args if a is not type(None)), ftype) if optional else ftype
-    if base is bool:
-        if not isinstance(value, bool):
-            raise ModelConfigError(where, f"expected true/false, got {value!r}")
-        return value
-    if base is int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ModelConfigError(where, f"expected an integer, got {value!r}")
-        return value
-    if base is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ModelConfigError(where, f"expected a number, got {value!r}")
-        return float(value)
-    if base is str:
-        if not isinstance(value, (str, Path)):
-            raise ModelConfigError(where, f"expected a string, got {value!r}")
-        return str(value)
-    if typing.get_origin(base) is tuple:
-        if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)) or \
-                not all(isinstance(v, str) for v in value):
-            raise ModelConfigError(where, f"expected a list of strings, got {value!r}")
-        return tuple(value)
-    return value
-
-
 def build_config(cls, section: str, values: Mapping[str, Any]):
-    """A frozen `cls` from a TOML table; an unknown key or a wrongly typed value names `[section] key`."""
-    hints = _hints(cls)
-    fields = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(values) - fields)
-    if unknown:
-        raise ModelConfigError(f"[{section}]", f"unknown key(s) {unknown}; known: {sorted(fields)}")
-    kwargs = {}
-    for k, v in values.items():
-        if _is_config(hints[k]):
-            if not isinstance(v, Mapping):
-                raise ModelConfigError(f"[{section}] {k}", "expected a table")
-            kwargs[k] = build_config(hints[k], f"{section}.{k}", v)
-        else:
-            kwargs[k] = _coerce(f"[{section}] {k}", v, hints[k])
-    return cls(**kwargs)
+    """A frozen `cls` from a TOML table through the project's one config loader (`schemas.config.merge_table`); an
+    unknown key or a wrongly typed value is a ModelConfigError naming `[section] key`."""
+    from schemas.config import ConfigError, merge_table
+
+    try:
+        return merge_table(cls(), dict(values), source="", table_name=section)
+    except ConfigError as exc:
+        raise ModelConfigError(exc.where.removeprefix(": "), exc.problem) from None
 
 
 def _all_option_keys() -> set[str]:
