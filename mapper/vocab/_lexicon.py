@@ -1,0 +1,220 @@
+"""Word-level text handling of the vocabulary: normalisation, plurals, definitions' genus, spelling correction.
+
+Everything here is pure string work (no embedder), shared by the build (class names) and the query (the text).
+"""
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Sequence
+
+_PAREN = re.compile(r"\([^)]*\)")
+_NON_WORD = re.compile(r"[^a-z0-9' ]+")
+# Words a user puts around the thing itself ("where is the red mug?"): removed before any lookup.
+_LEADING = re.compile(r"^(?:(?:please|can you|could you|find|find me|show|show me|locate|go to|take me to|bring me|"
+                      r"where is|where's|wheres|where are|look for|search for|get|fetch|i need|i want|"
+                      r"the|a|an|my|our|your|some|any|that|this|those|these)\s+)+")
+_TRAILING = re.compile(r"(?:\s+(?:please|here|there|in the room|in here))+$")
+# Post-modifiers: English noun phrases put the head before "of", "with", ... ("cup of coffee" -> "cup").
+POST_MODIFIERS = ("of", "with", "for", "on", "in", "at", "near", "from", "by", "under", "next to", "behind",
+                  "beside", "that", "which", "to", "filled with", "full of")
+_POST = re.compile(r"\s(?:" + "|".join(sorted((re.escape(p) for p in POST_MODIFIERS), key=len, reverse=True))
+                   + r")\s")
+# Plain attribute words: they narrow an object ("small red mug" is a mug) but never change what it is.
+ATTRIBUTES = frozenset("""
+small big large little tiny huge giant tall short long wide narrow thin thick round square rectangular flat low high
+red green blue yellow orange purple pink brown black white grey gray silver golden gold beige dark light bright
+pale colourful colorful striped wooden wood metal metallic plastic glass leather fabric cloth steel iron paper
+ceramic stone cardboard rubber woven wicker old new modern vintage antique empty full open closed broken clean
+dirty soft hard comfy comfortable cozy cosy heavy portable electric digital folding padded upholstered shiny
+left right front back far near nearest closest other second first main single double nice pretty ugly cheap
+""".split())
+
+
+def normalize(text: str) -> str:
+    """Canonical phrase: lower case, '_' '-' '/' as spaces, no punctuation, no leading article or request words,
+    single spaces. "Where is the Office-Chair?" -> "office chair"."""
+    t = text.lower().replace("_", " ").replace("-", " ").replace("/", " ")
+    t = t.replace("\u2019", "'")
+    t = _NON_WORD.sub(" ", t)
+    t = re.sub(r"'s\b", "", t).replace("'", "")
+    t = re.sub(r"\s+", " ", t).strip()
+    prev = None
+    while prev != t:
+        prev = t
+        t = _LEADING.sub("", t).strip()
+        t = _TRAILING.sub("", t).strip()
+    return t
+
+
+def surface_form(name: str) -> str:
+    """A vocabulary name as a user would type it: "bow_(weapon)" -> "bow", "trash_can" -> "trash can"."""
+    return normalize(_PAREN.sub(" ", name.replace("_", " ")))
+
+
+def surface_forms(names: Iterable[str]) -> list[str]:
+    """Distinct non-empty surface forms, first-seen order."""
+    out: list[str] = []
+    for n in names:
+        f = surface_form(n)
+        if f and f not in out:
+            out.append(f)
+    return out
+
+
+_IRREGULAR = {"people": "person", "men": "man", "women": "woman", "children": "child", "mice": "mouse",
+              "geese": "goose", "teeth": "tooth", "feet": "foot", "knives": "knife", "shelves": "shelf",
+              "leaves": "leaf", "loaves": "loaf", "wolves": "wolf", "halves": "half", "dice": "die"}
+
+
+def singular_candidates(word: str) -> list[str]:
+    """Possible singulars of an English word, most likely first (the caller keeps the one the lexicon knows)."""
+    w = word
+    out: list[str] = []
+    if w in _IRREGULAR:
+        out.append(_IRREGULAR[w])
+    if len(w) > 3 and w.endswith("ies"):
+        out.append(w[:-3] + "y")
+    if len(w) > 3 and w.endswith("ves"):
+        out += [w[:-3] + "f", w[:-3] + "fe"]
+    if len(w) > 3 and w.endswith(("ses", "xes", "zes", "ches", "shes", "oes")):
+        out.append(w[:-2])
+    if len(w) > 2 and w.endswith("s") and not w.endswith(("ss", "us", "is")):
+        out.append(w[:-1])
+    return [c for c in dict.fromkeys(out) if c and c != w]
+
+
+def split_head(phrase: str) -> tuple[str, str]:
+    """(pre-head part, post-modifier part): "cup of coffee" -> ("cup", "of coffee"); no post-modifier -> (phrase, "")."""
+    parts = _POST.split(f" {phrase} ", maxsplit=1)
+    if len(parts) == 1 or not parts[0].strip():
+        return phrase, ""
+    return parts[0].strip(), phrase[len(parts[0].strip()):].strip()
+
+
+_GENUS_SKIP = re.compile(r"^(?:a|an|the|any|one|some|various|several)\s+")
+_GENUS_OF = re.compile(r"^(?:(?:piece|type|kind|sort|article|item|form|set|pair|unit|variety) of (?:a |an |the )?)+")
+_GENUS_STOP = frozenset(POST_MODIFIERS) | {"that", "which", "who", "where", "used", "usually", "often", "typically",
+                                           "having", "made", "designed", "consisting", "resembling", "carried",
+                                           "worn", "or", "and", "enough", "such", "as", "like"}
+
+
+def genus_of(definition: str, known: set[str] | frozenset[str]) -> str:
+    """The genus of a one-line definition: the known phrase that heads its first noun phrase.
+
+    "a bag carried by a strap on your back" -> "bag"; "a piece of furniture with a writing surface" -> "furniture";
+    "an upholstered seat for more than one person" -> "seat"; "" when no known phrase heads it.
+    """
+    t = normalize(definition.split(";")[0].split(",")[0].split("(")[0])
+    prev = None
+    while prev != t:   # "a tall piece of furniture" -> "furniture"
+        prev = t
+        t = _GENUS_SKIP.sub("", t)
+        t = _GENUS_OF.sub("", t)
+        head = t.split(" ", 1)
+        if len(head) == 2 and head[0] in ATTRIBUTES:
+            t = head[1]
+    words: list[str] = []
+    for w in t.split():
+        if w in _GENUS_STOP or (words and (w in ATTRIBUTES or (w.endswith(("ed", "ing")) and w not in known))):
+            break
+        words.append(w)
+    # The longest known phrase ending at the chunk's last word, else the last known word in the chunk.
+    for start in range(len(words)):
+        cand = " ".join(words[start:])
+        if cand in known:
+            return cand
+        sing = singular_candidates(words[-1]) if words else []
+        for s in sing:
+            cand2 = " ".join(words[start:-1] + [s])
+            if cand2 in known:
+                return cand2
+    for w in reversed(words):
+        if w in known:
+            return w
+    return ""
+
+
+# -- spelling ---------------------------------------------------------------------------------------------------
+def edit_distance_reference(a: str, b: str) -> int:
+    """Optimal-string-alignment (Damerau-Levenshtein with adjacent transpositions) distance; the slow, obvious DP."""
+    d = [[0] * (len(b) + 1) for _ in range(len(a) + 1)]
+    for i in range(len(a) + 1):
+        d[i][0] = i
+    for j in range(len(b) + 1):
+        d[0][j] = j
+    for i in range(1, len(a) + 1):
+        for j in range(1, len(b) + 1):
+            cost = 0 if a[i - 1] == b[j - 1] else 1
+            d[i][j] = min(d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost)
+            if i > 1 and j > 1 and a[i - 1] == b[j - 2] and a[i - 2] == b[j - 1]:
+                d[i][j] = min(d[i][j], d[i - 2][j - 2] + 1)
+    return d[len(a)][len(b)]
+
+
+def max_typos(word: str) -> int:
+    """Typos forgiven in a word: none under 4 letters (too many real words are that close), 1 up to 7, then 2."""
+    return 0 if len(word) < 4 else 1 if len(word) < 8 else 2
+
+
+def _deletes(word: str, depth: int) -> set[str]:
+    out = {word}
+    frontier = {word}
+    for _ in range(depth):
+        frontier = {w[:i] + w[i + 1:] for w in frontier for i in range(len(w))}
+        out |= frontier
+    return out
+
+
+class SpellIndex:
+    """Nearest known word within `max_typos` edits, via a symmetric-deletion index (SymSpell's idea): two words
+    within k edits share a string reachable from both by <= k deletions. Candidates are verified with the exact
+    distance, so the answer equals `nearest_reference` (tests compare them)."""
+
+    def __init__(self, words: Sequence[str], *, rank: dict[str, int] | None = None) -> None:
+        self.words = list(dict.fromkeys(w for w in words if w))
+        self._set = set(self.words)
+        # Lower rank wins a tie (the build ranks LVIS words, which carry definitions, first).
+        self._rank = rank or {w: i for i, w in enumerate(self.words)}
+        self._index: dict[str, list[str]] = {}
+        for w in self.words:
+            k = max_typos(w)
+            if k == 0:
+                continue
+            for d in _deletes(w, k):
+                self._index.setdefault(d, []).append(w)
+
+    def __contains__(self, word: str) -> bool:
+        return word in self._set
+
+    def nearest(self, word: str) -> tuple[str, int] | None:
+        """(known word, distance) closest to `word` within max_typos(word), ties by rank; None when none is."""
+        if word in self._set:
+            return word, 0
+        k = max_typos(word)
+        if k == 0:
+            return None
+        cands: set[str] = set()
+        for d in _deletes(word, k):
+            cands.update(self._index.get(d, ()))
+        return self._best(word, cands)
+
+    def _best(self, word: str, cands) -> tuple[str, int] | None:
+        best = None
+        for c in cands:
+            # Forgiven typos: the stricter of the two words' allowances ("tabel" -> "table", not "bagel").
+            k = min(max_typos(word), max_typos(c))
+            if k == 0 or abs(len(c) - len(word)) > k:
+                continue
+            dist = edit_distance_reference(word, c)
+            if dist <= k and (best is None or (dist, self._rank[c], c) < best):
+                best = (dist, self._rank[c], c)
+        return (best[2], best[0]) if best else None
+
+    def nearest_reference(self, word: str) -> tuple[str, int] | None:
+        """The same answer by comparing against every known word."""
+        if word in self._set:
+            return word, 0
+        k = max_typos(word)
+        if k == 0:
+            return None
+        return self._best(word, self.words)

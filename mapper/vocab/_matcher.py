@@ -1,0 +1,376 @@
+"""Vocabulary-grounded matching of a text (a query, or a map's class name) to concepts, and of a query to classes.
+
+resolve(text), in order, the first that finds something being the text's lexical concept:
+  1. exact      the normalised phrase (case, plural, hyphen, punctuation, request words) is a name or synonym
+  2. head       the phrase before a post-modifier ("cup of coffee" -> "cup")
+  3. spelling   each unknown word replaced by the nearest known word within 1-2 edits ("bakcpack")
+  4. modifiers  the longest known suffix ("small red mug" -> "mug"); plain attributes (colour, size, material)
+                keep full confidence, other modifiers ("marker board") only a weak one: they may change the thing
+  5. embedding  cosine of the text with every name, synonym and definition (always added, weighted below)
+
+ClassMatcher.match(query): each class holds its concepts (resolve(label)) and their hypernyms (the definition's genus,
+e.g. backpack -> bag, and a compound name's head, office chair -> chair). A class scores
+  max( concept shared with the query                       * query concept's confidence,
+       query concept is a hypernym of the class (bag)      * HYPERNYM_WEIGHT,
+       class concept is a hypernym of the query (coffee table -> table) * HYPONYM_WEIGHT,
+       cosine(query, class label and synonyms)  -- only >= strict_text_score when both sides resolved lexically,
+                                                   so "armchair" does not land on "office chair" by wording )
+The verdict: "matched" when the best class reaches accept_score (every class within class_margin comes too);
+"absent" when none does but the query resolved to a known concept with confidence (the map has no such object);
+"unknown" when neither (the caller may fall back to open-vocabulary segmentation).
+"""
+from __future__ import annotations
+
+import threading
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ._lexicon import ATTRIBUTES, normalize, split_head
+from ._vectors import KIND_DEF, text_rows, vocabulary_vectors
+from ._vocab import Vocabulary, packaged_vocabulary
+
+HYPERNYM_WEIGHT = 0.85
+HYPONYM_WEIGHT = 0.75
+SIBLING_WEIGHT = 0.70
+
+
+@dataclass(frozen=True)
+class MatchConfig:
+    """Thresholds (cosines and confidences in [0, 1]); defaults were tuned on the tuning half of
+    bench/bench_paraphrase.py with all-MiniLM-L6-v2."""
+
+    accept_score: float = 0.60        # a class below this is not a match
+    class_margin: float = 0.05        # classes within this of the best come too (near-synonyms, several instances)
+    strict_text_score: float = 0.85   # wording alone must reach this when both sides resolved lexically
+    understood_score: float = 0.80    # an embedding-only concept this close counts as understood (absent verdicts)
+    class_concept_score: float = 0.85 # a class name with no lexical concept takes its embedding concept above this
+    def_weight: float = 0.90          # a definition's cosine counts this much of a name's
+    weak_modifier_score: float = 0.70 # confidence of a head noun behind a modifier that is not a plain attribute
+    embedding_top: int = 5            # embedding concepts kept per text
+    sibling_text_score: float = 0.55  # two kinds of one thing match when their wording is at least this close
+
+
+@dataclass(frozen=True)
+class ConceptHit:
+    """concept_id, its name, confidence in [0, 1], and the rule that found it (exact | head | spelling |
+    modifiers | weak-modifiers | embedding)."""
+
+    concept_id: str
+    name: str
+    score: float
+    rule: str
+
+    def to_json(self) -> dict:
+        return {"id": self.concept_id, "name": self.name, "score": round(float(self.score), 4), "rule": self.rule}
+
+
+@dataclass(frozen=True)
+class Resolution:
+    """What a text was understood as: `concepts` best first; `lexical` the concepts found by rules 1-4;
+    `understood` whether the text names a known concept confidently (absent verdicts rest on it)."""
+
+    text: str
+    normalized: str
+    phrase: str                        # the part that resolved lexically ("" when none did)
+    modifiers: tuple[str, ...]
+    lexical: tuple[ConceptHit, ...]
+    concepts: tuple[ConceptHit, ...]
+    understood: bool
+
+    @property
+    def best(self) -> ConceptHit | None:
+        return self.concepts[0] if self.concepts else None
+
+
+@dataclass(frozen=True)
+class ClassScore:
+    label: str
+    score: float
+    via: str               # concept | hypernym | hyponym | text
+    concept_id: str | None
+    text_score: float
+
+
+@dataclass(frozen=True)
+class ClassMatch:
+    """The answer for one query: verdict matched | absent | unknown; classes (best first, those within the margin);
+    concept: what the query was understood as (None when nothing); ranked: every class's score, best first."""
+
+    query: str
+    verdict: str
+    classes: tuple[str, ...]
+    score: float | None
+    concept: ConceptHit | None
+    resolution: Resolution
+    ranked: tuple[ClassScore, ...] = field(default_factory=tuple)
+
+    @property
+    def matched_class(self) -> str | None:
+        return self.classes[0] if self.classes else None
+
+
+class Resolver:
+    """resolve(text) against one vocabulary with one embedder (vectors of the vocabulary's texts loaded once)."""
+
+    def __init__(self, vocab: Vocabulary, embedder, *, config: MatchConfig = MatchConfig(),
+                 vectors: np.ndarray | None = None) -> None:
+        self.vocab = vocab
+        self.embedder = embedder
+        self.config = config
+        rows = text_rows(vocab)
+        self._rows_concept = rows.concept
+        self._rows_weight = np.where(rows.kind == KIND_DEF, config.def_weight, 1.0).astype(np.float32)
+        self._vectors = vectors if vectors is not None else vocabulary_vectors(vocab, embedder)
+        if self._vectors.shape[0] != len(rows.texts):
+            raise ValueError(f"vocabulary vectors have {self._vectors.shape[0]} rows, expected {len(rows.texts)}")
+        _ = vocab.spell    # built now, not on the first misspelt query
+
+    def _hits(self, idx: list[int], score: float, rule: str) -> list[ConceptHit]:
+        return [ConceptHit(self.vocab.concepts[i].id, self.vocab.concepts[i].name, score, rule) for i in idx]
+
+    def lexical(self, text: str) -> tuple[str, tuple[str, ...], list[ConceptHit]]:
+        """Rules 1-4: (phrase that resolved, modifiers, concepts)."""
+        v = self.vocab
+        p = normalize(text)
+        if not p:
+            return "", (), []
+        hit = v.lookup(p)
+        if hit:
+            return p, (), self._hits(hit, 1.0, "exact")
+        pre, _post = split_head(p)
+        if pre != p:
+            hit = v.lookup(pre)
+            if hit:
+                return pre, (), self._hits(hit, 0.97, "head")
+        words = pre.split()
+        fixed = []
+        for w in words:
+            if w in v.spell or w.isdigit() or w in ATTRIBUTES:
+                fixed.append(w)
+                continue
+            near = v.spell.nearest(w)
+            fixed.append(near[0] if near else w)
+        spelled = " ".join(fixed)
+        if spelled != pre:
+            hit = v.lookup(spelled)
+            if hit:
+                return spelled, (), self._hits(hit, 0.92, "spelling")
+        typo = 0.92 if spelled != pre else 1.0
+        for i in range(1, len(fixed)):
+            phrase = " ".join(fixed[i:])
+            hit = v.lookup(phrase)
+            if hit:
+                mods = tuple(fixed[:i])
+                if all(m in ATTRIBUTES or m.isdigit() for m in mods):
+                    return phrase, mods, self._hits(hit, 0.95 * typo, "modifiers")
+                return phrase, mods, self._hits(hit, self.config.weak_modifier_score * typo, "weak-modifiers")
+        return "", (), []
+
+    def embedding(self, text: str, vec: np.ndarray | None = None) -> list[ConceptHit]:
+        """Rule 5: the concepts whose names, synonyms or definitions are closest to the text (cosine)."""
+        if vec is None:
+            vec = np.asarray(self.embedder.embed([normalize(text) or text])[0], np.float32)
+        sims = (self._vectors @ vec) * self._rows_weight
+        best = np.full(len(self.vocab.concepts), -1.0, np.float32)
+        np.maximum.at(best, self._rows_concept, sims.astype(np.float32))
+        k = min(self.config.embedding_top, len(best))
+        if k == 0:
+            return []
+        top = np.argpartition(-best, k - 1)[:k]
+        top = top[np.argsort(-best[top], kind="stable")]
+        return [ConceptHit(self.vocab.concepts[i].id, self.vocab.concepts[i].name, float(best[i]), "embedding")
+                for i in top if best[i] > 0]
+
+    def resolve(self, text: str, *, vec: np.ndarray | None = None) -> Resolution:
+        cfg = self.config
+        phrase, mods, lex = self.lexical(text)
+        emb = self.embedding(text, vec)
+        merged: dict[str, ConceptHit] = {}
+        for h in lex + emb:
+            if h.concept_id not in merged or h.score > merged[h.concept_id].score:
+                merged[h.concept_id] = h
+        concepts = tuple(sorted(merged.values(), key=lambda h: -h.score))
+        understood = any(h.score >= 0.9 for h in lex) or bool(emb and emb[0].score >= cfg.understood_score)
+        return Resolution(text, normalize(text), phrase, mods, tuple(lex), concepts, understood)
+
+
+@dataclass(frozen=True)
+class _ClassEntry:
+    label: str
+    concepts: frozenset[str]          # its own concepts
+    hypernyms: dict                   # concept id -> weight (1.0 first level, 0.9 second)
+    lexical: bool
+
+
+class ClassMatcher:
+    """Matches query texts to a map's class labels through shared concepts and text similarity (module doc).
+
+    labels: the map's class names; class_concepts: label -> concept ids stored with the map at build time
+    (`class_concepts_for`); a label without stored concepts is resolved here. Thread-safe after construction.
+    """
+
+    def __init__(self, labels: Sequence[str], *, embedder, vocab: Vocabulary | None = None,
+                 config: MatchConfig = MatchConfig(), class_concepts: dict[str, list[str]] | None = None,
+                 vectors: np.ndarray | None = None) -> None:
+        base = vocab or packaged_vocabulary()
+        self.labels = list(dict.fromkeys(labels))
+        self.vocab = base.with_map_classes(self.labels)
+        if vectors is not None and self.vocab is not base:
+            extra = [c for c in self.vocab.concepts[len(base.concepts):]]
+            vectors = np.concatenate([vectors, np.asarray(embedder.embed([c.name for c in extra]), np.float32)])
+        elif vectors is None and self.vocab is not base:
+            base_vecs = vocabulary_vectors(base, embedder)
+            extra = self.vocab.concepts[len(base.concepts):]
+            vectors = np.concatenate([base_vecs, np.asarray(embedder.embed([c.name for c in extra]), np.float32)])
+        self.config = config
+        self.embedder = embedder
+        self.resolver = Resolver(self.vocab, embedder, config=config, vectors=vectors)
+        self._lock = threading.Lock()
+        self._hyper_cache: dict[tuple[str, str | None], dict[str, float]] = {}
+        self.entries: list[_ClassEntry] = []
+        texts: list[list[str]] = []
+        stored = class_concepts or {}
+        for label in self.labels:
+            ids = [i for i in stored.get(label, []) if self.vocab.concept(i) is not None]
+            if ids:
+                own, lexical = frozenset(ids), True
+            else:
+                own, lexical = self._class_concepts(label)
+            hyper: dict[str, float] = {}
+            for cid in own:
+                for h, w in self._hypernyms(cid, label).items():
+                    if h not in own:
+                        hyper[h] = max(hyper.get(h, 0.0), w)
+            self.entries.append(_ClassEntry(label, own, hyper, lexical))
+            forms = [normalize(label)]
+            for cid in sorted(own):
+                c = self.vocab.concept(cid)
+                forms += [f for f in c.forms if f not in forms]
+            texts.append(forms[:6])
+        flat = [t for ts in texts for t in ts]
+        vecs = np.asarray(embedder.embed(flat), np.float32) if flat else np.zeros((0, embedder.dim), np.float32)
+        self._text_vecs = vecs
+        self._text_owner = np.asarray([i for i, ts in enumerate(texts) for _ in ts], np.int64)
+
+    # -- class side ----------------------------------------------------------------------------------------------
+    def _class_concepts(self, label: str) -> tuple[frozenset[str], bool]:
+        res = self.resolver.resolve(label)
+        if res.lexical:
+            return frozenset(h.concept_id for h in res.lexical if h.rule in ("exact", "head", "spelling",
+                                                                              "modifiers", "weak-modifiers")), True
+        emb = [h for h in res.concepts if h.score >= self.config.class_concept_score]
+        return frozenset(h.concept_id for h in emb[:1]), False
+
+    def _hypernyms(self, cid: str, label: str | None = None) -> dict[str, float]:
+        """Concepts more general than `cid` -> weight: the head of a compound name ("office chair" -> chair,
+        "houseplant" -> plant) and its definition's genus (backpack -> bag) at 1.0, their own genus at 0.9."""
+        key = (cid, label)
+        hit = self._hyper_cache.get(key)
+        if hit is not None:
+            return hit
+        out: dict[str, float] = {}
+        c = self.vocab.concept(cid)
+        if c is not None:
+            first: list[int] = []
+            for name in list(c.forms[:1]) + ([normalize(label)] if label else []):
+                first += self._compound_heads(name)
+            if c.genus:
+                first += self.vocab.lookup(c.genus)
+            for j in first:
+                out[self.vocab.concepts[j].id] = 1.0
+            for j in first:
+                g2 = self.vocab.concepts[j].genus
+                heads2 = self.vocab.lookup(g2) if g2 else []
+                for k in heads2 + self._compound_heads(self.vocab.concepts[j].name):
+                    out.setdefault(self.vocab.concepts[k].id, 0.9)
+            out.pop(cid, None)
+        with self._lock:
+            self._hyper_cache[key] = out
+        return out
+
+    def _compound_heads(self, name: str) -> list[int]:
+        """The head of a compound name: the longest known proper suffix of an open compound ("coffee table" ->
+        table) or, for one word, a known word of >= 4 letters it ends in after a known word ("houseplant" ->
+        plant, "whiteboard" -> board)."""
+        words = name.split()
+        for i in range(1, len(words)):
+            hit = self.vocab.lookup(" ".join(words[i:]))
+            if hit:
+                return hit
+        if len(words) == 1:
+            w = words[0]
+            for i in range(3, len(w) - 3):
+                if w[:i] in self.vocab.spell and w[i:] in self.vocab.spell:
+                    hit = self.vocab.lookup(w[i:])
+                    if hit:
+                        return hit
+        return []
+
+    def class_concepts(self) -> dict[str, list[str]]:
+        """label -> its concept ids, for storing with the map (`class_concepts_for`)."""
+        return {e.label: sorted(e.concepts) for e in self.entries}
+
+    # -- query side ----------------------------------------------------------------------------------------------
+    def match(self, text: str, *, vec: np.ndarray | None = None) -> ClassMatch:
+        cfg = self.config
+        if vec is None:
+            vec = np.asarray(self.embedder.embed([normalize(text) or text])[0], np.float32)
+        res = self.resolver.resolve(text, vec=vec)
+        text_sim = np.full(len(self.entries), -1.0, np.float32)
+        if len(self._text_owner):
+            np.maximum.at(text_sim, self._text_owner, (self._text_vecs @ vec).astype(np.float32))
+        lexical_query = any(h.score >= 0.9 for h in res.lexical)
+        # A confidently named thing relates to classes through its own concepts; the embedding's neighbours may
+        # still name a class directly ("closet" ~ wardrobe) but not through the hierarchy ("sofa" ~ furniture).
+        graph = res.lexical if lexical_query else res.concepts
+        q_hyper: dict[str, tuple[float, str]] = {}     # concepts more general than the query's
+        for h in graph:
+            for g, w in self._hypernyms(h.concept_id).items():
+                s = h.score * w
+                if g not in q_hyper or s > q_hyper[g][0]:
+                    q_hyper[g] = (s, h.concept_id)
+        ranked = []
+        for i, e in enumerate(self.entries):
+            t = float(text_sim[i])
+            best = (0.0, "none", None)
+            for h in res.concepts:
+                if h.concept_id in e.concepts and h.score > best[0]:
+                    best = (h.score, "concept", h.concept_id)
+            for h in graph:
+                w = e.hypernyms.get(h.concept_id)
+                if w and h.score * w * HYPERNYM_WEIGHT > best[0]:
+                    best = (h.score * w * HYPERNYM_WEIGHT, "hypernym", h.concept_id)
+            for cid in e.concepts:
+                if cid in q_hyper and q_hyper[cid][0] * HYPONYM_WEIGHT > best[0]:
+                    best = (q_hyper[cid][0] * HYPONYM_WEIGHT, "hyponym", q_hyper[cid][1])
+            if t >= cfg.sibling_text_score:
+                # Two kinds of the same thing ("swivel chair", "office chair"), when their wording agrees too.
+                for g, w in e.hypernyms.items():
+                    if w == 1.0 and g in q_hyper:
+                        sib = q_hyper[g][0] * SIBLING_WEIGHT
+                        if sib > best[0]:
+                            best = (sib, "sibling", q_hyper[g][1])
+            gate = cfg.strict_text_score if (lexical_query and e.lexical) else cfg.accept_score
+            if t >= gate and t > best[0]:
+                best = (t, "text", None)
+            ranked.append(ClassScore(e.label, float(best[0]), best[1], best[2], t))
+        # Ties (two classes sharing a concept) go to the closer wording.
+        ranked.sort(key=lambda c: (-(c.score + 0.05 * max(c.text_score, 0.0)), c.label))
+        top = ranked[0] if ranked else None
+        if top is not None and top.score >= cfg.accept_score:
+            floor = max(cfg.accept_score, top.score - cfg.class_margin)
+            classes = tuple(c.label for c in ranked if c.score >= floor)
+            concept = next((h for h in res.concepts if h.concept_id == top.concept_id), res.best)
+            return ClassMatch(text, "matched", classes, top.score, concept, res, tuple(ranked))
+        verdict = "absent" if res.understood else "unknown"
+        concept = (res.lexical[0] if res.lexical else res.best)
+        return ClassMatch(text, verdict, (), None if top is None else top.score, concept, res, tuple(ranked))
+
+
+def class_concepts_for(labels: Sequence[str], *, embedder, vocab: Vocabulary | None = None) -> dict:
+    """What a map stores about its classes (config key "class_concepts"): the vocabulary version and, per label,
+    the concept ids the build resolved it to. Old maps without it are resolved when queryd loads them."""
+    m = ClassMatcher(labels, embedder=embedder, vocab=vocab)
+    return {"vocabulary": (vocab or packaged_vocabulary()).version, "classes": m.class_concepts()}

@@ -1,0 +1,126 @@
+"""The concept vocabulary: LVIS v1 categories (names, synonyms, definitions) + Recognize-Anything tags.
+
+Loaded from the package (mapper/vocab/data/concepts.json.gz, made by scripts/make_vocab.py), so nothing outside the
+install is needed at build or query time.
+"""
+from __future__ import annotations
+
+import functools
+import gzip
+import hashlib
+import json
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+from ._errors import VocabularyFileError
+from ._lexicon import SpellIndex, normalize, singular_candidates
+
+
+@dataclass(frozen=True)
+class Concept:
+    """One vocabulary concept. id: "lvis:<category id>", "ram:<tag>" or "map:<label>" (a map's own class name the
+    vocabulary does not know); forms: normalised surface forms, name first; genus: the normalised head phrase of
+    the definition (the more general thing, e.g. backpack -> "bag"), "" when unknown."""
+
+    id: str
+    name: str
+    forms: tuple[str, ...]
+    definition: str = ""
+    genus: str = ""
+    synset: str = ""
+
+
+class Vocabulary:
+    """Concepts with their lookup structures: surface form -> concepts, known words, a spelling index."""
+
+    def __init__(self, concepts: list[Concept], *, version: str) -> None:
+        self.concepts = list(concepts)
+        self.version = version
+        self.by_id = {c.id: i for i, c in enumerate(self.concepts)}
+        self.by_form: dict[str, list[int]] = {}
+        for i, c in enumerate(self.concepts):
+            for f in c.forms:
+                self.by_form.setdefault(f, []).append(i)
+        self.words: dict[str, int] = {}      # word -> rank (LVIS words first: they carry definitions)
+        for c in self.concepts:
+            for f in c.forms:
+                for w in f.split():
+                    self.words.setdefault(w, len(self.words))
+        self._spell: SpellIndex | None = None
+
+    @classmethod
+    def from_concepts(cls, raw: list[dict], *, version: str) -> "Vocabulary":
+        return cls([Concept(r["id"], r["name"], tuple(r["forms"]), r.get("def", ""), r.get("genus", ""),
+                            r.get("synset", "")) for r in raw], version=version)
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Vocabulary":
+        """A concepts.json.gz written by scripts/make_vocab.py."""
+        path = Path(path)
+        try:
+            raw = path.read_bytes()
+            body = json.loads(gzip.decompress(raw))
+        except (OSError, ValueError, EOFError) as exc:
+            raise VocabularyFileError(path, f"cannot be read ({exc})") from None
+        if not isinstance(body, dict) or body.get("format") != "goslam-vocab" or not isinstance(
+                body.get("concepts"), list):
+            raise VocabularyFileError(path, "is not a goslam vocabulary (format 'goslam-vocab' with 'concepts')")
+        version = hashlib.sha256(json.dumps(body, separators=(",", ":"), sort_keys=True).encode()).hexdigest()[:16]
+        try:
+            return cls.from_concepts(body["concepts"], version=version)
+        except (KeyError, TypeError) as exc:
+            raise VocabularyFileError(path, f"has a malformed concept entry ({exc})") from None
+
+    @property
+    def spell(self) -> SpellIndex:
+        if self._spell is None:
+            self._spell = SpellIndex(list(self.words), rank=self.words)
+        return self._spell
+
+    def __len__(self) -> int:
+        return len(self.concepts)
+
+    def concept(self, concept_id: str) -> Concept | None:
+        i = self.by_id.get(concept_id)
+        return None if i is None else self.concepts[i]
+
+    def lookup(self, phrase: str) -> list[int]:
+        """Concept indices whose surface form is the normalised phrase, trying singulars of its last word and the
+        phrase with its spaces removed ("night stand" -> "nightstand", "back packs" -> "backpack")."""
+        p = normalize(phrase)
+        if not p:
+            return []
+        hit = self.by_form.get(p)
+        if hit:
+            return list(hit)
+        words = p.split()
+        for s in singular_candidates(words[-1]):
+            hit = self.by_form.get(" ".join(words[:-1] + [s]))
+            if hit:
+                return list(hit)
+        if len(words) > 1:
+            joined = "".join(words)
+            for cand in [joined] + singular_candidates(joined):
+                hit = self.by_form.get(cand)
+                if hit:
+                    return list(hit)
+        return []
+
+    def with_map_classes(self, labels: list[str]) -> "Vocabulary":
+        """This vocabulary plus a "map:<label>" concept for each class name it does not know as a whole phrase
+        (so a map's own names, e.g. "tv stand", are concepts too)."""
+        extra = [Concept(f"map:{normalize(l)}", normalize(l), (normalize(l),)) for l in dict.fromkeys(labels)
+                 if normalize(l) and not self.lookup(l) and f"map:{normalize(l)}" not in self.by_id]
+        if not extra:
+            return self
+        v = Vocabulary(self.concepts + extra, version=self.version)
+        v._spell = None
+        return v
+
+
+@functools.lru_cache(maxsize=1)
+def packaged_vocabulary() -> Vocabulary:
+    """The vocabulary shipped in the package (mapper/vocab/data/concepts.json.gz)."""
+    p = resources.files("mapper.vocab").joinpath("data/concepts.json.gz")
+    return Vocabulary.load(Path(str(p)))
