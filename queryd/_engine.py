@@ -1,6 +1,8 @@
 """The open-vocabulary object query (Go-SLAM, "Open-vocabulary object queries"), over one map.
 
-    text --embed--> closest class (faiss) --prune--> keyframes showing that class
+    text --vocabulary-grounded match (mapper.vocab)--> the map's classes, or "absent" (a known concept no object
+         carries: answered with no objects), or "unknown" (re-segment every keyframe with the text)
+         --prune--> keyframes showing those classes
          --re-segment with the full text--> masks (fallback: the other keyframes when none is found)
          --back-project with depth and pose--> a 3D box per mask
          --Gaussians inside the box vote--> object IDs --expand--> every Gaussian of those IDs --> boxes, ranked
@@ -20,7 +22,8 @@ from typing import Literal
 
 import numpy as np
 
-from mapper.segment import normalize_label
+from mapper.vocab import ClassMatcher, ConceptHit, MatchConfig, packaged_vocabulary
+from mapper.vocab import normalize as vocab_normalize
 from mapstore import Map, backproject, open_map
 from schemas.config import check_at_least, check_non_negative
 
@@ -33,8 +36,7 @@ log = logging.getLogger("queryd")
 class EngineConfig:
     """Query tuning; defaults are what the benchmarks ran with."""
 
-    min_class_score: float = 0.30     # cosine; below it the query matches no class (still re-segmented as a fallback)
-    class_margin: float = 0.05        # classes within this of the best score are pruned-in too (near-synonyms)
+    match: MatchConfig = MatchConfig()  # the text step: query -> classes (mapper.vocab.ClassMatcher)
     keyframes_per_object: int = 3     # keyframes re-segmented per candidate object ...
     max_keyframes: int = 12           # ... and in all, per pass
     min_mask_pixels: int = 30         # masks smaller than this are too noisy to back-project
@@ -90,10 +92,16 @@ class _KeyframeData:
 
 @dataclass
 class Localization:
+    """verdict: "matched" (classes found), "absent" (the text names a known concept no object carries: no objects),
+    "unknown" (the vocabulary did not place it: every keyframe was re-segmented with the text)."""
+
     matched_class: str | None
     class_score: float | None
     objects: list[ObjectHit]
     timing_ms: dict[str, float] = field(default_factory=dict)
+    verdict: str = "matched"
+    concept: ConceptHit | None = None
+    classes: tuple[str, ...] = ()
 
 
 # -- planning in worker processes (OMPL's solve() holds the GIL) ----------------------------------------------------
@@ -187,6 +195,12 @@ class QueryEngine:
         max_id = max(self._objects, default=0)
         self._id_counts = np.bincount(self._ids[self._ids > 0], minlength=max_id + 1) if max_id else np.zeros(1, int)
         self._class_labels = [c.label for c in m.classes]
+        # The build stores each class's concepts (config "class_concepts"); a map from before that, or from another
+        # vocabulary version, has its class names resolved here instead.
+        stored = m.config.get("class_concepts") or {}
+        concepts = (stored.get("classes") if stored.get("vocabulary") == packaged_vocabulary().version else None)
+        self.matcher = ClassMatcher(self._class_labels, embedder=embedder, config=config.match,
+                                    class_concepts=concepts)
         self._objects_by_label: dict[str, list[int]] = {}
         for o in self._objects.values():
             self._objects_by_label.setdefault(o.label, []).append(o.id)
@@ -272,7 +286,8 @@ class QueryEngine:
                  "segmenter": getattr(self.segmenter, "name", None),
                  "class_score": None if loc.class_score is None else round(float(loc.class_score), 4),
                  "objects": [o.to_json() for o in loc.objects], "path": path,
-                 "timing_ms": {k: round(v, 3) for k, v in timing.items()}}
+                 "timing_ms": {k: round(v, 3) for k, v in timing.items()},
+                 "class_match": loc.verdict, "concept": None if loc.concept is None else loc.concept.to_json()}
         reply.update(extra)
         return reply
 
@@ -280,36 +295,45 @@ class QueryEngine:
         cfg = self.config
         timing: dict[str, float] = {}
         t = time.perf_counter()
-        # The same canonical text the segmenter embeds, so the cached vector serves both.
-        vec = self.embedder.embed([normalize_label(text) or text])[0]
-        ranked = self.map.search_classes(vec, k=max(1, min(8, len(self._class_labels))))
+        vec = self.embedder.embed([vocab_normalize(text) or text])[0]
+        match = self.matcher.match(text, vec=vec)
         timing["match"] = (time.perf_counter() - t) * 1e3
+        if match.verdict == "absent":
+            # A known concept that no object of this map carries: answering with the nearest present class would
+            # send the robot to the wrong object.
+            return Localization(None, None, [], timing, "absent", match.concept)
 
         t = time.perf_counter()
-        matched_class, class_score = (ranked[0] if ranked else (None, None))
-        classes = [lab for lab, s in ranked
-                   if class_score is not None and s >= cfg.min_class_score and s >= class_score - cfg.class_margin]
+        classes = list(match.classes)
         candidate_ids = [oid for lab in classes for oid in self._objects_by_label.get(lab, [])]
         pruned = self._pick_keyframes(candidate_ids)
+        # Matched: the annotations backend re-segments for exactly the matched labels (its own embedding match would
+        # bring back "notebook computer" -> tablet); a detector gets the full text, whose modifiers pick the
+        # instance. Unknown: the text alone.
+        if not classes:
+            prompts = [text]
+        elif getattr(self.segmenter, "name", "") == "annotations":
+            prompts = classes
+        elif getattr(self.segmenter, "closed_vocabulary", False):
+            # A closed-vocabulary backend (detect) scores only the classes the text or its matched classes name.
+            prompts = [text, *[c for c in classes if c != text]]
+        else:
+            prompts = [text]
         timing["prune"] = (time.perf_counter() - t) * 1e3
 
         t = time.perf_counter()
-        # A closed-vocabulary backend (detect) scores only the classes the text or its matched classes name.
-        prompts = [text, *classes] if getattr(self.segmenter, "closed_vocabulary", False) else [text]
         detections = self._segment(pruned, prompts)
-        searched = list(pruned)
         if not detections:
             rest = [k for k in self._all_keyframes if k not in set(pruned)]
             fallback = _spread(rest, cfg.max_keyframes * 2)
             detections = self._segment(fallback, prompts)
-            searched += fallback
         timing["segment"] = (time.perf_counter() - t) * 1e3
 
         t = time.perf_counter()
         hits = self._localize(detections, set(classes))[:max_results]
         timing["localize"] = (time.perf_counter() - t) * 1e3
-        return Localization(matched_class if class_score is not None and class_score >= cfg.min_class_score else None,
-                            class_score, hits, timing)
+        return Localization(match.matched_class, match.score if classes else None, hits, timing, match.verdict,
+                            match.concept, tuple(classes))
 
     # -- steps ------------------------------------------------------------------------------------------------
     def _pick_keyframes(self, object_ids: list[int]) -> list[int]:
@@ -343,8 +367,8 @@ class QueryEngine:
         return data
 
     def _segment(self, keyframes: list[int], prompts: list[str]) -> list[tuple[int, object, np.ndarray]]:
-        """Re-segment keyframes with the full query text (and, for a closed-vocabulary backend, the matched
-        classes) -> [(keyframe, detection, world points (M, 3))]."""
+        """Re-segment keyframes with the prompts (the query text; the matched classes for the annotations and the
+        closed-vocabulary backends) -> [(keyframe, detection, world points (M, 3))]."""
         out = []
         for k in keyframes:
             kf = self._keyframe(k)
