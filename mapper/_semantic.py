@@ -155,4 +155,10 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
     config = {"segmenter": segmenter_name, "instance_labels": instance_labels,
               "segmenter_config": record_model_paths(segmenter_name, dict(segmenter_section or {}),
                                                      base_dir=base_dir, map_dir=map_dir)}
+    if labels:
+        from .vocab import class_concepts_for
+
+        # Each class name resolved to vocabulary concepts now, with the build's embedder; queryd matches queries
+        # to classes through them (and resolves maps made before this at load).
+        config["class_concepts"] = class_concepts_for(labels, embedder=embedder)
     return SemanticResult(objects, observations, ids, labels, np.asarray(emb, np.float32), embedder.name, config)

@@ -6,6 +6,11 @@
              answer is every object of that COCO class.
 - baseline2: the query compared directly with the labels: objects whose label equals the query or appears in it
              as whole words; no embedding match, no pruning, no re-segmentation.
+
+Every go-slam miss is put down to one step: "text" when the class step went wrong (no class, "absent", or classes
+none of whose objects is a target), "geometry" when a right class was matched but the boxes missed (a target not
+found, or a box that hits nothing). A right class is one with an object whose label is a target's ground-truth
+label or whose box overlaps a target's (IoU >= IOU_TP: a built map may name an object differently).
 """
 from __future__ import annotations
 
@@ -58,6 +63,9 @@ class QueryScore:
     precision: float
     recall: float
     iou: float
+    matched_classes: tuple[str, ...] = ()
+    class_match: str = ""            # matched | absent | unknown (go-slam only)
+    error: str = ""                  # "" (all found, nothing wrong) | text | geometry (go-slam only)
 
 
 @dataclass
@@ -67,6 +75,8 @@ class MethodScore:
     recall: float
     iou: float
     queries: list[QueryScore] = field(default_factory=list)
+    text_errors: int = 0              # go-slam: queries lost at the class step
+    geometry_errors: int = 0          # go-slam: right class, wrong or missing boxes
 
 
 # -- metrics --------------------------------------------------------------------------------------------------------
@@ -187,8 +197,16 @@ def evaluate(map_dir: Path, log: Path, *, queries_file: Path | None = None, engi
         engine = QueryEngine.from_map_dir(map_dir, plan=False)
     objects = engine.map.objects
     closed = ClosedSet(engine.embedder, sorted({o.label for o in objects}))
+    gt_label = {int(o.id): o.label for o in gt}
+    last: dict = {}
+
+    def go_slam(text: str):
+        loc = engine.localize(text, max_results=20)
+        last["loc"] = loc
+        return [(h.bbox_min, h.bbox_max) for h in loc.objects]
+
     methods = {
-        "go-slam": lambda text: [(h.bbox_min, h.bbox_max) for h in engine.localize(text, max_results=20).objects],
+        "go-slam": go_slam,
         "baseline1": lambda text: closed.boxes(objects, text),
         "baseline2": lambda text: baseline2_boxes(objects, text),
     }
@@ -199,12 +217,35 @@ def evaluate(map_dir: Path, log: Path, *, queries_file: Path | None = None, engi
             returned = fn(q.text)
             targets = [gt_box[t] for t in q.targets]
             tp, p, r, iou = score_query(returned, targets)
-            scores.append(QueryScore(q.text, q.targets, len(returned), tp, p, r, iou))
+            extra = {}
+            if name == "go-slam":
+                loc = last["loc"]
+                classes = tuple(loc.classes)
+                extra = {"matched_classes": classes, "class_match": loc.verdict,
+                         "error": blame(classes, q.targets, objects, gt_label, gt_box, tp=tp, returned=len(returned))}
+            scores.append(QueryScore(q.text, q.targets, len(returned), tp, p, r, iou, **extra))
         results[name] = MethodScore(name, float(np.mean([s.precision for s in scores])) if scores else 0.0,
                                     float(np.mean([s.recall for s in scores])) if scores else 0.0,
-                                    float(np.mean([s.iou for s in scores])) if scores else 0.0, scores)
+                                    float(np.mean([s.iou for s in scores])) if scores else 0.0, scores,
+                                    sum(s.error == "text" for s in scores), sum(s.error == "geometry" for s in scores))
     return {"map": str(map_dir), "log": str(log), "queries": [asdict(q) for q in queries],
             "methods": {k: asdict(v) for k, v in results.items()}}
+
+
+def blame(classes: tuple[str, ...], targets: tuple[int, ...], objects, gt_label: dict[int, str],
+          gt_box: dict[int, tuple[np.ndarray, np.ndarray]], *, tp: int, returned: int) -> str:
+    """Which step lost a query: "" (every target found and every box a hit), "text" or "geometry" (module doc)."""
+    if tp == len(targets) and returned == tp:
+        return ""
+    wanted = {gt_label.get(t) for t in targets}
+    right = False
+    for o in objects:
+        if o.label not in classes:
+            continue
+        if o.label in wanted or any(box_iou(o.bbox_min, o.bbox_max, *gt_box[t]) >= IOU_TP for t in targets):
+            right = True
+            break
+    return "geometry" if right else "text"
 
 
 def format_table(scene_results: dict[str, dict]) -> str:
@@ -220,3 +261,16 @@ def format_table(scene_results: dict[str, dict]) -> str:
             cells += [f"{r['precision']:.2f}", f"{r['recall']:.2f}", f"{r['iou']:.2f}"]
         rows.append(f"| {m} | " + " | ".join(cells) + " |")
     return "\n".join(rows)
+
+
+def format_go_slam_queries(result: dict) -> str:
+    """The go-slam misses split by step, then one line per query with the classes it matched."""
+    gs = result["methods"]["go-slam"]
+    lines = [f"go-slam misses: {gs.get('text_errors', 0)} at the text step (wrong or no class), "
+             f"{gs.get('geometry_errors', 0)} at the geometry step (right class, bad or missing box)"]
+    for q in gs["queries"]:
+        classes = ", ".join(q.get("matched_classes") or ()) or q.get("class_match") or "-"
+        lines.append(f"  {q['text']!r:28} targets={len(q['targets'])} returned={q['returned']} "
+                     f"P={q['precision']:.2f} R={q['recall']:.2f} IoU={q['iou']:.2f} class={classes}"
+                     + (f"  <- {q['error']} error" if q.get("error") else ""))
+    return "\n".join(lines)

@@ -189,7 +189,7 @@ def run_eval(args: argparse.Namespace) -> int:
     import os
     import tempfile
 
-    from ._eval import METHODS, EvalInputError, evaluate, format_table
+    from ._eval import EvalInputError, evaluate, format_go_slam_queries, format_table
 
     if not args.log.exists():
         raise EvalInputError(str(args.log), "no such file")
@@ -205,11 +205,7 @@ def run_eval(args: argparse.Namespace) -> int:
         print()
     else:
         print(format_table({scene: result}))
-        for m in METHODS:
-            for q in result["methods"][m]["queries"]:
-                if m == "go-slam":
-                    print(f"  {q['text']!r:28} targets={len(q['targets'])} returned={q['returned']} "
-                          f"P={q['precision']:.2f} R={q['recall']:.2f} IoU={q['iou']:.2f}")
+        print(format_go_slam_queries(result))
     return 0
 
 

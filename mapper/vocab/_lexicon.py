@@ -10,9 +10,13 @@ from collections.abc import Iterable, Sequence
 _PAREN = re.compile(r"\([^)]*\)")
 _NON_WORD = re.compile(r"[^a-z0-9' ]+")
 # Words a user puts around the thing itself ("where is the red mug?"): removed before any lookup.
-_LEADING = re.compile(r"^(?:(?:please|can you|could you|find|find me|show|show me|locate|go to|take me to|bring me|"
-                      r"where is|where's|wheres|where are|look for|search for|get|fetch|i need|i want|"
-                      r"the|a|an|my|our|your|some|any|that|this|those|these)\s+)+")
+_REQUEST_WORDS = ("please", "can you", "could you", "find", "find me", "show", "show me", "locate", "go to",
+                  "take me to", "bring me", "where is", "where's", "wheres", "where are", "look for", "search for",
+                  "get", "fetch", "i need", "i want", "the", "a", "an", "my", "our", "your", "some", "any", "that",
+                  "this", "those", "these")
+# Longest first, so "show me" is taken whole rather than "show" leaving "me".
+_LEADING = re.compile(r"^(?:(?:" + "|".join(re.escape(w) for w in sorted(_REQUEST_WORDS, key=len, reverse=True))
+                      + r")\s+)+")
 _TRAILING = re.compile(r"(?:\s+(?:please|here|there|in the room|in here))+$")
 # Post-modifiers: English noun phrases put the head before "of", "with", ... ("cup of coffee" -> "cup").
 POST_MODIFIERS = ("of", "with", "for", "on", "in", "at", "near", "from", "by", "under", "next to", "behind",
@@ -197,6 +201,21 @@ class SpellIndex:
         for d in _deletes(word, k):
             cands.update(self._index.get(d, ()))
         return self._best(word, cands)
+
+    def neighbours(self, word: str) -> list[tuple[str, int]]:
+        """Every known word within the forgiven typos of `word` (itself included when known), closest first."""
+        k = max_typos(word)
+        cands: set[str] = set()
+        for d in _deletes(word, k):
+            cands.update(self._index.get(d, ()))
+        out = [(word, 0)] if word in self._set else []
+        for c in cands:
+            kk = min(k, max_typos(c))
+            if c != word and kk and abs(len(c) - len(word)) <= kk:
+                dist = edit_distance_reference(word, c)
+                if dist <= kk:
+                    out.append((c, dist))
+        return sorted(out, key=lambda x: (x[1], self._rank[x[0]], x[0]))
 
     def _best(self, word: str, cands) -> tuple[str, int] | None:
         best = None

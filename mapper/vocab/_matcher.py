@@ -43,11 +43,12 @@ class MatchConfig:
 
     accept_score: float = 0.60        # a class below this is not a match
     class_margin: float = 0.05        # classes within this of the best come too (near-synonyms, several instances)
-    strict_text_score: float = 0.85   # wording alone must reach this when both sides resolved lexically
+    strict_text_score: float = 0.85   # wording alone must reach this when both sides are defined (LVIS) concepts
+    named_text_score: float = 0.70    # ... and this when both resolved lexically but one is only a tag (RAM/map)
     understood_score: float = 0.80    # an embedding-only concept this close counts as understood (absent verdicts)
-    class_concept_score: float = 0.85 # a class name with no lexical concept takes its embedding concept above this
+    class_concept_score: float = 0.92 # a class name with no defined concept also takes an embedding concept this close
     def_weight: float = 0.90          # a definition's cosine counts this much of a name's
-    weak_modifier_score: float = 0.70 # confidence of a head noun behind a modifier that is not a plain attribute
+    weak_modifier_score: float = 0.75 # confidence of a head noun behind a modifier that is not a plain attribute
     embedding_top: int = 5            # embedding concepts kept per text
     sibling_text_score: float = 0.55  # two kinds of one thing match when their wording is at least this close
 
@@ -121,6 +122,10 @@ class Resolver:
         self.config = config
         rows = text_rows(vocab)
         self._rows_concept = rows.concept
+        # Rows are grouped by concept (text_rows walks the concepts in order): a concept's best row is one
+        # reduceat, not a scatter.
+        self._row_starts = np.flatnonzero(np.r_[True, np.diff(rows.concept) != 0])
+        self._row_owner = rows.concept[self._row_starts]
         self._rows_weight = np.where(rows.kind == KIND_DEF, config.def_weight, 1.0).astype(np.float32)
         self._vectors = vectors if vectors is not None else vocabulary_vectors(vocab, embedder)
         if self._vectors.shape[0] != len(rows.texts):
@@ -157,24 +162,33 @@ class Resolver:
             hit = v.lookup(spelled)
             if hit:
                 return spelled, (), self._hits(hit, 0.92, "spelling")
-        typo = 0.92 if spelled != pre else 1.0
         for i in range(1, len(fixed)):
             phrase = " ".join(fixed[i:])
+            typo = 0.92 if fixed[i:] != words[i:] else 1.0
             hit = v.lookup(phrase)
             if hit:
                 mods = tuple(fixed[:i])
                 if all(m in ATTRIBUTES or m.isdigit() for m in mods):
                     return phrase, mods, self._hits(hit, 0.95 * typo, "modifiers")
                 return phrase, mods, self._hits(hit, self.config.weak_modifier_score * typo, "weak-modifiers")
+        typo = 0.92 if spelled != pre else 1.0
+        if len(fixed) == 1:
+            split = v.split_closed_compound(fixed[0])
+            if split is not None:   # "teaspoon" -> a kind of spoon ("tea" may change what it is: a weak modifier)
+                return split[1], (split[0],), self._hits(v.lookup(split[1]),
+                                                         self.config.weak_modifier_score * typo, "compound")
         return "", (), []
 
     def embedding(self, text: str, vec: np.ndarray | None = None) -> list[ConceptHit]:
         """Rule 5: the concepts whose names, synonyms or definitions are closest to the text (cosine)."""
         if vec is None:
             vec = np.asarray(self.embedder.embed([normalize(text) or text])[0], np.float32)
-        sims = (self._vectors @ vec) * self._rows_weight
+        # einsum, not BLAS: one matrix-vector product is too small to gain from BLAS threads, and on a busy
+        # machine their hand-off cost 8-14 ms against einsum's ~2 ms (6.5k x 384, 2 shared cores).
+        sims = np.einsum("ij,j->i", self._vectors, np.asarray(vec, np.float32)) * self._rows_weight
         best = np.full(len(self.vocab.concepts), -1.0, np.float32)
-        np.maximum.at(best, self._rows_concept, sims.astype(np.float32))
+        if len(sims):
+            best[self._row_owner] = np.maximum.reduceat(sims, self._row_starts)
         k = min(self.config.embedding_top, len(best))
         if k == 0:
             return []
@@ -202,6 +216,8 @@ class _ClassEntry:
     concepts: frozenset[str]          # its own concepts
     hypernyms: dict                   # concept id -> weight (1.0 first level, 0.9 second)
     lexical: bool
+    defined: bool                     # one of its concepts has a definition (an LVIS category)
+    heads: frozenset[str]             # compound-name heads ("office chair" -> chair), for sibling matches
 
 
 class ClassMatcher:
@@ -243,7 +259,15 @@ class ClassMatcher:
                 for h, w in self._hypernyms(cid, label).items():
                     if h not in own:
                         hyper[h] = max(hyper.get(h, 0.0), w)
-            self.entries.append(_ClassEntry(label, own, hyper, lexical))
+            # Defined: the name itself is an LVIS category (concepts added by meaning or spelling do not count).
+            defined = any(self.vocab.concept(c).definition for c in own
+                          if self.vocab.lookup(label) and self.vocab.concepts[self.vocab.lookup(label)[0]].id == c)
+            heads = frozenset(self.vocab.concepts[j].id for cid in own
+                              for j in (self._compound_heads(self.vocab.concept(cid).name)
+                                        + self._compound_heads(normalize(label))
+                                        + (self.vocab.lookup(self.vocab.concept(cid).genus)
+                                           if self.vocab.concept(cid).genus else [])))
+            self.entries.append(_ClassEntry(label, own, hyper, lexical, defined, heads))
             forms = [normalize(label)]
             for cid in sorted(own):
                 c = self.vocab.concept(cid)
@@ -257,11 +281,30 @@ class ClassMatcher:
     # -- class side ----------------------------------------------------------------------------------------------
     def _class_concepts(self, label: str) -> tuple[frozenset[str], bool]:
         res = self.resolver.resolve(label)
-        if res.lexical:
-            return frozenset(h.concept_id for h in res.lexical if h.rule in ("exact", "head", "spelling",
-                                                                              "modifiers", "weak-modifiers")), True
-        emb = [h for h in res.concepts if h.score >= self.config.class_concept_score]
-        return frozenset(h.concept_id for h in emb[:1]), False
+        emb = [h.concept_id for h in res.concepts if h.rule == "embedding"
+               and h.score >= self.config.class_concept_score][:1]
+        lex = [h.concept_id for h in res.lexical]
+        if lex and not any(self.vocab.concept(c).definition for c in lex):
+            # A bare tag or a name the vocabulary lacks ("hair drier"): its own concept, and a defined one that
+            # close in meaning or one typo away in spelling ("hair dryer").
+            return frozenset(lex + emb + self._defined_spelling_variants(label)), True
+        if lex:
+            return frozenset(lex), True
+        return frozenset(emb), False
+
+    def _defined_spelling_variants(self, label: str) -> list[str]:
+        """Defined concepts whose name is the label with one word respelt within its typo allowance."""
+        words = normalize(label).split()
+        out: list[str] = []
+        for i, w in enumerate(words):
+            for alt, dist in self.vocab.spell.neighbours(w):
+                if dist == 0:
+                    continue
+                for j in self.vocab.lookup(" ".join(words[:i] + [alt] + words[i + 1:])):
+                    c = self.vocab.concepts[j]
+                    if c.definition and c.id not in out:
+                        out.append(c.id)
+        return out
 
     def _hypernyms(self, cid: str, label: str | None = None) -> dict[str, float]:
         """Concepts more general than `cid` -> weight: the head of a compound name ("office chair" -> chair,
@@ -300,12 +343,9 @@ class ClassMatcher:
             if hit:
                 return hit
         if len(words) == 1:
-            w = words[0]
-            for i in range(3, len(w) - 3):
-                if w[:i] in self.vocab.spell and w[i:] in self.vocab.spell:
-                    hit = self.vocab.lookup(w[i:])
-                    if hit:
-                        return hit
+            split = self.vocab.split_closed_compound(words[0])
+            if split is not None:
+                return self.vocab.lookup(split[1])
         return []
 
     def class_concepts(self) -> dict[str, list[str]]:
@@ -320,7 +360,8 @@ class ClassMatcher:
         res = self.resolver.resolve(text, vec=vec)
         text_sim = np.full(len(self.entries), -1.0, np.float32)
         if len(self._text_owner):
-            np.maximum.at(text_sim, self._text_owner, (self._text_vecs @ vec).astype(np.float32))
+            np.maximum.at(text_sim, self._text_owner,
+                          np.einsum("ij,j->i", self._text_vecs, np.asarray(vec, np.float32)))
         lexical_query = any(h.score >= 0.9 for h in res.lexical)
         # A confidently named thing relates to classes through its own concepts; the embedding's neighbours may
         # still name a class directly ("closet" ~ wardrobe) but not through the hierarchy ("sofa" ~ furniture).
@@ -331,6 +372,16 @@ class ClassMatcher:
                 s = h.score * w
                 if g not in q_hyper or s > q_hyper[g][0]:
                     q_hyper[g] = (s, h.concept_id)
+        confident = [h for h in res.lexical if h.score >= 0.9]
+        q_defined = any(self.vocab.concept(h.concept_id).definition for h in confident)
+        # Sibling matches only between tags without definitions: LVIS categories are disjoint by construction
+        # ("armchair" is not an "office chair"), RAM tags overlap ("swivel chair", "office chair").
+        q_heads: dict[str, float] = {}
+        for h in res.lexical:
+            c = self.vocab.concept(h.concept_id)
+            for j in (self._compound_heads(c.name) + self._compound_heads(res.phrase or res.normalized)
+                      + (self.vocab.lookup(c.genus) if c.genus else [])):
+                q_heads[self.vocab.concepts[j].id] = max(q_heads.get(self.vocab.concepts[j].id, 0.0), h.score)
         ranked = []
         for i, e in enumerate(self.entries):
             t = float(text_sim[i])
@@ -345,14 +396,15 @@ class ClassMatcher:
             for cid in e.concepts:
                 if cid in q_hyper and q_hyper[cid][0] * HYPONYM_WEIGHT > best[0]:
                     best = (q_hyper[cid][0] * HYPONYM_WEIGHT, "hyponym", q_hyper[cid][1])
-            if t >= cfg.sibling_text_score:
+            if t >= cfg.sibling_text_score and not (e.defined or q_defined):
                 # Two kinds of the same thing ("swivel chair", "office chair"), when their wording agrees too.
-                for g, w in e.hypernyms.items():
-                    if w == 1.0 and g in q_hyper:
-                        sib = q_hyper[g][0] * SIBLING_WEIGHT
-                        if sib > best[0]:
-                            best = (sib, "sibling", q_hyper[g][1])
-            gate = cfg.strict_text_score if (lexical_query and e.lexical) else cfg.accept_score
+                for g in e.heads:
+                    if g in q_heads and q_heads[g] * SIBLING_WEIGHT > best[0]:
+                        best = (q_heads[g] * SIBLING_WEIGHT, "sibling", g)
+            if lexical_query and e.lexical:
+                gate = cfg.strict_text_score if (q_defined and e.defined) else cfg.named_text_score
+            else:
+                gate = cfg.accept_score
             if t >= gate and t > best[0]:
                 best = (t, "text", None)
             ranked.append(ClassScore(e.label, float(best[0]), best[1], best[2], t))

@@ -42,6 +42,12 @@ class Vocabulary:
         for i, c in enumerate(self.concepts):
             for f in c.forms:
                 self.by_form.setdefault(f, []).append(i)
+        # Closed and open spellings of one compound ("hairdryer", "hair dryer") are one name.
+        self.by_joined: dict[str, list[int]] = {}
+        for f, idx in self.by_form.items():
+            if " " in f:
+                self.by_joined.setdefault(f.replace(" ", ""), []).extend(i for i in idx if i not in
+                                                                         self.by_joined.get(f.replace(" ", ""), []))
         self.words: dict[str, int] = {}      # word -> rank (LVIS words first: they carry definitions)
         for c in self.concepts:
             for f in c.forms:
@@ -105,7 +111,19 @@ class Vocabulary:
                 hit = self.by_form.get(cand)
                 if hit:
                     return list(hit)
+        for cand in [p.replace(" ", "")] + singular_candidates(p.replace(" ", "")):
+            hit = self.by_joined.get(cand)
+            if hit:
+                return list(hit)
         return []
+
+    def split_closed_compound(self, word: str) -> tuple[str, str] | None:
+        """(modifier, head) of a one-word compound: a known word of >= 4 letters it ends in, after a known word of
+        >= 3 ("houseplant" -> ("house", "plant"), "teaspoon" -> ("tea", "spoon")); the longest head wins."""
+        for i in range(3, len(word) - 3):
+            if word[:i] in self.words and word[i:] in self.words and self.by_form.get(word[i:]):
+                return word[:i], word[i:]
+        return None
 
     def with_map_classes(self, labels: list[str]) -> "Vocabulary":
         """This vocabulary plus a "map:<label>" concept for each class name it does not know as a whole phrase

@@ -1,0 +1,234 @@
+"""mapper.vocab: normalisation, lookup, spelling, genus, every resolution path and every class-matching path."""
+from __future__ import annotations
+
+import gzip
+import json
+
+import numpy as np
+import pytest
+
+from mapper.vocab import (ClassMatcher, SpellIndex, Vocabulary, VocabularyFileError, class_concepts_for,
+                          edit_distance_reference, genus_of, normalize, packaged_vocabulary)
+
+OFFICE = ["desk", "desktop monitor", "office chair", "whiteboard", "bookshelf", "backpack", "water bottle", "tablet",
+          "plant", "lamp", "table", "trash bin", "cabinet", "printer"]
+LIVING = ["sofa", "cushion", "coffee table", "tv stand", "tv", "guitar", "lamp", "plant", "bookshelf", "armchair",
+          "side table", "vase", "picture"]
+BEDROOM = ["bed", "pillow", "nightstand", "lamp", "wardrobe", "desk", "chair", "backpack", "sports bag",
+           "water bottle", "laptop", "plant", "mirror", "laundry basket"]
+
+
+@pytest.fixture(scope="module")
+def embedder():
+    from mapper.embed import make_embedder
+
+    return make_embedder("minilm")
+
+
+@pytest.fixture(scope="module")
+def vocab():
+    return packaged_vocabulary()
+
+
+@pytest.fixture(scope="module")
+def office(embedder):
+    return ClassMatcher(OFFICE, embedder=embedder)
+
+
+@pytest.fixture(scope="module")
+def living(embedder):
+    return ClassMatcher(LIVING, embedder=embedder)
+
+
+@pytest.fixture(scope="module")
+def bedroom(embedder):
+    return ClassMatcher(BEDROOM, embedder=embedder)
+
+
+@pytest.mark.parametrize("raw, norm", [
+    ("Where is the Office-Chair?", "office chair"),
+    ("  a   RED mug!! ", "red mug"),
+    ("show me the trash_can please", "trash can"),
+    ("my kid's backpack", "kid backpack"),
+    ("T-shirt", "t shirt"),
+])
+def test_normalize(raw, norm):
+    assert normalize(raw) == norm
+
+
+def _ids(vocab, phrase):
+    return {vocab.concepts[i].id for i in vocab.lookup(phrase)}
+
+
+def test_lookup_folds_plural_spacing_and_closed_compounds(vocab):
+    backpack = _ids(vocab, "backpack")
+    assert backpack and _ids(vocab, "Knapsacks") == backpack and _ids(vocab, "back packs") == backpack
+    assert _ids(vocab, "hairdryer") == _ids(vocab, "hair dryer") != set()
+    assert _ids(vocab, "night stand") == _ids(vocab, "nightstand") != set()
+    assert _ids(vocab, "shelves") == _ids(vocab, "shelf") != set()
+    assert vocab.lookup("zxqv blorp") == []
+
+
+def test_packaged_vocabulary_carries_lvis_synonyms_definitions_and_ram_tags(vocab):
+    [backpack] = [vocab.concepts[i] for i in vocab.lookup("backpack")]
+    assert backpack.id.startswith("lvis:") and {"knapsack", "rucksack", "haversack"} <= set(backpack.forms)
+    assert backpack.definition.startswith("a bag") and backpack.genus == "bag"
+    [wb] = [vocab.concepts[i] for i in vocab.lookup("whiteboard")]
+    assert wb.id == "ram:whiteboard" and wb.definition == ""
+    # A RAM tag that is an LVIS name is folded into that concept, not duplicated.
+    assert len(vocab.lookup("sofa")) == 1 and vocab.concepts[vocab.lookup("sofa")[0]].id.startswith("lvis:")
+    assert len(vocab) > 4000 and len(vocab.version) == 16
+
+
+def test_a_corrupt_vocabulary_file_is_refused_naming_it(tmp_path):
+    bad = tmp_path / "concepts.json.gz"
+    bad.write_bytes(b"not gzip at all")
+    with pytest.raises(VocabularyFileError, match="concepts.json.gz"):
+        Vocabulary.load(bad)
+    bad.write_bytes(gzip.compress(json.dumps({"format": "something else"}).encode()))
+    with pytest.raises(VocabularyFileError, match="not a goslam vocabulary"):
+        Vocabulary.load(bad)
+
+
+@pytest.mark.parametrize("a, b, d", [("", "abc", 3), ("backpack", "backpack", 0), ("bakcpack", "backpack", 1),
+                                     ("tabel", "table", 1), ("kitten", "sitting", 3), ("ca", "abc", 3)])
+def test_edit_distance_reference(a, b, d):
+    assert edit_distance_reference(a, b) == d
+
+
+def test_spell_index_agrees_with_the_brute_force_twin(vocab):
+    words = list(vocab.words)
+    index = vocab.spell
+    small = SpellIndex(words[:1500], rank={w: i for i, w in enumerate(words[:1500])})
+    rng = np.random.default_rng(0)
+    probes = []
+    for w in rng.choice(words[:1500], 120, replace=False):
+        w = str(w)
+        i = int(rng.integers(0, len(w)))
+        op = int(rng.integers(0, 3))
+        probes.append(w[:i] + w[i + 1:] if op == 0 else w[:i] + "e" + w[i:] if op == 1
+                      else w[:i] + "x" + w[i + 1:])
+    for p in probes:
+        assert small.nearest(p) == small.nearest_reference(p), p
+    assert index.nearest("bakcpack") == ("backpack", 1)
+    assert index.nearest("cat") in (("cat", 0), None) and index.nearest("qzt") is None   # short words: no typos
+
+
+def test_genus_is_the_head_of_the_definition():
+    known = {"bag", "furniture", "seat", "chair", "computer", "container"}
+    assert genus_of("a bag carried by a strap on your back or shoulder", known) == "bag"
+    assert genus_of("a tall piece of furniture that provides storage space", known) == "furniture"
+    assert genus_of("an upholstered seat for more than one person", known) == "seat"
+    assert genus_of("a portable computer small enough to use in your lap", known) == "computer"
+    assert genus_of("with handle and usually cylindrical", known) == ""
+
+
+# -- resolution paths ---------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("text, name, rule", [
+    ("knapsack", "backpack", "exact"),
+    ("cup of coffee", "cup", "head"),
+    ("bakcpack", "backpack", "spelling"),
+    ("small red mug", "mug", "modifiers"),
+    ("marker board", "board", "weak-modifiers"),
+    ("teaspoon", "spoon", "compound"),
+])
+def test_resolve_lexical_paths(office, text, name, rule):
+    res = office.resolver.resolve(text)
+    assert res.lexical and res.lexical[0].name == name and res.lexical[0].rule == rule
+
+
+def test_resolve_embedding_path(office):
+    res = office.resolver.resolve("foliage")   # no name, synonym or known word
+    assert not res.lexical
+    assert res.best.rule == "embedding" and res.best.name == "vegetation"
+    assert office.match("foliage").matched_class == "plant"
+
+
+# -- class matching paths (the issue's failures first) -------------------------------------------------------------
+def test_issue_failures_at_the_text_step(office, bedroom):
+    for q in ("knapsack", "rucksack", "Rucksacks"):
+        m = office.match(q)
+        assert (m.verdict, m.matched_class) == ("matched", "backpack"), q
+    sofa = office.match("sofa")
+    assert sofa.verdict == "absent" and sofa.classes == () and sofa.concept.name == "sofa"
+    nb = office.match("notebook computer")
+    assert "tablet" not in nb.classes and nb.verdict == "absent" and nb.concept.name == "laptop computer"
+    assert bedroom.match("notebook computer").matched_class == "laptop"
+
+
+@pytest.mark.parametrize("matcher, text, label, via", [
+    ("office", "garbage can", "trash bin", "concept"),      # a synonym of the class's concept
+    ("office", "bag", "backpack", "hypernym"),               # backpack's definition: "a bag carried by ..."
+    ("living", "throw pillow", "cushion", "hyponym"),        # a throw pillow is a pillow, a pillow a cushion
+    ("office", "swivel chair", "office chair", "sibling"),   # two kinds of chair, worded alike
+    ("office", "drinking bottle", "water bottle", "text"),   # no concept, close wording
+])
+def test_class_matching_paths(request, matcher, text, label, via):
+    m = request.getfixturevalue(matcher).match(text)
+    assert m.verdict == "matched" and m.matched_class == label
+    assert m.ranked[0].via == via
+
+
+def test_modifiers_do_not_pull_the_query_to_another_object(office):
+    assert office.match("office desk").classes == ("desk",)
+    assert office.match("blue office chair").matched_class == "office chair"
+
+
+def test_absent_and_unknown_verdicts(office, living):
+    for q in ("refrigerator", "giraffe", "bed", "small red mug"):
+        m = office.match(q)
+        assert m.verdict == "absent" and not m.classes, q
+    assert living.match("office chair").verdict == "absent"     # an armchair is not an office chair
+    m = office.match("zxqv blorp")
+    assert m.verdict == "unknown" and not m.classes
+
+
+def test_stored_class_concepts_are_used(embedder, vocab):
+    laptop = vocab.concepts[vocab.lookup("laptop computer")[0]].id
+    m = ClassMatcher(["tablet"], embedder=embedder, class_concepts={"tablet": [laptop]})
+    assert m.match("notebook computer").matched_class == "tablet"
+    stored = class_concepts_for(["backpack", "tv stand"], embedder=embedder)
+    assert stored["vocabulary"] == vocab.version
+    assert stored["classes"]["backpack"] == [vocab.concepts[vocab.lookup("backpack")[0]].id]
+    assert stored["classes"]["tv stand"][0].startswith(("map:", "ram:"))
+
+
+class _TrigramEmbedder:
+    """A stand-in for another text encoder: hashed character trigrams (another embedding space, cheap)."""
+
+    name = "trigram-test"
+    dim = 64
+
+    def embed(self, texts):
+        out = np.zeros((len(texts), self.dim), np.float32)
+        for i, t in enumerate(texts):
+            t = f"  {t} "
+            for j in range(len(t) - 2):
+                out[i, hash(t[j:j + 3]) % self.dim] += 1.0
+        n = np.linalg.norm(out, axis=1, keepdims=True)
+        return out / np.where(n > 0, n, 1.0)
+
+
+def test_another_embedder_computes_its_vectors_once_and_caches_them(tmp_path, monkeypatch, vocab):
+    from mapper.vocab import _vectors
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    emb = _TrigramEmbedder()
+    v1 = _vectors.vocabulary_vectors(vocab, emb)
+    cached = list((tmp_path / "goslam" / "vocab").glob("*.npz"))
+    assert len(cached) == 1 and v1.shape == (len(_vectors.text_rows(vocab).texts), emb.dim)
+    monkeypatch.setattr(_vectors, "compute_vectors", lambda *a, **k: pytest.fail("recomputed"))
+    v2 = _vectors.vocabulary_vectors(vocab, emb)
+    assert np.max(np.abs(v1 - v2)) < 0.02
+    m = ClassMatcher(OFFICE, embedder=emb, vocab=vocab)
+    assert m.match("rucksack").matched_class == "backpack" and m.match("sofa").verdict == "absent"
+
+
+def test_shipped_minilm_vectors_are_the_embedder_s(vocab, embedder):
+    from mapper.vocab._vectors import text_rows, vocabulary_vectors
+
+    rows = text_rows(vocab)
+    shipped = vocabulary_vectors(vocab, embedder)
+    pick = np.linspace(0, len(rows.texts) - 1, 12).astype(int)
+    fresh = embedder.embed([rows.texts[i] for i in pick])
+    assert np.min(np.sum(fresh * shipped[pick], axis=1)) > 0.99
