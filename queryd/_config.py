@@ -1,10 +1,11 @@
 """queryd's config section: `[query]` of a TOML file onto `EngineConfig` (the one loader, `schemas.config`).
 
     [query]
-    min_class_score = 0.30
     keyframes_per_object = 3
     robot = "ground"
     robot_radius_m = 0.25
+    [query.match]            # the text step (mapper.vocab.MatchConfig)
+    accept_score = 0.60
 
 `queryd serve MAP --query-config FILE.toml`; the `--robot` / `--robot-radius` flags override the file.
 """

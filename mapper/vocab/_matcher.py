@@ -27,6 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from schemas.config import check_at_least, check_non_negative
+
 from ._lexicon import ATTRIBUTES, normalize, split_head
 from ._vectors import KIND_DEF, text_rows, vocabulary_vectors
 from ._vocab import Vocabulary, packaged_vocabulary
@@ -51,6 +53,10 @@ class MatchConfig:
     weak_modifier_score: float = 0.75 # confidence of a head noun behind a modifier that is not a plain attribute
     embedding_top: int = 5            # embedding concepts kept per text
     sibling_text_score: float = 0.55  # two kinds of one thing match when their wording is at least this close
+
+    def __post_init__(self) -> None:
+        check_non_negative(self)
+        check_at_least(self, 1, "embedding_top")
 
 
 @dataclass(frozen=True)

@@ -91,7 +91,11 @@ def test_queryd_reads_its_own_table(tmp_path):
     f = tmp_path / "q.toml"
     f.write_text('[query]\nrobot = "ground"\nkeyframes_per_object = 2\n')
     cfg = load_engine_config(f)
-    assert cfg.robot == "ground" and cfg.keyframes_per_object == 2 and cfg.min_class_score == 0.30
+    from mapper.vocab import MatchConfig
+
+    assert cfg.robot == "ground" and cfg.keyframes_per_object == 2 and cfg.match == MatchConfig()
+    f.write_text('[query.match]\naccept_score = 0.7\n')
+    assert load_engine_config(f).match.accept_score == 0.7
     f.write_text('[query]\nrobot = "boat"\n')
     with pytest.raises(ConfigError, match=r"q.toml: \[query\] robot: expected one of 'aerial', 'ground'"):
         load_engine_config(f)
