@@ -19,6 +19,7 @@ BENCHES = [
     ("bench.bench_objects", []),
     ("bench.bench_planner", []),
     ("bench.bench_queryd", ["--quick"]),
+    ("bench.bench_paraphrase", []),
 ]
 
 
