@@ -200,7 +200,7 @@ class QueryEngine:
         stored = m.config.get("class_concepts") or {}
         concepts = (stored.get("classes") if stored.get("vocabulary") == packaged_vocabulary().version else None)
         self.matcher = ClassMatcher(self._class_labels, embedder=embedder, config=config.match,
-                                    class_concepts=concepts)
+                                    class_concepts=concepts, class_vectors=_class_vectors(m, embedder))
         self._objects_by_label: dict[str, list[int]] = {}
         for o in self._objects.values():
             self._objects_by_label.setdefault(o.label, []).append(o.id)
@@ -492,6 +492,15 @@ class CachedEmbedder:
 
 def _noop() -> None:
     return None
+
+
+def _class_vectors(m: Map, embedder) -> np.ndarray | None:
+    """The map's class embeddings, row i = m.classes[i], when they are in this embedder's space, else None."""
+    index = m.class_index if m.classes else None
+    if index is None or index.ntotal != len(m.classes) or index.d != getattr(embedder, "dim", -1) \
+            or (m.embedder and m.embedder != getattr(embedder, "name", None)):
+        return None
+    return index.reconstruct_n(0, index.ntotal)
 
 
 def _spread(items: list[int], n: int) -> list[int]:

@@ -230,12 +230,14 @@ class ClassMatcher:
     """Matches query texts to a map's class labels through shared concepts and text similarity (module doc).
 
     labels: the map's class names; class_concepts: label -> concept ids stored with the map at build time
-    (`class_concepts_for`); a label without stored concepts is resolved here. Thread-safe after construction.
+    (`class_concepts_for`); a label without stored concepts is resolved here; class_vectors: (C, D) unit rows in the
+    embedder's space, row i = labels[i] (the map's class index, which a backend with synonyms builds from the name
+    and its synonyms), counted with the wording. Thread-safe after construction.
     """
 
     def __init__(self, labels: Sequence[str], *, embedder, vocab: Vocabulary | None = None,
                  config: MatchConfig = MatchConfig(), class_concepts: dict[str, list[str]] | None = None,
-                 vectors: np.ndarray | None = None) -> None:
+                 vectors: np.ndarray | None = None, class_vectors: np.ndarray | None = None) -> None:
         base = vocab or packaged_vocabulary()
         self.labels = list(dict.fromkeys(labels))
         self.vocab = base.with_map_classes(self.labels)
@@ -281,8 +283,14 @@ class ClassMatcher:
             texts.append(forms[:6])
         flat = [t for ts in texts for t in ts]
         vecs = np.asarray(embedder.embed(flat), np.float32) if flat else np.zeros((0, embedder.dim), np.float32)
-        self._text_vecs = vecs
-        self._text_owner = np.asarray([i for i, ts in enumerate(texts) for _ in ts], np.int64)
+        owner = [i for i, ts in enumerate(texts) for _ in ts]
+        if class_vectors is not None and len(labels) == len(self.labels):
+            cv = np.asarray(class_vectors, np.float32)
+            if cv.shape == (len(self.labels), vecs.shape[1]):
+                vecs = np.concatenate([vecs, cv])
+                owner += list(range(len(self.labels)))
+        self._text_vecs = np.ascontiguousarray(vecs)
+        self._text_owner = np.asarray(owner, np.int64)
 
     # -- class side ----------------------------------------------------------------------------------------------
     def _class_concepts(self, label: str) -> tuple[frozenset[str], bool]:

@@ -232,3 +232,12 @@ def test_shipped_minilm_vectors_are_the_embedder_s(vocab, embedder):
     pick = np.linspace(0, len(rows.texts) - 1, 12).astype(int)
     fresh = embedder.embed([rows.texts[i] for i in pick])
     assert np.min(np.sum(fresh * shipped[pick], axis=1)) > 0.99
+
+
+def test_the_map_s_class_vectors_count_with_the_wording(embedder):
+    """A backend that embeds a class from its name and synonyms (the map's class index) is heard."""
+    vec = embedder.embed(["backpack"])
+    assert ClassMatcher(["zorb"], embedder=embedder).match("backpack").matched_class is None
+    assert ClassMatcher(["zorb"], embedder=embedder, class_vectors=vec).match("backpack").matched_class == "zorb"
+    # a wrong shape is ignored, not trusted
+    assert ClassMatcher(["zorb"], embedder=embedder, class_vectors=vec[:, :10]).match("backpack").classes == ()
