@@ -8,6 +8,7 @@ map) go into the map's metrics and the returned `BuildResult`; printing is the C
 """
 from __future__ import annotations
 
+import logging
 import math
 import os
 import time
@@ -43,6 +44,7 @@ class BuildOptions:
     downscale: float = 1.0
     device: str = "cpu"
     topics: Any = None                  # mapper.ingest.Topics; None: the contract defaults
+    ingest: Any = None                  # mapper.ingest.IngestOptions (--world-frame ...); None: all automatic
 
 
 @dataclass(frozen=True)
@@ -56,11 +58,14 @@ class BuildResult:
     segmenter: str
     intrinsics: Intrinsics
     seconds: float
+    ingest: dict = field(default_factory=dict)    # what the ingest chose and dropped (topics, frames, damage)
+    keyframes_without_masks: int = 0             # keyframes the annotations segmenter had to skip
 
     def to_json(self) -> dict:
         return {"map": str(self.map_dir), "metrics": self.metrics, "objects": self.objects,
                 "raster_backend": self.raster_backend, "segmenter": self.segmenter,
-                "intrinsics": self.intrinsics.to_dict(), "seconds": self.seconds}
+                "intrinsics": self.intrinsics.to_dict(), "seconds": self.seconds, "ingest": self.ingest,
+                "keyframes_without_masks": self.keyframes_without_masks}
 
 
 def check_options(opts: BuildOptions) -> None:
@@ -115,14 +120,17 @@ class _Semantics:
 
 def open_source(opts: BuildOptions) -> _Source:
     """Open the log, pick the segmenter and the processing resolution; bad combinations are refused here."""
-    from .ingest import LogReader, Topics
+    from .ingest import IngestOptions, LogReader, Topics
 
-    reader = LogReader(opts.log, topics=opts.topics or Topics())
+    reader = LogReader(opts.log, topics=opts.topics or Topics(), options=opts.ingest or IngestOptions())
     info = reader.info()
     full = reader.intrinsics
     intr = full.scaled(1.0 / opts.downscale) if opts.downscale != 1.0 else full
     if opts.poses == "log" and not info.has_poses:
-        raise BuildOptionError("--poses log", f"{opts.log} has no /tf poses")
+        why = ("the log has no /tf" if "tf" not in info.used_topics else
+               f"no tf chain from a world frame reaches {info.camera_frame} at the image stamps "
+               f"(see mapper info; --world-frame, --camera-frame)")
+        raise BuildOptionError("--poses log", f"{opts.log} has no /tf poses: {why}")
     seg_name = opts.segmenter or ("annotations" if info.has_instances else "none")
     from .segment import segmenter_backend
 
@@ -228,7 +236,8 @@ def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_mea
                         intrinsics=source.intrinsics, segmenter=segmenter, embedder=embedder,
                         segmenter_name=source.segmenter_name, segmenter_section=dict(config.segment),
                         fuse_config=config.fuse, base_dir=config.base_dir, map_dir=map_dir,
-                        detections=tracked.detections, progress=progress)
+                        detections=tracked.detections, progress=progress,
+                        warn=logging.getLogger("mapper.build").warning)
     sem.write_to(writer)
     return _Semantics(objects=len(sem.objects), splat_object_ids=sem.splat_object_ids, config=sem.config)
 
@@ -320,6 +329,12 @@ def build_map(opts: BuildOptions, *, config: BuildConfig | None = None, progress
         finally:
             if tracked is not None:
                 tracked.slam.close()
+    info = source.info
+    ingest = {"choices": list(info.choices), "dropped_frames": dict(info.dropped_frames),
+              "world_frame": info.world_frame, "camera_frame": info.camera_frame,
+              "used_topics": dict(info.used_topics), "lost": list(info.lost), "undistorted": list(info.undistorted),
+              "depth_registered": info.depth_registered}
     return BuildResult(map_dir=Path(opts.out), metrics=metrics, objects=sem.objects, raster_backend=backend,
                        segmenter=source.segmenter_name, intrinsics=source.intrinsics,
-                       seconds=time.perf_counter() - t_start)
+                       seconds=time.perf_counter() - t_start, ingest=ingest,
+                       keyframes_without_masks=int(sem.config.get("keyframes_without_masks", 0)))

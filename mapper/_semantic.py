@@ -124,8 +124,16 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
         for k, v in (kf.labels or {}).items():
             instance_labels[str(int(k))] = str(v)
 
+    without_masks = 0
+
     def items():
+        nonlocal without_masks
         for kf in keyframes:
+            if kf.instances is None and segmenter_name == "annotations":
+                # A log cut or damaged next to a frame can lose that frame's instance image: the frame still
+                # maps, it just contributes no detection (counted, not a build failure).
+                without_masks += 1
+                continue
             if detections is not None and kf.slot in detections:
                 dets = detections[kf.slot]
             else:
@@ -152,7 +160,10 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
                                 int(ob.pixel_count)) for ob in result.observations]
     labels = sorted({o.label for o in objects})
     emb = class_embeddings(labels, embedder=embedder, segmenter=segmenter)
+    if without_masks:
+        warn(f"{without_masks} keyframe(s) have no instance masks; the annotations segmenter skipped them")
     config = {"segmenter": segmenter_name, "instance_labels": instance_labels,
+              "keyframes_without_masks": without_masks,
               "segmenter_config": record_model_paths(segmenter_name, dict(segmenter_section or {}),
                                                      base_dir=base_dir, map_dir=map_dir)}
     if labels:

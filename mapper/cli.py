@@ -35,6 +35,26 @@ def _goslam_version() -> str:
         return "unknown"
 
 
+def _add_ingest_flags(p: argparse.ArgumentParser) -> None:
+    """Choices about a real log (CONTRACT.md section 1); each default is automatic and printed by info / build."""
+    p.add_argument("--world-frame", default=None, metavar="FRAME",
+                   help="frame poses are expressed in (default: map, else odom, else the root of the camera's tf tree)")
+    p.add_argument("--camera-frame", default=None, metavar="FRAME",
+                   help="frame the poses are of (default: the colour image's frame_id)")
+    p.add_argument("--max-depth", type=float, default=None, metavar="M", help="depth beyond M metres is invalid")
+    p.add_argument("--tf-max-gap", type=float, default=None, metavar="S",
+                   help="do not interpolate /tf across a gap longer than S seconds; those frames are dropped "
+                        "(default 0.2)")
+
+
+def _ingest_options(args: argparse.Namespace):
+    from .ingest import IngestOptions
+
+    gap = args.tf_max_gap
+    return IngestOptions(world_frame=args.world_frame, camera_frame=args.camera_frame, max_depth_m=args.max_depth,
+                         tf_max_gap_s=IngestOptions().tf_max_gap_s if gap is None else gap)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .segment import segmenter_names
 
@@ -54,8 +74,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print what was written as JSON, no progress bar")
 
     p = sub.add_parser("import", help="convert a dataset folder to a contract log")
-    p.add_argument("format", choices=["tum", "replica"])
-    p.add_argument("src_dir", type=Path)
+    p.add_argument("format", choices=["tum", "replica", "rosbag1"])
+    p.add_argument("src_dir", type=Path, metavar="SRC", help="dataset folder (tum, replica) or FILE.bag (rosbag1)")
     p.add_argument("--out", required=True, type=Path)
     p.add_argument("--json", action="store_true", help="print the import summary as JSON")
 
@@ -63,6 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("log", type=Path)
     p.add_argument("--json", action="store_true")
     _add_topic_flags(p)
+    _add_ingest_flags(p)
 
     p = sub.add_parser("build", help="build a map from a log")
     p.add_argument("log", type=Path)
@@ -79,6 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--device", default="cpu", choices=["cpu", "cuda"])
     p.add_argument("--json", action="store_true", help="print the build summary as JSON, no progress bar")
     _add_topic_flags(p)
+    _add_ingest_flags(p)
     return parser
 
 
@@ -97,7 +119,23 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_import(args: argparse.Namespace) -> int:
-    from .importers import import_replica, import_tum
+    from .importers import import_replica, import_rosbag1, import_tum
+
+    if args.format == "rosbag1":
+        res = import_rosbag1(args.src_dir, args.out, progress=not args.json)
+        info = res.info
+        summary = {"out": str(res.out), "written": res.written,
+                   "skipped": {k: {"type": t, "count": n} for k, (t, n) in res.skipped.items()},
+                   "frames": info.frame_count, "posed_frames": info.posed_frame_count,
+                   "buildable": not info.lacks, "lacks": list(info.lacks)}
+        if args.json:
+            print(json.dumps(summary))
+        else:
+            print(f"wrote {res.out}: {sum(res.written.values())} messages on {len(res.written)} topics "
+                  f"({sum(n for _, n in res.skipped.values())} of other types skipped); {info.frame_count} frames, "
+                  f"{info.posed_frame_count} with poses" + (f"; a build would fail: {info.lacks[0]}"
+                                                            if info.lacks else ""), file=sys.stderr)
+        return 0
 
     res = {"tum": import_tum, "replica": import_replica}[args.format](args.src_dir, args.out)
     summary = {"out": str(res.out), "frames": res.frame_count, "posed_frames": res.posed_frame_count,
@@ -112,16 +150,11 @@ def _cmd_import(args: argparse.Namespace) -> int:
 
 
 def _cmd_info(args: argparse.Namespace) -> int:
-    import warnings
+    from .ingest import format_info, summarise_log
 
-    from .ingest import LogReader, format_info
-
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        info = LogReader(args.log, topics=_topics(args)).info()
+    # any MCAP: a log a build could not use is still summarised (exit 0), with what the build would lack
+    info = summarise_log(args.log, topics=_topics(args), options=_ingest_options(args))
     print(json.dumps(info.to_dict()) if args.json else format_info(info))
-    for w in caught:
-        print(f"mapper info: warning: {w.message}", file=sys.stderr)
     return 0
 
 
@@ -130,7 +163,8 @@ def _cmd_build(args: argparse.Namespace) -> int:
 
     opts = BuildOptions(log=args.log, out=args.out, preset=args.preset, config_path=args.config, poses=args.poses,
                         segmenter=args.segmenter, stride=args.stride, max_frames=args.max_frames,
-                        downscale=args.downscale, device=args.device, topics=_topics(args))
+                        downscale=args.downscale, device=args.device, topics=_topics(args),
+                        ingest=_ingest_options(args))
     result = build_map(opts, progress=not args.json and sys.stderr.isatty())
     if args.json:
         print(json.dumps(result.to_json(), indent=2, sort_keys=True))
@@ -141,6 +175,11 @@ def _cmd_build(args: argparse.Namespace) -> int:
     quality = [f"{name} {m[key]:.2f} {unit}" for name, key, unit in
                (("ATE", "ate_rmse_cm", "cm"), ("PSNR", "psnr_db", "dB"), ("depth L1", "depth_l1_cm", "cm"))
                if m.get(key) is not None]
+    # every choice the ingest made on its own (a topic found by type, the world frame ...) is shown
+    for line in result.ingest.get("choices", ()):
+        print(f"mapper build: {line}", file=sys.stderr)
+    if result.ingest.get("dropped_frames"):
+        print(f"mapper build: frames dropped: {result.ingest['dropped_frames']}", file=sys.stderr)
     print(f"mapper build: wrote {result.map_dir}: " + ", ".join(parts))
     if quality:
         print("quality: " + ", ".join(quality))
@@ -154,6 +193,11 @@ def main(argv: list[str] | None = None) -> int:
     from schemas import report_error
 
     args = build_parser().parse_args(argv)
+    import logging
+
+    # Library warnings (log damage, dropped frames, keyframes without masks) go through `logging`: one line each on
+    # stderr, never a Python source line.
+    logging.basicConfig(level=logging.WARNING, format=f"mapper {args.command}: warning: %(message)s")
     try:
         return _COMMANDS[args.command](args)
     except BaseException as exc:   # noqa: BLE001  (the one error rule: schemas.report_error)

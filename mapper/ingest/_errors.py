@@ -96,5 +96,34 @@ class DatasetError(IngestError):
         super().__init__(f"{path}: {detail}")
 
 
+class UnknownFrameError(IngestError):
+    """--world-frame / --camera-frame names a frame the log's tf tree does not hold (or cannot reach)."""
+
+    def __init__(self, flag: str, frame: str, frames, *, detail: str = "") -> None:
+        self.flag, self.frame = flag, frame
+        listed = ", ".join(frames) if frames else "none (the log has no /tf or /tf_static)"
+        why = detail or "the tf tree has no such frame"
+        super().__init__(f"{flag} {frame}: {why}; tf frames in the log: {listed}")
+
+
+class DistortionError(IngestError):
+    """A CameraInfo whose lens distortion cannot be undistorted here (it is never ignored)."""
+
+    def __init__(self, topic: str, detail: str) -> None:
+        self.topic, self.detail = topic, detail
+        super().__init__(f"camera_info on {topic}: {detail}; record rectified images (image_proc's image_rect) "
+                         f"or convert them first")
+
+
+class DepthFrameError(IngestError):
+    """Depth in another optical frame than colour that cannot be registered to it."""
+
+    def __init__(self, topic: str, depth_frame: str, color_frame: str, reason: str) -> None:
+        self.topic, self.depth_frame, self.color_frame = topic, depth_frame, color_frame
+        super().__init__(f"depth on {topic} is in frame {depth_frame}, colour in {color_frame}, and it cannot be "
+                         f"registered: {reason}; or record depth aligned to colour (realsense-ros: "
+                         f"align_depth.enable:=true, topic .../aligned_depth_to_color/image_raw)")
+
+
 class LogDamageWarning(UserWarning):
-    """The log is truncated or holds a corrupt record; the frames before the damage are still used."""
+    """Kept for callers that import it; damage is now reported through the `mapper.ingest` logger."""

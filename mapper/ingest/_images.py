@@ -14,10 +14,7 @@ import numpy as np
 
 from ._errors import BadMessageError, UnsupportedEncodingError
 
-COLOR_ENCODINGS = ("rgb8", "bgr8", "rgba8", "bgra8")
-DEPTH_ENCODINGS = ("16UC1", "mono16", "32FC1")
-INSTANCE_ENCODINGS = ("16UC1", "mono16")
-COMPRESSED_FORMATS = ("jpeg", "png")
+from ._topics import COLOR_ENCODINGS, COMPRESSED_FORMATS, DEPTH_ENCODINGS, INSTANCE_ENCODINGS, compressed_kind
 
 
 class CdrError(ValueError):
@@ -132,16 +129,6 @@ def parse_tf_message(buf: memoryview) -> list[tuple[str, str, int, tuple, tuple]
     return out
 
 
-def compressed_kind(fmt: str) -> str | None:
-    """'jpeg', 'png' or None from a CompressedImage.format such as 'jpeg' or 'rgb8; jpeg compressed bgr8'."""
-    f = fmt.lower()
-    if "compresseddepth" in f:
-        return None
-    if "jpeg" in f or "jpg" in f:
-        return "jpeg"
-    if "png" in f:
-        return "png"
-    return None
 
 
 def compressed_size(data) -> tuple[int, int]:
@@ -200,11 +187,14 @@ def decode_color(msg: ImageMsg, topic: str, *, compressed: bool) -> np.ndarray:
 
 
 def decode_depth(msg: ImageMsg, topic: str) -> np.ndarray:
-    """(H, W) float32 metres, 0 = invalid. 16UC1/mono16 are millimetres (0 invalid); 32FC1 metres (NaN/inf invalid)."""
+    """(H, W) float32 metres, 0 = invalid. 16UC1/mono16 are millimetres (0 and 65535, the "no return" code of
+    several drivers, invalid); 32FC1 metres (NaN, inf, 0 and negative invalid)."""
     enc = msg.encoding
     if enc in ("16UC1", "mono16"):
         mm = _plane(msg, topic, "u2", 1)
-        return mm.astype(np.float32) / np.float32(1000.0)
+        d = mm.astype(np.float32) / np.float32(1000.0)
+        d[mm == 65535] = 0.0
+        return d
     if enc == "32FC1":
         d = _plane(msg, topic, "f4", 1).astype(np.float32)
         d[~np.isfinite(d) | (d < 0)] = 0.0

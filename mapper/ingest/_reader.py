@@ -1,9 +1,13 @@
-"""LogReader: stream paired RGB-D frames (with /tf poses, instances, labels) out of a contract MCAP log.
+"""LogReader: stream paired RGB-D frames (with /tf poses, instances, labels) out of a ROS 2 MCAP log.
 
 Two linear passes, neither holding more than one chunk of the log:
   1. the index (in __init__): every message's stamp and image header, camera_info, /tf, labels, ground truth;
-     pixels are not decoded. Topics are resolved, images paired, poses looked up, damage found.
-  2. frames(): decodes only the images of the frames asked for, yielding each as soon as it is complete.
+     pixels are not decoded. Topics are resolved (`resolve_topics`, a pure function of what the pass saw),
+     images paired, the world and camera frames chosen, poses interpolated, damage found.
+  2. frames(): decodes only the images of the frames asked for, yielding each as soon as it is complete:
+     invalid depth codes and depth beyond --max-depth zeroed, lens distortion undistorted, depth from another
+     optical frame registered to the colour camera.
+Damage (a truncated log, a corrupt chunk) is reported through the `mapper.ingest` logger, never `warnings`.
 """
 from __future__ import annotations
 
@@ -11,7 +15,6 @@ import bisect
 import json
 import logging
 import math
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -22,21 +25,22 @@ import numpy as np
 from mapstore import Intrinsics
 
 from . import _msgdefs as md
-from ._errors import (BadMessageError, BadOptionError, CorruptLogError, ImageSizeMismatchError, IngestError,
-                      LogDamageWarning, LogNotFoundError, MissingTopicError, NoPairedFramesError,
-                      UnsupportedEncodingError, WrongTopicTypeError)
-from ._images import (COLOR_ENCODINGS, COMPRESSED_FORMATS, DEPTH_ENCODINGS, INSTANCE_ENCODINGS,
-                      compressed_kind, compressed_size, decode_color, decode_depth, decode_instances, parse_compressed,
-                      parse_image, parse_tf_message)
+from ._camera import CameraModel, Undistorter, register_depth
+from ._depthcodec import DepthCodecError, compressed_depth_size, decode_compressed_depth
+from ._errors import (BadMessageError, BadOptionError, CorruptLogError, DepthFrameError, DistortionError,
+                      ImageSizeMismatchError, IngestError, MissingTopicError, NoPairedFramesError,
+                      UnknownFrameError, UnsupportedEncodingError)
+from ._images import (compressed_size, decode_color, decode_depth, decode_instances, parse_compressed, parse_image,
+                      parse_tf_message)
 from ._pairing import pair_nearest
 from ._stream import Damage, McapScan, check_magic
 from ._tf import TfBuffer, normalise_frame
-from ._types import (CAMERA_FRAME, PAIR_TOLERANCE_NS, WORLD_FRAME, Frame, GroundTruthObject, LogInfo, TopicInfo,
+from ._topics import ChannelSummary, ResolvedTopics, compressed_kind, is_gt_like, is_label_like, resolve_topics
+from ._types import (CAMERA_FRAME, PAIR_TOLERANCE_NS, Frame, GroundTruthObject, IngestOptions, LogInfo, TopicInfo,
                      Topics)
 
 log = logging.getLogger("mapper.ingest")
 
-_DEFAULTS = Topics()
 _IMAGE_TYPES = (md.IMAGE, md.COMPRESSED_IMAGE)
 
 
@@ -49,40 +53,52 @@ class _Chan:
     message_encoding: str
     count: int = 0
     stamps: list[int] = field(default_factory=list)
+    bad: list[int] = field(default_factory=list)      # ordinals of messages that do not decode
     encoding: str | None = None          # first Image.encoding / CompressedImage.format
     frame_id: str = ""
     size: tuple[int, int] | None = None  # (width, height) of the first image
     size_change: tuple[int, tuple[int, int]] | None = None   # (stamp, size) of the first differing image
-    camera_info: tuple | None = None     # (k (9,), width, height) of the first CameraInfo
+    camera: CameraModel | None = None    # the first CameraInfo
     strings: list[tuple[int, str]] = field(default_factory=list)
 
+    def summary(self) -> ChannelSummary:
+        return ChannelSummary(topic=self.topic, type=self.type, message_encoding=self.message_encoding,
+                              count=self.count, encoding=self.encoding, frame_id=self.frame_id, size=self.size,
+                              has_camera_info=self.camera is not None, has_strings=bool(self.strings))
 
-def _is_label_like(topic: str) -> bool:
-    return "label" in topic.lower()
 
-
-def _is_gt_like(topic: str) -> bool:
-    t = topic.lower().replace("_", "")
-    return "groundtruth" in t
+def check_options(options: IngestOptions) -> None:
+    """BadOptionError naming the flag for an option no log could satisfy."""
+    if options.max_depth_m is not None and not (math.isfinite(options.max_depth_m) and options.max_depth_m > 0):
+        raise BadOptionError("--max-depth", options.max_depth_m, "must be a positive number of metres")
+    if not (math.isfinite(options.tf_max_gap_s) and options.tf_max_gap_s > 0):
+        raise BadOptionError("--tf-max-gap", options.tf_max_gap_s, "must be a positive number of seconds")
+    for flag, v in (("--world-frame", options.world_frame), ("--camera-frame", options.camera_frame)):
+        if v is not None and not normalise_frame(v):
+            raise BadOptionError(flag, v, "must name a tf frame")
 
 
 class LogReader:
-    """Frames of a contract log. Raises (InputError subclasses) on a log that cannot give a single frame.
+    """Frames of a ROS 2 RGB-D log. Raises (InputError subclasses) on a log that cannot give a single frame.
 
-    intrinsics: mapstore.Intrinsics from camera_info k (distortion ignored: the images are taken as rectified).
-    damage: None, or where a truncated/corrupt log stops being readable; the frames before it are still served.
+    intrinsics: mapstore.Intrinsics of the colour camera (after undistortion: the same K, no distortion).
+    damage: None, or the first place a truncated/corrupt log stopped being readable; `lost` lists every skipped
+    stretch. The frames of every intact chunk are still served.
     """
 
-    def __init__(self, path, *, topics: Topics = Topics()) -> None:
+    def __init__(self, path, *, topics: Topics = Topics(), options: IngestOptions = IngestOptions()) -> None:
+        check_options(options)
         self.path = _resolve_log_path(Path(path))
         self.topics = topics
+        self.options = options
         check_magic(self.path)
         self.damage: Damage | None = None
         self._index()
 
     # == pass 1: index ==========================================================================================
 
-    def _index(self) -> None:
+    def _scan_index(self) -> None:
+        """Fill self._chans / self._tf_samples from one pass over the log (no pixels decoded)."""
         chans: dict[str, _Chan] = {}
         tf_samples: dict[str, list] = {}
         t = self.topics
@@ -97,12 +113,13 @@ class LogReader:
             if type_name in _IMAGE_TYPES or type_name in (md.CAMERA_INFO, md.TF_MESSAGE):
                 return True
             if type_name == md.STRING:
-                return channel.topic in (t.labels, t.groundtruth) or _is_label_like(channel.topic) \
-                    or _is_gt_like(channel.topic)
+                return channel.topic in (t.labels, t.groundtruth) or is_label_like(channel.topic) \
+                    or is_gt_like(channel.topic)
             return False
 
         scan = McapScan(self.path, wanted=wanted)
         gen = scan.messages()
+        first_bad: Damage | None = None
         try:
             for raw in gen:
                 c = chans[raw.channel.topic]
@@ -111,35 +128,48 @@ class LogReader:
                 except IngestError:
                     raise
                 except Exception as exc:  # CdrError, struct.error, mcap_ros2 decode errors: a corrupt message
-                    scan.damage = Damage(scan.offset, f"message on {c.topic} does not decode ({exc})")
-                    break
+                    # Keep its place (frames() counts messages per topic) but never pair it.
+                    if c.type in _IMAGE_TYPES:
+                        c.bad.append(len(c.stamps))
+                        c.stamps.append(-1)
+                    if first_bad is None:
+                        first_bad = Damage(scan.offset, f"message on {c.topic} does not decode ({exc})")
         finally:
             gen.close()
         for cid, channel in scan.channels.items():
-            chans.setdefault(channel.topic, _Chan(channel.topic, "", channel.message_encoding))
+            if channel.topic not in chans:
+                schema = scan.schemas.get(channel.schema_id)
+                chans[channel.topic] = _Chan(channel.topic, md.full_name(schema.name) if schema else "",
+                                             channel.message_encoding)
         counts: dict[str, int] = {}
         for cid, n in scan.counts.items():
             topic = scan.channels[cid].topic
             counts[topic] = counts.get(topic, 0) + n
         for topic, c in chans.items():
             c.count = counts.get(topic, 0)
-        self.damage = scan.damage
+        self.damage = scan.damage or first_bad
+        self.lost = tuple(x.describe() for x in scan.lost)
+        if first_bad is not None:
+            self.lost += (f"byte offset {first_bad.offset}: {first_bad.detail} (that message skipped)",)
         self._chans = chans
+        self._tf_samples = tf_samples
         self._size_bytes = scan.size
+        self._channel_summaries = tuple(c.summary() for c in chans.values())
+
+    def _index(self) -> None:
+        self._scan_index()
         try:
-            self._resolve(chans, tf_samples)
+            self._resolve()
         except (MissingTopicError, _NoFrames) as exc:
             if self.damage is not None:
-                raise CorruptLogError(self.damage.offset, f"{self.damage.detail}; nothing usable before it ({exc})",
-                                      path=self.path) from None
+                raise CorruptLogError(self.damage.offset, f"{self.damage.detail}; nothing usable outside the "
+                                      f"damage ({exc})", path=self.path) from None
             if isinstance(exc, _NoFrames):
                 raise exc.error from None
             raise
-        if self.damage is not None:
-            msg = (f"{self.path}: log damaged at byte offset {self.damage.offset}: {self.damage.detail}; "
-                   f"using the {len(self._stamps)} frames before it")
-            log.debug(msg)
-            warnings.warn(LogDamageWarning(msg), stacklevel=3)
+        if self.lost:
+            log.warning("%s: log damaged at %s; using the %d frames of the intact chunks", self.path,
+                        "; ".join(self.lost), len(self._stamps))
 
     def _index_one(self, c: _Chan, raw, tf_samples: dict) -> None:
         if c.type == md.IMAGE or c.type == md.COMPRESSED_IMAGE:
@@ -147,24 +177,30 @@ class LogReader:
             msg = parse_compressed(raw.data) if compressed else parse_image(raw.data)
             c.stamps.append(msg.stamp_ns)
             if c.encoding is None:
-                c.encoding, c.frame_id = msg.encoding, msg.frame_id
+                c.encoding, c.frame_id = msg.encoding, normalise_frame(msg.frame_id)
                 if compressed:
                     try:
-                        c.size = compressed_size(msg.data)
+                        if compressed_kind(msg.encoding) is None:
+                            c.size = compressed_depth_size(msg.data)
+                        else:
+                            c.size = compressed_size(msg.data)
                     except Exception:
-                        c.size = None   # reported when the colour topic is decoded
+                        c.size = None   # reported when the topic is decoded
                 else:
                     c.size = (msg.width, msg.height)
             elif not compressed and c.size_change is None and (msg.width, msg.height) != c.size:
                 c.size_change = (msg.stamp_ns, (msg.width, msg.height))
         elif c.type == md.CAMERA_INFO:
-            if c.camera_info is None:
+            if c.camera is None:
                 from mcap_ros2.decoder import DecoderFactory
 
                 decoder = DecoderFactory().decoder_for("cdr", raw.schema)
                 m = decoder(bytes(raw.data))
-                c.camera_info = (np.asarray(m.k, dtype=np.float64), int(m.width), int(m.height))
-                c.frame_id = m.header.frame_id
+                c.camera = CameraModel(k=np.asarray(m.k, dtype=np.float64).reshape(3, 3), width=int(m.width),
+                                       height=int(m.height), distortion_model=str(m.distortion_model or ""),
+                                       d=tuple(float(v) for v in (m.d or ())),
+                                       frame_id=normalise_frame(m.header.frame_id))
+                c.frame_id = c.camera.frame_id
         elif c.type == md.TF_MESSAGE:
             tf_samples.setdefault(c.topic, []).extend(parse_tf_message(raw.data))
         elif c.type == md.STRING:
@@ -173,215 +209,146 @@ class LogReader:
             r = _Cdr(raw.data)
             c.strings.append((raw.log_time, r.string()))
 
-    # -- topic resolution ----------------------------------------------------------------------------------
-
-    def _find(self, role: str, want_types: tuple[str, ...], *, required: bool, what: str,
-              discover=None) -> str | None:
-        """The topic for `role`: the configured name if present; else (only for a default name) discovery."""
-        name = getattr(self.topics, role)
-        c = self._chans.get(name)
-        if c is not None:
-            if c.type not in want_types:
-                raise WrongTopicTypeError(name, expected=" or ".join(want_types), actual=c.type or "(no schema)")
-            if c.message_encoding != "cdr":
-                raise UnsupportedEncodingError(name, f"message encoding {c.message_encoding}", supported=("cdr",))
-            return name
-        if name == getattr(_DEFAULTS, role) and discover is not None:
-            found = discover()
-            if found is not None:
-                log.info("topic %s absent; using %s for %s", name, found, what)
-                return found
-        if required:
-            raise MissingTopicError(name, what=what, hint=f"pass --{role.replace('_', '-')}-topic to name another")
-        if name != getattr(_DEFAULTS, role):
-            raise MissingTopicError(name, what=what + ", named on the command line")
-        return None
-
-    def _candidates(self, type_name: str, encodings=None, exclude=()) -> list[_Chan]:
-        out = []
-        for c in self._chans.values():
-            if c.type != type_name or c.message_encoding != "cdr" or c.topic in exclude or not c.stamps:
-                continue
-            if encodings is not None and c.encoding not in encodings:
-                continue
-            out.append(c)
-        return out
-
-    @staticmethod
-    def _best(cands: list[_Chan], score) -> str | None:
-        scored = sorted(((score(c), c.topic) for c in cands), key=lambda s: (-s[0], s[1]))
-        scored = [s for s in scored if s[0] >= 0]
-        return scored[0][1] if scored else None
-
-    def _discover_color(self) -> str | None:
-        def score(c: _Chan) -> int:
-            n = c.topic.lower()
-            if any(k in n for k in ("depth", "instance", "label", "seg", "infra", "/ir")):
-                return -1
-            return 2 * ("color" in n or "colour" in n or "rgb" in n) + (c.type == md.IMAGE)
-
-        raw = self._candidates(md.IMAGE, encodings=COLOR_ENCODINGS)
-        found = self._best(raw, score)
-        if found is None:
-            comp = [c for c in self._candidates(md.COMPRESSED_IMAGE) if compressed_kind(c.encoding or "")]
-            found = self._best(comp, score)
-        return found
-
-    def _discover_depth(self, color: str) -> str | None:
-        csize = self._chans[color].size
-
-        def score(c: _Chan) -> int:
-            n = c.topic.lower()
-            if any(k in n for k in ("instance", "label", "seg")):
-                return -1
-            return 4 * ("depth" in n) + 2 * ("aligned" in n or "registered" in n) + (c.size == csize)
-
-        return self._best(self._candidates(md.IMAGE, encodings=DEPTH_ENCODINGS, exclude=(color,)), score)
-
-    def _discover_instances(self, exclude) -> str | None:
-        cands = [c for c in self._candidates(md.IMAGE, encodings=INSTANCE_ENCODINGS, exclude=exclude)
-                 if "instance" in c.topic.lower()]
-        return self._best(cands, lambda c: 0)
-
-    def _discover_camera_info(self, color: str) -> str | None:
-        ns = color.rsplit("/", 2)[0] if color.count("/") >= 2 else ""
-        cands = [c for c in self._chans.values() if c.type == md.CAMERA_INFO and c.camera_info is not None]
-
-        def score(c: _Chan) -> int:
-            n = c.topic.lower()
-            return 4 * (bool(ns) and c.topic.startswith(ns + "/")) + 2 * ("color" in n or "rgb" in n) \
-                - 3 * ("depth" in n)
-
-        scored = sorted(cands, key=lambda c: (-score(c), c.topic))
-        return scored[0].topic if scored else None
-
-    def _discover_string(self, like) -> str | None:
-        cands = [c for c in self._chans.values() if c.type == md.STRING and like(c.topic) and c.strings]
-        return sorted(cands, key=lambda c: c.topic)[0].topic if cands else None
-
     # -- resolve everything the index pass collected ------------------------------------------------------------
 
-    def _resolve(self, chans: dict[str, _Chan], tf_samples: dict) -> None:
-        t = self.topics
-        # colour: raw topic, else the compressed one, else discovery (each Image/CompressedImage type accepted)
-        color = None
-        if t.color in chans:
-            color = self._find("color", _IMAGE_TYPES, required=True, what="colour images")
-        elif t.color_compressed in chans:
-            color = self._find("color_compressed", _IMAGE_TYPES, required=True, what="compressed colour images")
-        elif t.color != _DEFAULTS.color:
-            raise MissingTopicError(t.color, what="colour images")
-        elif t.color_compressed != _DEFAULTS.color_compressed:
-            raise MissingTopicError(t.color_compressed, what="compressed colour images")
-        else:
-            color = self._discover_color()
-            if color is None:
-                raise MissingTopicError(
-                    t.color, what="colour images",
-                    hint=f"nor {t.color_compressed}, nor any sensor_msgs/msg/Image with "
-                         f"{'/'.join(COLOR_ENCODINGS)} or CompressedImage with jpeg/png; pass --color-topic")
-            log.info("topic %s absent; using %s for colour images", t.color, color)
-        cc = chans[color]
-        self._color_compressed = cc.type == md.COMPRESSED_IMAGE
-        if self._color_compressed:
-            if compressed_kind(cc.encoding or "") is None:
-                raise UnsupportedEncodingError(color, cc.encoding or "", supported=COMPRESSED_FORMATS)
-            if cc.size is None:
-                raise BadMessageError(color, "the first compressed image does not decode")
-        elif cc.encoding not in COLOR_ENCODINGS:
-            raise UnsupportedEncodingError(color, cc.encoding or "", supported=COLOR_ENCODINGS)
+    def _camera(self, topic: str, size: tuple[int, int], image_topic: str) -> tuple[CameraModel, Intrinsics]:
+        cam = self._chans[topic].camera
+        k = cam.k.ravel()
+        if not np.all(np.isfinite(k)) or k[0] <= 0 or k[4] <= 0:
+            raise BadMessageError(topic, f"camera_info k = {k.tolist()} is not a calibrated camera matrix")
+        iw, ih = (cam.width or size[0]), (cam.height or size[1])
+        if (iw, ih) != size:
+            raise ImageSizeMismatchError(topic, (iw, ih), image_topic, size,
+                                         detail="camera_info is for another resolution")
+        if not all(math.isfinite(v) for v in cam.d):
+            raise DistortionError(topic, f"d = {list(cam.d)} is not finite")
+        why = cam.unsupported_reason()
+        if why is not None:
+            raise DistortionError(topic, why)
+        intr = Intrinsics(fx=float(k[0]), fy=float(k[4]), cx=float(k[2]), cy=float(k[5]), width=int(size[0]),
+                          height=int(size[1]))
+        return cam, intr
 
-        depth = self._find("depth", (md.IMAGE,), required=True, what="depth images",
-                           discover=lambda: self._discover_depth(color))
-        dc = chans[depth]
-        if dc.encoding not in DEPTH_ENCODINGS:
-            raise UnsupportedEncodingError(depth, dc.encoding or "", supported=DEPTH_ENCODINGS)
-
-        inst = self._find("instances", (md.IMAGE,), required=False, what="instance images",
-                          discover=lambda: self._discover_instances((color, depth)))
+    def _resolve(self) -> None:
+        chans = self._chans
+        o = self.options
+        rt: ResolvedTopics = resolve_topics(self._channel_summaries, self.topics)
+        self.resolved = rt
+        choices = list(rt.choices)
+        color, depth, info = rt.color, rt.depth, rt.camera_info
+        cc, dc = chans[color], chans[depth]
+        self._color_compressed = rt.color_compressed
+        self._depth_compressed = rt.depth_compressed
+        if self._color_compressed and cc.size is None and cc.stamps:
+            raise BadMessageError(color, "the first compressed image does not decode")
+        if self._depth_compressed and dc.size is None and dc.stamps:
+            raise BadMessageError(depth, "the first compressedDepth image does not decode")
+        inst = rt.instances
         ic = chans[inst] if inst else None
-        if ic is not None and ic.encoding not in INSTANCE_ENCODINGS:
-            raise UnsupportedEncodingError(inst, ic.encoding or "", supported=INSTANCE_ENCODINGS)
 
-        info = self._find("camera_info", (md.CAMERA_INFO,), required=True, what="camera intrinsics",
-                          discover=lambda: self._discover_camera_info(color))
-        if chans[info].camera_info is None:
-            raise MissingTopicError(info, what="camera intrinsics", hint="the topic holds no message")
-
-        # sizes: colour (first image) is the reference
         size = cc.size
-        for topic, c in ((depth, dc), (inst, ic)):
-            if c is None or c.size is None:   # no message on the topic: nothing to compare
-                continue
-            if c.size != size:
-                raise ImageSizeMismatchError(color, size, topic, c.size)
+        if size is None:
+            raise _NoFrames(NoPairedFramesError(color, 0, depth, len(dc.stamps), PAIR_TOLERANCE_NS / 1e6))
         for topic, c in ((color, cc), (depth, dc), (inst, ic)):
             if c is not None and c.size_change is not None:
                 stamp, sz = c.size_change
                 raise ImageSizeMismatchError(topic, c.size, topic, sz, detail=f"size changes at stamp {stamp} ns")
-        k, iw, ih = chans[info].camera_info
-        if not np.all(np.isfinite(k)) or k[0] <= 0 or k[4] <= 0:
-            raise BadMessageError(info, f"camera_info k = {k.tolist()} is not a calibrated camera matrix")
-        iw, ih = (iw or size[0]), (ih or size[1])
-        if (iw, ih) != size:
-            raise ImageSizeMismatchError(info, (iw, ih), color, size, detail="camera_info is for another resolution")
-        self.intrinsics = Intrinsics(fx=float(k[0]), fy=float(k[4]), cx=float(k[2]), cy=float(k[5]),
-                                     width=int(size[0]), height=int(size[1]))
+        if ic is not None and ic.size is not None and ic.size != size:
+            raise ImageSizeMismatchError(color, size, inst, ic.size)
+        self.camera, self.intrinsics = self._camera(info, size, color)
+        self._undistort_color = Undistorter(self.camera) if self.camera.distorted else None
 
-        # /tf: the dynamic topic (or every TFMessage topic when the default is absent) plus any */tf_static
-        tf_topics = []
-        if t.tf in chans:
-            self._find("tf", (md.TF_MESSAGE,), required=False, what="poses")
-            tf_topics.append(t.tf)
-        elif t.tf != _DEFAULTS.tf:
-            raise MissingTopicError(t.tf, what="poses, named on the command line")
-        else:
-            tf_topics += [c.topic for c in chans.values()
-                          if c.type == md.TF_MESSAGE and not c.topic.endswith("tf_static")]
-        tf_topics += [c.topic for c in chans.values() if c.type == md.TF_MESSAGE and c.topic.endswith("tf_static")
-                      and c.topic not in tf_topics]
+        # tf: /tf (or every dynamic TFMessage topic) composed with */tf_static
         tf = TfBuffer()
-        for topic in tf_topics:
+        for topic in rt.tf:
             static = topic.endswith("tf_static")
-            for parent, child, stamp, tr, q in tf_samples.get(topic, ()):
+            for parent, child, stamp, tr, q in self._tf_samples.get(topic, ()):
                 if not all(math.isfinite(v) for v in (*tr, *q)) or sum(v * v for v in q) < 1e-12:
                     raise BadMessageError(topic, f"transform {parent} <- {child} at stamp {stamp} ns is not finite "
                                                  f"or has a zero quaternion")
                 tf.add(parent, child, tr, q, stamp_ns=stamp, static=static)
         self._tf = tf
 
-        labels = self._find("labels", (md.STRING,), required=False, what="instance labels",
-                            discover=lambda: self._discover_string(_is_label_like))
-        gt = self._find("groundtruth", (md.STRING,), required=False, what="ground-truth objects",
-                        discover=lambda: self._discover_string(_is_gt_like))
-        self.used_topics = {k: v for k, v in (("color", color), ("depth", depth), ("camera_info", info),
-                                               ("instances", inst), ("labels", labels), ("groundtruth", gt))
-                            if v}
-        if tf_topics:
-            self.used_topics["tf"] = ",".join(tf_topics)
+        # camera frame: --camera-frame, else the colour image's frame_id (contract logs: the optical frame)
+        if o.camera_frame is not None:
+            cam = normalise_frame(o.camera_frame)
+            if not tf.empty and cam not in tf.frames:
+                raise UnknownFrameError("--camera-frame", cam, sorted(tf.frames))
+        else:
+            cam = cc.frame_id or CAMERA_FRAME
+            if cam not in tf.frames and CAMERA_FRAME in tf.frames:
+                cam = CAMERA_FRAME
+            choices.append(f"camera frame: {cam} (the colour images' frame_id)" if cam == cc.frame_id
+                           else f"camera frame: {cam}")
+        self._camera_frame = cam
+        world = self._choose_world(tf, cam, choices)
+        self._world_frame = world
 
-        # pairing: colour is the reference stream; frames in colour stamp order
+        # depth: registered to colour already (same frame_id, or none given), else register it or refuse
+        self._register = None
+        self._undistort_depth = None
+        d_frame = dc.frame_id
+        same_frame = (not d_frame) or d_frame == cc.frame_id or d_frame == cam
+        if same_frame:
+            if dc.size is not None and dc.size != size:
+                raise ImageSizeMismatchError(color, size, depth, dc.size,
+                                             detail="depth in the colour frame must have the colour resolution")
+            self._undistort_depth = self._undistort_color   # registered depth shares the colour lens
+        else:
+            self._setup_registration(rt, dc, cc, choices)
+
+        labels, gt = rt.labels, rt.groundtruth
+        self.used_topics = rt.used()
+
+        # pairing: colour is the reference stream; frames in colour stamp order; undecodable messages never pair
         c_stamps = np.asarray(cc.stamps, dtype=np.int64)
-        d_idx = pair_nearest(c_stamps, dc.stamps, PAIR_TOLERANCE_NS)
+        d_stamps = np.asarray(dc.stamps, dtype=np.int64)
+        c_ok = np.ones(len(c_stamps), bool)
+        c_ok[cc.bad] = False
+        d_ok = np.flatnonzero(np.isin(np.arange(len(d_stamps)), dc.bad, invert=True))
+        d_idx = np.full(len(c_stamps), -1, np.int64)
+        sub = pair_nearest(c_stamps[c_ok], d_stamps[d_ok], PAIR_TOLERANCE_NS)
+        d_idx[np.flatnonzero(c_ok)] = np.where(sub >= 0, d_ok[np.maximum(sub, 0)], -1)
         keep = np.flatnonzero(d_idx >= 0)
         keep = keep[np.argsort(c_stamps[keep], kind="stable")]
         if len(keep) == 0:
             raise _NoFrames(NoPairedFramesError(color, len(cc.stamps), depth, len(dc.stamps), PAIR_TOLERANCE_NS / 1e6))
+
+        # poses at each frame's stamp (world <- camera), interpolated; a frame /tf cannot place is dropped when
+        # the log has poses at all (a frame whose pose is unknown would corrupt a posed map), and counted
+        gap_ns = int(round(o.tf_max_gap_s * 1e9))
+        poses, why = [], []
+        for s in c_stamps[keep]:
+            if world is None:
+                poses.append(None)
+                why.append("")
+                continue
+            m, w = tf.resolve(world, cam, int(s), tol_ns=PAIR_TOLERANCE_NS, max_gap_ns=gap_ns)
+            poses.append(m)
+            why.append(w)
+        dropped: dict[str, int] = {}
+        if any(p is not None for p in poses):
+            posed = [i for i, p in enumerate(poses) if p is not None]
+            for w in why:
+                if w:
+                    key = {"gap": "tf_gap", "range": "outside_tf"}.get(w, "no_tf")
+                    dropped[key] = dropped.get(key, 0) + 1
+            keep = keep[posed]
+            poses = [poses[i] for i in posed]
+            if dropped.get("tf_gap"):
+                log.info("%d frames dropped: /tf samples around them are more than %.3g s apart (--tf-max-gap)",
+                         dropped["tf_gap"], o.tf_max_gap_s)
+        self._dropped = dropped
         self._color_ord = keep
         self._depth_ord = d_idx[keep]
         self._stamps = c_stamps[keep]
+        self._poses = poses
         if ic is not None:
-            i_idx = pair_nearest(self._stamps, ic.stamps, PAIR_TOLERANCE_NS)
+            i_ok = np.flatnonzero(np.isin(np.arange(len(ic.stamps)), ic.bad, invert=True))
+            sub = pair_nearest(self._stamps, np.asarray(ic.stamps, np.int64)[i_ok], PAIR_TOLERANCE_NS)
+            self._inst_ord = np.where(sub >= 0, i_ok[np.maximum(sub, 0)], -1)
         else:
-            i_idx = np.full(len(keep), -1, dtype=np.int64)
-        self._inst_ord = i_idx
-
-        # poses at each frame's stamp: map <- camera optical frame
-        cam = CAMERA_FRAME
-        if cam not in tf.frames and normalise_frame(cc.frame_id) in tf.frames:
-            cam = normalise_frame(cc.frame_id)
-        self._camera_frame = cam
-        self._poses = [tf.lookup(WORLD_FRAME, cam, int(s), tol_ns=PAIR_TOLERANCE_NS) for s in self._stamps]
+            self._inst_ord = np.full(len(keep), -1, dtype=np.int64)
 
         # labels: cumulative, newest wins per id; a frame sees what was published up to its stamp (+ tolerance)
         self._label_times: list[int] = []
@@ -393,8 +360,59 @@ class LogReader:
                 self._label_times.append(log_time)
                 self._label_maps.append(MappingProxyType(current))
         self._gt = _parse_ground_truth(gt, chans[gt].strings[-1][1]) if gt and chans[gt].strings else []
+        undistorted = tuple(t for t, u in ((color, self._undistort_color), (depth, self._undistort_depth)) if u)
+        if self.options.max_depth_m is not None:
+            choices.append(f"depth beyond {self.options.max_depth_m:g} m is invalid (--max-depth)")
+        self.choices = tuple(choices)
+        self._info = self._make_info(cc, dc, undistorted)
 
-        self._info = LogInfo(
+    def _choose_world(self, tf: TfBuffer, cam: str, choices: list[str]) -> str | None:
+        o = self.options
+        if o.world_frame is not None:
+            world = normalise_frame(o.world_frame)
+            if world not in tf.frames:
+                raise UnknownFrameError("--world-frame", world, sorted(tf.frames))
+            if tf.path(world, cam) is None:
+                raise UnknownFrameError("--world-frame", world, sorted(tf.frames),
+                                        detail=f"it is not connected to the camera frame {cam}")
+            return world
+        if tf.empty or cam not in tf.frames:
+            if not tf.empty:
+                choices.append(f"world frame: none (no tf chain reaches the camera frame {cam}; "
+                               f"frames: {', '.join(sorted(tf.frames))})")
+            return None
+        for name in ("map", "odom"):
+            if name in tf.frames and tf.path(name, cam) is not None:
+                choices.append(f"world frame: {name}")
+                return name
+        root = tf.root_of(cam)
+        if root == cam:
+            choices.append(f"world frame: none (the camera frame {cam} has no parent in the tf tree)")
+            return None
+        choices.append(f"world frame: {root} (root of the tf tree that holds {cam}; no map or odom)")
+        return root
+
+    def _setup_registration(self, rt: ResolvedTopics, dc: _Chan, cc: _Chan, choices: list[str]) -> None:
+        """Depth in its own optical frame: register it to colour with the depth CameraInfo and tf, or refuse."""
+        if rt.depth_camera_info is None:
+            raise DepthFrameError(rt.depth, dc.frame_id, cc.frame_id,
+                                  "the log has no depth CameraInfo next to it (pass --depth-camera-info-topic)")
+        dcam, dintr = self._camera(rt.depth_camera_info, dc.size, rt.depth)
+        first = dc.stamps[0] if dc.stamps else 0
+        m, _why = self._tf.resolve(cc.frame_id, dc.frame_id, int(first), tol_ns=10**18, max_gap_ns=10**18)
+        if m is None:
+            raise DepthFrameError(rt.depth, dc.frame_id, cc.frame_id,
+                                  f"no tf connects {dc.frame_id} to {cc.frame_id} (record /tf_static)")
+        self._depth_camera = dcam
+        self._color_from_depth = m
+        self._register = dcam
+        self._undistort_depth_own = Undistorter(dcam) if dcam.distorted else None
+        choices.append(f"depth registered to colour: {dc.frame_id} -> {cc.frame_id} via {rt.depth_camera_info} "
+                       f"and tf (baseline {np.linalg.norm(m[:3, 3]) * 100:.1f} cm)")
+
+    def _make_info(self, cc: _Chan, dc: _Chan, undistorted) -> LogInfo:
+        chans = self._chans
+        return LogInfo(
             path=str(self.path),
             size_bytes=self._size_bytes,
             topics=tuple(TopicInfo(c.topic, c.type, c.count, c.message_encoding)
@@ -407,9 +425,10 @@ class LogReader:
             height=self.intrinsics.height,
             intrinsics=self.intrinsics,
             color_encoding=compressed_kind(cc.encoding) if self._color_compressed else cc.encoding,
-            depth_encoding="16UC1" if dc.encoding == "mono16" else dc.encoding,
-            start_ns=int(self._stamps[0]),
-            end_ns=int(self._stamps[-1]),
+            depth_encoding=(dc.encoding if self._depth_compressed
+                            else ("16UC1" if dc.encoding == "mono16" else dc.encoding)),
+            start_ns=int(self._stamps[0]) if len(self._stamps) else None,
+            end_ns=int(self._stamps[-1]) if len(self._stamps) else None,
             has_poses=any(p is not None for p in self._poses),
             posed_frame_count=sum(p is not None for p in self._poses),
             has_instances=bool(np.any(self._inst_ord >= 0)),
@@ -419,6 +438,13 @@ class LogReader:
             ground_truth_count=len(self._gt),
             damage_offset=None if self.damage is None else self.damage.offset,
             damage=None if self.damage is None else self.damage.detail,
+            lost=self.lost,
+            choices=self.choices,
+            world_frame=self._world_frame,
+            camera_frame=self._camera_frame,
+            dropped_frames=MappingProxyType(dict(self._dropped)),
+            undistorted=undistorted,
+            depth_registered=self._register is not None,
         )
 
     # == public ================================================================================================
@@ -435,7 +461,7 @@ class LogReader:
         return self._stamps.copy()
 
     def world_from_camera(self, i: int) -> np.ndarray | None:
-        """(4, 4) pose of paired frame i (map <- camera optical frame), None when /tf gives none."""
+        """(4, 4) pose of paired frame i (world <- camera frame), None when /tf gives none."""
         p = self._poses[i]
         return None if p is None else p.copy()
 
@@ -461,6 +487,31 @@ class LogReader:
         if len(picked) == 0:
             return
         yield from self._decode(picked)
+
+    def _depth(self, raw, topic: str) -> np.ndarray:
+        """(H, W) float32 metres in the colour camera, 0 = invalid (codes 0 / 65535 / NaN / inf, > --max-depth)."""
+        if self._depth_compressed:
+            msg = parse_compressed(raw.data)
+            try:
+                d = decode_compressed_depth(msg.encoding, msg.data)
+            except DepthCodecError as exc:
+                raise BadMessageError(topic, f"compressedDepth image at stamp {msg.stamp_ns} ns: {exc}") from None
+        else:
+            d = decode_depth(parse_image(raw.data), topic)
+        if self.options.max_depth_m is not None:
+            d[d > self.options.max_depth_m] = 0.0
+        if self._register is not None:
+            if d.shape[::-1] != (self._register.width or d.shape[1], self._register.height or d.shape[0]):
+                raise ImageSizeMismatchError(topic, d.shape[::-1], self.used_topics["depth_camera_info"],
+                                             (self._register.width, self._register.height))
+            if self._undistort_depth_own is not None:
+                d = self._undistort_depth_own.depth(d)
+            k = self.camera.k
+            d = register_depth(d, depth_k=self._register.k, color_k=k, color_from_depth=self._color_from_depth,
+                               color_size=(self.intrinsics.width, self.intrinsics.height))
+        elif self._undistort_depth is not None:
+            d = self._undistort_depth.depth(d)
+        return d
 
     def _decode(self, picked: np.ndarray) -> Iterator[Frame]:
         color, depth = self.used_topics["color"], self.used_topics["depth"]
@@ -499,10 +550,14 @@ class LogReader:
                     if got != size:
                         raise ImageSizeMismatchError(topic, got, self.used_topics["camera_info"], size,
                                                      detail=f"at stamp {msg.stamp_ns} ns")
+                    if self._undistort_color is not None:
+                        arr = self._undistort_color.color(arr)
                 elif r == "depth":
-                    arr = decode_depth(parse_image(raw.data), topic)
+                    arr = self._depth(raw, topic)
                 else:
                     arr = decode_instances(parse_image(raw.data), topic)
+                    if self._undistort_color is not None:
+                        arr = self._undistort_color.labels(arr)   # ids: nearest neighbour, never blended
                 pending.setdefault(slot, {})[r] = arr
                 while next_slot in pending and self._complete(picked[next_slot], pending[next_slot]):
                     parts = pending.pop(next_slot)
@@ -517,8 +572,7 @@ class LogReader:
             msg = f"{self.path}: only {next_slot} of {len(picked)} frames could be read"
             if scan.damage is not None:
                 msg += f" (damage at byte offset {scan.damage.offset}: {scan.damage.detail})"
-            log.debug(msg)
-            warnings.warn(LogDamageWarning(msg), stacklevel=2)
+            log.warning(msg)
 
     def _complete(self, f: int, parts: dict) -> bool:
         return "rgb" in parts and "depth" in parts and (self._inst_ord[f] < 0 or "inst" in parts)

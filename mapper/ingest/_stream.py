@@ -38,6 +38,23 @@ class Damage:
 
 
 @dataclass(frozen=True)
+class LostRange:
+    """A stretch of the log that was skipped: from byte `offset` to `resume_offset` (None: to the end of the file);
+    start_ns / end_ns: log times of the messages it held, when a chunk header or the chunk index says so."""
+
+    offset: int
+    resume_offset: int | None
+    detail: str
+    start_ns: int | None = None
+    end_ns: int | None = None
+
+    def describe(self) -> str:
+        when = "" if self.start_ns is None else f", messages stamped {self.start_ns}..{self.end_ns} ns lost"
+        to = "the end" if self.resume_offset is None else f"byte {self.resume_offset}"
+        return f"byte offset {self.offset}: {self.detail} (skipped to {to}{when})"
+
+
+@dataclass(frozen=True)
 class RawMessage:
     channel: Channel
     schema: Schema | None
@@ -76,6 +93,7 @@ class McapScan:
         self.channels: dict[int, Channel] = {}
         self.counts: dict[int, int] = {}
         self.damage: Damage | None = None
+        self.lost: list[LostRange] = []
         self.clean_end = False
         self.offset = 0
         self._wanted_ids: dict[int, bool] = {}
@@ -83,6 +101,14 @@ class McapScan:
 
     def messages(self) -> Iterator[RawMessage]:
         check_magic(self.path)
+        index = _chunk_index(self.path)          # [(offset, length, start_ns, end_ns)] from the summary, or None
+        if index is not None:
+            schemas, channels = index[1], index[2]
+            self.schemas.update(schemas)
+            for cid, ch in channels.items():
+                self.channels[cid] = ch
+                self.counts.setdefault(cid, 0)
+            index = index[0]
         with open(self.path, "rb", buffering=0) as raw:
             f = io.BufferedReader(raw, buffer_size=1 << 20)
             f.read(len(MAGIC))
@@ -90,25 +116,35 @@ class McapScan:
             first = True
             while True:
                 self.offset = pos
+                f.seek(pos)
                 head = f.read(_RECORD_HEAD.size)
+                problem = None
+                length = 0
+                opcode = -1
                 if len(head) == 0:
-                    self.damage = Damage(pos, "the log ends without a data-end record (truncated)")
-                    return
-                if len(head) < _RECORD_HEAD.size:
-                    self.damage = Damage(pos, f"truncated record header ({len(head)} of 9 bytes)")
-                    return
-                opcode, length = _RECORD_HEAD.unpack(head)
-                remaining = self.size - pos - _RECORD_HEAD.size
-                if opcode == 0:
-                    self.damage = Damage(pos, "invalid record opcode 0x00")
-                    return
-                if length > remaining:
-                    self.damage = Damage(pos, f"record (opcode 0x{opcode:02x}) claims {length} bytes but only "
-                                              f"{remaining} remain (truncated or corrupt)")
-                    return
-                if first and opcode != _HEADER:
-                    self.damage = Damage(pos, f"first record is opcode 0x{opcode:02x}, not a header")
-                    return
+                    problem = "the log ends without a data-end record (truncated)"
+                elif len(head) < _RECORD_HEAD.size:
+                    problem = f"truncated record header ({len(head)} of 9 bytes)"
+                else:
+                    opcode, length = _RECORD_HEAD.unpack(head)
+                    remaining = self.size - pos - _RECORD_HEAD.size
+                    if opcode == 0:
+                        problem = "invalid record opcode 0x00"
+                    elif length > remaining:
+                        problem = (f"record (opcode 0x{opcode:02x}) claims {length} bytes but only {remaining} "
+                                   f"remain (truncated or corrupt)")
+                    elif first and opcode != _HEADER:
+                        problem = f"first record is opcode 0x{opcode:02x}, not a header"
+                if problem is not None:
+                    # The record's own length cannot be trusted: resume at the next chunk the index (or a scan)
+                    # finds; a header-less start still lets chunks further on be read.
+                    nxt = self._next_chunk(pos, index, f)
+                    self._lose(pos, nxt, problem, index)
+                    if nxt is None:
+                        return
+                    first = False
+                    pos = nxt
+                    continue
                 first = False
                 if opcode in (_DATA_END, _FOOTER):
                     self.clean_end = True
@@ -117,20 +153,48 @@ class McapScan:
                     body = memoryview(f.read(length))
                 else:
                     # Index, attachment, metadata, statistics and unknown records: not needed, skip unread.
-                    f.seek(length, io.SEEK_CUR)
                     body = None
                 pos += _RECORD_HEAD.size + length
                 if body is None:
                     continue
+                counts_before = dict(self.counts) if opcode == _CHUNK else None
                 try:
                     if opcode == _CHUNK:
                         buf = self._decompress(body)
-                        yield from self._records(memoryview(buf), in_chunk=True)
+                        # A chunk is checked whole before any of its messages is handed out, so a chunk is either
+                        # read entirely or skipped entirely (the index and frame passes agree on what exists).
+                        msgs = list(self._records(memoryview(buf), in_chunk=True))
+                        yield from msgs
                     else:
                         yield from self._one(opcode, body)
                 except _RecordError as exc:
-                    self.damage = Damage(self.offset, str(exc))
-                    return
+                    if counts_before is not None:
+                        self.counts = counts_before      # the skipped chunk's messages were never delivered
+                    start_ns = end_ns = None
+                    if opcode == _CHUNK and len(body) >= 16:
+                        start_ns, end_ns = struct.unpack_from("<QQ", body, 0)
+                    self._lose(self.offset, pos, str(exc), index, start_ns=start_ns, end_ns=end_ns)
+                    continue
+
+    def _lose(self, offset: int, resume: int | None, detail: str, index, *, start_ns=None, end_ns=None) -> None:
+        if start_ns is None and index:
+            for off, length, s0, s1 in index:
+                if off <= offset < off + length + _RECORD_HEAD.size:
+                    start_ns, end_ns = s0, s1
+        if resume is None and index and start_ns is None:
+            later = [(s0, s1) for off, _l, s0, s1 in index if off >= offset]
+            if later:
+                start_ns, end_ns = min(s for s, _ in later), max(e for _, e in later)
+        self.lost.append(LostRange(offset, resume, detail, start_ns, end_ns))
+        if self.damage is None:
+            self.damage = Damage(offset, detail)
+
+    def _next_chunk(self, pos: int, index, f) -> int | None:
+        """Offset of the next chunk after a damaged record at `pos`: from the chunk index, else by a scan."""
+        if index is not None:
+            later = [off for off, *_ in index if off > pos]
+            return min(later) if later else None
+        return _resync(self.path, pos + 1, self.size)
 
     # -- internals -------------------------------------------------------------------------------------------
 
@@ -193,7 +257,8 @@ class McapScan:
             channel_id, _seq, log_time, _pub = _MESSAGE_HEAD.unpack_from(body, 0)
             channel = self.channels.get(channel_id)
             if channel is None:
-                raise _RecordError(f"message refers to unknown channel id {channel_id}")
+                raise _RecordError(f"message refers to unknown channel id {channel_id} (its channel record was "
+                                   f"lost or never written)")
             self.counts[channel_id] = self.counts.get(channel_id, 0) + 1
             want = self._wanted_ids.get(channel_id)
             schema = self.schemas.get(channel.schema_id) if channel.schema_id else None
@@ -217,3 +282,61 @@ class McapScan:
             self.channels[channel.id] = channel
             self.counts.setdefault(channel.id, 0)
         # other records inside a chunk are not defined by the spec: ignored
+
+
+_KNOWN_COMPRESSION = (b"", b"zstd", b"lz4")
+
+
+def _plausible_chunk(buf, p: int, size: int) -> bool:
+    """Whether a well-formed chunk record starts at buf[p] (opcode, lengths that agree, a known compression)."""
+    if p + _RECORD_HEAD.size + _CHUNK_HEAD.size + 4 > len(buf):
+        return False
+    opcode, length = _RECORD_HEAD.unpack_from(buf, p)
+    if opcode != _CHUNK or length > size - p - _RECORD_HEAD.size:
+        return False
+    q = p + _RECORD_HEAD.size
+    _s, _e, usize, _crc = _CHUNK_HEAD.unpack_from(buf, q)
+    q += _CHUNK_HEAD.size
+    (n,) = struct.unpack_from("<I", buf, q)
+    if n > 8 or q + 4 + n + 8 > len(buf):
+        return False
+    comp = bytes(buf[q + 4:q + 4 + n])
+    if comp not in _KNOWN_COMPRESSION:
+        return False
+    (records_len,) = struct.unpack_from("<Q", buf, q + 4 + n)
+    return records_len == length - (_CHUNK_HEAD.size + 4 + n + 8) and usize < (1 << 34)
+
+
+def _resync(path, start: int, size: int) -> int | None:
+    """The first offset >= start where a well-formed chunk header begins, or None (a linear scan of the file)."""
+    import mmap
+
+    if start >= size:
+        return None
+    with open(path, "rb") as f:
+        with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as buf:
+            p = start
+            while True:
+                p = buf.find(b"\x06", p)
+                if p < 0:
+                    return None
+                if _plausible_chunk(buf, p, size):
+                    return p
+                p += 1
+
+
+def _chunk_index(path):
+    """(chunks [(offset, length, start_ns, end_ns)] sorted, schemas, channels) from the summary section, or None
+    when the file has no readable footer / summary (a truncated log)."""
+    try:
+        from mcap.reader import SeekingReader
+
+        with open(path, "rb") as f:
+            summary = SeekingReader(f, validate_crcs=False).get_summary()
+    except Exception:   # a damaged or missing footer: there is no index to trust
+        return None
+    if summary is None or not summary.chunk_indexes:
+        return None
+    chunks = sorted((int(c.chunk_start_offset), int(c.chunk_length), int(c.message_start_time),
+                     int(c.message_end_time)) for c in summary.chunk_indexes)
+    return chunks, dict(summary.schemas), dict(summary.channels)

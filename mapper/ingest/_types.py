@@ -22,7 +22,9 @@ class Topics:
     color: str = "/camera/color/image_raw"
     color_compressed: str = "/camera/color/image_raw/compressed"
     depth: str = "/camera/depth/image_raw"
+    depth_compressed: str = "/camera/depth/image_raw/compressedDepth"
     camera_info: str = "/camera/color/camera_info"
+    depth_camera_info: str = "/camera/depth/camera_info"
     tf: str = "/tf"
     instances: str = "/camera/instances/image_raw"
     labels: str = "/camera/instances/labels"
@@ -65,6 +67,24 @@ class GroundTruthObject:
 
 
 @dataclass(frozen=True)
+class IngestOptions:
+    """Choices a user makes about a real log (`mapper info` / `mapper build` flags; None = automatic).
+
+    world_frame: frame the poses are expressed in (--world-frame); None: `map`, else `odom`, else the root of the
+      tree that holds the camera frame.
+    camera_frame: frame the poses are of (--camera-frame); None: the colour image's header.frame_id.
+    max_depth_m: depth beyond this is invalid (--max-depth), metres; None: no cut.
+    tf_max_gap_s: interpolation does not bridge two /tf samples further apart than this (--tf-max-gap), seconds;
+      frames that would need it are dropped and counted.
+    """
+
+    world_frame: str | None = None
+    camera_frame: str | None = None
+    max_depth_m: float | None = None
+    tf_max_gap_s: float = 0.2
+
+
+@dataclass(frozen=True)
 class TopicInfo:
     name: str
     type: str
@@ -85,7 +105,7 @@ class LogInfo:
     depth_count: int
     width: int
     height: int
-    intrinsics: Intrinsics
+    intrinsics: Intrinsics | None
     color_encoding: str                   # rgb8, bgr8, jpeg, png ...
     depth_encoding: str                   # 16UC1 or 32FC1
     start_ns: int | None                  # first / last paired frame stamp
@@ -99,6 +119,15 @@ class LogInfo:
     ground_truth_count: int
     damage_offset: int | None = None      # byte offset of the first damaged record, None for a sound log
     damage: str | None = None
+    lost: tuple[str, ...] = ()            # one line per skipped stretch (offset, why, lost stamps)
+    choices: tuple[str, ...] = ()         # one line per automatic choice (topic found by type, world frame ...)
+    world_frame: str | None = None
+    camera_frame: str | None = None
+    dropped_frames: Mapping[str, int] = field(default_factory=dict)   # reason -> paired frames not served
+    undistorted: tuple[str, ...] = ()     # topics whose images are undistorted (CameraInfo d non-zero)
+    depth_registered: bool = False        # depth reprojected from its own optical frame into colour's
+    lacks: tuple[str, ...] = ()           # why a build of this log would fail; empty when it can build
+    tf_tree: tuple[str, ...] = ()         # one line per tf edge (parent -> child, static or sample rate)
 
     @property
     def duration_s(self) -> float:
@@ -119,7 +148,7 @@ class LogInfo:
             "resolution": [self.width, self.height],
             "width": self.width,
             "height": self.height,
-            "intrinsics": self.intrinsics.to_dict(),
+            "intrinsics": None if self.intrinsics is None else self.intrinsics.to_dict(),
             "color_encoding": self.color_encoding,
             "depth_encoding": self.depth_encoding,
             "start_ns": self.start_ns,
@@ -135,4 +164,14 @@ class LogInfo:
             "damaged": self.damage_offset is not None,
             "damage_offset": self.damage_offset,
             "damage": self.damage,
+            "lost": list(self.lost),
+            "choices": list(self.choices),
+            "world_frame": self.world_frame,
+            "camera_frame": self.camera_frame,
+            "dropped_frames": dict(self.dropped_frames),
+            "undistorted": list(self.undistorted),
+            "depth_registered": self.depth_registered,
+            "buildable": not self.lacks,
+            "lacks": list(self.lacks),
+            "tf_tree": list(self.tf_tree),
         }

@@ -171,3 +171,103 @@ def test_import_cli(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["frame_count"] == 4
     assert main(["import", "tum", str(tmp_path / "missing"), "--out", str(tmp_path / "o2.mcap")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+# -- ROS 1 bags (rosbags) ------------------------------------------------------------------------------------------
+
+def _write_ros1_bag(path, frames=4, w=16, h=12):
+    """A TUM-RGB-D-like ROS 1 bag written with rosbags' own writer: rgb8 colour, 32FC1 depth, camera_info with
+    ROS 1 field names, /tf (tf/tfMessage) world -> kinect -> optical frame, and an Imu topic the import skips."""
+    from rosbags.rosbag1 import Writer
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    from mapstore import matrix_to_quat, pose_from_quat_trans
+
+    ts = get_typestore(Stores.ROS1_NOETIC)
+    ts.register(get_types_from_msg("geometry_msgs/TransformStamped[] transforms", "tf/msg/tfMessage"))
+    T = ts.types
+    Time, Header = T["builtin_interfaces/msg/Time"], T["std_msgs/msg/Header"]
+    rng = np.random.default_rng(3)
+    rgbs, depths, poses = [], [], []
+
+    def tf(parent, child, m, t):
+        wq, x, y, z = matrix_to_quat(m[:3, :3])
+        return T["geometry_msgs/msg/TransformStamped"](
+            header=Header(seq=0, stamp=t, frame_id=parent), child_frame_id=child,
+            transform=T["geometry_msgs/msg/Transform"](
+                translation=T["geometry_msgs/msg/Vector3"](x=m[0, 3], y=m[1, 3], z=m[2, 3]),
+                rotation=T["geometry_msgs/msg/Quaternion"](x=x, y=y, z=z, w=wq)))
+
+    kinect_opt = pose_from_quat_trans([0.5, -0.5, 0.5, -0.5], [0.0, -0.02, 0.0])
+    with Writer(path) as bag:
+        c_rgb = bag.add_connection("/camera/rgb/image_color", "sensor_msgs/msg/Image", typestore=ts)
+        c_d = bag.add_connection("/camera/depth/image", "sensor_msgs/msg/Image", typestore=ts)
+        c_info = bag.add_connection("/camera/rgb/camera_info", "sensor_msgs/msg/CameraInfo", typestore=ts)
+        c_tf = bag.add_connection("/tf", "tf/msg/tfMessage", typestore=ts)
+        c_imu = bag.add_connection("/imu", "sensor_msgs/msg/Imu", typestore=ts)
+        roi = T["sensor_msgs/msg/RegionOfInterest"](x_offset=0, y_offset=0, height=0, width=0, do_rectify=False)
+        for k in range(frames):
+            t_ns = 1_305_031_102_000_000_000 + k * 33_000_000
+            stamp = Time(sec=t_ns // 10**9, nanosec=t_ns % 10**9)
+            hdr = Header(seq=k, stamp=stamp, frame_id="/openni_rgb_optical_frame")
+            rgb = rng.integers(0, 256, (h, w, 3), dtype=np.uint8)
+            d = rng.uniform(0.5, 4.0, (h, w)).astype(np.float32)
+            d[0, 0] = np.nan
+            world_kinect = pose_from_quat_trans([np.cos(0.1 * k), 0, 0, np.sin(0.1 * k)], [0.1 * k, 1.0, 1.5])
+            rgbs.append(rgb), depths.append(d), poses.append(world_kinect @ kinect_opt)
+            img = T["sensor_msgs/msg/Image"]
+            bag.write(c_rgb, t_ns, ts.serialize_ros1(img(header=hdr, height=h, width=w, encoding="rgb8", is_bigendian=0,
+                                                         step=3 * w, data=rgb.reshape(-1)), img.__msgtype__))
+            bag.write(c_d, t_ns, ts.serialize_ros1(img(header=hdr, height=h, width=w, encoding="32FC1", is_bigendian=0,
+                                                       step=4 * w, data=d.view(np.uint8).reshape(-1)),
+                                                   img.__msgtype__))
+            info = T["sensor_msgs/msg/CameraInfo"](header=hdr, height=h, width=w, distortion_model="plumb_bob",
+                                                   D=np.zeros(5), K=np.array([20.0, 0, 7.5, 0, 21.0, 5.5, 0, 0, 1]),
+                                                   R=np.eye(3).ravel(), P=np.zeros(12), binning_x=0, binning_y=0,
+                                                   roi=roi)
+            bag.write(c_info, t_ns, ts.serialize_ros1(info, info.__msgtype__))
+            msg = T["tf/msg/tfMessage"](transforms=[tf("/world", "/kinect", world_kinect, stamp),
+                                                    tf("/kinect", "/openni_rgb_optical_frame", kinect_opt, stamp)])
+            bag.write(c_tf, t_ns, ts.serialize_ros1(msg, "tf/msg/tfMessage"))
+            imu = T["sensor_msgs/msg/Imu"](header=hdr, orientation=T["geometry_msgs/msg/Quaternion"](x=0, y=0, z=0, w=1),
+                                           orientation_covariance=np.zeros(9),
+                                           angular_velocity=T["geometry_msgs/msg/Vector3"](x=0, y=0, z=0),
+                                           angular_velocity_covariance=np.zeros(9),
+                                           linear_acceleration=T["geometry_msgs/msg/Vector3"](x=0, y=0, z=9.8),
+                                           linear_acceleration_covariance=np.zeros(9))
+            bag.write(c_imu, t_ns, ts.serialize_ros1(imu, imu.__msgtype__))
+    return rgbs, depths, poses
+
+
+def test_rosbag1_import_keeps_topics_and_builds_frames(tmp_path, capsys):
+    from mapper.ingest import LogReader
+
+    bag = tmp_path / "fr1_desk.bag"
+    rgbs, depths, poses = _write_ros1_bag(bag)
+    out = tmp_path / "fr1_desk.mcap"
+    assert main(["import", "rosbag1", str(bag), "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["written"] == {"/camera/rgb/image_color": 4, "/camera/depth/image": 4,
+                                  "/camera/rgb/camera_info": 4, "/tf": 4}
+    assert summary["skipped"] == {"/imu": {"type": "sensor_msgs/msg/Imu", "count": 4}}
+    assert summary["frames"] == 4 and summary["posed_frames"] == 4 and summary["buildable"]
+    r = LogReader(out)
+    info = r.info()
+    assert info.used_topics["color"] == "/camera/rgb/image_color" and info.depth_encoding == "32FC1"
+    assert info.world_frame == "world"        # the root of the tree: no map, no odom
+    for k, f in enumerate(r.frames()):
+        np.testing.assert_array_equal(f.rgb, rgbs[k])
+        expect = np.nan_to_num(depths[k], nan=0.0)
+        np.testing.assert_array_equal(f.depth_m, expect)
+        np.testing.assert_allclose(f.world_from_camera, poses[k], atol=1e-9)
+
+
+def test_rosbag1_bad_files_exit_2(tmp_path, capsys):
+    assert main(["import", "rosbag1", str(tmp_path / "none.bag"), "--out", str(tmp_path / "o.mcap")]) == 2
+    assert "none.bag" in capsys.readouterr().err
+    junk = tmp_path / "junk.bag"
+    junk.write_bytes(b"#ROSBAG V2.0\n" + b"\x00" * 64)
+    assert main(["import", "rosbag1", str(junk), "--out", str(tmp_path / "o.mcap")]) == 2
+    err = capsys.readouterr().err
+    assert "junk.bag" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o.mcap").exists()

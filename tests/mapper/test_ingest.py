@@ -11,7 +11,7 @@ import pytest
 from mcap_ros2.writer import Writer as Ros2Writer
 
 from mapper.cli import main
-from mapper.ingest import (CorruptLogError, GroundTruthObject, ImageSizeMismatchError, LogDamageWarning, LogReader,
+from mapper.ingest import (CorruptLogError, GroundTruthObject, ImageSizeMismatchError, IngestOptions, LogReader,
                            LogWriter, MissingTopicError, NoPairedFramesError, NotMcapError, Topics,
                            UnsupportedEncodingError, WrongTopicTypeError)
 from mapper.ingest import _msgdefs as md
@@ -294,7 +294,12 @@ def _rot(axis, a):
     return q
 
 
-def test_tf_chain_through_intermediate_frames(tmp_path):
+def _odom_base(t_s):
+    """Odometry moving at a constant 0.7 m/s and 0.9 rad/s about z: interpolation between samples is exact."""
+    return pose_from_quat_trans(_rot([0, 0, 1], 0.9 * t_s), [0.7 * t_s, 0.05 * t_s, 0])
+
+
+def test_tf_chain_through_intermediate_frames_interpolated(tmp_path):
     log = tmp_path / "tf.mcap"
     rl = RawLog(log)
     rl.camera_info()
@@ -303,32 +308,34 @@ def test_tf_chain_through_intermediate_frames(tmp_path):
     cam_opt = pose_from_quat_trans(_rot([1, -1, 1], 2 * np.pi / 3), [0.0, 0.015, 0.0])
     rl.tf("base_link", "camera_link", base_cam, 0, topic="/tf_static")
     rl.tf("camera_link", "camera_color_optical_frame", cam_opt, 0, topic="/tf_static")
-    # dynamic: map -> odom (slow drift correction), odom -> base_link (odometry), stamps jittered within 20 ms
-    expect = []
-    for k in range(6):
-        t = 1_000 * MS + k * 100 * MS
-        map_odom = pose_from_quat_trans(_rot([0, 0, 1], 0.01 * k), [0.01 * k, 0, 0])
-        odom_base = pose_from_quat_trans(_rot([0, 0, 1], 0.3 * k), [0.5 * k, 0.1 * k, 0])
-        rl.tf("map", "odom", map_odom, t - 12 * MS)
-        rl.tf("/odom", "base_link", odom_base, t + 9 * MS)   # leading '/' is tolerated (ROS 1 habit)
+    map_odom = pose_from_quat_trans(_rot([0, 0, 1], 0.05), [0.3, -0.1, 0])
+    # dynamic: map -> odom at 10 Hz (constant), odom -> base_link at 30 Hz, 13 ms out of phase with the images,
+    # then a 0.5 s hole in the odometry
+    t0 = 1_000 * MS
+    for k in range(12):
+        rl.tf("map", "odom", map_odom, t0 - 50 * MS + k * 100 * MS)
+    odom_stamps = [t0 - 20 * MS + k * 33 * MS + 13 * MS for k in range(36)]
+    odom_stamps = [s for s in odom_stamps if not (t0 + 400 * MS < s < t0 + 900 * MS)]
+    for s in odom_stamps:
+        rl.tf("/odom", "base_link", _odom_base(s / 1e9), s)   # leading '/' is tolerated (ROS 1 habit)
+    stamps = [t0 + k * 33 * MS for k in range(30)]
+    for k, t in enumerate(stamps):
         rl.image("/camera/color/image_raw", t, _rgb(k), "rgb8")
         rl.image("/camera/depth/image_raw", t, np.full((H, W), 1000, np.uint16), "16UC1")
-        expect.append(map_odom @ odom_base @ base_cam @ cam_opt)
-    # a frame whose odometry is 30 ms away gets no pose
-    t = 2_000 * MS
-    rl.tf("map", "odom", np.eye(4), t)
-    rl.tf("odom", "base_link", np.eye(4), t + 30 * MS)
-    rl.image("/camera/color/image_raw", t, _rgb(9), "rgb8")
-    rl.image("/camera/depth/image_raw", t, np.full((H, W), 1000, np.uint16), "16UC1")
     rl.close()
     r = LogReader(log)
     frames = list(r.frames())
-    assert len(frames) == 7
-    for f, m in zip(frames, expect):
-        np.testing.assert_allclose(f.world_from_camera, m, atol=1e-9)
-    assert frames[-1].world_from_camera is None
     info = r.info()
-    assert info.has_poses and info.posed_frame_count == 6
+    in_hole = [t for t in stamps if any(a < t < b and b - a > 200 * MS for a, b in zip(odom_stamps, odom_stamps[1:]))]
+    assert in_hole and info.dropped_frames == {"tf_gap": len(in_hole)}
+    assert len(frames) == 30 - len(in_hole) and info.posed_frame_count == len(frames)
+    assert info.world_frame == "map" and info.camera_frame == "camera_color_optical_frame"
+    for f in frames:
+        expect = map_odom @ _odom_base(f.stamp_ns / 1e9) @ base_cam @ cam_opt
+        np.testing.assert_allclose(f.world_from_camera, expect, atol=1e-9)
+    # the hole is bridged when the user allows it
+    r2 = LogReader(log, options=IngestOptions(tf_max_gap_s=1.0))
+    assert len(r2) == 30 and not r2.info().dropped_frames
 
 
 def test_tf_edge_walked_backwards(tmp_path):
@@ -345,18 +352,18 @@ def test_tf_edge_walked_backwards(tmp_path):
     np.testing.assert_allclose(f.world_from_camera, m, atol=1e-9)
 
 
-def test_tf_nearest_sample_in_time(tmp_path):
+def test_tf_interpolated_between_the_samples_around_the_stamp(tmp_path):
     log = tmp_path / "near.mcap"
     rl = RawLog(log)
     rl.camera_info()
-    for dt in (-15, -4, 7):      # the -4 ms sample is nearest to the image stamp
+    for dt in (-15, -4, 7):      # the image stamp lies between the -4 ms and the 7 ms samples
         rl.tf("map", "camera_color_optical_frame", pose_from_quat_trans([1, 0, 0, 0], [dt, 0, 0]),
               1_000 * MS + dt * MS)
     rl.image("/camera/color/image_raw", 1_000 * MS, _rgb(0), "rgb8")
     rl.image("/camera/depth/image_raw", 1_000 * MS, np.full((H, W), 1000, np.uint16), "16UC1")
     rl.close()
     (f,) = LogReader(log).frames()
-    assert f.world_from_camera[0, 3] == -4
+    assert f.world_from_camera[0, 3] == pytest.approx(0.0, abs=1e-12)
 
 
 # -- topic discovery ----------------------------------------------------------------------------------------------
@@ -471,7 +478,7 @@ def test_no_pairs(tmp_path):
         LogReader(log)
 
 
-def test_truncated_log_yields_earlier_frames_and_warns(tmp_path):
+def test_truncated_log_yields_earlier_frames_and_logs(tmp_path, caplog):
     cut = tmp_path / "cut.mcap"
     # small chunks so that a cut lands mid-log
     with LogWriter(tmp_path / "b.mcap", chunk_size=4096) as w:
@@ -480,51 +487,105 @@ def test_truncated_log_yields_earlier_frames_and_warns(tmp_path):
             w.write_frame(stamp_ns=k * 33 * MS, rgb=_rgb(k), depth_m=_depth_mm(k), world_from_camera=_pose(k))
     data = (tmp_path / "b.mcap").read_bytes()
     cut.write_bytes(data[: len(data) // 2])
-    with pytest.warns(LogDamageWarning, match="byte offset") as rec:
-        r = LogReader(cut)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")           # damage is logged, never a Python warning (issue 18 item 14)
+        with caplog.at_level("WARNING", logger="mapper.ingest"):
+            r = LogReader(cut)
     offset = r.info().damage_offset
     assert offset is not None and 0 < offset <= len(data) // 2
-    assert str(offset) in str(rec[0].message)
+    assert any(str(offset) in rec.getMessage() and rec.levelname == "WARNING" for rec in caplog.records)
     frames = list(r.frames())
     assert 5 <= len(frames) < 40
     for k, f in enumerate(frames):
         np.testing.assert_array_equal(f.rgb, _rgb(k))
         np.testing.assert_array_equal(f.depth_m, _depth_mm(k))
-        if k < len(frames) - 1:  # the last frame's /tf message may lie past the cut
-            np.testing.assert_allclose(f.world_from_camera, _pose(k), atol=1e-12)
+        np.testing.assert_allclose(f.world_from_camera, _pose(k), atol=1e-12)
 
 
-def test_corrupt_chunk_mid_log_stops_there(tmp_path):
+def _chunked_log(tmp_path, n=30, *, info_every_frame=False):
     with LogWriter(tmp_path / "b.mcap", chunk_size=4096) as w:
         w.write_camera_info(INTR, stamp_ns=0)
-        for k in range(30):
+        for k in range(n):
+            if info_every_frame and k:        # as drivers do: camera_info beside every image
+                w.write_camera_info(INTR, stamp_ns=k * 33 * MS)
             w.write_frame(stamp_ns=k * 33 * MS, rgb=_rgb(k), depth_m=_depth_mm(k))
-    data = bytearray((tmp_path / "b.mcap").read_bytes())
-    mid = len(data) // 2
-    data[mid:mid + 64] = bytes(64)  # zero a run of bytes inside some chunk
+    return bytearray((tmp_path / "b.mcap").read_bytes())
+
+
+def _chunk_offsets(path):
+    from mcap.reader import make_reader
+
+    with open(path, "rb") as f:
+        s = make_reader(f).get_summary()
+    return sorted((c.chunk_start_offset, c.chunk_length, c.message_start_time, c.message_end_time)
+                  for c in s.chunk_indexes)
+
+
+def test_corrupt_chunk_mid_log_is_skipped_and_the_rest_kept(tmp_path, caplog):
+    data = _chunked_log(tmp_path)
+    chunks = _chunk_offsets(tmp_path / "b.mcap")
+    off, length, t0, t1 = chunks[len(chunks) // 2]
+    mid = off + length // 2
+    data[mid:mid + 64] = bytes(64)  # zero a run of bytes inside that chunk
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(bytes(data))
-    with warnings.catch_warnings(record=True) as rec:
-        warnings.simplefilter("always")
+    with caplog.at_level("WARNING", logger="mapper.ingest"):
         r = LogReader(bad)
         frames = list(r.frames())
-    assert any(issubclass(w.category, LogDamageWarning) for w in rec)
-    assert 0 < len(frames) < 30
-    assert r.info().damage_offset <= mid
-    for k, f in enumerate(frames):
+    info = r.info()
+    assert info.damage_offset == off and len(info.lost) == 1
+    assert f"{t0}..{t1}" in info.lost[0]       # the lost stamps are reported
+    assert any("damaged" in rec.getMessage() for rec in caplog.records)
+    lost = {k for k in range(30) if t0 <= k * 33 * MS <= t1}
+    assert 0 < len(lost) <= 8
+    kept = [k for k in range(30) if k not in lost]
+    # every frame outside the damaged chunk survives, also those after it
+    assert [f.stamp_ns for f in frames] == [k * 33 * MS for k in kept]
+    for k, f in zip(kept, frames):
         np.testing.assert_array_equal(f.rgb, _rgb(k))
+
+
+def test_chunk_with_a_broken_length_is_skipped_by_index_or_resync(tmp_path):
+    data = _chunked_log(tmp_path)
+    chunks = _chunk_offsets(tmp_path / "b.mcap")
+    off, length, t0, t1 = chunks[2]
+    data[off + 1:off + 9] = b"\xff" * 8           # the chunk's length field: its end cannot be found from it
+    with_index = tmp_path / "idx.mcap"
+    with_index.write_bytes(bytes(data))
+    r = LogReader(with_index)
+    n_index = len(r)
+    assert r.info().damage_offset == off and 20 < n_index < 30
+    # the same damage in a truncated copy (no summary, no chunk index): the resynchronising scan finds the next
+    # chunk header
+    footer_start = chunks[-1][0] + chunks[-1][1]
+    no_index = tmp_path / "noidx.mcap"
+    no_index.write_bytes(bytes(data[:footer_start]))
+    r2 = LogReader(no_index)
+    assert len(r2) == n_index
+    assert [f.stamp_ns for f in r2.frames()] == [f.stamp_ns for f in r.frames()]
+
+
+def test_damage_in_the_first_chunk_keeps_the_others(tmp_path):
+    data = _chunked_log(tmp_path, info_every_frame=True)
+    chunks = _chunk_offsets(tmp_path / "b.mcap")
+    off, length, t0, t1 = chunks[0]
+    data[off + length - 40:off + length - 8] = bytes(32)
+    bad = tmp_path / "first.mcap"
+    bad.write_bytes(bytes(data))
+    r = LogReader(bad)       # channels and schemas come from the summary section
+    assert r.info().damage_offset == off
+    assert 20 < len(r) < 30 and len(list(r.frames())) == len(r)
 
 
 def test_log_corrupt_from_the_start(tmp_path):
     log = _write_log(tmp_path / "a.mcap", n=3)
     data = bytearray(log.read_bytes())
-    data[8:40] = b"\xff" * 32   # the header record itself
+    data[8:40] = b"\xff" * 32   # the header record itself: the chunk index still finds every chunk
     bad = tmp_path / "bad.mcap"
     bad.write_bytes(bytes(data))
-    with pytest.raises(CorruptLogError) as ei:
-        LogReader(bad)
-    assert ei.value.offset == 8 and "byte offset 8" in str(ei.value)
-    # truncated after the header and camera_info but before any depth image: nothing usable -> an error too
+    r = LogReader(bad)
+    assert r.info().damage_offset == 8 and len(r) == 3
+    # truncated after the header and camera_info but before any depth image: nothing usable -> an error
     with LogWriter(tmp_path / "small.mcap", chunk_size=512) as w:
         w.write_camera_info(INTR, stamp_ns=0)
         for k in range(3):
@@ -583,14 +644,22 @@ def test_info_cli_exit_codes(tmp_path):
     assert bad.returncode == 2 and "not an MCAP log" in bad.stderr and bad.stderr.count("\n") == 1
 
 
-def test_info_exit_2_on_missing_topic_and_missing_file(tmp_path, capsys):
+def test_info_summarises_a_log_a_build_cannot_use(tmp_path, capsys):
     log = tmp_path / "nodepth.mcap"
     rl = RawLog(log)
     rl.camera_info()
     rl.image("/camera/color/image_raw", 0, _rgb(0), "rgb8")
     rl.close()
-    assert main(["info", str(log)]) == 2
-    assert "/camera/depth/image_raw" in capsys.readouterr().err
+    assert main(["info", str(log)]) == 0
+    out = capsys.readouterr().out
+    assert "build         not possible: log has no topic /camera/depth/image_raw" in out
+    assert "/camera/color/image_raw (Image, rgb8)" in out     # the error names the image topics that are there
+    assert main(["info", str(log), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["buildable"] is False and "/camera/depth/image_raw" in info["lacks"][0]
+    assert {t["name"] for t in info["topics"]} == {"/camera/color/image_raw", "/camera/color/camera_info"}
+    # bad usage still exits 2 with one line naming it
     assert main(["info", str(tmp_path / "nope.mcap")]) == 2
     assert main(["info", str(log), "--depth-topic", "/x/depth"]) == 2
-    assert "/x/depth" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "/x/depth" in err and "Traceback" not in err
