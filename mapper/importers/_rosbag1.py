@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import ingest as md   # the ROS 2 type names and schema_text of mapper.ingest
 from ..ingest import DatasetError, LogInfo, summarise_log
-from ..ingest import _msgdefs as md
 
 _TYPES = {
     "sensor_msgs/msg/Image": md.IMAGE,

@@ -18,6 +18,7 @@ A damaged chunk is skipped (the summary's chunk index, else a resynchronising sc
 """
 from ._camera import (CameraModel, Undistorter, distort_normalised, register_depth, register_depth_reference,
                       undistort_maps, undistort_maps_reference)
+from ._driverlog import DriverLogWriter
 from ._depthcodec import (decode_compressed_depth, encode_compressed_depth, rvl_decode, rvl_decode_reference,
                           rvl_encode)
 from ._errors import (BadMessageError, BadOptionError, CorruptLogError, DatasetError, DepthFrameError,
@@ -25,6 +26,7 @@ from ._errors import (BadMessageError, BadOptionError, CorruptLogError, DatasetE
                       MissingTopicError, NoPairedFramesError, NotMcapError, UnknownFrameError,
                       UnsupportedEncodingError, WrongTopicTypeError)
 from ._info import format_info, summarise_log
+from ._msgdefs import CAMERA_INFO, COMPRESSED_IMAGE, IMAGE, STRING, TF_MESSAGE, schema_text
 from ._pairing import pair_nearest
 from ._reader import LogReader
 from ._stream import Damage, LostRange
@@ -39,7 +41,8 @@ __all__ = [
     "Damage", "LostRange", "CAMERA_FRAME", "WORLD_FRAME", "PAIR_TOLERANCE_NS", "COLOR_FORMATS", "DEPTH_FORMATS",
     "CameraModel", "Undistorter", "distort_normalised", "undistort_maps", "undistort_maps_reference",
     "register_depth", "register_depth_reference", "decode_compressed_depth", "encode_compressed_depth",
-    "rvl_encode", "rvl_decode", "rvl_decode_reference",
+    "rvl_encode", "rvl_decode", "rvl_decode_reference", "DriverLogWriter",
+    "IMAGE", "COMPRESSED_IMAGE", "CAMERA_INFO", "TF_MESSAGE", "STRING", "schema_text",
     "IngestError", "MissingTopicError", "CorruptLogError", "UnsupportedEncodingError", "ImageSizeMismatchError",
     "NotMcapError", "LogNotFoundError", "WrongTopicTypeError", "BadMessageError", "BadOptionError", "DatasetError",
     "NoPairedFramesError", "LogDamageWarning", "UnknownFrameError", "DistortionError", "DepthFrameError",

@@ -105,7 +105,7 @@ def render_rig(frames: int = 36, *, width: int = 160, height: int = 120, scene: 
 def write_driver_log(path, rig: RigFrames, *, aligned: bool = True, distorted: bool = True,
                      depth_transport: str = "compressedDepth png", depth_encoding: str = "16UC1") -> None:
     """The rig's frames as realsense-ros 4.x + a robot's odometry write them (see module doc)."""
-    from mapper.ingest._driverlog import DriverLogWriter
+    from mapper.ingest import DriverLogWriter
 
     with DriverLogWriter(path, aligned=aligned, depth_transport=depth_transport,
                          depth_encoding=depth_encoding) as w:

@@ -9,7 +9,7 @@ import pytest
 
 from mapper.cli import main
 from mapper.ingest import LogReader, LogWriter
-from mapper.slam._synthetic import default_intrinsics, render_frame, trajectory
+from mapper.testing.slam_scene import default_intrinsics, render_frame, trajectory
 
 QUICK = """
 [tracking]

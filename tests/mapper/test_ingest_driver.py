@@ -18,7 +18,7 @@ import pytest
 
 from mapper.cli import main
 from mapper.ingest import IngestOptions, LogReader, summarise_log
-from mapper.slam._metrics import ate_rmse_cm
+from mapper.slam import ate_rmse_cm
 
 from ._driver_scene import render_rig, write_contract_log, write_driver_log
 
@@ -154,7 +154,7 @@ def test_world_and_camera_frame_flags(logs, rig):
 
 
 def test_offset_depth_without_tf_or_info_is_refused_with_the_fix(rig, tmp_path, capsys):
-    from mapper.ingest._driverlog import DriverLogWriter
+    from mapper.ingest import DriverLogWriter
 
     log = tmp_path / "notf.mcap"
     with DriverLogWriter(log, aligned=False) as w:   # no /tf_static between the optical frames
@@ -171,7 +171,7 @@ def test_offset_depth_without_tf_or_info_is_refused_with_the_fix(rig, tmp_path, 
 
 def test_unsupported_distortion_is_refused_never_ignored(rig, tmp_path, capsys):
     from mapper.ingest import CameraModel
-    from mapper.ingest._driverlog import DriverLogWriter
+    from mapper.ingest import DriverLogWriter
 
     log = tmp_path / "kb.mcap"
     cam = CameraModel(rig.pinhole_camera.k, rig.pinhole_camera.width, rig.pinhole_camera.height,
@@ -184,7 +184,7 @@ def test_unsupported_distortion_is_refused_never_ignored(rig, tmp_path, capsys):
 
 
 def test_max_depth_and_invalid_codes(rig, tmp_path):
-    from mapper.ingest._driverlog import DriverLogWriter
+    from mapper.ingest import DriverLogWriter
 
     depth = rig.pinhole_depth[0].copy()
     log = tmp_path / "far.mcap"
