@@ -191,20 +191,54 @@ def remap_bilinear(img: np.ndarray, map_u: np.ndarray, map_v: np.ndarray) -> np.
 
 
 class Undistorter:
-    """Maps computed once per camera; colour() and depth() apply them."""
+    """Maps computed once per camera, with the neighbour indices and weights precomputed, so a frame costs only
+    the gathers; colour(), depth() and labels() give the same values as remap_bilinear / remap_depth /
+    remap_nearest with the maps (tests compare them)."""
 
-    def __init__(self, cam: CameraModel) -> None:
+    def __init__(self, cam: CameraModel, *, edge_ratio: float = 0.03) -> None:
         self.cam = cam
-        self.map_u, self.map_v = undistort_maps(cam)
+        self.edge_ratio = edge_ratio
+        self.map_u, self.map_v = mu, mv = undistort_maps(cam)
+        h, w = cam.height, cam.width
+        u0 = np.floor(mu).astype(np.int64)
+        v0 = np.floor(mv).astype(np.int64)
+        self._fu = (mu - u0).astype(np.float32).ravel()
+        self._fv = (mv - v0).astype(np.float32).ravel()
+        self._ok_color = ((mu >= -0.5) & (mu <= w - 0.5) & (mv >= -0.5) & (mv <= h - 0.5)).ravel()
+        u0c, u1c = np.clip(u0, 0, w - 1), np.clip(u0 + 1, 0, w - 1)
+        v0c, v1c = np.clip(v0, 0, h - 1), np.clip(v0 + 1, 0, h - 1)
+        self._c = [(v0c * w + u0c).ravel(), (v0c * w + u1c).ravel(), (v1c * w + u0c).ravel(), (v1c * w + u1c).ravel()]
+        self._inside = ((u0 >= 0) & (u0 + 1 < w) & (v0 >= 0) & (v0 + 1 < h)).ravel()
+        ud, vd = np.clip(u0, 0, w - 2), np.clip(v0, 0, h - 2)
+        self._d = [(vd * w + ud).ravel(), (vd * w + ud + 1).ravel(), ((vd + 1) * w + ud).ravel(),
+                   ((vd + 1) * w + ud + 1).ravel()]
+        ui, vi = np.rint(mu).astype(np.int64), np.rint(mv).astype(np.int64)
+        self._near_ok = ((ui >= 0) & (ui < w) & (vi >= 0) & (vi < h)).ravel()
+        self._near = (np.clip(vi, 0, h - 1) * w + np.clip(ui, 0, w - 1)).ravel()
+        self._shape = (h, w)
 
     def color(self, rgb: np.ndarray) -> np.ndarray:
-        return remap_bilinear(rgb, self.map_u, self.map_v)
+        f = rgb.reshape(-1, rgb.shape[-1]).astype(np.float32)
+        fu, fv = self._fu[:, None], self._fv[:, None]
+        a, b, c, d = (f[i] for i in self._c)
+        out = (1 - fv) * ((1 - fu) * a + fu * b) + fv * ((1 - fu) * c + fu * d)
+        out[~self._ok_color] = 0
+        return np.clip(np.rint(out), 0, 255).astype(rgb.dtype).reshape(self._shape + rgb.shape[2:])
 
     def depth(self, depth_m: np.ndarray) -> np.ndarray:
-        return remap_depth(depth_m, self.map_u, self.map_v)
+        f = depth_m.ravel()
+        near = np.where(self._near_ok, f[self._near], 0).astype(np.float32)
+        d00, d01, d10, d11 = (f[i] for i in self._d)
+        lo = np.minimum(np.minimum(d00, d01), np.minimum(d10, d11))
+        hi = np.maximum(np.maximum(d00, d01), np.maximum(d10, d11))
+        smooth = self._inside & (lo > 0) & (hi - lo <= self.edge_ratio * lo)
+        fu, fv = self._fu, self._fv
+        bil = (1 - fv) * ((1 - fu) * d00 + fu * d01) + fv * ((1 - fu) * d10 + fu * d11)
+        return np.where(smooth, bil, near).astype(np.float32).reshape(self._shape)
 
     def labels(self, ids: np.ndarray) -> np.ndarray:
-        return remap_nearest(ids, self.map_u, self.map_v)
+        f = ids.ravel()
+        return np.where(self._near_ok, f[self._near], 0).astype(ids.dtype).reshape(self._shape)
 
 
 def _forward_zbuffer(depth_m, depth_k, color_k, color_from_depth, color_size) -> np.ndarray:
@@ -221,9 +255,14 @@ def _forward_zbuffer(depth_m, depth_k, color_k, color_from_depth, color_size) ->
     vc = np.rint(proj[1] / proj[2]).astype(np.int64)
     zc = pc[2, front]
     ok = (uc >= 0) & (uc < wc) & (vc >= 0) & (vc < hc)
-    out = np.full(wc * hc, np.inf)
-    np.minimum.at(out, vc[ok] * wc + uc[ok], zc[ok])                # z-buffer: the nearest surface wins
-    out[~np.isfinite(out)] = 0.0
+    flat, zc = vc[ok] * wc + uc[ok], zc[ok]
+    # z-buffer: the nearest surface wins (sort by pixel, then depth; keep each pixel's first)
+    order = np.lexsort((zc, flat))
+    flat, zc = flat[order], zc[order]
+    first = np.ones(len(flat), bool)
+    first[1:] = flat[1:] != flat[:-1]
+    out = np.zeros(wc * hc)
+    out[flat[first]] = zc[first]
     return out.reshape(hc, wc)
 
 

@@ -114,14 +114,13 @@ def rvl_decode(stream, num_pixels: int) -> np.ndarray:
     lengths = ends - starts + 1
     if lengths.max() > 11:                     # 11 nibbles hold 33 bits: more is not an int32
         raise DepthCodecError("RVL stream holds a run longer than 32 bits (corrupt)")
-    group = np.repeat(np.arange(len(ends)), lengths)
-    pos = np.arange(len(nib[:ends[-1] + 1])) - np.repeat(starts, lengths)
-    ints = np.zeros(len(ends), dtype=np.int64)
-    np.add.at(ints, group, (nib[:ends[-1] + 1].astype(np.int64) & 7) << (3 * pos))
+    pos = np.arange(ends[-1] + 1) - np.repeat(starts, lengths)
+    ints = np.add.reduceat((nib[:ends[-1] + 1].astype(np.int64) & 7) << (3 * pos), starts)
     # Walk the runs (zeros, nonzeros, then that many deltas): one step per run, not per pixel.
     out = np.zeros(num_pixels, dtype=np.uint16)
-    is_delta = np.zeros(len(ints), dtype=bool)
-    dest = np.zeros(len(ints), dtype=np.int64)
+    run_int: list[int] = []       # index into ints of each run's first delta
+    run_pix: list[int] = []       # pixel of each run's first non-zero
+    run_len: list[int] = []
     p = 0
     filled = 0
     ints_list = ints.tolist()
@@ -133,14 +132,22 @@ def rvl_decode(stream, num_pixels: int) -> np.ndarray:
         filled += zeros
         if filled + nonzeros > num_pixels or p + 2 + nonzeros > n_ints:
             raise DepthCodecError(f"RVL stream overruns the image at pixel {filled} of {num_pixels}")
-        is_delta[p + 2:p + 2 + nonzeros] = True
-        dest[p + 2:p + 2 + nonzeros] = np.arange(filled, filled + nonzeros)
+        if nonzeros:
+            run_int.append(p + 2)
+            run_pix.append(filled)
+            run_len.append(nonzeros)
         filled += nonzeros
         p += 2 + nonzeros
-    positive = ints[is_delta]
+    if not run_len:
+        return out
+    lens = np.asarray(run_len, np.int64)
+    offs = np.arange(int(lens.sum())) - np.repeat(np.cumsum(lens) - lens, lens)
+    src = np.repeat(np.asarray(run_int, np.int64), lens) + offs
+    dst = np.repeat(np.asarray(run_pix, np.int64), lens) + offs
+    positive = ints[src]
     delta = (positive >> 1) ^ -(positive & 1)
     # uint16 arithmetic wraps exactly as the C decoder's does
-    out[dest[is_delta]] = (np.cumsum(delta) & 0xFFFF).astype(np.uint16)
+    out[dst] = (np.cumsum(delta) & 0xFFFF).astype(np.uint16)
     return out
 
 

@@ -138,7 +138,7 @@ class McapScan:
                 if problem is not None:
                     # The record's own length cannot be trusted: resume at the next chunk the index (or a scan)
                     # finds; a header-less start still lets chunks further on be read.
-                    nxt = self._next_chunk(pos, index, f)
+                    nxt = self._next_chunk(pos, index)
                     self._lose(pos, nxt, problem, index)
                     if nxt is None:
                         return
@@ -189,7 +189,7 @@ class McapScan:
         if self.damage is None:
             self.damage = Damage(offset, detail)
 
-    def _next_chunk(self, pos: int, index, f) -> int | None:
+    def _next_chunk(self, pos: int, index) -> int | None:
         """Offset of the next chunk after a damaged record at `pos`: from the chunk index, else by a scan."""
         if index is not None:
             later = [off for off, *_ in index if off > pos]

@@ -185,3 +185,20 @@ def test_resolve_topics_errors_name_the_topics_that_are_there():
     bad = [*chans, _ch("/camera/depth/image_raw/compressedDepth", md.COMPRESSED_IMAGE, "16UC1; compressedDepth zip")]
     with pytest.raises(UnsupportedEncodingError, match="compressedDepth zip"):
         resolve_topics(bad, Topics())
+
+
+def test_undistorter_equals_the_remap_functions():
+    from mapper.ingest import Undistorter
+    from mapper.ingest._camera import remap_bilinear, remap_nearest
+
+    cam = _cam("plumb_bob", (-0.25, 0.06, 0.002, -0.001, 0.0))
+    und = Undistorter(cam)
+    rng = np.random.default_rng(2)
+    rgb = rng.integers(0, 256, (18, 24, 3), dtype=np.uint8)
+    depth = (1.0 + 0.01 * rng.random((18, 24))).astype(np.float32)
+    depth[:, 12:] += 1.0
+    depth[3, 3] = 0
+    ids = rng.integers(0, 5, (18, 24)).astype(np.uint16)
+    np.testing.assert_array_equal(und.color(rgb), remap_bilinear(rgb, und.map_u, und.map_v))
+    np.testing.assert_allclose(und.depth(depth), remap_depth(depth, und.map_u, und.map_v), atol=1e-6)
+    np.testing.assert_array_equal(und.labels(ids), remap_nearest(ids, und.map_u, und.map_v))
