@@ -125,11 +125,17 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
             instance_labels[str(int(k))] = str(v)
 
     without_masks = 0
+    from .segment import ModelConfigError, segmenter_backend
+
+    try:
+        needs_instances = segmenter_backend(segmenter_name).needs_instances
+    except ModelConfigError:   # a segmenter made outside the registry (tests): it says nothing about masks
+        needs_instances = segmenter_name == "annotations"
 
     def items():
         nonlocal without_masks
         for kf in keyframes:
-            if kf.instances is None and segmenter_name == "annotations":
+            if kf.instances is None and needs_instances:
                 # A log cut or damaged next to a frame can lose that frame's instance image: the frame still
                 # maps, it just contributes no detection (counted, not a build failure).
                 without_masks += 1
@@ -161,7 +167,7 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
     labels = sorted({o.label for o in objects})
     emb = class_embeddings(labels, embedder=embedder, segmenter=segmenter)
     if without_masks:
-        warn(f"{without_masks} keyframe(s) have no instance masks; the annotations segmenter skipped them")
+        warn(f"{without_masks} keyframe(s) have no instance masks; the {segmenter_name} segmenter skipped them")
     config = {"segmenter": segmenter_name, "instance_labels": instance_labels,
               "keyframes_without_masks": without_masks,
               "segmenter_config": record_model_paths(segmenter_name, dict(segmenter_section or {}),
