@@ -113,7 +113,10 @@ def _build_ate(log, out, rig, capsys) -> float:
 def test_driver_logs_build_to_the_contract_logs_ate(logs, rig, tmp_path, capsys):
     """No flag beyond the log: the builds from the driver-style logs track as well as the contract log's
     (measured at 36 frames: contract 0.084 cm, aligned + distorted 0.088, offset depth 0.081; bound 10 %.
-    At 30 frames the same logs gave 0.056 / 0.064 / 0.062: sub-0.1 mm differences, so the frame count matters.)"""
+    At 30 frames the same logs gave 0.056 / 0.064 / 0.062: sub-0.1 mm differences, so the frame count matters.
+    The undistortion and registration were tuned on this office rig; held back, run once (not in the suite), the
+    living room gave 0.090 / 0.125 / 0.075 and the bedroom 0.072 / 0.072 / 0.086: there the 10 % bound fails
+    (by at most 0.35 mm), so it is a statement about this rig, not a general guarantee.)"""
     ate = {name: _build_ate(logs[name], tmp_path / f"{name}.map", rig, capsys) for name in logs}
     for name in ("aligned", "offset"):
         assert ate[name] <= 1.10 * ate["contract"], ate
