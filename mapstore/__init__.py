@@ -16,13 +16,13 @@ from ._errors import (
     RenderUnavailableError,
     UnsupportedVersionError,
 )
-from ._manifest import FORMAT_VERSION
+from ._manifest import FORMAT_VERSION, map_id
 from ._migrate import migrate
 from ._ply import SH_C0, LazySplats, canonical_colors, canonical_opacities
 from ._reader import Map, open_map
 from ._types import ClassEntry, FramePoses, Keyframe, MapObject, Observation, Splats
 from ._verify import Problem, VerifyReport, verify
-from ._writer import MapWriter
+from ._writer import MapWriter, TempDir, find_temp_dirs, remove_stale_temp_dirs
 
 
 def render_top_down(*args, **kwargs):
@@ -63,4 +63,5 @@ __all__ = [
     "Splats", "LazySplats", "MapObject", "Observation", "Keyframe", "ClassEntry", "FramePoses",
     "MapWriter", "Map", "open_map", "verify", "VerifyReport", "Problem", "migrate", "render_top_down",
     "FORMAT_VERSION", "SH_C0", "canonical_colors", "canonical_opacities", *_LAZY,
+    "map_id", "TempDir", "find_temp_dirs", "remove_stale_temp_dirs",
 ]

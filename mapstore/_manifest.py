@@ -18,6 +18,12 @@ FAISS = "classes.faiss"
 KEYFRAMES_DIR = "keyframes"
 TEMP_MARK = ".tmp-"
 BACKUP_MARK = ".old-"
+# The checksum of the manifest itself (format 2 maps written since goslam 0.3): without it, a flip in a field no
+# other check reads (created_utc, source_log.sha256) went unnoticed. Versioned, so the rule can change and maps
+# written under an older rule stay verifiable; a map without the key (written before) is verified as before,
+# with a note saying those fields are unchecked.
+CHECKSUM_KEY = "manifest_checksum"
+CHECKSUM_RULE = 1
 
 
 @lru_cache(maxsize=1)
@@ -62,6 +68,46 @@ def sha256_file(path: str | Path, *, chunk: int = 1 << 20, fsync: bool = False) 
         if fsync:
             os.fsync(f.fileno())
     return h.hexdigest()
+
+
+def _canonical_bytes(manifest: dict, rule: int) -> bytes:
+    """Rule 1: the manifest without CHECKSUM_KEY as JSON, keys sorted, separators (',', ':'), ASCII escapes."""
+    if rule != 1:
+        raise ValueError(f"unknown manifest checksum rule {rule}")
+    body = {k: v for k, v in manifest.items() if k != CHECKSUM_KEY}
+    return json.dumps(body, sort_keys=True, separators=(",", ":"), ensure_ascii=True, allow_nan=False).encode()
+
+
+def manifest_checksum(manifest: dict, *, rule: int = CHECKSUM_RULE) -> dict:
+    """The value of CHECKSUM_KEY for `manifest`: {"rule": rule, "sha256": hex digest of its canonical bytes}."""
+    return {"rule": rule, "sha256": hashlib.sha256(_canonical_bytes(manifest, rule)).hexdigest()}
+
+
+def check_manifest_checksum(manifest: dict) -> tuple[str | None, str | None]:
+    """(problem, note) of the manifest's own checksum: a problem when it does not match (or its rule is unknown),
+    a note when the manifest predates checksums."""
+    stored = manifest.get(CHECKSUM_KEY)
+    if stored is None:
+        return None, ("the manifest has no manifest_checksum (written before checksum rule 1): created_utc and "
+                      "source_log are not covered by any hash; rebuilding or `mapstore migrate` adds one")
+    rule = stored.get("rule")
+    if rule != 1:
+        return (f"manifest_checksum rule {rule!r} is unknown to this reader (knows rule {CHECKSUM_RULE}); "
+                f"upgrade goslam to check it"), None
+    actual = manifest_checksum(manifest, rule=rule)["sha256"]
+    if actual != stored.get("sha256"):
+        return (f"manifest_checksum {str(stored.get('sha256'))[:12]}... does not match the manifest's content "
+                f"({actual[:12]}...): a field of manifest.json is damaged"), None
+    return None, None
+
+
+def map_id(manifest: dict) -> str:
+    """A map's id: the first 16 hex digits of its manifest checksum (rule 1), so it names one build of one map;
+    the same value for maps that predate stored checksums."""
+    stored = manifest.get(CHECKSUM_KEY)
+    if isinstance(stored, dict) and stored.get("rule") == 1 and isinstance(stored.get("sha256"), str):
+        return stored["sha256"][:16]
+    return hashlib.sha256(_canonical_bytes(manifest, 1)).hexdigest()[:16]
 
 
 def list_files(root: Path) -> list[str]:

@@ -77,9 +77,19 @@ def verify(path: str | Path) -> VerifyReport:
     except MapstoreError as e:
         return VerifyReport(path, None, 0, (Problem(mf.MANIFEST, str(e)),))
     version = manifest["format_version"]
+    from ._writer import find_temp_dirs
+
+    temp_notes = tuple(t.describe() for t in find_temp_dirs(path))
     if version == 1:
-        return _verify_v1(path, manifest)
+        rep = _verify_v1(path, manifest)
+        return VerifyReport(rep.path, rep.format_version, rep.files_checked, rep.problems, rep.notes + temp_notes)
     problems: list[Problem] = []
+    notes: list[str] = []
+    checksum_problem, checksum_note = mf.check_manifest_checksum(manifest)
+    if checksum_problem:
+        problems.append(Problem(mf.MANIFEST, checksum_problem))
+    if checksum_note:
+        notes.append(checksum_note)
     listed = manifest["files"]
     present = set(mf.list_files(path))
     for rel in sorted(present - set(listed)):
@@ -137,7 +147,7 @@ def verify(path: str | Path) -> VerifyReport:
         if (p.file, p.detail) not in seen:
             seen.add((p.file, p.detail))
             uniq.append(p)
-    return VerifyReport(path, version, checked, tuple(uniq))
+    return VerifyReport(path, version, checked, tuple(uniq), tuple(notes) + temp_notes)
 
 
 def _verify_v1(path: Path, manifest: dict) -> VerifyReport:

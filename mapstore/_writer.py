@@ -7,17 +7,22 @@ Commit protocol (the manifest is the commit record):
 3. the temp dir is renamed into place. A previous map at the target is first renamed to `.{name}.old-XXXX`,
    and deleted only after the new map is in place, so a failed rebuild never destroys it.
 A build killed at any point leaves either the old map or the new one at `path` (plus a stray temp/backup dir,
-which open_map refuses to open).
+which open_map refuses to open). Each temp dir records its writer (`.writer.json`: host, pid, process start time);
+the next build of the same map removes the temp dirs whose writer ran on this host and is gone, and `verify`
+lists the stale ones it sees.
 """
 from __future__ import annotations
 
 import datetime as _dt
 import json
+import logging
 import math
 import os
 import shutil
+import socket
 import sqlite3
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -28,6 +33,89 @@ from ._modes import honour_umask
 from ._camera import Intrinsics
 from ._errors import MapInputError, MapstoreError, MapWriteError
 from ._types import MapObject, Observation, Splats
+
+
+log = logging.getLogger("mapstore")
+
+OWNER_FILE = ".writer.json"   # inside a temp dir; removed before the files are hashed, so never part of a map
+
+
+def _process_start_ticks(pid: int) -> int | None:
+    """Start time of `pid` in clock ticks since boot (Linux /proc), None elsewhere: tells a reused pid apart."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            # the command name (field 2) may hold spaces and parentheses: split after its closing ')'
+            return int(f.read().rsplit(b")", 1)[1].split()[19])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def _pid_alive(pid: int, start_ticks: int | None) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:   # another user's live process
+        pass
+    if start_ticks is not None:
+        now = _process_start_ticks(pid)
+        if now is not None and now != start_ticks:
+            return False      # the pid was reused by a later process
+    return True
+
+
+@dataclass(frozen=True)
+class TempDir:
+    """A `.NAME.tmp-*` directory next to a map: an unfinished or interrupted write."""
+
+    path: Path
+    host: str | None          # None: no owner record (an older goslam, or killed before it was written)
+    pid: int | None
+    stale: bool               # its writer ran on this host and is gone: safe to remove
+
+    def describe(self) -> str:
+        if self.host is None:
+            return f"{self.path.name}: temp dir of an interrupted write with no owner record; remove it by hand " \
+                   f"once no build of this map is running"
+        if self.stale:
+            return f"{self.path.name}: stale temp dir of a killed build (pid {self.pid} on {self.host} is gone); " \
+                   f"the next build of this map removes it"
+        return f"{self.path.name}: temp dir of a build in progress or on another host (pid {self.pid} on {self.host})"
+
+
+def find_temp_dirs(path: str | Path) -> list[TempDir]:
+    """The temp dirs of writes of the map `path` (`.NAME.tmp-*` beside it), each with its owner and staleness."""
+    path = Path(path).absolute()
+    out = []
+    if not path.parent.is_dir():
+        return out
+    host = socket.gethostname()
+    for d in sorted(path.parent.glob(f".{path.name}{mf.TEMP_MARK}*")):
+        if not d.is_dir():
+            continue
+        try:
+            owner = json.loads((d / OWNER_FILE).read_text(encoding="utf-8"))
+            o_host, o_pid = str(owner["host"]), int(owner["pid"])
+            ticks = owner.get("start_ticks")
+            ticks = int(ticks) if ticks is not None else None
+        except (OSError, ValueError, KeyError, TypeError):
+            out.append(TempDir(d, None, None, False))
+            continue
+        stale = o_host == host and not _pid_alive(o_pid, ticks)
+        out.append(TempDir(d, o_host, o_pid, stale))
+    return out
+
+
+def remove_stale_temp_dirs(path: str | Path) -> list[Path]:
+    """Remove the stale temp dirs of the map `path` (writer on this host, process gone); returns what went."""
+    removed = []
+    for t in find_temp_dirs(path):
+        if t.stale:
+            shutil.rmtree(t.path, ignore_errors=True)
+            if not t.path.exists():
+                removed.append(t.path)
+                log.info("removed %s", t.describe())
+    return removed
 
 
 def _creator_version() -> str:
@@ -74,6 +162,9 @@ class MapWriter:
         self._source_log = source_log
         self._replace = replace
         self._state = "open"
+        self.removed_stale: tuple[Path, ...] = ()   # stale temp dirs of killed builds that create() removed
+        mf.write_json_atomic(tmp_dir / OWNER_FILE, {"host": socket.gethostname(), "pid": os.getpid(),
+                                                    "start_ticks": _process_start_ticks(os.getpid())})
         (tmp_dir / mf.KEYFRAMES_DIR).mkdir()
         import sqlite_utils
 
@@ -120,10 +211,13 @@ class MapWriter:
                 raise MapInputError(f"source log {log} does not exist")
             src = {"path": str(log.absolute()), "sha256": source_log_sha256 or mf.sha256_file(log),
                    "size": log.stat().st_size}
+        removed = remove_stale_temp_dirs(path)
         tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}{mf.TEMP_MARK}", dir=path.parent))
         try:
             honour_umask(tmp, directory=True)   # the map directory is this temp dir once renamed into place
-            return cls(path, tmp, intrinsics=intrinsics, source_log=src, replace=replace)
+            writer = cls(path, tmp, intrinsics=intrinsics, source_log=src, replace=replace)
+            writer.removed_stale = tuple(removed)
+            return writer
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise
@@ -346,6 +440,7 @@ class MapWriter:
             classes_meta = {"file": mf.FAISS, "embedder": name, "dim": int(emb.shape[1]), "count": len(labels),
                             "metric": "inner_product"}
 
+        (self.tmp_dir / OWNER_FILE).unlink(missing_ok=True)
         files = {}
         for rel in mf.list_files(self.tmp_dir):
             p = self.tmp_dir / rel
@@ -369,6 +464,7 @@ class MapWriter:
         for k in ("fx", "fy", "cx", "cy"):
             if not math.isfinite(manifest["intrinsics"][k]):
                 raise MapInputError(f"intrinsics {k} is not finite")
+        manifest[mf.CHECKSUM_KEY] = mf.manifest_checksum(manifest)
         mf.validate_manifest(manifest)
         return manifest
 

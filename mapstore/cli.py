@@ -266,6 +266,8 @@ def _run(args) -> int:
         else:
             for p in rep.problems:
                 print(f"DAMAGED {p.file}: {p.detail}", file=sys.stderr)
+            for n in rep.notes:
+                print(f"note: {n}", file=sys.stderr)
         return 0 if rep.ok else 1
     if args.command == "migrate":
         from ._migrate import migrate

@@ -37,3 +37,30 @@ class RemoteError(QuerydError):
 
 class RemoteBadRequestError(RemoteError, UserInputError):
     """The daemon refused the request as malformed."""
+
+
+class UsageError(QuerydError, UserInputError):
+    """A command-line argument is wrong (named by its flag); found before anything is loaded."""
+
+    def __init__(self, flag: str, problem: str) -> None:
+        super().__init__(f"{flag}: {problem}")
+        self.flag = flag
+
+
+class DamagedMapError(QuerydError, UserInputError):
+    """`queryd serve` refuses a map whose files do not match its manifest."""
+
+    def __init__(self, map_dir: str, problems: list[str]) -> None:
+        more = f" (and {len(problems) - 1} more problem(s))" if len(problems) > 1 else ""
+        super().__init__(f"{map_dir} is damaged: {problems[0]}{more}; `mapstore verify {map_dir}` lists every "
+                         f"problem, --no-verify serves it anyway")
+        self.problems = problems
+
+
+class UntrustedReplyError(QuerydError):
+    """Every reply came from a peer that is not the pinned daemon (an impostor, or the wrong map)."""
+
+    def __init__(self, key: str, reasons: list[str]) -> None:
+        super().__init__(f"{len(reasons)} repl{'y' if len(reasons) == 1 else 'ies'} on '{key}' rejected and none "
+                         f"trusted: {reasons[0]}")
+        self.reasons = reasons

@@ -9,7 +9,7 @@ import pytest
 
 import mapstore as ms
 from mapstore import cli
-from mapstore._manifest import sha256_file
+from mapstore._manifest import CHECKSUM_KEY, manifest_checksum, sha256_file
 
 
 def _flip(path: Path, offset: int | None = None) -> None:
@@ -24,6 +24,7 @@ def _rehash(map_dir: Path, rel: str) -> None:
     man = json.loads((map_dir / "manifest.json").read_text())
     p = map_dir / rel
     man["files"][rel] = {"sha256": sha256_file(p), "size": p.stat().st_size}
+    man[CHECKSUM_KEY] = manifest_checksum(man)    # a careful forger re-seals the manifest too
     (map_dir / "manifest.json").write_text(json.dumps(man))
 
 
@@ -152,3 +153,58 @@ def test_schema_violation(map_copy):
     (map_copy / "manifest.json").write_text(json.dumps(man))
     with pytest.raises(ms.CorruptMapError, match="manifest.json.*schema.*counts"):
         ms.open_map(map_copy)
+
+
+# -- the manifest's own checksum (issue 18 item 10) ------------------------------------------------------------------
+def _flip_manifest_char(map_dir: Path, needle: str) -> None:
+    """Change one hex digit / character of the manifest field after `needle`, keeping valid JSON and schema."""
+    text = (map_dir / "manifest.json").read_text()
+    i = text.index(needle) + len(needle)
+    while text[i] in ' :"':
+        i += 1
+    new = "0" if text[i] != "0" else "1"
+    (map_dir / "manifest.json").write_text(text[:i] + new + text[i + 1:])
+
+
+@pytest.mark.parametrize("needle", ['"created_utc"', '"sha256"'])   # the first "sha256" is source_log's
+def test_flip_in_fields_no_file_hash_covers_is_detected(map_copy, needle, capsys):
+    man = json.loads((map_copy / "manifest.json").read_text())
+    assert man["source_log"] is not None and CHECKSUM_KEY in man
+    _flip_manifest_char(map_copy, needle)
+    changed = json.loads((map_copy / "manifest.json").read_text())
+    assert changed != man
+    rep = ms.verify(map_copy)
+    assert [p.file for p in rep.problems] == ["manifest.json"], rep.problems
+    assert "manifest_checksum" in rep.problems[0].detail
+    rc, err = _cli_verify(map_copy, capsys)
+    assert rc == 1 and "manifest.json" in err and "damaged" in err
+
+
+def test_map_without_checksum_still_verifies_with_a_note(map_copy):
+    """Maps written before checksum rule 1 have no manifest_checksum: still verifiable, the gap is said."""
+    man = json.loads((map_copy / "manifest.json").read_text())
+    del man[CHECKSUM_KEY]
+    (map_copy / "manifest.json").write_text(json.dumps(man))
+    rep = ms.verify(map_copy)
+    assert rep.ok, rep.problems
+    assert any("no manifest_checksum" in n for n in rep.notes)
+    ms.open_map(map_copy).close()
+
+
+def test_unknown_checksum_rule_is_reported_not_crashed(map_copy):
+    man = json.loads((map_copy / "manifest.json").read_text())
+    man[CHECKSUM_KEY]["rule"] = 7
+    (map_copy / "manifest.json").write_text(json.dumps(man))
+    rep = ms.verify(map_copy)
+    assert not rep.ok and "rule 7" in rep.problems[0].detail
+
+
+def test_map_id_names_one_build(map_copy, built_map):
+    from mapstore import map_id
+
+    a = map_id(json.loads((built_map / "manifest.json").read_text()))
+    man = json.loads((map_copy / "manifest.json").read_text())
+    del man[CHECKSUM_KEY]
+    assert map_id(man) == a and len(a) == 16      # the same id whether or not the checksum is stored
+    man["created_utc"] = "2030-01-01T00:00:00.000000Z"
+    assert map_id(man) != a
