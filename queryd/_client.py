@@ -1,20 +1,66 @@
-"""The client side: send a query to one daemon or, with a wildcard key, to a fleet of them."""
+"""The client side: send a query to one daemon or, with a wildcard key, to a fleet of them.
+
+Any peer on the network can declare `goslam/<map>/query` and answer. Every reply names the daemon's zenoh id and
+the map's id; the client drops a reply whose claimed zid is not the zid zenoh says sent it (a forged claim), and
+with a pin (`expect_map` / `expect_zid`) every reply from another daemon or map. Pins say which daemon to trust;
+zenoh's TLS + access control (docs/ZENOH_SECURITY.md) keep untrusted peers off the network in the first place.
+"""
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import zenoh
 
-from ._errors import NoDaemonError, RemoteError
+from ._errors import NoDaemonError, RemoteError, UntrustedReplyError
 from ._request import QueryRequest
 from ._zconfig import DEFAULT_ENDPOINT, make_config
 
 
 @dataclass(frozen=True)
+class Pin:
+    """Which daemon a client trusts: a map id and/or a daemon zenoh id (None: any)."""
+
+    map_id: str | None = None
+    zid: str | None = None
+
+    def problem(self, *, claimed_map: object, claimed_zid: object, sender_zid: str | None) -> str | None:
+        """Why a reply is not trusted, or None."""
+        if sender_zid is not None and claimed_zid is not None and str(claimed_zid) != sender_zid:
+            return f"the reply claims daemon zid {claimed_zid} but was sent by zid {sender_zid} (forged)"
+        if self.zid is not None and (sender_zid or claimed_zid) != self.zid:
+            return f"daemon zid {sender_zid or claimed_zid} is not the expected {self.zid}"
+        if self.map_id is not None and claimed_map != self.map_id:
+            return f"map id {claimed_map} is not the expected {self.map_id}"
+        return None
+
+
+@dataclass(frozen=True)
 class Answer:
-    key: str          # the daemon's query key, e.g. goslam/office/query
-    reply: dict       # the reply object (CONTRACT.md section 3)
+    key: str                  # the daemon's query key, e.g. goslam/office/query
+    reply: dict               # the reply object (CONTRACT.md section 3)
+    zid: str | None = None    # the zenoh id that sent the reply, as zenoh reports it
+    map_id: str | None = None  # the map id the reply names
+
+
+@dataclass(frozen=True)
+class Rejected:
+    """A reply the client did not trust."""
+
+    key: str
+    zid: str | None
+    reason: str
+
+
+@dataclass(frozen=True)
+class AskResult:
+    answers: tuple[Answer, ...]
+    rejected: tuple[Rejected, ...] = field(default_factory=tuple)
+
+
+def _sender_zid(reply: zenoh.Reply) -> str | None:
+    rid = getattr(reply, "replier_id", None)
+    return str(rid.zid) if rid is not None else None
 
 
 class Client:
@@ -41,9 +87,18 @@ class Client:
                 out.append(str(r.ok.key_expr).removesuffix("/alive"))
         return sorted(out)
 
-    def ask(self, request: QueryRequest, *, key: str = "goslam/*", timeout_s: float = 10.0) -> list[Answer]:
-        """Query every daemon matching `key`; raises NoDaemonError when none answered, RemoteError on an error reply
-        when it is the only answer."""
+    def ask(self, request: QueryRequest, *, key: str = "goslam/*", timeout_s: float = 10.0,
+            pin: Pin = Pin()) -> list[Answer]:
+        """The trusted answers of every daemon matching `key` (see ask_all)."""
+        return list(self.ask_all(request, key=key, timeout_s=timeout_s, pin=pin).answers)
+
+    def ask_all(self, request: QueryRequest, *, key: str = "goslam/*", timeout_s: float = 10.0,
+                pin: Pin = Pin()) -> AskResult:
+        """Query every daemon matching `key`: the trusted answers, sorted by key, and the rejected replies.
+
+        Raises NoDaemonError when nothing answered, RemoteError when a trusted daemon's error reply is the only
+        answer, UntrustedReplyError when replies came but none was trusted.
+        """
         replies = self._session.get(
             f"{key}/query",
             payload=json.dumps(request.to_json()).encode(),
@@ -54,25 +109,61 @@ class Client:
         )
         answers: list[Answer] = []
         errors: list[RemoteError] = []
+        rejected: list[Rejected] = []
         for r in replies:
+            sender = _sender_zid(r)
             if r.ok is not None:
-                answers.append(Answer(key=str(r.ok.key_expr), reply=json.loads(r.ok.payload.to_bytes())))
-            else:
+                where = str(r.ok.key_expr)
                 try:
-                    err = json.loads(r.err.payload.to_bytes())
-                    errors.append(RemoteError.of(str(err.get("error", "error")), str(err.get("message", ""))))
+                    body = json.loads(r.ok.payload.to_bytes())
                 except ValueError:
-                    errors.append(RemoteError("error", r.err.payload.to_bytes().decode("utf-8", "replace")))
+                    rejected.append(Rejected(where, sender, "the reply is not JSON"))
+                    continue
+                if not isinstance(body, dict):
+                    rejected.append(Rejected(where, sender, "the reply is not a JSON object"))
+                    continue
+                why = pin.problem(claimed_map=body.get("map_id"), claimed_zid=body.get("daemon_zid"),
+                                  sender_zid=sender)
+                if why:
+                    rejected.append(Rejected(where, sender, why))
+                    continue
+                answers.append(Answer(key=where, reply=body, zid=sender or body.get("daemon_zid"),
+                                      map_id=body.get("map_id")))
+                continue
+            raw = r.err.payload.to_bytes()
+            try:
+                err = json.loads(raw)
+            except ValueError:
+                err = None
+            if not isinstance(err, dict) or err.get("error") not in ("bad_request", "internal"):
+                # Not a daemon's reply_err: zenoh's own "Timeout" when the deadline passed. Nothing answered.
+                continue
+            why = pin.problem(claimed_map=err.get("map_id"), claimed_zid=err.get("daemon_zid"), sender_zid=sender)
+            if why:
+                rejected.append(Rejected(key, sender, why))
+                continue
+            errors.append(RemoteError.of(str(err["error"]), str(err.get("message", ""))))
         if not answers:
             if errors:
                 raise errors[0]
+            if rejected:
+                raise UntrustedReplyError(key, [f"[{x.key}] {x.reason}" for x in rejected])
             raise NoDaemonError(key, timeout_s)
-        return sorted(answers, key=lambda a: a.key)
+        return AskResult(tuple(sorted(answers, key=lambda a: a.key)), tuple(rejected))
 
-    def info(self, key: str = "goslam/*", *, timeout_s: float = 5.0) -> dict[str, dict]:
+    def info(self, key: str = "goslam/*", *, timeout_s: float = 5.0, pin: Pin = Pin()) -> dict[str, dict]:
+        """KEY/info of every daemon matching `key` (trusted ones only, as in ask_all), by daemon key."""
         out = {}
         for r in self._session.get(f"{key}/info", target=zenoh.QueryTarget.ALL,
                                    consolidation=zenoh.ConsolidationMode.NONE, timeout=timeout_s):
-            if r.ok is not None:
-                out[str(r.ok.key_expr).removesuffix("/info")] = json.loads(r.ok.payload.to_bytes())
+            if r.ok is None:
+                continue
+            try:
+                body = json.loads(r.ok.payload.to_bytes())
+            except ValueError:
+                continue
+            if isinstance(body, dict) and pin.problem(claimed_map=body.get("map_id"),
+                                                      claimed_zid=body.get("daemon_zid"),
+                                                      sender_zid=_sender_zid(r)) is None:
+                out[str(r.ok.key_expr).removesuffix("/info")] = body
         return out

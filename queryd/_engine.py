@@ -108,13 +108,34 @@ class Localization:
 _WORKER_PLANNER = None
 
 
-def _planner_worker_init(map_dir: str, robot: str, radius_m: float) -> None:
+def _watch_parent(parent_pid: int, *, interval_s: float = 0.5) -> None:
+    """Exit this worker when the daemon that started it is gone (even after kill -9, which runs no cleanup).
+
+    A watchdog on the parent pid rather than PR_SET_PDEATHSIG: the kernel sends that signal when the *thread*
+    that forked us exits, and the planner pool is (re)started from short-lived query threads. When the worker
+    exits, the multiprocessing resource tracker loses its last writer and exits too.
+    """
+    import os
+    import threading
+
+    def watch() -> None:
+        while True:
+            if os.getppid() != parent_pid:
+                os._exit(0)
+            time.sleep(interval_s)
+
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
+
+
+def _planner_worker_init(map_dir: str, robot: str, radius_m: float, parent_pid: int) -> None:
     global _WORKER_PLANNER
     import atexit
     import os
     import sys
 
     from planner import Planner, RobotModel
+
+    _watch_parent(parent_pid)
 
     # OMPL's nanobind bindings print hundreds of "leaked" lines at interpreter exit; a worker has nothing to
     # finalise, so it leaves without the interpreter's teardown.
@@ -137,7 +158,9 @@ class PlannerPool:
     """Planning in a worker process (OMPL's solve() holds the GIL), started early and restarted if it dies."""
 
     def __init__(self, map_dir: str, *, robot: str, radius_m: float, time_limit_s: float) -> None:
-        self._args = (map_dir, robot, radius_m)
+        import os
+
+        self._args = (map_dir, robot, radius_m, os.getpid())
         self._time_limit_s = time_limit_s
         self._lock = threading.Lock()
         self._pool = self._start()
@@ -254,14 +277,36 @@ class QueryEngine:
             self._planner = None
 
     # -- info -------------------------------------------------------------------------------------------------
-    def info(self) -> dict:
+    @property
+    def map_id(self) -> str:
+        """The served map's id (mapstore.map_id: one build of one map); replies carry it."""
+        from mapstore import map_id
+
+        return map_id(self.map.manifest)
+
+    def info(self, *, include_paths: bool = False) -> dict:
+        """Map-relative facts for KEY/info (any peer may read it): name, id, format, counts, classes, objects.
+
+        include_paths adds the map's absolute directory and its source log's path (off unless the operator asks:
+        they disclose the server's file system)."""
         m = self.map
-        return {"map_dir": str(m.path.resolve()), "manifest": m.manifest,
-                "objects": [{"id": o.id, "label": o.label, "bbox_min": np.asarray(o.bbox_min).tolist(),
-                             "bbox_max": np.asarray(o.bbox_max).tolist(), "splat_count": int(o.splat_count)}
-                            for o in m.objects],
-                "classes": self._class_labels, "segmenter": getattr(self.segmenter, "name", "?"),
-                "embedder": getattr(self.embedder, "name", "?")}
+        man = m.manifest
+        src = man.get("source_log") if isinstance(man.get("source_log"), dict) else None
+        out = {"name": m.path.name, "map_id": self.map_id,
+               "format": {"name": man.get("format", "goslam-map"), "version": man.get("format_version")},
+               "created_utc": man.get("created_utc"), "counts": man.get("counts"),
+               "source_log": None if src is None else {"name": Path(src["path"]).name, "sha256": src["sha256"],
+                                                       "size": src["size"]},
+               "objects": [{"id": o.id, "label": o.label, "bbox_min": np.asarray(o.bbox_min).tolist(),
+                            "bbox_max": np.asarray(o.bbox_max).tolist(), "splat_count": int(o.splat_count)}
+                           for o in m.objects],
+               "classes": self._class_labels, "segmenter": getattr(self.segmenter, "name", "?"),
+               "embedder": getattr(self.embedder, "name", "?")}
+        if include_paths:
+            out["map_dir"] = str(m.path.resolve())
+            if src is not None:
+                out["source_log"]["path"] = src["path"]
+        return out
 
     # -- the query --------------------------------------------------------------------------------------------
     def answer(self, request: QueryRequest) -> dict:

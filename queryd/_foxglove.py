@@ -81,8 +81,12 @@ class PublishingEngine:
                 logging.getLogger("queryd").exception("could not publish the answer to Foxglove")
         return reply
 
-    def info(self) -> dict:
-        return self._inner.info()
+    @property
+    def map_id(self) -> str | None:
+        return getattr(self._inner, "map_id", None)
+
+    def info(self, **options) -> dict:
+        return self._inner.info(**options)
 
     def close(self) -> None:
         self._inner.close()

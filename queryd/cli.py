@@ -7,12 +7,16 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import signal
 import sys
 import threading
+import time
 from pathlib import Path
 
-from ._errors import QuerydError
+import zenoh
+
+from ._errors import DamagedMapError, UsageError
 from ._zconfig import DEFAULT_ENDPOINT
 
 
@@ -44,10 +48,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("serve", help="serve a map on zenoh")
     p.add_argument("map_dir", type=Path)
-    p.add_argument("--key", help="key prefix (default goslam/<map name>)")
-    p.add_argument("--listen", action="append", help=f"zenoh endpoint to listen on (default {DEFAULT_ENDPOINT})")
+    p.add_argument("--key", help="key prefix (default goslam/<map name without a .map suffix>)")
+    p.add_argument("--listen", action="append", help=f"zenoh endpoint to listen on (default {DEFAULT_ENDPOINT}, "
+                                                     f"unless --config sets listen endpoints)")
     p.add_argument("--connect", action="append", help="zenoh endpoint to connect to (a router or another peer)")
-    p.add_argument("--config", type=Path, help="zenoh JSON5 config file (for real networks)")
+    p.add_argument("--config", type=Path, help="zenoh JSON5 config file (TLS, access control; docs/ZENOH_SECURITY.md)")
     p.add_argument("--workers", type=int, default=4, help="query worker threads")
     p.add_argument("--segmenter", choices=[n for n in segmenter_names() if n != "none"],
                    help="re-segments keyframes at query time (default: the one the map was built with)")
@@ -59,19 +64,26 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--foxglove", type=int, metavar="PORT",
                    help="also serve the map and each answer's boxes and path to Foxglove (WebSocket; 0: any port)")
     p.add_argument("--foxglove-host", default="127.0.0.1", help="address of the Foxglove WebSocket (default 127.0.0.1)")
+    p.add_argument("--no-verify", action="store_true", help="serve without checking the map's hashes first")
+    p.add_argument("--info-paths", action="store_true",
+                   help="also publish the map's absolute path and its source log's path on KEY/info")
 
     p = sub.add_parser("ask", help="ask the daemon(s) for an object")
     p.add_argument("text")
     p.add_argument("--key", default="goslam/*", help="a daemon's key, or a wildcard for a fleet (default goslam/*)")
-    p.add_argument("--connect", action="append", help=f"zenoh endpoint (default {DEFAULT_ENDPOINT})")
+    p.add_argument("--connect", action="append", help=f"zenoh endpoint (default {DEFAULT_ENDPOINT} unless --config "
+                                                      f"sets connect endpoints)")
+    p.add_argument("--config", type=Path, help="zenoh JSON5 config file (TLS, access control; docs/ZENOH_SECURITY.md)")
     p.add_argument("--start", type=_parse_xyz, help="X,Y,Z start of the path, metres (default: first camera position)")
     p.add_argument("--no-plan", action="store_true")
     p.add_argument("--max-results", type=int, default=5)
     p.add_argument("--timeout", type=float, default=10.0, help="seconds")
+    p.add_argument("--expect-map", metavar="MAP_ID", help="trust only replies naming this map id (serve prints it)")
+    p.add_argument("--expect-zid", metavar="ZID", help="trust only replies sent by this daemon zenoh id")
     p.add_argument("--json", action="store_true", help="print exactly the reply object (one per daemon and line)")
     p.add_argument("--png", type=Path, help="also draw the answer and path over the map (needs the map locally)")
-    p.add_argument("--map", type=Path, help="the map directory for --png (default: the daemon's info); with --mcap, "
-                                            "the map is recorded too")
+    p.add_argument("--map", type=Path, help="the map directory for --png (default: the daemon's info, when it "
+                                            "publishes paths); with --mcap, the map is recorded too")
     p.add_argument("--mcap", type=Path, metavar="OUT.mcap", help="record the answers' boxes and paths for Foxglove")
 
     p = sub.add_parser("eval", help="precision / recall / IoU of the Go-SLAM query and two baselines")
@@ -83,7 +95,45 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def default_key(map_dir: Path) -> str:
+    """goslam/<map name>, without a `.map` directory suffix (goslam/office for office.map; before 0.3 the key
+    kept the suffix: pass --key goslam/office.map to keep serving the old key)."""
+    name = map_dir.resolve().name
+    return f"goslam/{name.removesuffix('.map') or name}"
+
+
+def _check_serve_args(args: argparse.Namespace) -> tuple[str, object, object]:
+    """Every argument of `serve` checked before anything loads: (key, zenoh config, session plan)."""
+    from ._zconfig import check_key, check_listen_free, make_session
+
+    if args.workers < 1:
+        raise UsageError("--workers", f"must be at least 1, got {args.workers}")
+    if args.robot_radius is not None and (not math.isfinite(args.robot_radius) or args.robot_radius < 0):
+        raise UsageError("--robot-radius", f"must be a finite number of metres >= 0, got {args.robot_radius}")
+    if args.key is not None:
+        key = check_key(args.key, allow_wildcards=False)
+    else:
+        key = check_key(default_key(args.map_dir), flag="--key (default from the map name)", allow_wildcards=False)
+    listen = args.listen or ([DEFAULT_ENDPOINT] if args.config is None else None)
+    zconf, plan = make_session(listen=listen, connect=args.connect, config_file=args.config)
+    check_listen_free(plan.listen, flag="--listen" if args.listen or args.config is None else "--config listen")
+    return key, zconf, plan
+
+
+def _verify_map(map_dir: Path) -> str:
+    """Check every hash of the map; DamagedMapError unless intact. Returns the line serve prints."""
+    from mapstore import verify
+
+    t0 = time.perf_counter()
+    rep = verify(map_dir)
+    took_s = time.perf_counter() - t0
+    if not rep.ok:
+        raise DamagedMapError(str(map_dir), [str(p) for p in rep.problems])
+    return f"queryd: verified {map_dir} ({rep.files_checked} files) in {took_s:.2f} s"
+
+
 def run_serve(args: argparse.Namespace) -> int:
+    key, zconf, plan = _check_serve_args(args)
     from mapstore import open_map
 
     from schemas.config import merge_table
@@ -91,21 +141,21 @@ def run_serve(args: argparse.Namespace) -> int:
     from ._config import load_engine_config
     from ._engine import QueryEngine
     from ._server import QueryServer
-    from ._zconfig import make_config
 
+    map_dir: Path = args.map_dir
+    open_map(map_dir).close()  # fail fast (exit 2) on a missing map or a broken manifest, before hashing
+    if args.no_verify:
+        print(f"queryd: not verifying {map_dir} (--no-verify)", flush=True)
+    else:
+        print(_verify_map(map_dir), flush=True)
     handler = logging.StreamHandler()
     handler.setFormatter(logging.Formatter("%(asctime)s queryd %(levelname)s %(message)s"))
     qlog = logging.getLogger("queryd")   # only ours: faiss and friends log noise at INFO
     qlog.addHandler(handler)
     qlog.setLevel(logging.INFO)
-    map_dir: Path = args.map_dir
-    key = args.key or f"goslam/{map_dir.resolve().name}"
     flags = {k: v for k, v in (("robot", args.robot), ("robot_radius_m", args.robot_radius)) if v is not None}
     config = merge_table(load_engine_config(args.query_config), flags, source="command line")
-    open_map(map_dir)  # fail fast (exit 2) on a missing or damaged map, before models load
     engine = QueryEngine.from_map_dir(map_dir, segmenter=args.segmenter, config=config, plan=not args.no_plan)
-    listen = args.listen or ([DEFAULT_ENDPOINT] if args.config is None else None)
-    zconf = make_config(listen=listen, connect=args.connect, config_file=args.config)
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
@@ -121,11 +171,18 @@ def run_serve(args: argparse.Namespace) -> int:
             view.start()
             engine = PublishingEngine(engine, view, key=key)
             print(f"queryd: Foxglove view of {map_dir} and its answers on {view.url}", flush=True)
-        with QueryServer(engine, key=key, config=zconf, workers=args.workers):
-            print(f"queryd: serving {map_dir} on {key}/query (listening on {', '.join(listen or ['config'])})",
-                  flush=True)
+        server = QueryServer(engine, key=key, config=zconf, workers=args.workers, info_paths=args.info_paths)
+        try:
+            server.start()
+        except zenoh.ZError as exc:   # e.g. a port taken between our check and zenoh's bind
+            raise UsageError("--listen", f"zenoh cannot start: {_zenoh_reason(exc)}") from None
+        try:
+            print(f"queryd: serving {map_dir} (map id {server.map_id}) on {key}/query as zid {server.zid}; "
+                  f"{plan.describe()}", flush=True)
             stop.wait()
             print("queryd: shutting down, answering queries in flight", flush=True)
+        finally:
+            server.stop()
     finally:
         engine.close()
         if view is not None:
@@ -134,8 +191,14 @@ def run_serve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _zenoh_reason(exc: Exception) -> str:
+    from ._zconfig import _first_line
+
+    return _first_line(exc)
+
 def _format_human(key: str, reply: dict) -> str:
-    lines = [f"[{key}] '{reply['query']}' -> class {reply['matched_class']!r} (score {reply['class_score']})"]
+    lines = [f"[{key}] '{reply['query']}' -> class {reply['matched_class']!r} (score {reply['class_score']})",
+             f"  from daemon zid {reply.get('daemon_zid')}, map id {reply.get('map_id')}"]
     if not reply["objects"]:
         lines.append("  no matching object")
     for i, o in enumerate(reply["objects"], 1):
@@ -154,15 +217,43 @@ def _format_human(key: str, reply: dict) -> str:
     return "\n".join(lines)
 
 
+def _check_ask_args(args: argparse.Namespace):
+    """Every argument of `ask` checked before any session opens: (request, zenoh config, pin)."""
+    from ._client import Pin
+    from ._errors import BadRequestError
+    from ._request import QueryRequest, parse_request
+    from ._zconfig import check_key, make_session
+
+    if not math.isfinite(args.timeout) or args.timeout <= 0:
+        raise UsageError("--timeout", f"must be a positive number of seconds, got {args.timeout:g}")
+    check_key(args.key, allow_wildcards=True)
+    request = QueryRequest(text=args.text, start=args.start, plan=not args.no_plan, max_results=args.max_results)
+    try:   # the daemon's own validation, here, so a bad request is refused without a round trip
+        request = parse_request(json.dumps(request.to_json()).encode())
+    except BadRequestError as exc:
+        flag = {"'text'": "TEXT", "'start'": "--start", "'max_results'": "--max-results"}
+        raise UsageError(next((f for k, f in flag.items() if k in exc.detail), "TEXT"), exc.detail) from None
+    except (ValueError, OverflowError) as exc:
+        raise UsageError("--start", str(exc)) from None
+    connect = args.connect or ([DEFAULT_ENDPOINT] if args.config is None else None)
+    zconf, _plan = make_session(connect=connect, config_file=args.config)
+    for flag, value in (("--expect-map", args.expect_map), ("--expect-zid", args.expect_zid)):
+        if value is not None and (not value or any(c not in "0123456789abcdef" for c in value)):
+            raise UsageError(flag, f"{value!r} is not a hex id (serve prints the map id and zid it serves with)")
+    return request, zconf, Pin(map_id=args.expect_map, zid=args.expect_zid)
+
+
 def run_ask(args: argparse.Namespace) -> int:
     from ._client import Client
-    from ._request import QueryRequest
 
-    request = QueryRequest(text=args.text, start=args.start, plan=not args.no_plan, max_results=args.max_results)
-    with Client(connect=args.connect or [DEFAULT_ENDPOINT]) as client:
-        answers = client.ask(request, key=args.key, timeout_s=args.timeout)
-        for a in answers:
+    request, zconf, pin = _check_ask_args(args)
+    with Client(config=zconf) as client:
+        result = client.ask_all(request, key=args.key, timeout_s=args.timeout, pin=pin)
+        for r in result.rejected:
+            print(f"queryd ask: rejected a reply on {r.key} from zid {r.zid}: {r.reason}", file=sys.stderr)
+        for a in result.answers:
             print(json.dumps(a.reply) if args.json else _format_human(a.key, a.reply))
+        answers = result.answers
         if args.mcap:
             from ._foxglove import write_answers_mcap
 
@@ -175,10 +266,12 @@ def run_ask(args: argparse.Namespace) -> int:
 
             map_dir = args.map
             if map_dir is None:
-                info = client.info(answers[0].key.removesuffix("/query"))
-                map_dir = Path(next(iter(info.values())).get("map_dir", "")) if info else None
+                info = client.info(answers[0].key.removesuffix("/query"), pin=pin)
+                published = next(iter(info.values())).get("map_dir") if info else None
+                map_dir = Path(published) if published else None
             if map_dir is None or not Path(map_dir).exists():
-                raise QuerydError("--png needs the map directory: pass --map MAP_DIR")
+                raise UsageError("--png", "needs the map directory: pass --map MAP_DIR (the daemon publishes its "
+                                          "path only when served with --info-paths)")
             draw_answer(Path(map_dir), answers[0].reply, args.png)
             if not args.json:
                 print(f"wrote {args.png}")

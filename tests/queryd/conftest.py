@@ -62,3 +62,14 @@ class Daemon:
         except subprocess.TimeoutExpired:
             self.proc.kill()
             return -9
+
+
+@pytest.fixture(scope="session")
+def daemon(office_map):
+    """One real daemon (with its planner) on loopback, shared by the test modules that only query it."""
+    d = Daemon(office_map, "goslam/office-test")
+    try:
+        d.wait_ready()
+        yield d
+    finally:
+        d.stop()

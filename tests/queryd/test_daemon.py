@@ -20,16 +20,6 @@ from schemas import load_schema
 from .conftest import Daemon, free_port
 
 
-@pytest.fixture(scope="module")
-def daemon(office_map):
-    d = Daemon(office_map, "goslam/office-test")
-    try:
-        d.wait_ready()
-        yield d
-    finally:
-        d.stop()
-
-
 def _gt_boxes(label):
     from mapper.sim import ground_truth_objects, make_scene
 
@@ -180,7 +170,7 @@ class SlowEngine:
         return {"query": request.text, "matched_class": None, "class_score": None, "objects": [], "path": None,
                 "timing_ms": {"total": 1000.0}}
 
-    def info(self):
+    def info(self, *, include_paths=False):
         return {}
 
     def close(self):
