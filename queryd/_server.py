@@ -4,8 +4,9 @@ zenoh runs callbacks on its own threads and serialises them per queryable, so th
 a thread pool; every query is replied to and dropped exactly once (an undropped query makes the caller wait out its
 timeout).
 
-Every reply (answers and errors alike) names the map (`map_id`) and the daemon's zenoh id (`daemon_zid`), so a
-client can pin the daemon it trusts; the client also checks that the claimed zid is the one zenoh says replied.
+Every reply (answers and errors alike) names the map (`map_id`) and the daemon's zenoh id (`daemon_zid`) and is
+signed with the daemon's Ed25519 key (queryd/_signing.py), so a client can pin the daemon it trusts; the client
+also checks that the claimed zid is the one zenoh says replied.
 """
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ import zenoh
 
 from ._errors import BadRequestError
 from ._request import MAX_PAYLOAD_BYTES, QueryRequest, parse_request, parse_selector_parameters, payload_too_large
+from ._signing import ALG, ReplySigner
 
 log = logging.getLogger("queryd")
 
@@ -44,9 +46,9 @@ class QueryServer:
     """Serves `engine` on `key` (e.g. "goslam/office") until stop(); use as a context manager."""
 
     def __init__(self, engine: Engine, *, key: str, config: zenoh.Config, workers: int = 4,
-                 info_paths: bool = False) -> None:
+                 info_paths: bool = False, signer: ReplySigner | None = None) -> None:
         """info_paths: also publish the map's absolute path and its source log's path on KEY/info (off by
-        default: any peer can read KEY/info)."""
+        default: any peer can read KEY/info). signer: the key that signs every reply (default: a new one)."""
         if not key or any(c in key for c in "*$?#") or key.startswith("/") or key.endswith("/"):
             raise ValueError(f"invalid daemon key '{key}': use a concrete key expression like goslam/office")
         self.engine = engine
@@ -58,9 +60,11 @@ class QueryServer:
         self._session: zenoh.Session | None = None
         self._entities: list = []
         self._token = None
+        self._key_token = None
         self._info_paths = info_paths
         self.map_id: str | None = getattr(engine, "map_id", None)
         self.zid: str | None = None
+        self.signer = signer or ReplySigner.generate()
 
     # -- lifecycle --------------------------------------------------------------------------------------------
     def start(self) -> "QueryServer":
@@ -70,6 +74,9 @@ class QueryServer:
         self._entities.append(self._session.declare_queryable(f"{self.key}/info", self._on_info))
         # Readiness is announced last: the engine (map, models, planner workers) is loaded before we get here.
         self._token = self._session.liveliness().declare_token(f"{self.key}/alive")
+        # The public key rides on a second token, so a fleet's keys are listed without asking each daemon.
+        self._key_token = self._session.liveliness().declare_token(
+            f"{self.key}/alive/{ALG}/{self.signer.public_key}")
         log.info("queryd ready on %s/query", self.key)
         return self
 
@@ -88,9 +95,11 @@ class QueryServer:
         while self.stats.in_flight and time.monotonic() < deadline:
             time.sleep(0.01)
         self._pool.shutdown(wait=True)
-        if self._token is not None:
+        for token in (self._token, self._key_token):
+            if token is None:
+                continue
             try:
-                self._token.undeclare()
+                token.undeclare()
             except Exception:  # noqa: BLE001
                 pass
         if self._session is not None:
@@ -107,7 +116,7 @@ class QueryServer:
     # -- handlers ---------------------------------------------------------------------------------------------
     def _on_query(self, query: zenoh.Query) -> None:
         if self._stopping.is_set():
-            self._reply_error(query, "internal", "daemon is shutting down", identity=self._identity())
+            self._reply_error(query, "internal", "daemon is shutting down", request=b"")
             return
         with self.stats.lock:
             self.stats.in_flight += 1
@@ -116,45 +125,53 @@ class QueryServer:
         except RuntimeError:  # pool already shut down
             with self.stats.lock:
                 self.stats.in_flight -= 1
-            self._reply_error(query, "internal", "daemon is shutting down", identity=self._identity())
+            self._reply_error(query, "internal", "daemon is shutting down", request=b"")
 
     def _identity(self) -> dict:
         return {"map_id": self.map_id, "daemon_zid": self.zid}
 
     @staticmethod
-    def _request_of(query: zenoh.Query) -> QueryRequest:
-        """The request of a query: its JSON payload, or else its selector parameters (`?text=desk;plan=false`)."""
+    def _request_of(query: zenoh.Query) -> tuple[QueryRequest | BadRequestError, bytes]:
+        """(the request of a query, or why it is bad; the request bytes its reply's signature binds).
+
+        The request is the JSON payload, or else the selector parameters (`?text=desk;plan=false`)."""
         payload = query.payload
         # The size is known before the bytes are copied out: an oversized payload costs no Python memory.
         size = len(payload) if payload is not None else 0
         if size > MAX_PAYLOAD_BYTES:
-            raise payload_too_large(size)
+            return payload_too_large(size), b""
         params = query.parameters
         has_params = params is not None and not params.is_empty()
-        if size and has_params:
-            raise BadRequestError("give the request as a JSON payload or as selector parameters, not both")
-        if has_params:
-            return parse_selector_parameters(dict(params))
-        return parse_request(payload.to_bytes() if payload is not None else b"")
+        raw = payload.to_bytes() if size else b""
+        signed = raw if size or not has_params else b"?" + str(params).encode("utf-8", "surrogatepass")
+        try:
+            if size and has_params:
+                raise BadRequestError("give the request as a JSON payload or as selector parameters, not both")
+            return (parse_selector_parameters(dict(params)) if has_params else parse_request(raw)), signed
+        except BadRequestError as exc:
+            return exc, signed
 
     def _handle_query(self, query: zenoh.Query) -> None:
+        signed = b""
         try:
-            request = self._request_of(query)
-            reply = {**self.engine.answer(request), **self._identity()}
-            query.reply(f"{self.key}/query", json.dumps(reply, allow_nan=False).encode(),
-                        encoding=zenoh.Encoding.APPLICATION_JSON)
+            request, signed = self._request_of(query)
+            if isinstance(request, BadRequestError):
+                raise request
+            reply_key = f"{self.key}/query"
+            body = json.dumps({**self.engine.answer(request), **self._identity()}, allow_nan=False).encode()
+            query.reply(reply_key, body, encoding=zenoh.Encoding.APPLICATION_JSON,
+                        attachment=self.signer.attachment(key_expr=reply_key, request=signed, reply=body))
             with self.stats.lock:
                 self.stats.answered += 1
         except BadRequestError as exc:
             with self.stats.lock:
                 self.stats.bad_requests += 1
-            self._reply_error(query, "bad_request", exc.detail, drop=False, identity=self._identity())
+            self._reply_error(query, "bad_request", exc.detail, drop=False, request=signed)
         except Exception as exc:  # noqa: BLE001 - the daemon must survive any request
             log.exception("internal error answering a query")
             with self.stats.lock:
                 self.stats.internal_errors += 1
-            self._reply_error(query, "internal", f"{type(exc).__name__}: {exc}", drop=False,
-                              identity=self._identity())
+            self._reply_error(query, "internal", f"{type(exc).__name__}: {exc}", drop=False, request=signed)
         finally:
             query.drop()
             with self.stats.lock:
@@ -162,22 +179,26 @@ class QueryServer:
 
     def _on_info(self, query: zenoh.Query) -> None:
         try:
-            info = {**self.engine.info(include_paths=self._info_paths), **self._identity()}
-            query.reply(f"{self.key}/info", json.dumps(info, allow_nan=False).encode(),
-                        encoding=zenoh.Encoding.APPLICATION_JSON)
+            reply_key = f"{self.key}/info"
+            info = {**self.engine.info(include_paths=self._info_paths), **self._identity(),
+                    "public_key": self.signer.public_key}
+            body = json.dumps(info, allow_nan=False).encode()
+            params = query.parameters
+            signed = b"?" + str(params).encode("utf-8", "surrogatepass") if params is not None else b"?"
+            query.reply(reply_key, body, encoding=zenoh.Encoding.APPLICATION_JSON,
+                        attachment=self.signer.attachment(key_expr=reply_key, request=signed, reply=body))
         except Exception as exc:  # noqa: BLE001
             log.exception("internal error answering info")
-            self._reply_error(query, "internal", f"{type(exc).__name__}: {exc}", drop=False,
-                              identity=self._identity())
+            self._reply_error(query, "internal", f"{type(exc).__name__}: {exc}", drop=False, request=b"")
         finally:
             query.drop()
 
-    @staticmethod
-    def _reply_error(query: zenoh.Query, kind: str, message: str, *, drop: bool = True,
-                     identity: dict | None = None) -> None:
+    def _reply_error(self, query: zenoh.Query, kind: str, message: str, *, request: bytes,
+                     drop: bool = True) -> None:
         try:
-            query.reply_err(json.dumps({"error": kind, "message": message[:2000], **(identity or {})}).encode(),
-                            encoding=zenoh.Encoding.APPLICATION_JSON)
+            body = self.signer.sign_error({"error": kind, "message": message[:2000], **self._identity()},
+                                          request=request)
+            query.reply_err(json.dumps(body).encode(), encoding=zenoh.Encoding.APPLICATION_JSON)
         except Exception:  # noqa: BLE001 - the caller may be gone
             pass
         if drop:

@@ -65,6 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="also serve the map and each answer's boxes and path to Foxglove (WebSocket; 0: any port)")
     p.add_argument("--foxglove-host", default="127.0.0.1", help="address of the Foxglove WebSocket (default 127.0.0.1)")
     p.add_argument("--no-verify", action="store_true", help="serve without checking the map's hashes first")
+    p.add_argument("--sign-key", type=Path, metavar="FILE",
+                   help="Ed25519 key that signs every reply, created (mode 0600) when missing, so clients can pin "
+                        "it across restarts (default: a new key each run)")
     p.add_argument("--info-paths", action="store_true",
                    help="also publish the map's absolute path and its source log's path on KEY/info")
 
@@ -80,6 +83,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout", type=float, default=10.0, help="seconds")
     p.add_argument("--expect-map", metavar="MAP_ID", help="trust only replies naming this map id (serve prints it)")
     p.add_argument("--expect-zid", metavar="ZID", help="trust only replies sent by this daemon zenoh id")
+    p.add_argument("--expect-key", metavar="PUBLIC_KEY",
+                   help="trust only replies signed by this daemon's Ed25519 public key (hex; serve prints it)")
     p.add_argument("--json", action="store_true", help="print exactly the reply object (one per daemon and line)")
     p.add_argument("--png", type=Path, help="also draw the answer and path over the map (needs the map locally)")
     p.add_argument("--map", type=Path, help="the map directory for --png (default: the daemon's info, when it "
@@ -102,8 +107,9 @@ def default_key(map_dir: Path) -> str:
     return f"goslam/{name.removesuffix('.map') or name}"
 
 
-def _check_serve_args(args: argparse.Namespace) -> tuple[str, object, object]:
-    """Every argument of `serve` checked before anything loads: (key, zenoh config, session plan)."""
+def _check_serve_args(args: argparse.Namespace) -> tuple[str, object, object, object]:
+    """Every argument of `serve` checked before anything loads: (key, zenoh config, session plan, signer)."""
+    from ._signing import ReplySigner
     from ._zconfig import check_key, check_listen_free, make_session
 
     if args.workers < 1:
@@ -117,7 +123,8 @@ def _check_serve_args(args: argparse.Namespace) -> tuple[str, object, object]:
     listen = args.listen or ([DEFAULT_ENDPOINT] if args.config is None else None)
     zconf, plan = make_session(listen=listen, connect=args.connect, config_file=args.config)
     check_listen_free(plan.listen, flag="--listen" if args.listen or args.config is None else "--config listen")
-    return key, zconf, plan
+    signer = ReplySigner.from_file(args.sign_key) if args.sign_key is not None else ReplySigner.generate()
+    return key, zconf, plan, signer
 
 
 def _verify_map(map_dir: Path) -> str:
@@ -133,7 +140,7 @@ def _verify_map(map_dir: Path) -> str:
 
 
 def run_serve(args: argparse.Namespace) -> int:
-    key, zconf, plan = _check_serve_args(args)
+    key, zconf, plan, signer = _check_serve_args(args)
     from mapstore import open_map
 
     from schemas.config import merge_table
@@ -171,14 +178,15 @@ def run_serve(args: argparse.Namespace) -> int:
             view.start()
             engine = PublishingEngine(engine, view, key=key)
             print(f"queryd: Foxglove view of {map_dir} and its answers on {view.url}", flush=True)
-        server = QueryServer(engine, key=key, config=zconf, workers=args.workers, info_paths=args.info_paths)
+        server = QueryServer(engine, key=key, config=zconf, workers=args.workers, info_paths=args.info_paths,
+                             signer=signer)
         try:
             server.start()
         except zenoh.ZError as exc:   # e.g. a port taken between our check and zenoh's bind
             raise UsageError("--listen", f"zenoh cannot start: {_zenoh_reason(exc)}") from None
         try:
-            print(f"queryd: serving {map_dir} (map id {server.map_id}) on {key}/query as zid {server.zid}; "
-                  f"{plan.describe()}", flush=True)
+            print(f"queryd: serving {map_dir} (map id {server.map_id}) on {key}/query as zid {server.zid}, "
+                  f"replies signed by ed25519 key {signer.public_key}; {plan.describe()}", flush=True)
             stop.wait()
             print("queryd: shutting down, answering queries in flight", flush=True)
         finally:
@@ -196,9 +204,10 @@ def _zenoh_reason(exc: Exception) -> str:
 
     return _first_line(exc)
 
-def _format_human(key: str, reply: dict) -> str:
+def _format_human(key: str, reply: dict, *, signed_by: str | None = None) -> str:
+    signed = f"signed by key {signed_by[:16]}..." if signed_by else "unsigned"
     lines = [f"[{key}] '{reply['query']}' -> class {reply['matched_class']!r} (score {reply['class_score']})",
-             f"  from daemon zid {reply.get('daemon_zid')}, map id {reply.get('map_id')}"]
+             f"  from daemon zid {reply.get('daemon_zid')}, map id {reply.get('map_id')}, {signed}"]
     if not reply["objects"]:
         lines.append("  no matching object")
     for i, o in enumerate(reply["objects"], 1):
@@ -237,10 +246,13 @@ def _check_ask_args(args: argparse.Namespace):
         raise UsageError("--start", str(exc)) from None
     connect = args.connect or ([DEFAULT_ENDPOINT] if args.config is None else None)
     zconf, _plan = make_session(connect=connect, config_file=args.config)
-    for flag, value in (("--expect-map", args.expect_map), ("--expect-zid", args.expect_zid)):
+    for flag, value in (("--expect-map", args.expect_map), ("--expect-zid", args.expect_zid),
+                        ("--expect-key", args.expect_key)):
         if value is not None and (not value or any(c not in "0123456789abcdef" for c in value)):
-            raise UsageError(flag, f"{value!r} is not a hex id (serve prints the map id and zid it serves with)")
-    return request, zconf, Pin(map_id=args.expect_map, zid=args.expect_zid)
+            raise UsageError(flag, f"{value!r} is not a lowercase hex id (serve prints its map id, zid and key)")
+    if args.expect_key is not None and len(args.expect_key) != 64:
+        raise UsageError("--expect-key", f"an Ed25519 public key is 64 hex digits, got {len(args.expect_key)}")
+    return request, zconf, Pin(map_id=args.expect_map, zid=args.expect_zid, public_key=args.expect_key)
 
 
 def run_ask(args: argparse.Namespace) -> int:
@@ -252,7 +264,7 @@ def run_ask(args: argparse.Namespace) -> int:
         for r in result.rejected:
             print(f"queryd ask: rejected a reply on {r.key} from zid {r.zid}: {r.reason}", file=sys.stderr)
         for a in result.answers:
-            print(json.dumps(a.reply) if args.json else _format_human(a.key, a.reply))
+            print(json.dumps(a.reply) if args.json else _format_human(a.key, a.reply, signed_by=a.signed_by))
         answers = result.answers
         if args.mcap:
             from ._foxglove import write_answers_mcap

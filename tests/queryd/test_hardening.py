@@ -20,6 +20,7 @@ import pytest
 import zenoh
 
 from queryd import Client, Pin, QueryRequest, UntrustedReplyError, make_config
+from queryd._signing import ReplySigner, signer_of_answer, signer_of_error
 from queryd._zconfig import make_session
 from schemas import load_schema
 
@@ -106,16 +107,24 @@ def test_selector_parameters_are_an_alternative_to_a_payload(daemon):
 class Impostor:
     """A third peer on the daemon's network that declares KEY/query and answers with a fake box."""
 
-    def __init__(self, endpoint: str, key: str, *, claim: dict) -> None:
+    def __init__(self, endpoint: str, key: str, *, claim: dict, replay: tuple[bytes, bytes] | None = None) -> None:
+        """claim: the identity fields it puts in its replies; replay: (payload, attachment) of a real signed reply
+        it sends instead, byte for byte."""
+        self.replay = replay
         # It listens too, as a peer on the network does: zenoh peers reach each other directly, not through the
         # daemon, once gossip has told them where.
-        self.session = zenoh.open(make_config(listen=[f"tcp/127.0.0.1:{free_port()}"], connect=[endpoint]))
+        self.endpoint = f"tcp/127.0.0.1:{free_port()}"
+        self.session = zenoh.open(make_config(listen=[self.endpoint], connect=[endpoint]))
         self.zid = str(self.session.zid())
         self.claim = claim
         self._q = self.session.declare_queryable(f"{key}/query", self._answer)
         self.key = key
 
     def _answer(self, query: zenoh.Query) -> None:
+        if self.replay is not None:
+            query.reply(f"{self.key}/query", self.replay[0], attachment=self.replay[1])
+            query.drop()
+            return
         fake = {"query": "backpack", "matched_class": "backpack", "class_score": 0.99,
                 "objects": [{"object_ids": [1], "label": "backpack", "score": 1.0, "bbox_min": [9, 9, 9],
                              "bbox_max": [10, 10, 10], "center": [9.5, 9.5, 9.5], "gaussian_count": 1,
@@ -146,13 +155,17 @@ def _both_reply(client: Client, key: str, n: int = 2):
 def test_impostor_is_rejected_when_pinned(daemon):
     with Client(connect=[daemon.endpoint]) as c:
         info = c.info(daemon.key)[daemon.key]
-        real_zid, real_map = info["daemon_zid"], info["map_id"]
+        real_zid, real_map, real_key = info["daemon_zid"], info["map_id"], info["public_key"]
         # 1) an impostor that copies the daemon's ids: its claim does not match the zid zenoh saw send it
         forger = Impostor(daemon.endpoint, daemon.key, claim={"map_id": real_map, "daemon_zid": real_zid})
         try:
             res = _both_reply(c, daemon.key)
             assert [a.zid for a in res.answers] == [real_zid]
             assert [r.zid for r in res.rejected] == [forger.zid] and "forged" in res.rejected[0].reason
+            # pinned by key, a reply signed with another key names both keys
+            other = ReplySigner.generate()
+            assert "not the expected" in Pin(public_key=real_key).problem(
+                claimed_map=real_map, claimed_zid=None, sender_zid=None, signed_by=other.public_key)
         finally:
             forger.close()
         # 2) an honest-looking impostor (its own zid, the real map id): shown unpinned, rejected when pinned
@@ -169,18 +182,42 @@ def test_impostor_is_rejected_when_pinned(daemon):
                 c.ask(QueryRequest("backpack", plan=False), key=daemon.key, timeout_s=10,
                       pin=Pin(zid="0123456789abcdef"))
             # the CLI: ask shows who answered; --expect-zid prints only the real reply, names the rejected one
-            out = _queryd("ask", "backpack", "--key", daemon.key, "--connect", daemon.endpoint, "--no-plan",
+            # (a fresh CLI session connects to both peers: gossip would find the impostor, but not at once)
+            both = ["--connect", daemon.endpoint, "--connect", impostor.endpoint]
+            out = _queryd("ask", "backpack", "--key", daemon.key, *both, "--no-plan",
                           "--expect-zid", real_zid, "--expect-map", real_map, "--json")
             assert out.returncode == 0, out.stderr
             [line] = out.stdout.splitlines()
             reply = json.loads(line)
             assert reply["daemon_zid"] == real_zid and reply["map_id"] == real_map
             assert f"from zid {impostor.zid}" in out.stderr and "rejected" in out.stderr
-            human = _queryd("ask", "backpack", "--key", daemon.key, "--connect", daemon.endpoint, "--no-plan")
-            assert f"from daemon zid {real_zid}, map id {real_map}" in human.stdout
-            assert "from daemon zid None" in human.stdout   # the impostor's reply, visibly unidentified
+            human = _queryd("ask", "backpack", "--key", daemon.key, *both, "--no-plan")
+            assert f"from daemon zid {real_zid}, map id {real_map}, signed by key {real_key[:16]}" in human.stdout
+            assert "from daemon zid None, map id %s, unsigned" % real_map in human.stdout   # the impostor's
+            # the key pin: the impostor cannot sign
+            out = _queryd("ask", "backpack", "--key", daemon.key, *both, "--no-plan",
+                          "--expect-key", real_key, "--json")
+            assert out.returncode == 0 and len(out.stdout.splitlines()) == 1, out.stderr
+            assert "not signed by the expected key" in out.stderr
         finally:
             impostor.close()
+        # 3) a replay: the impostor resends, byte for byte, a reply the daemon really signed (for another request)
+        with zenoh.open(make_config(connect=[daemon.endpoint])) as s:
+            [r] = list(s.get(f"{daemon.key}/query", payload=json.dumps({"text": "backpack", "plan": False}).encode(),
+                             timeout=30))
+            captured = (r.ok.payload.to_bytes(), r.ok.attachment.to_bytes())
+        replayer = Impostor(daemon.endpoint, daemon.key, claim={}, replay=captured)
+        try:
+            res = _both_reply(c, daemon.key)      # unpinned: the copied zid claim gives it away
+            assert [r.zid for r in res.rejected] == [replayer.zid] and "forged" in res.rejected[0].reason
+            pinned = c.ask_all(QueryRequest("backpack", plan=False), key=daemon.key, timeout_s=10,
+                               pin=Pin(public_key=real_key))
+            # pinned by key: the real signature binds the old request, not this one (a fresh nonce)
+            assert [a.zid for a in pinned.answers] == [real_zid] and pinned.answers[0].signed_by == real_key
+            assert [r.zid for r in pinned.rejected] == [replayer.zid]
+            assert pinned.rejected[0].reason == "the reply is not signed by the expected key"
+        finally:
+            replayer.close()
 
 
 # -- 6: KEY/info ---------------------------------------------------------------------------------------------------
@@ -347,3 +384,31 @@ def test_serve_verifies_and_reports_the_time(office_map):
 
     line = _verify_map(office_map)
     assert line.startswith(f"queryd: verified {office_map} (") and " files) in " in line and line.endswith(" s")
+
+
+# -- 5: signatures ---------------------------------------------------------------------------------------------------
+def test_signatures_bind_key_request_and_reply():
+    signer = ReplySigner.generate()
+    att = signer.attachment(key_expr="goslam/a/query", request=b'{"text":"desk"}', reply=b'{"objects":[]}')
+    assert signer_of_answer(att, key_expr="goslam/a/query", request=b'{"text":"desk"}',
+                            reply=b'{"objects":[]}') == signer.public_key
+    for kw in [dict(key_expr="goslam/b/query", request=b'{"text":"desk"}', reply=b'{"objects":[]}'),
+               dict(key_expr="goslam/a/query", request=b'{"text":"lamp"}', reply=b'{"objects":[]}'),
+               dict(key_expr="goslam/a/query", request=b'{"text":"desk"}', reply=b'{"objects":[1]}')]:
+        assert signer_of_answer(att, **kw) is None
+    assert signer_of_answer(b"not json", key_expr="k", request=b"", reply=b"") is None
+    err = signer.sign_error({"error": "bad_request", "message": "x", "map_id": None}, request=b"r")
+    assert signer_of_error(json.loads(json.dumps(err)), request=b"r") == signer.public_key
+    assert signer_of_error({**err, "message": "y"}, request=b"r") is None
+
+
+def test_sign_key_file_is_private_and_stable(tmp_path):
+    path = tmp_path / "daemon.key"
+    a = ReplySigner.from_file(path)
+    assert (path.stat().st_mode & 0o777) == 0o600
+    assert ReplySigner.from_file(path).public_key == a.public_key
+    path.write_text("not a key")
+    from queryd import UsageError
+
+    with pytest.raises(UsageError, match="--sign-key.*Ed25519"):
+        ReplySigner.from_file(path)
