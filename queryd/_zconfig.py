@@ -116,14 +116,14 @@ def _insert_endpoints(conf: zenoh.Config, key: str, endpoints: list[str], flag: 
 
 
 def check_listen_free(endpoints: tuple[str, ...] | list[str], *, flag: str = "--listen") -> None:
-    """UsageError when a tcp/udp listen endpoint's port is already taken (e.g. 7447 by a zenoh router).
+    """UsageError when a tcp/udp/tls/quic listen endpoint's port is already taken (e.g. 7447 by a zenoh router).
 
     Checked before the map loads, so a taken port costs no loading time; SO_REUSEADDR mirrors zenoh's own bind, so
     only a port somebody listens on counts as taken.
     """
     for ep in endpoints:
         proto, _, rest = ep.partition("/")
-        if proto not in ("tcp", "udp"):
+        if proto not in ("tcp", "udp", "tls", "quic"):
             continue
         addr = rest.split("?")[0].split("#")[0]
         host, _, port_text = addr.rpartition(":")
@@ -132,7 +132,7 @@ def check_listen_free(endpoints: tuple[str, ...] | list[str], *, flag: str = "--
             continue
         try:
             infos = socket.getaddrinfo(host or None, int(port_text),
-                                       type=socket.SOCK_STREAM if proto == "tcp" else socket.SOCK_DGRAM)
+                                       type=socket.SOCK_STREAM if proto in ("tcp", "tls") else socket.SOCK_DGRAM)
         except socket.gaierror as exc:
             raise UsageError(flag, f"{ep}: cannot resolve host {host!r} ({exc.strerror})") from None
         family, stype, _, _, sockaddr = infos[0]

@@ -31,21 +31,23 @@ def free_port() -> int:
 
 
 class Daemon:
-    def __init__(self, map_dir: Path, key: str, *, extra: list[str] | None = None, port: int | None = None) -> None:
+    def __init__(self, map_dir: Path, key: str, *, extra: list[str] | None = None, port: int | None = None,
+                 listen: bool = True) -> None:
+        """listen=False: no --listen flag (the --config in `extra` says where)."""
         self.port = port or free_port()
         self.endpoint = f"tcp/127.0.0.1:{self.port}"
         self.key = key
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "queryd.cli", "serve", str(map_dir), "--key", key, "--listen", self.endpoint,
-             *(extra or [])],
+            [sys.executable, "-m", "queryd.cli", "serve", str(map_dir), "--key", key,
+             *(["--listen", self.endpoint] if listen else []), *(extra or [])],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
 
-    def wait_ready(self, timeout_s: float = 90.0) -> None:
-        """Poll the liveliness token until the daemon says it is ready."""
+    def wait_ready(self, timeout_s: float = 90.0, *, config=None) -> None:
+        """Poll the liveliness token until the daemon says it is ready (config: the client's zenoh config)."""
         from queryd import Client
 
         deadline = time.monotonic() + timeout_s
-        with Client(connect=[self.endpoint]) as c:
+        with Client(connect=[self.endpoint], config=config) as c:
             while time.monotonic() < deadline:
                 if self.proc.poll() is not None:
                     raise AssertionError(f"daemon exited early:\n{self.proc.stdout.read()}")
