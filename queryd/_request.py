@@ -16,6 +16,9 @@ from typing import Mapping
 from ._errors import BadRequestError
 
 MAX_PAYLOAD_BYTES = 16 * 1024
+# What the daemon's zenoh session reassembles at most: a payload up to this gets bad_request naming
+# MAX_PAYLOAD_BYTES; a larger one is dropped by zenoh before it is buffered (its sender waits out its timeout).
+MAX_MESSAGE_BYTES = 1024 * 1024
 MAX_TEXT_CHARS = 200
 MAX_RESULTS_LIMIT = 100
 # An integer literal longer than this is no coordinate or count anyone means; refusing it while parsing keeps

@@ -21,6 +21,7 @@ DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
 # zenoh reports a key the file did not set with its built-in default: the comparison tells us which keys the
 # user set. (A file that spells out zenoh's exact default is taken as not setting it: we stay on the safe side.)
 _SAFE_KEYS = ("mode", "scouting/multicast/enabled", "listen/endpoints")
+_RX_MAX = "transport/link/rx/max_message_size"
 
 
 @dataclass(frozen=True)
@@ -80,11 +81,20 @@ def make_config(*, listen: list[str] | None = None, connect: list[str] | None = 
 
 
 def make_session(*, listen: list[str] | None = None, connect: list[str] | None = None,
-                 config_file: Path | None = None) -> tuple[zenoh.Config, SessionPlan]:
-    """make_config, and the SessionPlan that says what the resulting session listens on."""
+                 config_file: Path | None = None,
+                 rx_max_message_bytes: int | None = None) -> tuple[zenoh.Config, SessionPlan]:
+    """make_config, and the SessionPlan that says what the resulting session listens on.
+
+    rx_max_message_bytes: the largest message zenoh reassembles (unless the file sets
+    transport/link/rx/max_message_size). zenoh's default is 1 GiB, and it buffers a message whole before the
+    application sees its size: a daemon caps it so a huge payload is dropped by zenoh (the sender waits out its
+    timeout) instead of costing its size in memory.
+    """
     default = zenoh.Config()
     conf = load_config_file(config_file) if config_file is not None else zenoh.Config()
-    unset = {k for k in _SAFE_KEYS if _json_of(conf, k) == _json_of(default, k)}
+    unset = {k for k in (*_SAFE_KEYS, _RX_MAX) if _json_of(conf, k) == _json_of(default, k)}
+    if rx_max_message_bytes is not None and _RX_MAX in unset:
+        conf.insert_json5(_RX_MAX, str(int(rx_max_message_bytes)))
     if "mode" in unset:
         conf.insert_json5("mode", json.dumps("peer"))
     if "scouting/multicast/enabled" in unset:

@@ -109,6 +109,7 @@ def default_key(map_dir: Path) -> str:
 
 def _check_serve_args(args: argparse.Namespace) -> tuple[str, object, object, object]:
     """Every argument of `serve` checked before anything loads: (key, zenoh config, session plan, signer)."""
+    from ._request import MAX_MESSAGE_BYTES
     from ._signing import ReplySigner
     from ._zconfig import check_key, check_listen_free, make_session
 
@@ -121,7 +122,8 @@ def _check_serve_args(args: argparse.Namespace) -> tuple[str, object, object, ob
     else:
         key = check_key(default_key(args.map_dir), flag="--key (default from the map name)", allow_wildcards=False)
     listen = args.listen or ([DEFAULT_ENDPOINT] if args.config is None else None)
-    zconf, plan = make_session(listen=listen, connect=args.connect, config_file=args.config)
+    zconf, plan = make_session(listen=listen, connect=args.connect, config_file=args.config,
+                               rx_max_message_bytes=MAX_MESSAGE_BYTES)
     check_listen_free(plan.listen, flag="--listen" if args.listen or args.config is None else "--config listen")
     signer = ReplySigner.from_file(args.sign_key) if args.sign_key is not None else ReplySigner.generate()
     return key, zconf, plan, signer

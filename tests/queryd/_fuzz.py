@@ -118,7 +118,8 @@ def generate(n: int, *, seed: int) -> list[tuple[str, bytes, str]]:
         elif r < 0.72:
             out.append(("bytes", bytes(rng.randrange(256) for _ in range(rng.randrange(0, 200))), ""))
         elif r < 0.76:
-            out.append(("big", b'{"text": "' + b"a" * rng.choice([16 * 1024, 100_000, 2_000_000]) + b'"}', ""))
+            # (up to zenoh's message cap of the daemon: a larger one is dropped unanswered, see test_oversized...)
+            out.append(("big", b'{"text": "' + b"a" * rng.choice([16 * 1024, 100_000, 1_000_000]) + b'"}', ""))
         elif r < 0.8:
             depth = rng.choice([100, 1000, 5000])
             out.append(("nested", b'{"text": "desk", "start": ' + b"[" * depth + b"]" * depth + b"}", ""))

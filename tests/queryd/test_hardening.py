@@ -78,15 +78,28 @@ def test_the_issue_inputs_get_bad_request_with_a_message(daemon):
             assert (kind, body["error"]) == ("err", "bad_request") and fragment in body["message"], body
 
 
+def _rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    return 0.0
+
+
 def test_oversized_payload_is_refused_early_with_the_cap_named(daemon):
-    big = b'{"text": "' + b"a" * 20_000_000 + b'"}'
+    big = b'{"text": "' + b"a" * 1_000_000 + b'"}'       # over the request cap, under zenoh's message cap
     with zenoh.open(make_config(connect=[daemon.endpoint])) as s:
-        t0 = time.perf_counter()
         [(kind, body)] = _get(s, daemon.key, big, timeout_s=60)
-        took_s = time.perf_counter() - t0
-    assert kind == "err" and body["error"] == "bad_request"
-    assert f"payload is {len(big)} bytes, the limit is 16384" in body["message"]
-    assert took_s < 30
+        assert kind == "err" and body["error"] == "bad_request"
+        assert f"payload is {len(big)} bytes, the limit is 16384" in body["message"]
+        # 50 MB: zenoh drops it before buffering it (the daemon caps its message size), so it costs no memory
+        rss_before = _rss_mb(daemon.proc.pid)
+        huge = b'{"text": "' + b"a" * 50_000_000 + b'"}'
+        replies = list(s.get(f"{daemon.key}/query", payload=huge, timeout=3))
+        assert all(r.ok is None and r.err.payload.to_bytes() == b"Timeout" for r in replies)
+        assert _rss_mb(daemon.proc.pid) - rss_before < 20
+        # the same session is still served
+        [(kind, body)] = _get(s, daemon.key, json.dumps({"text": "backpack", "plan": False}).encode())
+        assert kind == "ok" and body["objects"]
 
 
 # -- issue 20: selector parameters --------------------------------------------------------------------------------
