@@ -20,6 +20,7 @@ BENCHES = [
     ("bench.bench_planner", []),
     ("bench.bench_queryd", ["--quick"]),
     ("bench.bench_paraphrase", []),
+    ("bench.bench_hardening", []),
 ]
 
 
