@@ -81,9 +81,12 @@ def make_config(*, listen: list[str] | None = None, connect: list[str] | None = 
 
 
 def make_session(*, listen: list[str] | None = None, connect: list[str] | None = None,
-                 config_file: Path | None = None,
+                 config_file: Path | None = None, default_listen: list[str] | None = None,
                  rx_max_message_bytes: int | None = None) -> tuple[zenoh.Config, SessionPlan]:
     """make_config, and the SessionPlan that says what the resulting session listens on.
+
+    Listen endpoints: `listen` (the flags) if given, else the file's, else `default_listen` (the daemon's
+    loopback endpoint; none for a client).
 
     rx_max_message_bytes: the largest message zenoh reassembles (unless the file sets
     transport/link/rx/max_message_size). zenoh's default is 1 GiB, and it buffers a message whole before the
@@ -100,7 +103,7 @@ def make_session(*, listen: list[str] | None = None, connect: list[str] | None =
     if "scouting/multicast/enabled" in unset:
         conf.insert_json5("scouting/multicast/enabled", "false")
     if listen or "listen/endpoints" in unset:
-        _insert_endpoints(conf, "listen/endpoints", list(listen or []), "--listen")
+        _insert_endpoints(conf, "listen/endpoints", list(listen or default_listen or []), "--listen")
     if connect:
         _insert_endpoints(conf, "connect/endpoints", list(connect), "--connect")
     listened = _json_of(conf, "listen/endpoints")

@@ -121,10 +121,11 @@ def _check_serve_args(args: argparse.Namespace) -> tuple[str, object, object, ob
         key = check_key(args.key, allow_wildcards=False)
     else:
         key = check_key(default_key(args.map_dir), flag="--key (default from the map name)", allow_wildcards=False)
-    listen = args.listen or ([DEFAULT_ENDPOINT] if args.config is None else None)
-    zconf, plan = make_session(listen=listen, connect=args.connect, config_file=args.config,
-                               rx_max_message_bytes=MAX_MESSAGE_BYTES)
-    check_listen_free(plan.listen, flag="--listen" if args.listen or args.config is None else "--config listen")
+    # Without --listen: the config file's listen endpoints, else loopback only (a file that does not say where to
+    # listen does not open the daemon to every interface).
+    zconf, plan = make_session(listen=args.listen, connect=args.connect, config_file=args.config,
+                               default_listen=[DEFAULT_ENDPOINT], rx_max_message_bytes=MAX_MESSAGE_BYTES)
+    check_listen_free(plan.listen, flag="--listen")
     signer = ReplySigner.from_file(args.sign_key) if args.sign_key is not None else ReplySigner.generate()
     return key, zconf, plan, signer
 

@@ -296,12 +296,14 @@ def test_config_file_keeps_loopback_and_no_multicast_unless_set(tmp_path):
     peer.write_text('{ mode: "peer" }')
     _conf, plan = make_session(listen=None, config_file=peer)
     assert plan.listen == () and plan.multicast is False
+    _conf, plan = make_session(listen=None, config_file=peer, default_listen=["tcp/127.0.0.1:7447"])
+    assert plan.listen == ("tcp/127.0.0.1:7447",)        # the daemon's loopback default survives the file
     _conf, plan = make_session(listen=["tcp/127.0.0.1:7999"], config_file=peer)
     assert plan.listen == ("tcp/127.0.0.1:7999",)
     open_ = tmp_path / "open.json5"
     open_.write_text('{ mode: "peer", listen: { endpoints: ["tcp/0.0.0.0:7998"] }, '
                      'scouting: { multicast: { enabled: true } } }')
-    _conf, plan = make_session(listen=None, config_file=open_)
+    _conf, plan = make_session(listen=None, config_file=open_, default_listen=["tcp/127.0.0.1:7447"])
     assert plan.listen == ("tcp/0.0.0.0:7998",) and plan.multicast is True     # the file said so
 
 
