@@ -77,3 +77,29 @@ def test_selector_parameters_are_validated_like_a_payload():
         with pytest.raises(BadRequestError) as exc:
             parse_selector_parameters(params)
         assert fragment in str(exc.value), (params, str(exc.value))
+
+
+def test_everything_accepted_is_valid_against_the_request_schema():
+    """The validation is stricter than schemas/query_request.schema.json, never looser (2000 fuzzed cases)."""
+    import jsonschema
+
+    from queryd import parse_selector_parameters
+    from schemas import load_schema
+
+    from ._fuzz import generate
+
+    schema = load_schema("query_request")
+    accepted = 0
+    for _family, payload, params in generate(2000, seed=5):
+        try:
+            if params and not payload:
+                r = parse_selector_parameters(dict(kv.partition("=")[::2] for kv in params.split(";") if kv))
+            else:
+                r = parse_request(payload)
+        except BadRequestError:
+            continue
+        accepted += 1
+        jsonschema.validate(r.to_json(), schema)
+        if payload:
+            jsonschema.validate(json.loads(payload), schema)
+    assert accepted > 20
