@@ -82,11 +82,13 @@ def make_config(*, listen: list[str] | None = None, connect: list[str] | None = 
 
 def make_session(*, listen: list[str] | None = None, connect: list[str] | None = None,
                  config_file: Path | None = None, default_listen: list[str] | None = None,
+                 default_connect: list[str] | None = None,
                  rx_max_message_bytes: int | None = None) -> tuple[zenoh.Config, SessionPlan]:
     """make_config, and the SessionPlan that says what the resulting session listens on.
 
     Listen endpoints: `listen` (the flags) if given, else the file's, else `default_listen` (the daemon's
-    loopback endpoint; none for a client).
+    loopback endpoint; none for a client). Connect endpoints likewise: `connect`, else the file's, else
+    `default_connect` (the client's loopback daemon).
 
     rx_max_message_bytes: the largest message zenoh reassembles (unless the file sets
     transport/link/rx/max_message_size). zenoh's default is 1 GiB, and it buffers a message whole before the
@@ -95,7 +97,7 @@ def make_session(*, listen: list[str] | None = None, connect: list[str] | None =
     """
     default = zenoh.Config()
     conf = load_config_file(config_file) if config_file is not None else zenoh.Config()
-    unset = {k for k in (*_SAFE_KEYS, _RX_MAX) if _json_of(conf, k) == _json_of(default, k)}
+    unset = {k for k in (*_SAFE_KEYS, _RX_MAX, "connect/endpoints") if _json_of(conf, k) == _json_of(default, k)}
     if rx_max_message_bytes is not None and _RX_MAX in unset:
         conf.insert_json5(_RX_MAX, str(int(rx_max_message_bytes)))
     if "mode" in unset:
@@ -104,8 +106,8 @@ def make_session(*, listen: list[str] | None = None, connect: list[str] | None =
         conf.insert_json5("scouting/multicast/enabled", "false")
     if listen or "listen/endpoints" in unset:
         _insert_endpoints(conf, "listen/endpoints", list(listen or default_listen or []), "--listen")
-    if connect:
-        _insert_endpoints(conf, "connect/endpoints", list(connect), "--connect")
+    if connect or (default_connect and "connect/endpoints" in unset):
+        _insert_endpoints(conf, "connect/endpoints", list(connect or default_connect or []), "--connect")
     listened = _json_of(conf, "listen/endpoints")
     if isinstance(listened, dict):   # zenoh's per-mode form
         listened = listened.get(_json_of(conf, "mode") or "peer", [])

@@ -247,8 +247,7 @@ def _check_ask_args(args: argparse.Namespace):
         raise UsageError(next((f for k, f in flag.items() if k in exc.detail), "TEXT"), exc.detail) from None
     except (ValueError, OverflowError) as exc:
         raise UsageError("--start", str(exc)) from None
-    connect = args.connect or ([DEFAULT_ENDPOINT] if args.config is None else None)
-    zconf, _plan = make_session(connect=connect, config_file=args.config)
+    zconf, _plan = make_session(connect=args.connect, config_file=args.config, default_connect=[DEFAULT_ENDPOINT])
     for flag, value in (("--expect-map", args.expect_map), ("--expect-zid", args.expect_zid),
                         ("--expect-key", args.expect_key)):
         if value is not None and (not value or any(c not in "0123456789abcdef" for c in value)):

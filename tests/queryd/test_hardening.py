@@ -305,6 +305,13 @@ def test_config_file_keeps_loopback_and_no_multicast_unless_set(tmp_path):
                      'scouting: { multicast: { enabled: true } } }')
     _conf, plan = make_session(listen=None, config_file=open_, default_listen=["tcp/127.0.0.1:7447"])
     assert plan.listen == ("tcp/0.0.0.0:7998",) and plan.multicast is True     # the file said so
+    # the client side: a file without connect endpoints keeps the loopback daemon; one with them keeps its own
+    _conf, plan = make_session(config_file=peer, default_connect=["tcp/127.0.0.1:7447"])
+    assert plan.connect == ("tcp/127.0.0.1:7447",) and plan.listen == ()
+    conn = tmp_path / "conn.json5"
+    conn.write_text('{ connect: { endpoints: ["tcp/10.0.0.7:7447"] } }')
+    _conf, plan = make_session(config_file=conn, default_connect=["tcp/127.0.0.1:7447"])
+    assert plan.connect == ("tcp/10.0.0.7:7447",)
 
 
 def test_default_key_drops_the_map_suffix():
