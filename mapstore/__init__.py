@@ -5,6 +5,7 @@ memory-mapped), check with `verify(path)`.
 """
 from typing import TYPE_CHECKING
 
+from ._atomic import AtomicFile, atomic_write, write_bytes_atomic
 from ._camera import (Intrinsics, backproject, invert_pose, look_at, matrix_to_quat, pose_from_quat_trans,
                       quat_to_matrix)
 from ._errors import (
@@ -57,6 +58,7 @@ def __getattr__(name: str):
 
 
 __all__ = [
+    "AtomicFile", "atomic_write", "write_bytes_atomic",
     "Intrinsics", "backproject", "invert_pose", "look_at", "matrix_to_quat", "pose_from_quat_trans", "quat_to_matrix",
     "MapstoreError", "MapInputError", "NotAMapError", "UnsupportedVersionError", "CorruptMapError", "MapWriteError",
     "RenderUnavailableError",

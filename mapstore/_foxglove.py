@@ -19,8 +19,6 @@ the estimated and the logged poses can be shown side by side.
 """
 from __future__ import annotations
 
-import os
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,9 +27,9 @@ from typing import Iterable, Iterator, Sequence
 import numpy as np
 from schemas import UserInputError
 
+from ._atomic import atomic_write
 from ._camera import Intrinsics, matrix_to_quat
 from ._errors import MapInputError, MapstoreError
-from ._modes import honour_umask
 from ._render import object_color
 
 WORLD_FRAME = "map"
@@ -352,34 +350,22 @@ def write_mcap(out: str | Path, messages: Iterable[tuple[str, int, object]], *,
     import foxglove
 
     out = Path(out)
-    if not out.parent.is_dir():
-        raise MapInputError(f"output directory {out.parent} does not exist")
-    fd, tmp_name = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-    tmp = Path(tmp_name)
     counts: dict[str, int] = {}
-    try:
-        honour_umask(tmp, directory=False)
+    with atomic_write(out) as f:
         context = foxglove.Context()   # a private context: nothing here reaches another sink (a live viewer)
         channels: dict[str, object] = {}
-        with os.fdopen(fd, "w+b") as f:
-            writer = foxglove.open_mcap(f, context=context)
-            try:
-                for name, meta in (metadata or {}).items():
-                    writer.write_metadata(name, {str(k): str(v) for k, v in meta.items()})
-                for topic, log_time_ns, msg in messages:
-                    ch = channels.get(topic)
-                    if ch is None:
-                        ch = channels[topic] = channel_for(msg, topic, context=context)
-                    ch.log(msg, log_time=int(log_time_ns))
-                    counts[topic] = counts.get(topic, 0) + 1
-            finally:
-                writer.close()
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, out)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+        writer = foxglove.open_mcap(f, context=context)
+        try:
+            for name, meta in (metadata or {}).items():
+                writer.write_metadata(name, {str(k): str(v) for k, v in meta.items()})
+            for topic, log_time_ns, msg in messages:
+                ch = channels.get(topic)
+                if ch is None:
+                    ch = channels[topic] = channel_for(msg, topic, context=context)
+                ch.log(msg, log_time=int(log_time_ns))
+                counts[topic] = counts.get(topic, 0) + 1
+        finally:
+            writer.close()
     return McapWritten(path=out, messages=counts, size_bytes=out.stat().st_size)
 
 

@@ -5,8 +5,6 @@
 from __future__ import annotations
 
 import colorsys
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -14,8 +12,8 @@ from typing import Iterable, Sequence
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
+from ._atomic import atomic_write
 from ._errors import MapInputError, RenderUnavailableError
-from ._modes import honour_umask
 
 BACKGROUND = (250, 250, 250)
 GREY = (150, 150, 150)
@@ -42,18 +40,8 @@ def _font(size: int):
 
 def save_png_atomic(img: Image.Image, out: str | Path) -> Path:
     out = Path(out)
-    if not out.parent.is_dir():
-        raise MapInputError(f"output directory {out.parent} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-    try:
-        honour_umask(tmp, directory=False)
-        with os.fdopen(fd, "wb") as f:
-            img.save(f, format="PNG")
-        os.replace(tmp, out)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    with atomic_write(out) as f:
+        img.save(f, format="PNG")
     return out
 
 

@@ -8,9 +8,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +16,7 @@ import numpy as np
 from . import _manifest as mf
 from ._camera import matrix_to_quat
 from ._errors import CorruptMapError, MapInputError, MapstoreError
-from ._modes import honour_umask
+from ._atomic import atomic_write, write_bytes_atomic
 from ._reader import Map, open_map
 
 
@@ -85,14 +83,6 @@ def objects_rows(m: Map) -> list[dict]:
              "splat_count": int(o.splat_count), "keyframes": sorted(shown.get(o.id, ()))} for o in m.objects]
 
 
-def _atomic_target(out: Path):
-    if not out.parent.is_dir():
-        raise MapInputError(f"output directory {out.parent} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-    honour_umask(tmp, directory=False)
-    return os.fdopen(fd, "wb"), Path(tmp)
-
-
 def export_ply(m: Map, out: Path, *, sh_degree: int = 0, axes: str = "z-up") -> Path:
     """Write the map's splats as a 3DGS-convention PLY (with the extra `object_id` property) to `out`, atomically.
 
@@ -109,17 +99,11 @@ def export_ply(m: Map, out: Path, *, sh_degree: int = 0, axes: str = "z-up") -> 
     verbatim = m.format_version >= 2 and sh_degree == 0 and axes == "z-up"
     if m.format_version >= 2 and not verbatim:
         _check_ply_sha256(m, None)
-    f, tmp = _atomic_target(out)
-    try:
-        with f:
-            if verbatim:
-                _check_ply_sha256(m, f)
-            else:
-                _ply.write_export(f, m.splats, sh_degree=sh_degree, axes=axes)
-        os.replace(tmp, out)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
+    with atomic_write(out) as f:
+        if verbatim:
+            _check_ply_sha256(m, f)
+        else:
+            _ply.write_export(f, m.splats, sh_degree=sh_degree, axes=axes)
     return out
 
 
@@ -154,15 +138,7 @@ def trajectory_tum(m: Map) -> list[str]:
 
 
 def write_text_atomic(out: Path, text: str) -> Path:
-    f, tmp = _atomic_target(Path(out))
-    try:
-        with f:
-            f.write(text.encode("utf-8"))
-        os.replace(tmp, out)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return Path(out)
+    return write_bytes_atomic(out, text.encode("utf-8"))
 
 
 # -- shell ----------------------------------------------------------------------------------------------------------

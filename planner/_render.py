@@ -1,8 +1,6 @@
 """A small standalone top-down picture of a plan (debugging, and `queryd ask --png` when mapstore's renderer is absent)."""
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -70,12 +68,8 @@ def render_plan_png(planner, result=None, out=None, *, scale_px: int | None = No
         out = Path(out)
         if out.suffix.lower() != ".png":
             raise PlannerInputError("out", f"must be a .png path, got {str(out)!r}")
-        fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-        os.close(fd)
-        try:
-            pil.save(tmp, format="PNG")
-            os.replace(tmp, out)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        from mapstore import atomic_write
+
+        with atomic_write(out) as f:
+            pil.save(f, format="PNG")
     return arr

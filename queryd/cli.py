@@ -293,8 +293,7 @@ def run_ask(args: argparse.Namespace) -> int:
 
 
 def run_eval(args: argparse.Namespace) -> int:
-    import os
-    import tempfile
+    from mapstore import write_bytes_atomic
 
     from ._eval import EvalInputError, evaluate, format_go_slam_queries, format_table
 
@@ -303,10 +302,7 @@ def run_eval(args: argparse.Namespace) -> int:
     scene = args.map_dir.resolve().name
     result = evaluate(args.map_dir, args.log, queries_file=args.queries)
     if args.out:
-        fd, tmp = tempfile.mkstemp(dir=Path(args.out).resolve().parent, suffix=".tmp")
-        with os.fdopen(fd, "w") as f:
-            json.dump(result, f, indent=1)
-        os.replace(tmp, args.out)
+        write_bytes_atomic(args.out, json.dumps(result, indent=1).encode("utf-8"))
     if args.json:
         json.dump(result, sys.stdout)
         print()

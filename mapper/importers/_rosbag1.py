@@ -11,12 +11,12 @@ registration are the ingest's job, so a converted bag behaves exactly like a ROS
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from mapstore import atomic_write
 
 from .. import ingest as md   # the ROS 2 type names and schema_text of mapper.ingest
 from ..ingest import DatasetError, LogInfo, summarise_log
@@ -98,47 +98,38 @@ def import_rosbag1(bag, out, *, progress: bool = False) -> Rosbag1Result:
     out = Path(out)
     written: dict[str, int] = {}
     skipped: dict[str, tuple[str, int]] = {}
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-    ok = False
-    try:
-        with os.fdopen(fd, "wb") as f:
-            writer = Ros2Writer(f)
-            schemas: dict[str, object] = {}
+    with atomic_write(out, parents=True) as f:
+        writer = Ros2Writer(f)
+        schemas: dict[str, object] = {}
+        try:
+            reader = AnyReader([bag], default_typestore=get_typestore(Stores.ROS1_NOETIC))
+            reader.open()
+        except Exception as exc:   # rosbags raises its own ReaderError / AnyReaderError for a bad file
+            raise DatasetError(bag, f"is not a readable ROS 1 bag ({exc})") from None
+        try:
+            conns = [c for c in reader.connections if c.msgtype in _TYPES]
+            for c in reader.connections:
+                if c.msgtype not in _TYPES:
+                    prev = skipped.get(c.topic, (c.msgtype, 0))
+                    skipped[c.topic] = (c.msgtype, prev[1] + c.msgcount)
+            total = sum(c.msgcount for c in conns)
             try:
-                reader = AnyReader([bag], default_typestore=get_typestore(Stores.ROS1_NOETIC))
-                reader.open()
-            except Exception as exc:   # rosbags raises its own ReaderError / AnyReaderError for a bad file
-                raise DatasetError(bag, f"is not a readable ROS 1 bag ({exc})") from None
-            try:
-                conns = [c for c in reader.connections if c.msgtype in _TYPES]
-                for c in reader.connections:
-                    if c.msgtype not in _TYPES:
-                        prev = skipped.get(c.topic, (c.msgtype, 0))
-                        skipped[c.topic] = (c.msgtype, prev[1] + c.msgcount)
-                total = sum(c.msgcount for c in conns)
-                try:
-                    for conn, t_ns, raw in bar(reader.messages(connections=conns), total=total,
-                                               desc="import rosbag1") if progress else reader.messages(
-                                                   connections=conns):
-                        type_name = _TYPES[conn.msgtype]
-                        msg = reader.deserialize(raw, conn.msgtype)
-                        s = schemas.get(type_name)
-                        if s is None:
-                            s = schemas[type_name] = writer.register_msgdef(type_name, md.schema_text(type_name))
-                        writer.write_message(conn.topic, s, _convert(type_name, msg), log_time=int(t_ns),
-                                             publish_time=int(t_ns))
-                        written[conn.topic] = written.get(conn.topic, 0) + 1
-                except DatasetError:
-                    raise
-                except Exception as exc:
-                    raise DatasetError(bag, f"message does not decode ({type(exc).__name__}: {exc})") from None
-            finally:
-                reader.close()
-            writer.finish()
-        os.replace(tmp, out)
-        ok = True
-    finally:
-        if not ok:
-            Path(tmp).unlink(missing_ok=True)
+                for conn, t_ns, raw in bar(reader.messages(connections=conns), total=total,
+                                           desc="import rosbag1") if progress else reader.messages(
+                                               connections=conns):
+                    type_name = _TYPES[conn.msgtype]
+                    msg = reader.deserialize(raw, conn.msgtype)
+                    s = schemas.get(type_name)
+                    if s is None:
+                        s = schemas[type_name] = writer.register_msgdef(type_name, md.schema_text(type_name))
+                    writer.write_message(conn.topic, s, _convert(type_name, msg), log_time=int(t_ns),
+                                         publish_time=int(t_ns))
+                    written[conn.topic] = written.get(conn.topic, 0) + 1
+            except DatasetError:
+                raise
+            except Exception as exc:
+                raise DatasetError(bag, f"message does not decode ({type(exc).__name__}: {exc})") from None
+        finally:
+            reader.close()
+        writer.finish()
     return Rosbag1Result(out=out, written=written, skipped=skipped, info=summarise_log(out))

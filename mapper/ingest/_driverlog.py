@@ -9,14 +9,12 @@ as out of the contract log of the same scene.
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from mcap_ros2.writer import Writer as Ros2Writer
 
-from mapstore import matrix_to_quat
+from mapstore import AtomicFile, matrix_to_quat
 
 from . import _msgdefs as md
 from ._camera import CameraModel
@@ -73,11 +71,8 @@ class DriverLogWriter:
         self.color_info_topic = f"{self.ns}/color/camera_info"
         self.depth_topic = raw_depth if depth_transport == "raw" else f"{raw_depth}/compressedDepth"
         self.depth_info_topic = f"{base}/camera_info"
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.name}.", suffix=".tmp")
-        self._tmp = Path(tmp)
-        self._file = os.fdopen(fd, "wb")
-        self._writer = Ros2Writer(self._file, chunk_size=chunk_size)
+        self._out = AtomicFile(self.path, parents=True)
+        self._writer = Ros2Writer(self._out.file, chunk_size=chunk_size)
         self._schemas: dict[str, object] = {}
         self._static: list[dict] = []
         self._closed = False
@@ -89,8 +84,7 @@ class DriverLogWriter:
         if exc_type is None:
             self.close()
         else:
-            self._file.close()
-            self._tmp.unlink(missing_ok=True)
+            self._out.abort()
 
     def _write(self, topic: str, type_name: str, msg: dict, stamp_ns: int) -> None:
         s = self._schemas.get(type_name)
@@ -163,5 +157,4 @@ class DriverLogWriter:
             return
         self._closed = True
         self._writer.finish()
-        self._file.close()
-        os.replace(self._tmp, self.path)
+        self._out.commit()

@@ -6,8 +6,6 @@ and renames it into place; an exception inside the block removes it, so a half-w
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -15,7 +13,7 @@ import numpy as np
 from mcap.writer import CompressionType
 from mcap_ros2.writer import Writer as Ros2Writer
 
-from mapstore import Intrinsics, matrix_to_quat
+from mapstore import AtomicFile, Intrinsics, matrix_to_quat
 
 from . import _msgdefs as md
 from ._errors import BadOptionError, ImageSizeMismatchError
@@ -51,11 +49,8 @@ class LogWriter:
         comp = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}.get(compression)
         if comp is None:
             raise BadOptionError("compression", compression, "expected zstd, lz4 or none")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=f".{self.path.name}.", suffix=".tmp")
-        self._tmp = Path(tmp)
-        self._file = os.fdopen(fd, "wb")
-        self._writer = Ros2Writer(self._file, chunk_size=chunk_size, compression=comp)
+        self._out = AtomicFile(self.path, parents=True)
+        self._writer = Ros2Writer(self._out.file, chunk_size=chunk_size, compression=comp)
         self._schemas: dict[str, object] = {}
         self._seq: dict[str, int] = {}
         self._size: tuple[int, int] | None = None     # (width, height) every image must have
@@ -80,23 +75,16 @@ class LogWriter:
             return
         try:
             self._writer.finish()
-            self._file.flush()
-            os.fsync(self._file.fileno())
-            self._file.close()
-            os.chmod(self._tmp, 0o644)
-            os.replace(self._tmp, self.path)
         except BaseException:
             self.abort()
             raise
+        self._out.commit()
         self._closed = True
 
     def abort(self) -> None:
         """Discard the partial log."""
         self._closed = True
-        try:
-            self._file.close()
-        finally:
-            self._tmp.unlink(missing_ok=True)
+        self._out.abort()
 
     # -- writing -----------------------------------------------------------------------------------------------
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
-import tempfile
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -72,17 +71,11 @@ def save_vectors(path: str | Path, vectors: np.ndarray, *, vocab: Vocabulary, em
     """int8 rows with a per-row scale (cosine error ~1e-3, a quarter of float32's size), written atomically."""
     path = Path(path)
     q, scale = _quantise(np.asarray(vectors, np.float32))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp.npz")
-    os.close(fd)
-    try:
-        np.savez_compressed(tmp, q=q, scale=scale, digest=np.array(text_rows(vocab).digest),
+    from mapstore import atomic_write
+
+    with atomic_write(path, parents=True) as f:
+        np.savez_compressed(f, q=q, scale=scale, digest=np.array(text_rows(vocab).digest),
                             embedder=np.array(embedder))
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def read_vectors(path: str | Path, *, vocab: Vocabulary, embedder: str) -> np.ndarray | None:

@@ -29,6 +29,14 @@ for args in (["export", str(mp), "--ply", str(outs / "a.ply")],
              ["trajectory", str(mp), "--out", str(outs / "t.txt")],
              ["render", str(mp), "--top-down", "--out", str(outs / "r.png"), "--size", "64"]):
     assert main(args) == 0, args
+# The other packages' outputs go through the same writer: a log, a plan picture.
+from mapper.cli import main as mapper_main
+assert mapper_main(["simulate", "--scene", "office", "--frames", "2", "--width", "32", "--height", "24",
+                    "--out", str(outs / "s.mcap"), "--json"]) == 0
+import numpy as np
+from planner import Planner, render_plan_png
+pl = Planner.from_points(np.random.default_rng(0).uniform(0, 2, (200, 3)), np.ones(200))
+render_plan_png(pl, out=outs / "p.png")
 modes = {}
 for p in sorted([mp, *mp.rglob("*"), *outs.iterdir()]):
     modes[str(p.relative_to(root))] = [stat.S_IMODE(p.stat().st_mode), p.is_dir()]
@@ -45,6 +53,6 @@ def test_created_files_and_directories_honour_the_umask(tmp_path, umask, file_mo
     modes = json.loads(r.stdout.strip().splitlines()[-1])
     names = set(modes)
     assert {"office", "office/manifest.json", "office/map.sqlite", "office/splats.ply", "office/keyframes",
-            "out/a.ply", "out/b.ply", "out/c.mcap", "out/t.txt", "out/r.png"} <= names
+            "out/a.ply", "out/b.ply", "out/c.mcap", "out/t.txt", "out/r.png", "out/s.mcap", "out/p.png"} <= names
     wrong = {n: oct(m) for n, (m, is_dir) in modes.items() if m != (dir_mode if is_dir else file_mode)}
     assert not wrong, f"umask {umask}: expected files {oct(file_mode)}, dirs {oct(dir_mode)}; got {wrong}"
