@@ -68,6 +68,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sign-key", type=Path, metavar="FILE",
                    help="Ed25519 key that signs every reply, created (mode 0600) when missing, so clients can pin "
                         "it across restarts (default: a new key each run)")
+    p.add_argument("--json", action="store_true",
+                   help="print the daemon's status (verified, serving, stopped) as one JSON object per line")
     p.add_argument("--info-paths", action="store_true",
                    help="also publish the map's absolute path and its source log's path on KEY/info")
 
@@ -130,8 +132,8 @@ def _check_serve_args(args: argparse.Namespace) -> tuple[str, object, object, ob
     return key, zconf, plan, signer
 
 
-def _verify_map(map_dir: Path) -> str:
-    """Check every hash of the map; DamagedMapError unless intact. Returns the line serve prints."""
+def _verify_map(map_dir: Path) -> tuple[int, float]:
+    """Check every hash of the map; DamagedMapError unless intact. Returns (files checked, seconds)."""
     from mapstore import verify
 
     t0 = time.perf_counter()
@@ -139,7 +141,12 @@ def _verify_map(map_dir: Path) -> str:
     took_s = time.perf_counter() - t0
     if not rep.ok:
         raise DamagedMapError(str(map_dir), [str(p) for p in rep.problems])
-    return f"queryd: verified {map_dir} ({rep.files_checked} files) in {took_s:.2f} s"
+    return rep.files_checked, took_s
+
+
+def _status(args: argparse.Namespace, event: str, text: str, **fields) -> None:
+    """One status line of `serve`: the text, or with --json the event and its fields as one JSON object."""
+    print(json.dumps({"event": event, **fields}) if args.json else f"queryd: {text}", flush=True)
 
 
 def run_serve(args: argparse.Namespace) -> int:
@@ -155,9 +162,11 @@ def run_serve(args: argparse.Namespace) -> int:
     map_dir: Path = args.map_dir
     open_map(map_dir).close()  # fail fast (exit 2) on a missing map or a broken manifest, before hashing
     if args.no_verify:
-        print(f"queryd: not verifying {map_dir} (--no-verify)", flush=True)
+        _status(args, "not_verified", f"not verifying {map_dir} (--no-verify)", map=str(map_dir))
     else:
-        print(_verify_map(map_dir), flush=True)
+        files, took_s = _verify_map(map_dir)
+        _status(args, "verified", f"verified {map_dir} ({files} files) in {took_s:.2f} s", map=str(map_dir),
+                files=files, seconds=round(took_s, 3))
     handler = logging.StreamHandler()
     handler.setFormatter(logging.Formatter("%(asctime)s queryd %(levelname)s %(message)s"))
     qlog = logging.getLogger("queryd")   # only ours: faiss and friends log noise at INFO
@@ -180,7 +189,7 @@ def run_serve(args: argparse.Namespace) -> int:
                                                                    name=f"queryd {key}"))
             view.start()
             engine = PublishingEngine(engine, view, key=key)
-            print(f"queryd: Foxglove view of {map_dir} and its answers on {view.url}", flush=True)
+            _status(args, "foxglove", f"Foxglove view of {map_dir} and its answers on {view.url}", url=view.url)
         server = QueryServer(engine, key=key, config=zconf, workers=args.workers, info_paths=args.info_paths,
                              signer=signer)
         try:
@@ -188,10 +197,12 @@ def run_serve(args: argparse.Namespace) -> int:
         except zenoh.ZError as exc:   # e.g. a port taken between our check and zenoh's bind
             raise UsageError("--listen", f"zenoh cannot start: {_zenoh_reason(exc)}") from None
         try:
-            print(f"queryd: serving {map_dir} (map id {server.map_id}) on {key}/query as zid {server.zid}, "
-                  f"replies signed by ed25519 key {signer.public_key}; {plan.describe()}", flush=True)
+            _status(args, "serving", f"serving {map_dir} (map id {server.map_id}) on {key}/query as zid {server.zid}, "
+                    f"replies signed by ed25519 key {signer.public_key}; {plan.describe()}", map=str(map_dir),
+                    map_id=server.map_id, key=key, zid=str(server.zid), public_key=signer.public_key,
+                    listen=list(plan.listen), connect=list(plan.connect), multicast=plan.multicast)
             stop.wait()
-            print("queryd: shutting down, answering queries in flight", flush=True)
+            _status(args, "stopping", "shutting down, answering queries in flight")
         finally:
             server.stop()
     finally:

@@ -404,8 +404,23 @@ def _state(pid: int) -> str:
 def test_serve_verifies_and_reports_the_time(office_map):
     from queryd.cli import _verify_map
 
-    line = _verify_map(office_map)
-    assert line.startswith(f"queryd: verified {office_map} (") and " files) in " in line and line.endswith(" s")
+    files, took_s = _verify_map(office_map)
+    assert files >= 4 and 0 < took_s < 60
+
+
+def test_serve_json_prints_one_status_object_per_line(office_map):
+    d = Daemon(office_map, "goslam/office-json", extra=["--json", "--no-plan"])
+    try:
+        d.wait_ready()
+    finally:
+        rc = d.stop()
+    events = [json.loads(line) for line in d.proc.stdout.read().splitlines() if line.startswith("{")]
+    by = {e["event"]: e for e in events}
+    assert rc == 0 and list(by) == ["verified", "serving", "stopping"]
+    assert by["verified"]["files"] >= 4 and by["verified"]["seconds"] >= 0
+    serving = by["serving"]
+    assert serving["key"] == "goslam/office-json" and serving["listen"] == [d.endpoint]
+    assert serving["multicast"] is False and len(serving["map_id"]) >= 8 and serving["zid"] and serving["public_key"]
 
 
 # -- 5: signatures ---------------------------------------------------------------------------------------------------
