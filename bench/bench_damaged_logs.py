@@ -136,9 +136,9 @@ def main(argv: list[str] | None = None) -> int:
           "Development split (seed 18):", "", *_table(dev), "", "Held-back split (seed 1018):", "", *_table(held), "",
           f"Frames yielded that the sound log does not hold: {extra}. Crashes: {len(crashes)}"
           + (f" ({'; '.join(r['how'] for r in crashes[:3])})" if crashes else "") + ".",
-          "A flipped bit inside a zstd chunk fails the chunk's decompression or CRC, so that chunk's frames are lost "
-          "(with its stamps reported) and every other chunk is kept; a flipped bit in a message's uncompressed "
-          "payload can also pass unnoticed when the log carries no CRCs."]
+          "A flipped bit or zeroed bytes inside a chunk fail its decompression or CRC, so that chunk's frames are lost "
+          "(the reader logs its stamps) and every other chunk is kept; a cut keeps every chunk before it. A log "
+          "written without chunk CRCs could pass a flipped bit in an image payload unnoticed."]
     text = "\n".join(md)
     print(text)
     if not args.no_write:

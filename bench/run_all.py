@@ -21,6 +21,8 @@ BENCHES = [
     ("bench.bench_queryd", ["--quick"]),
     ("bench.bench_paraphrase", []),
     ("bench.bench_hardening", []),
+    ("bench.bench_damaged_logs", []),
+    ("bench.bench_segment", []),
 ]
 
 
