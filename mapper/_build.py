@@ -109,6 +109,8 @@ class _Tracked:
     mapping_s: float = 0.0
     seconds: float = 0.0
     detections: dict | None = None  # {keyframe slot: detections on the SLAM frame}, from full-resolution frames
+    segmentation_intrinsics: Intrinsics | None = None   # of the segmentation images stored per keyframe, or None
+    jpeg_quality: int = 90
 
 
 @dataclass(frozen=True)
@@ -144,6 +146,24 @@ def open_source(opts: BuildOptions) -> _Source:
     return _Source(reader=reader, info=info, intrinsics=intr, segmenter_name=seg_name, total_frames=total)
 
 
+def segmentation_image_intrinsics(source: _Source, config: BuildConfig) -> Intrinsics | None:
+    """The intrinsics of the colour stored with each keyframe for query-time re-segmentation, or None: the log's
+    full-resolution camera scaled to `[segment] keyframe_width_px` (never up), only for a model segmenter (detect,
+    grounded: queryd re-segments with it; an annotations map re-reads its instance masks, a `none` map has no
+    objects to find) and only when that is wider than the SLAM frames."""
+    from .segment import segmenter_backend
+
+    width_px = config.keyframe_images.keyframe_width_px
+    name = source.segmenter_name
+    if width_px <= 0 or name == "none" or segmenter_backend(name).needs_instances:
+        return None
+    full = source.reader.intrinsics
+    width = min(width_px, full.width)
+    if width <= source.intrinsics.width:
+        return None
+    return full if width == full.width else full.scaled(width / full.width)
+
+
 def _make_semantic_models(seg_name: str, config: BuildConfig, device: str):
     """(segmenter, embedder), both None for `none`; model files and services are checked before the first frame."""
     if seg_name == "none":
@@ -174,16 +194,19 @@ def track_and_map(source: _Source, opts: BuildOptions, config: BuildConfig, writ
                                                 depth_m=kf.depth_m, instances=kf.instances))
 
     slam = SplatSlam(intr, config.slam, device=opts.device, use_log_poses=opts.poses == "log", on_keyframe=on_keyframe)
-    out = _Tracked(slam=slam, keyframe_ids=keyframe_ids, log_poses=[], detections=detections)
+    out = _Tracked(slam=slam, keyframe_ids=keyframe_ids, log_poses=[], detections=detections,
+                   segmentation_intrinsics=segmentation_image_intrinsics(source, config),
+                   jpeg_quality=config.keyframe_images.keyframe_jpeg_quality)
     try:
-        _run_frames(out, source, opts, progress=progress, segmenter=segmenter)
+        _run_frames(out, source, opts, writer, progress=progress, segmenter=segmenter)
     except BaseException:
         slam.close()
         raise
     return out
 
 
-def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, *, progress: bool, segmenter=None) -> None:
+def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, writer, *, progress: bool,
+                segmenter=None) -> None:
     from tqdm import tqdm
 
     from .slam import resize_nearest, resize_rgb
@@ -192,8 +215,10 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, *, progress:
     t_start = time.perf_counter()
     bar = tqdm(source.reader.frames(stride=opts.stride, max_frames=opts.max_frames), total=source.total_frames,
                unit="frame", desc="build", disable=not progress, dynamic_ncols=True)
+    seg_intr = out.segmentation_intrinsics
     for frame in bar:
         t0 = time.perf_counter()
+        keyframes_before = len(out.keyframe_ids)
         rgb = resize_rgb(frame.rgb, intr.width, intr.height)
         depth = resize_nearest(frame.depth_m, intr.width, intr.height)
         inst = None if frame.instances is None else resize_nearest(frame.instances, intr.width, intr.height)
@@ -205,6 +230,9 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, *, progress:
 
             out.detections[stats.keyframe_slot] = segment_keyframe_full_resolution(
                 segmenter, frame.rgb, frame.depth_m, width=intr.width, height=intr.height)
+        if seg_intr is not None and len(out.keyframe_ids) > keyframes_before:
+            writer.add_segmentation_image(out.keyframe_ids[-1], resize_rgb(frame.rgb, seg_intr.width, seg_intr.height),
+                                          intrinsics=seg_intr, jpeg_quality=out.jpeg_quality)
         out.log_poses.append(frame.world_from_camera)
         out.tracking_s += stats.tracking_s
         out.mapping_s += stats.mapping_s
@@ -293,7 +321,11 @@ def write_results(writer, tracked: _Tracked, sem: _Semantics, splats, opts: Buil
     writer.set_metrics(metrics)
     writer.set_config({"slam": config.slam.to_dict(), "build": config.to_table(), "poses": opts.poses,
                        "stride": opts.stride, "max_frames": opts.max_frames, "downscale": opts.downscale,
-                       "device": opts.device, "raster_backend": backend, **sem.config})
+                       "device": opts.device, "raster_backend": backend,
+                       "segmentation_images": None if tracked.segmentation_intrinsics is None else {
+                           "width": tracked.segmentation_intrinsics.width,
+                           "height": tracked.segmentation_intrinsics.height,
+                           "jpeg_quality": tracked.jpeg_quality}, **sem.config})
     return metrics
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from mapstore import Intrinsics, MapObject, Observation, invert_pose
 
-from .segment import record_model_paths
+from .segment import carry_detections, record_model_paths, segment_at_resolution
 
 
 @dataclass(frozen=True)
@@ -51,42 +51,11 @@ def make_build_segmenter(name: str, section: dict | None, *, embedder, device: s
     return seg
 
 
-def _centre_index(src: int, dst: int) -> np.ndarray:
-    """For each of dst output pixels, the source pixel under its centre ((i + 0.5) * src / dst)."""
-    return np.minimum(((np.arange(dst) + 0.5) * (src / dst)).astype(np.int64), src - 1)
-
-
-def carry_detections(detections, *, width: int, height: int) -> list:
-    """Detections on a full-resolution (H, W) image -> the same objects on the (height, width) SLAM frame: boxes
-    scaled about the pixel-centre convention (x' = (x + 0.5) * width / W - 0.5), masks sampled at the SLAM pixels'
-    centres; a mask that vanishes at the lower resolution is dropped."""
-    from .segment import Detection
-
-    out = []
-    for d in detections:
-        h, w = d.mask.shape
-        if (h, w) == (height, width):
-            out.append(d)
-            continue
-        sx, sy = width / w, height / h
-        mask = np.ascontiguousarray(np.asarray(d.mask, bool)[_centre_index(h, height)][:, _centre_index(w, width)])
-        if not mask.any():
-            continue
-        b = np.asarray(d.box_xyxy, np.float64)
-        box = np.array([(b[0] + 0.5) * sx - 0.5, (b[1] + 0.5) * sy - 0.5, (b[2] + 0.5) * sx - 0.5,
-                        (b[3] + 0.5) * sy - 0.5], np.float32)
-        out.append(Detection(label=d.label, score=d.score, box_xyxy=box, mask=mask, instance_id=d.instance_id))
-    return out
-
-
 def segment_keyframe_full_resolution(segmenter, rgb: np.ndarray, depth_m: np.ndarray | None, *, width: int,
                                      height: int) -> list:
     """A keyframe segmented on the log's full-resolution colour (and depth), its detections carried to the SLAM
     frame's (height, width): a cup 8 px wide at 160x120 is 32 px wide at 640x480, where a detector can see it."""
-    if depth_m is not None and depth_m.shape != rgb.shape[:2]:
-        h, w = rgb.shape[:2]
-        depth_m = depth_m[_centre_index(depth_m.shape[0], h)][:, _centre_index(depth_m.shape[1], w)]
-    return carry_detections(segmenter.segment(rgb, depth_m=depth_m), width=width, height=height)
+    return segment_at_resolution(segmenter, rgb, depth_m, width=width, height=height)
 
 
 def class_embeddings(labels: list[str], *, embedder, segmenter) -> np.ndarray:

@@ -12,6 +12,12 @@ SCHEMA_VERSION = 2
 POSE_COLUMNS = [f"p{r}{c}" for r in range(4) for c in range(4)]
 _POSE_DDL = ", ".join(f"{c} REAL NOT NULL" for c in POSE_COLUMNS)
 
+# Optional per-keyframe colour at a higher resolution, for query-time re-segmentation (same camera; the intrinsics
+# of that image). Maps written before it existed lack the table: readers check for it (`has_table`).
+SEGMENTATION_IMAGES_DDL = ("CREATE TABLE segmentation_images (keyframe_id INTEGER PRIMARY KEY, file TEXT NOT NULL, "
+                           "width INTEGER NOT NULL, height INTEGER NOT NULL, fx REAL NOT NULL, fy REAL NOT NULL, "
+                           "cx REAL NOT NULL, cy REAL NOT NULL)")
+
 SCHEMA_V2 = [
     "CREATE TABLE schema_version (version INTEGER PRIMARY KEY)",
     f"CREATE TABLE keyframes (id INTEGER PRIMARY KEY, frame_index INTEGER NOT NULL, stamp_ns INTEGER NOT NULL, "
@@ -28,6 +34,7 @@ SCHEMA_V2 = [
     f"CREATE TABLE frame_poses (frame_index INTEGER PRIMARY KEY, stamp_ns INTEGER NOT NULL, {_POSE_DDL})",
     "CREATE TABLE metrics (key TEXT PRIMARY KEY, value TEXT NOT NULL)",
     "CREATE TABLE config (json TEXT NOT NULL)",
+    SEGMENTATION_IMAGES_DDL,
     "INSERT INTO schema_version (version) VALUES (2)",
 ]
 
@@ -77,6 +84,7 @@ MIGRATIONS: dict[int, list[str]] = {
         "CREATE INDEX observations_object ON observations (object_id)",
         "CREATE INDEX observations_keyframe ON observations (keyframe_id)",
         "CREATE TABLE classes (row INTEGER PRIMARY KEY, label TEXT NOT NULL UNIQUE, object_count INTEGER NOT NULL)",
+        SEGMENTATION_IMAGES_DDL,
         "INSERT INTO schema_version (version) VALUES (2)",
     ],
 }
@@ -114,6 +122,10 @@ def table_columns(conn: sqlite3.Connection) -> dict[str, list[tuple[str, str, in
     for (name,) in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name"):
         out[name] = [(r[1], r[2], r[3]) for r in conn.execute(f"PRAGMA table_info({name})")]
     return out
+
+
+def has_table(conn: sqlite3.Connection, name: str) -> bool:
+    return conn.execute("SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?", (name,)).fetchone() is not None
 
 
 def connect_readonly(path) -> sqlite3.Connection:

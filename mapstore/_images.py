@@ -1,4 +1,5 @@
-"""Keyframe images: RGB PNG, 16-bit depth PNG in millimetres (0 = invalid), optional 16-bit instance PNG."""
+"""Keyframe images: RGB PNG, 16-bit depth PNG in millimetres (0 = invalid), optional 16-bit instance PNG, optional
+RGB JPEG at the segmentation resolution."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -24,6 +25,18 @@ def write_rgb(path: Path, rgb: np.ndarray) -> None:
     if a.ndim != 3 or a.shape[2] != 3 or a.dtype != np.uint8:
         raise MapInputError(f"keyframe rgb must be (H, W, 3) uint8, got {a.shape} {a.dtype}")
     _save_png(Image.fromarray(np.ascontiguousarray(a)), path)
+
+
+def write_rgb_jpeg(path: Path, rgb: np.ndarray, *, quality: int) -> None:
+    """rgb: (H, W, 3) uint8, lossy: the segmentation images are 16x the pixels of a 160x120 keyframe, and a detector
+    does not need them bit-exact."""
+    a = np.asarray(rgb)
+    if a.ndim != 3 or a.shape[2] != 3 or a.dtype != np.uint8:
+        raise MapInputError(f"segmentation image must be (H, W, 3) uint8, got {a.shape} {a.dtype}")
+    if not 1 <= int(quality) <= 95:
+        raise MapInputError(f"segmentation image JPEG quality must be in 1..95, got {quality}")
+    # 4:4:4 keeps colour edges at full resolution (a detector sees them); no fsync: the writer does it at commit
+    Image.fromarray(np.ascontiguousarray(a)).save(path, format="JPEG", quality=int(quality), subsampling=0)
 
 
 def depth_to_mm(depth_m: np.ndarray) -> np.ndarray:
@@ -59,15 +72,19 @@ def write_instances(path: Path, instances: np.ndarray) -> None:
     _write_u16(path, a.astype(np.uint16))
 
 
-def _open(path: Path, name: str) -> Image.Image:
+def _open(path: Path, name: str, kind: str = "PNG") -> Image.Image:
     try:
         img = Image.open(path)
+        if img.format != kind:
+            raise CorruptMapError(name, f"is a {img.format} file, expected {kind}")
         img.load()
         return img
     except FileNotFoundError:
         raise CorruptMapError(name, "is missing") from None
-    except Exception as e:  # Pillow raises many kinds for damaged PNGs
-        raise CorruptMapError(name, f"cannot be decoded as PNG ({e})") from None
+    except CorruptMapError:
+        raise
+    except Exception as e:  # Pillow raises many kinds for damaged images
+        raise CorruptMapError(name, f"cannot be decoded as {kind} ({e})") from None
 
 
 def read_rgb(path: Path, name: str) -> np.ndarray:
@@ -75,6 +92,31 @@ def read_rgb(path: Path, name: str) -> np.ndarray:
     if img.mode != "RGB":
         raise CorruptMapError(name, f"is a {img.mode} PNG, expected RGB")
     return np.asarray(img, dtype=np.uint8)
+
+
+def read_rgb_jpeg(path: Path, name: str, *, width: int, height: int) -> np.ndarray:
+    """(height, width, 3) uint8; a file of another size is refused (the map records the size)."""
+    img = _open(path, name, "JPEG")
+    if img.mode != "RGB":
+        raise CorruptMapError(name, f"is a {img.mode} JPEG, expected RGB")
+    if img.size != (width, height):
+        raise CorruptMapError(name, f"is {img.size[0]}x{img.size[1]} but the map records {width}x{height}")
+    return np.asarray(img, dtype=np.uint8)
+
+
+def jpeg_size(path: Path, name: str) -> tuple[int, int]:
+    """(width, height) from the JPEG header, without decoding it; CorruptMapError when it is no JPEG."""
+    try:
+        with Image.open(path) as img:
+            if img.format != "JPEG":
+                raise CorruptMapError(name, f"is a {img.format} file, expected JPEG")
+            return img.size
+    except FileNotFoundError:
+        raise CorruptMapError(name, "is missing") from None
+    except CorruptMapError:
+        raise
+    except Exception as e:
+        raise CorruptMapError(name, f"cannot be read as JPEG ({e})") from None
 
 
 def read_u16(path: Path, name: str) -> np.ndarray:

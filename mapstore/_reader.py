@@ -6,7 +6,7 @@ import sqlite3
 import threading
 from functools import cached_property
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Iterable, Literal, Sequence
 
 import numpy as np
 
@@ -75,8 +75,38 @@ class Map:
         cols = ", ".join(_db.POSE_COLUMNS)
         rows = self._rows(f"SELECT id, frame_index, stamp_ns, rgb_file, depth_file, instances_file, {cols} "
                           f"FROM keyframes ORDER BY id")
-        return [Keyframe(id=r[0], frame_index=r[1], stamp_ns=r[2], world_from_camera=_pose(r[6:22]), rgb_file=r[3],
-                         depth_file=r[4], instances_file=r[5]) for r in rows]
+        seg = self._segmentation_rows
+        out = []
+        for r in rows:
+            file, intr = seg.get(r[0], (None, None))
+            out.append(Keyframe(id=r[0], frame_index=r[1], stamp_ns=r[2], world_from_camera=_pose(r[6:22]),
+                                rgb_file=r[3], depth_file=r[4], instances_file=r[5], segmentation_file=file,
+                                segmentation_intrinsics=intr))
+        return out
+
+    @cached_property
+    def _segmentation_rows(self) -> dict[int, tuple[str, Intrinsics]]:
+        """{keyframe id: (file, intrinsics)} of the segmentation images; empty for maps written before them."""
+        with self._lock:
+            try:
+                present = _db.has_table(self._conn, "segmentation_images")
+            except sqlite3.DatabaseError as e:
+                raise CorruptMapError(mf.SQLITE, f"query failed ({e})") from None
+        if not present:
+            return {}
+        rows = self._rows("SELECT keyframe_id, file, width, height, fx, fy, cx, cy FROM segmentation_images")
+        out = {}
+        for kid, file, w, h, fx, fy, cx, cy in rows:
+            try:
+                out[int(kid)] = (str(file), Intrinsics(float(fx), float(fy), float(cx), float(cy), int(w), int(h)))
+            except (TypeError, ValueError):
+                raise CorruptMapError(mf.SQLITE, f"segmentation_images row of keyframe {kid} is not valid") from None
+        return out
+
+    @property
+    def has_segmentation_images(self) -> bool:
+        """Whether any keyframe carries a segmentation image (maps built with a model segmenter, since they exist)."""
+        return bool(self._segmentation_rows)
 
     @cached_property
     def _keyframe_by_id(self) -> dict[int, Keyframe]:
@@ -180,10 +210,29 @@ class Map:
         """world_from_camera (4, 4) float64 of keyframe k."""
         return self.keyframe(k).world_from_camera.copy()
 
-    def keyframe_rgb(self, k: int) -> np.ndarray:
-        """(H, W, 3) uint8."""
+    def keyframe_rgb(self, k: int, *, resolution: Literal["keyframe", "segmentation"] = "keyframe") -> np.ndarray:
+        """(H, W, 3) uint8 at the map intrinsics' size; resolution="segmentation": the keyframe's segmentation
+        image ((h, w, 3), `keyframe_intrinsics(k, resolution="segmentation")`), or the keyframe itself when it has
+        none (older maps, maps built with the annotations segmenter)."""
         kf = self.keyframe(k)
+        if resolution == "segmentation" and kf.segmentation_file is not None:
+            intr = kf.segmentation_intrinsics
+            return _images.read_rgb_jpeg(self.path / kf.segmentation_file, kf.segmentation_file,
+                                         width=intr.width, height=intr.height)
+        if resolution not in ("keyframe", "segmentation"):
+            raise MapInputError(f"keyframe_rgb resolution must be 'keyframe' or 'segmentation', got {resolution!r}")
         return _images.read_rgb(self.path / kf.rgb_file, kf.rgb_file)
+
+    def keyframe_intrinsics(self, k: int, *, resolution: Literal["keyframe", "segmentation"] = "keyframe"
+                            ) -> Intrinsics:
+        """The intrinsics of `keyframe_rgb(k, resolution=...)` (the map's, when there is no segmentation image)."""
+        kf = self.keyframe(k)
+        if resolution not in ("keyframe", "segmentation"):
+            raise MapInputError(f"keyframe_intrinsics resolution must be 'keyframe' or 'segmentation', got "
+                                f"{resolution!r}")
+        if resolution == "segmentation" and kf.segmentation_intrinsics is not None:
+            return kf.segmentation_intrinsics
+        return self.intrinsics
 
     def keyframe_depth(self, k: int) -> np.ndarray:
         """(H, W) float32 metres, 0 = invalid (millimetre resolution)."""

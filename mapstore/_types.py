@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._camera import Intrinsics
 from ._errors import MapInputError
 
 
@@ -135,7 +136,10 @@ class Observation:
 
 @dataclass(frozen=True, eq=False)
 class Keyframe:
-    """A stored keyframe. world_from_camera: (4, 4) float64. File names are relative to the map directory."""
+    """A stored keyframe. world_from_camera: (4, 4) float64. File names are relative to the map directory.
+
+    segmentation_file: the same view's colour at a higher resolution (JPEG) for query-time re-segmentation, or
+    None; segmentation_intrinsics: that image's intrinsics (the same camera, scaled), None with it."""
 
     id: int
     frame_index: int
@@ -144,6 +148,8 @@ class Keyframe:
     rgb_file: str
     depth_file: str
     instances_file: str | None = None
+    segmentation_file: str | None = None
+    segmentation_intrinsics: "Intrinsics | None" = None
 
 
 @dataclass(frozen=True)

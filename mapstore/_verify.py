@@ -5,7 +5,7 @@ import sqlite3
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import _db, _manifest as mf, _ply
+from . import _db, _images, _manifest as mf, _ply
 from ._errors import CorruptMapError, MapstoreError
 
 
@@ -64,6 +64,28 @@ def _sqlite_checks(db_path: Path, expect_version: int, counts: dict | None) -> l
             conn.close()
     except sqlite3.DatabaseError as e:
         out.append(Problem(mf.SQLITE, f"cannot be read by sqlite ({e})"))
+    return out
+
+
+def _segmentation_checks(path: Path, conn: sqlite3.Connection, keyframe_ids: set[int], listed: dict,
+                         present: set[str]) -> list[Problem]:
+    """Each segmentation image: of a stored keyframe, in the manifest, a JPEG of the size the table records."""
+    out = []
+    for kid, rel, w, h in conn.execute("SELECT keyframe_id, file, width, height FROM segmentation_images"):
+        if int(kid) not in keyframe_ids:
+            out.append(Problem(rel, f"is the segmentation image of keyframe {kid}, which the map does not have"))
+        if rel not in listed:
+            out.append(Problem(rel, "is named by the segmentation_images table but not in the manifest"))
+            continue
+        if rel not in present:
+            continue        # reported as missing above
+        try:
+            size = _images.jpeg_size(path / rel, rel)
+        except CorruptMapError as e:
+            out.append(Problem(e.file, e.detail))
+            continue
+        if size != (w, h):
+            out.append(Problem(rel, f"is {size[0]}x{size[1]} but the segmentation_images table records {w}x{h}"))
     return out
 
 
@@ -135,10 +157,14 @@ def verify(path: str | Path) -> VerifyReport:
     if mf.SQLITE in present and not any(p.file == mf.SQLITE for p in problems):
         conn = _db.connect_readonly(path / mf.SQLITE)
         try:
-            for rgb, depth, inst in conn.execute("SELECT rgb_file, depth_file, instances_file FROM keyframes"):
+            kf_ids = set()
+            for kid, rgb, depth, inst in conn.execute("SELECT id, rgb_file, depth_file, instances_file FROM keyframes"):
+                kf_ids.add(int(kid))
                 for rel in (rgb, depth, inst):
                     if rel is not None and rel not in listed:
                         problems.append(Problem(rel, "is named by the keyframes table but not in the manifest"))
+            if _db.has_table(conn, "segmentation_images"):
+                problems += _segmentation_checks(path, conn, kf_ids, listed, present)
         finally:
             conn.close()
     # keep one entry per (file, detail), in order

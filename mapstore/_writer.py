@@ -174,6 +174,8 @@ class MapWriter:
             self._db.execute(sql)
         self._db.conn.commit()
         self._keyframe_ids: list[int] = []
+        self._keyframe_set: set[int] = set()
+        self._segmentation: set[int] = set()
         self._frame_poses: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._splats: Splats | None = None
         self._objects: dict[int, MapObject] = {}
@@ -264,7 +266,43 @@ class MapWriter:
         row.update(zip(_db.POSE_COLUMNS, (float(v) for v in pose.reshape(-1))))
         self._db["keyframes"].insert(row)
         self._keyframe_ids.append(kid)
+        self._keyframe_set.add(kid)
         return kid
+
+    def add_segmentation_image(self, keyframe_id: int, rgb: np.ndarray, *, intrinsics: Intrinsics,
+                               jpeg_quality: int = 90) -> str:
+        """Store keyframe `keyframe_id`'s colour at a higher resolution, for query-time re-segmentation; returns
+        its file name (relative to the map).
+
+        rgb (h, w, 3) uint8 of the same view as the keyframe; intrinsics: that image's (h, w must match), the map's
+        camera scaled (fx / width and fy / height within 1% of the map's). Stored as JPEG of `jpeg_quality`.
+        """
+        self._check_open()
+        kid = int(keyframe_id)
+        if kid not in self._keyframe_set:
+            raise MapInputError(f"segmentation image for keyframe {kid}, which was never added")
+        if kid in self._segmentation:
+            raise MapInputError(f"segmentation image for keyframe {kid} added twice")
+        if not isinstance(intrinsics, Intrinsics):
+            raise MapInputError(f"segmentation image intrinsics must be a mapstore.Intrinsics, got "
+                                f"{type(intrinsics).__name__}")
+        if np.shape(rgb)[:2] != (intrinsics.height, intrinsics.width):
+            raise MapInputError(f"segmentation image of keyframe {kid} is {np.shape(rgb)[1::-1][:2]} (W, H) but its "
+                                f"intrinsics are {intrinsics.width}x{intrinsics.height}")
+        mine = self.intrinsics
+        for name, a, b in (("fx / width", intrinsics.fx / intrinsics.width, mine.fx / mine.width),
+                           ("fy / height", intrinsics.fy / intrinsics.height, mine.fy / mine.height)):
+            if not (math.isfinite(a) and abs(a - b) <= 0.01 * abs(b)):
+                raise MapInputError(f"segmentation image of keyframe {kid}: intrinsics {name} {a:.4g} is not the "
+                                    f"map camera's ({b:.4g}); it must be the same camera, scaled")
+        rel = f"{mf.KEYFRAMES_DIR}/{kid:06d}_seg.jpg"
+        _images.write_rgb_jpeg(self.tmp_dir / rel, rgb, quality=jpeg_quality)
+        self._db["segmentation_images"].insert(
+            {"keyframe_id": kid, "file": rel, "width": int(intrinsics.width), "height": int(intrinsics.height),
+             "fx": float(intrinsics.fx), "fy": float(intrinsics.fy), "cx": float(intrinsics.cx),
+             "cy": float(intrinsics.cy)})
+        self._segmentation.add(kid)
+        return rel
 
     def set_frame_poses(self, stamps_ns: Sequence[int] | np.ndarray, world_from_camera: np.ndarray, *,
                         frame_indices: Sequence[int] | np.ndarray | None = None) -> None:

@@ -79,10 +79,10 @@ class ObjectHit:
 
 @dataclass(frozen=True)
 class _KeyframeData:
-    rgb: np.ndarray          # (H, W, 3) uint8
-    depth: np.ndarray        # (H, W) float32 metres
+    rgb: np.ndarray          # (H, W, 3) uint8: what the segmenter sees (the segmentation image when it is used)
+    depth: np.ndarray        # (H, W') float32 metres, at the keyframe's (map intrinsics') resolution
     instances: np.ndarray | None
-    world: np.ndarray        # (H, W, 3) float32 metres, world: every pixel back-projected
+    world: np.ndarray        # (h, w, 3) float32 metres, world: every keyframe pixel back-projected
 
     @property
     def nbytes(self) -> int:
@@ -236,6 +236,11 @@ class QueryEngine:
             self.default_start = m.keyframe_pose(self._all_keyframes[0])[:3, 3].copy()
         else:
             self.default_start = np.zeros(3)
+        # A map built with a model segmenter keeps each keyframe's colour at a detector's resolution too (640 px
+        # wide by default): re-segment that, carry the masks down and back-project them at the keyframe's depth.
+        # The annotations backend reads instance masks stored at the keyframe's resolution, so it keeps that one.
+        self._segmentation_images = bool(m.has_segmentation_images) and \
+            getattr(segmenter, "name", "") != "annotations"
         self._cache: OrderedDict[int, _KeyframeData] = OrderedDict()
         self._cache_bytes = 0
         self._cache_limit = int(config.keyframe_cache_mb * 2 ** 20)
@@ -402,7 +407,8 @@ class QueryEngine:
         pose = self.map.keyframe_pose(k)
         cam = backproject(depth, self.intrinsics).astype(np.float64)
         world = (cam @ pose[:3, :3].T + pose[:3, 3]).astype(np.float32)
-        data = _KeyframeData(self.map.keyframe_rgb(k), depth, self.map.keyframe_instances(k), world)
+        rgb = self.map.keyframe_rgb(k, resolution="segmentation" if self._segmentation_images else "keyframe")
+        data = _KeyframeData(rgb, depth, self.map.keyframe_instances(k), world)
         with self._cache_lock:
             self._cache[k] = data
             self._cache_bytes += data.nbytes
@@ -414,11 +420,18 @@ class QueryEngine:
     def _segment(self, keyframes: list[int], prompts: list[str]) -> list[tuple[int, object, np.ndarray]]:
         """Re-segment keyframes with the prompts (the query text; the matched classes for the annotations and the
         closed-vocabulary backends) -> [(keyframe, detection, world points (M, 3))]."""
+        from mapper.segment import segment_at_resolution
+
         out = []
+        h, w = self.intrinsics.height, self.intrinsics.width
         for k in keyframes:
             kf = self._keyframe(k)
-            dets = self.segmenter.segment(kf.rgb, depth_m=kf.depth, prompts=prompts, instances=kf.instances,
-                                          labels=self._instance_labels or None)
+            if kf.rgb.shape[:2] != (h, w):      # a segmentation image: masks come back at (h, w)
+                dets = segment_at_resolution(self.segmenter, kf.rgb, kf.depth, width=w, height=h, prompts=prompts,
+                                             instances=None, labels=self._instance_labels or None)
+            else:
+                dets = self.segmenter.segment(kf.rgb, depth_m=kf.depth, prompts=prompts, instances=kf.instances,
+                                              labels=self._instance_labels or None)
             for d in dets:
                 mask = np.asarray(d.mask, bool) & (kf.depth > 0)
                 if np.count_nonzero(mask) < self.config.min_mask_pixels:

@@ -7,6 +7,7 @@
     depth_box_mask                        the weight-free box-prompted segmenter (aligned depth, optional colour)
     VocabularyTagger, VlmTagger           what the grounded backend prompts for when it proposes objects
     make_segmenter(name, config, *, embedder)   any registered backend: segmenter_names()
+    segment_at_resolution, carry_detections     segment one resolution, use the masks at another (build, queryd)
     register_segmenter(SegmenterBackend(...))  how a backend module adds itself (docs/ARCHITECTURE.md)
 
 Models and their expected ONNX signatures: docs/MODELS.md. onnxruntime is imported only when a model is loaded.
@@ -19,6 +20,7 @@ from ._annotations import AnnotationsConfig, AnnotationsSegmenter, LabelMatch, L
 from ._grounded import GroundedConfig, GroundedSegmenter, NullSegmenter
 from ._detect import COCO_CLASSES, COCO_SYNONYMS, DetectConfig, DetectSegmenter, OnnxBoxDetector
 from ._boxseg import BoxSegOptions, depth_box_mask, depth_box_mask_reference
+from ._resolution import carry_detections, segment_at_resolution
 from ._registry import (SegmenterBackend, make_segmenter, parse_segment_config, record_model_paths,
                         register_segmenter, segmenter_backend, segmenter_names)
 from ._grounding_dino import GroundingDinoDetector
@@ -29,7 +31,7 @@ from ._types import Detection, Segmenter, SegmentInputError, box_from_mask, box_
 from ._vlm import (VlmAuthError, VlmConfig, VlmReplyError, VlmRequestError, VlmTagger, VlmUnreachableError)
 
 __all__ = [
-    "Detection", "Segmenter", "make_segmenter", "segmenter_names", "segmenter_backend", "register_segmenter",
+    "Detection", "Segmenter", "carry_detections", "segment_at_resolution", "make_segmenter", "segmenter_names", "segmenter_backend", "register_segmenter",
     "SegmenterBackend", "parse_segment_config", "record_model_paths",
     "DetectSegmenter", "DetectConfig", "OnnxBoxDetector", "COCO_CLASSES", "COCO_SYNONYMS",
     "BoxSegOptions", "depth_box_mask", "depth_box_mask_reference",

@@ -33,8 +33,9 @@ from typing import Any
 from .._model_errors import ModelConfigError
 from ._types import Segmenter
 
-# Keys of the [segment] table that the build reads itself (which backend, which embedder); not backend options.
-PASS_THROUGH_KEYS = ("segmenter", "embedder")
+# Keys of the [segment] table that the build reads itself (which backend, which embedder, the stored keyframe
+# images: mapper._config.KeyframeImagesConfig); not backend options.
+PASS_THROUGH_KEYS = ("segmenter", "embedder", "keyframe_width_px", "keyframe_jpeg_quality")
 
 
 @dataclass(frozen=True)
