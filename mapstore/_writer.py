@@ -287,8 +287,10 @@ class MapWriter:
             raise MapInputError(f"segmentation image intrinsics must be a mapstore.Intrinsics, got "
                                 f"{type(intrinsics).__name__}")
         if np.shape(rgb)[:2] != (intrinsics.height, intrinsics.width):
-            raise MapInputError(f"segmentation image of keyframe {kid} is {np.shape(rgb)[1::-1][:2]} (W, H) but its "
-                                f"intrinsics are {intrinsics.width}x{intrinsics.height}")
+            shape = np.shape(rgb)
+            size = f"{shape[1]}x{shape[0]}" if len(shape) >= 2 else f"of shape {shape}"
+            raise MapInputError(f"segmentation image of keyframe {kid} is {size} but its intrinsics are "
+                                f"{intrinsics.width}x{intrinsics.height}")
         mine = self.intrinsics
         for name, a, b in (("fx / width", intrinsics.fx / intrinsics.width, mine.fx / mine.width),
                            ("fy / height", intrinsics.fy / intrinsics.height, mine.fy / mine.height)):
