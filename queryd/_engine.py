@@ -52,7 +52,10 @@ class EngineConfig:
     # Annotations backend at query time: a present label matches the query when cos >= this. all-MiniLM-L6-v2 puts
     # unrelated object names at <= 0.40 and most paraphrases at >= 0.45 (bench/RESULTS.md, bench_queryd).
     annotations_match_threshold: float = 0.45
-    keyframe_cache_mb: float = 256.0  # decoded keyframes kept in memory (160x120: ~0.4 MB each)
+    keyframe_cache_mb: float = 256.0  # decoded keyframes kept in memory (160x120: ~0.4 MB each, +0.9 MB at 640x480)
+    # Re-segment a map's segmentation images (its keyframes' colour at a detector's resolution) when it has them;
+    # false: the keyframes at the SLAM resolution (faster, finds less; bench_kf_resolution measures both).
+    use_segmentation_images: bool = True
 
     def __post_init__(self) -> None:
         check_non_negative(self)
@@ -239,7 +242,7 @@ class QueryEngine:
         # A map built with a model segmenter keeps each keyframe's colour at a detector's resolution too (640 px
         # wide by default): re-segment that, carry the masks down and back-project them at the keyframe's depth.
         # The annotations backend reads instance masks stored at the keyframe's resolution, so it keeps that one.
-        self._segmentation_images = bool(m.has_segmentation_images) and \
+        self._segmentation_images = config.use_segmentation_images and bool(m.has_segmentation_images) and \
             getattr(segmenter, "name", "") != "annotations"
         self._cache: OrderedDict[int, _KeyframeData] = OrderedDict()
         self._cache_bytes = 0
