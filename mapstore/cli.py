@@ -34,6 +34,17 @@ def _dir_sizes(path: Path) -> dict[str, int]:
     return sizes
 
 
+def _segmentation_summary(m: Map) -> dict | None:
+    """How many keyframes carry a segmentation image, their size(s) and bytes; None when none does."""
+    kfs = [k for k in m.keyframes if k.segmentation_file is not None]
+    if not kfs:
+        return None
+    sizes = sorted({(k.segmentation_intrinsics.width, k.segmentation_intrinsics.height) for k in kfs})
+    files = m.manifest.get("files", {})
+    return {"keyframes": len(kfs), "sizes": [list(s) for s in sizes],
+            "bytes": int(sum(files.get(k.segmentation_file, {}).get("size", 0) for k in kfs))}
+
+
 def inspect_map(m: Map) -> dict:
     """Summary of an open map: counts, classes, sizes in bytes, metrics."""
     man = m.manifest
@@ -54,6 +65,7 @@ def inspect_map(m: Map) -> dict:
         "classes": [{"label": c.label, "objects": c.object_count} for c in m.classes],
         "embedder": m.embedder,
         "sizes_bytes": _dir_sizes(m.path),
+        "segmentation_images": _segmentation_summary(m),
         "metrics": m.metrics,
         # The resolved config tree the map was built with (preset + --config), as `mapper build` stored it.
         "config": m.config.get("build"),
@@ -219,6 +231,11 @@ def _print_inspect(info: dict) -> None:
     labels = ", ".join(f"{c['label']} ({c['objects']})" for c in info["classes"])
     print(f"classes      {len(info['classes'])}{': ' + labels if labels else ''}"
           f"{'  [' + info['embedder'] + ']' if info['embedder'] else ''}")
+    seg = info.get("segmentation_images")
+    if seg:
+        px = ", ".join(f"{w}x{h}" for w, h in seg["sizes"])
+        print(f"seg. images  {seg['keyframes']} keyframes at {px}  ({seg['bytes'] / seg['keyframes'] / 1e3:.1f} kB each,"
+              f" for query-time re-segmentation)")
     s = info["sizes_bytes"]
     print("sizes        " + "  ".join(f"{k} {v / 1e6:.2f} MB" for k, v in s.items() if v))
     for k, v in info["metrics"].items():

@@ -128,3 +128,15 @@ def test_a_map_from_before_segmentation_images_opens_and_falls_back(tmp_path, mo
         assert m.keyframe_intrinsics(k, resolution="segmentation") == INTR
     m.close()
     assert ms.verify(path).ok
+
+
+def test_inspect_reports_the_segmentation_images(seg_map, capsys):
+    import json
+
+    from mapstore.cli import main
+
+    assert main(["inspect", str(seg_map[0]), "--json"]) == 0
+    seg = json.loads(capsys.readouterr().out)["segmentation_images"]
+    assert seg["keyframes"] == 2 and seg["sizes"] == [[SEG.width, SEG.height]] and seg["bytes"] > 0
+    assert main(["inspect", str(seg_map[0])]) == 0
+    assert "seg. images  2 keyframes at 128x96" in capsys.readouterr().out
