@@ -85,6 +85,7 @@ def test_verify_names_a_damaged_or_resized_segmentation_image(seg_map, tmp_path)
 
     man = json.loads((path / "manifest.json").read_text())
     man["files"][rel] = {"sha256": ms._manifest.sha256_file(path / rel), "size": (path / rel).stat().st_size}
+    man[ms._manifest.CHECKSUM_KEY] = ms._manifest.manifest_checksum(man)
     (path / "manifest.json").write_text(json.dumps(man))
     rep = ms.verify(path)
     assert [str(p) for p in rep.problems] == [f"{rel}: is 64x48 but the segmentation_images table records 128x96"]
