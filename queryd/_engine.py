@@ -52,7 +52,10 @@ class EngineConfig:
     # Annotations backend at query time: a present label matches the query when cos >= this. all-MiniLM-L6-v2 puts
     # unrelated object names at <= 0.40 and most paraphrases at >= 0.45 (bench/RESULTS.md, bench_queryd).
     annotations_match_threshold: float = 0.45
-    keyframe_cache_mb: float = 256.0  # decoded keyframes kept in memory (160x120: ~0.4 MB each)
+    keyframe_cache_mb: float = 256.0  # decoded keyframes kept in memory (160x120: ~0.4 MB each, +0.9 MB at 640x480)
+    # Re-segment a map's segmentation images (its keyframes' colour at a detector's resolution) when it has them;
+    # false: the keyframes at the SLAM resolution (faster, finds less; bench_kf_resolution measures both).
+    use_segmentation_images: bool = True
 
     def __post_init__(self) -> None:
         check_non_negative(self)
@@ -79,10 +82,10 @@ class ObjectHit:
 
 @dataclass(frozen=True)
 class _KeyframeData:
-    rgb: np.ndarray          # (H, W, 3) uint8
-    depth: np.ndarray        # (H, W) float32 metres
+    rgb: np.ndarray          # (H, W, 3) uint8: what the segmenter sees (the segmentation image when it is used)
+    depth: np.ndarray        # (H, W') float32 metres, at the keyframe's (map intrinsics') resolution
     instances: np.ndarray | None
-    world: np.ndarray        # (H, W, 3) float32 metres, world: every pixel back-projected
+    world: np.ndarray        # (h, w, 3) float32 metres, world: every keyframe pixel back-projected
 
     @property
     def nbytes(self) -> int:
@@ -236,6 +239,11 @@ class QueryEngine:
             self.default_start = m.keyframe_pose(self._all_keyframes[0])[:3, 3].copy()
         else:
             self.default_start = np.zeros(3)
+        # A map built with a model segmenter keeps each keyframe's colour at a detector's resolution too (640 px
+        # wide by default): re-segment that, carry the masks down and back-project them at the keyframe's depth.
+        # The annotations backend reads instance masks stored at the keyframe's resolution, so it keeps that one.
+        self._segmentation_images = config.use_segmentation_images and bool(m.has_segmentation_images) and \
+            getattr(segmenter, "name", "") != "annotations"
         self._cache: OrderedDict[int, _KeyframeData] = OrderedDict()
         self._cache_bytes = 0
         self._cache_limit = int(config.keyframe_cache_mb * 2 ** 20)
@@ -402,7 +410,8 @@ class QueryEngine:
         pose = self.map.keyframe_pose(k)
         cam = backproject(depth, self.intrinsics).astype(np.float64)
         world = (cam @ pose[:3, :3].T + pose[:3, 3]).astype(np.float32)
-        data = _KeyframeData(self.map.keyframe_rgb(k), depth, self.map.keyframe_instances(k), world)
+        rgb = self.map.keyframe_rgb(k, resolution="segmentation" if self._segmentation_images else "keyframe")
+        data = _KeyframeData(rgb, depth, self.map.keyframe_instances(k), world)
         with self._cache_lock:
             self._cache[k] = data
             self._cache_bytes += data.nbytes
@@ -414,11 +423,18 @@ class QueryEngine:
     def _segment(self, keyframes: list[int], prompts: list[str]) -> list[tuple[int, object, np.ndarray]]:
         """Re-segment keyframes with the prompts (the query text; the matched classes for the annotations and the
         closed-vocabulary backends) -> [(keyframe, detection, world points (M, 3))]."""
+        from mapper.segment import segment_at_resolution
+
         out = []
+        h, w = self.intrinsics.height, self.intrinsics.width
         for k in keyframes:
             kf = self._keyframe(k)
-            dets = self.segmenter.segment(kf.rgb, depth_m=kf.depth, prompts=prompts, instances=kf.instances,
-                                          labels=self._instance_labels or None)
+            if kf.rgb.shape[:2] != (h, w):      # a segmentation image: masks come back at (h, w)
+                dets = segment_at_resolution(self.segmenter, kf.rgb, kf.depth, width=w, height=h, prompts=prompts,
+                                             instances=None, labels=self._instance_labels or None)
+            else:
+                dets = self.segmenter.segment(kf.rgb, depth_m=kf.depth, prompts=prompts, instances=kf.instances,
+                                              labels=self._instance_labels or None)
             for d in dets:
                 mask = np.asarray(d.mask, bool) & (kf.depth > 0)
                 if np.count_nonzero(mask) < self.config.min_mask_pixels:
