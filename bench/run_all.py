@@ -23,6 +23,7 @@ BENCHES = [
     ("bench.bench_hardening", []),
     ("bench.bench_damaged_logs", []),
     ("bench.bench_segment", []),
+    ("bench.bench_kf_resolution", []),
 ]
 
 
