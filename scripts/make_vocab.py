@@ -26,6 +26,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "scripts"))
 
 from mapper.vocab._lexicon import genus_of, surface_forms  # noqa: E402
 
@@ -73,10 +74,61 @@ def build_concepts(src: Path) -> list[dict]:
     return concepts
 
 
+# Kinds of a concept this many WordNet levels below it. (Ancestors further up were tried as hypernyms and dropped:
+# they made "chicken" and "duck" find a map's "bird", no pair gained.)
+KIND_DEPTH = 2
+
+
+def add_wordnet(concepts: list[dict], net) -> dict:
+    """Adds to each concept what WordNet 3.0 knows about its synset (an LVIS category's own; a RAM tag's first noun
+    sense), keeping only names the vocabulary does not already have as a form:
+      wn_syn   its synset's other lemmas (true synonyms: "telly" for tv)
+      wn_kind  [name, depth] lemmas of its hyponyms up to KIND_DEPTH levels down ("divan", "settee" for sofa)
+      wn_gen   lemmas of its direct hypernyms ("portable computer" for laptop): a query naming the general thing
+    Returns counts for the log."""
+    # An LVIS category's own names stay its own; a RAM-only tag's name may also be a WordNet kind of an LVIS
+    # category ("lorry" is a tag and a kind of truck).
+    by_form = {f for c in concepts if c["id"].startswith("lvis:") for f in c["forms"]}
+    syn_of: dict[int, list[int]] = {}          # synset offset -> concept indices denoting it
+    own: list = []
+    for i, c in enumerate(concepts):
+        s = net.by_name(c["synset"]) if c["synset"] else net.first_sense(c["name"])
+        own.append(s)
+        if s is not None:
+            syn_of.setdefault(s.offset, []).append(i)
+    counts = {"with_synset": sum(s is not None for s in own), "syn": 0, "kind": 0, "gen": 0}
+    for i, (c, s) in enumerate(zip(concepts, own)):
+        if s is None:
+            continue
+        fresh = lambda names: [n for n in dict.fromkeys(surface_forms(names)) if n not in by_form]  # noqa: E731
+        c["wn_syn"] = fresh(s.lemmas)
+        kinds: dict[str, int] = {}
+        # Kinds of LVIS categories only: a RAM tag is often a broad word ("animal", "person") whose hyponyms
+        # would claim thousands of names.
+        for off, d in [] if not c["id"].startswith("lvis:") else sorted(net.descendants(s, depth=KIND_DEPTH).items(), key=lambda x: x[1]):
+            if off in syn_of:      # a kind the vocabulary has as its own concept keeps its own name
+                continue
+            for n in fresh(net.synsets[off].lemmas):
+                kinds.setdefault(n, d)
+        c["wn_kind"] = [[n, d] for n, d in kinds.items()]
+        c["wn_gen"] = fresh([l for h in s.hypernyms for l in net.synsets[h].lemmas])
+        for k in ("syn", "kind", "gen"):
+            counts[k] += len(c[f"wn_{k}"])
+    return counts
+
+
+def real_words(net, *, min_len: int) -> list[str]:
+    """WordNet's one-word noun lemmas of at least min_len letters: words the spelling corrector must not 'fix'
+    at two edits because they are real words ("handy" is not a typo of "candy")."""
+    return sorted(w for w in net.senses if " " not in w and len(w) >= min_len and w.isalpha())
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--src", type=Path, default=ROOT.parent / "shared" / "vocab")
     ap.add_argument("--out", type=Path, default=ROOT / "mapper" / "vocab" / "data")
+    ap.add_argument("--wordnet", type=Path, default=Path("/usr/share/wordnet"),
+                    help="WordNet 3.0 database folder (Debian package wordnet-base)")
     ap.add_argument("--no-vectors", action="store_true", help="write the concepts only")
     args = ap.parse_args(argv)
     for name in ("lvis_v1_categories.json", "ram_tag_list.txt"):
@@ -85,16 +137,25 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     args.out.mkdir(parents=True, exist_ok=True)
     concepts = build_concepts(args.src)
-    body = {"format": "goslam-vocab", "version": 1,
+    from _wordnet import NounNet
+
+    try:
+        net = NounNet(args.wordnet)
+    except FileNotFoundError as exc:
+        print(f"make_vocab: {exc}", file=sys.stderr)
+        return 2
+    wn_counts = add_wordnet(concepts, net)
+    body = {"format": "goslam-vocab", "version": 2,
             "sources": {"lvis_v1_categories.json": _sha(args.src / "lvis_v1_categories.json"),
-                        "ram_tag_list.txt": _sha(args.src / "ram_tag_list.txt")},
-            "concepts": concepts}
+                        "ram_tag_list.txt": _sha(args.src / "ram_tag_list.txt"),
+                        "wordnet data.noun": _sha(args.wordnet / "data.noun")},
+            "concepts": concepts, "real_words": real_words(net, min_len=7)}
     raw = json.dumps(body, separators=(",", ":"), sort_keys=True).encode()
     _atomic_write(args.out / "concepts.json.gz", gzip.compress(raw, mtime=0))
     lvis_n = sum(c["id"].startswith("lvis:") for c in concepts)
     print(f"concepts: {len(concepts)} ({lvis_n} LVIS, {len(concepts) - lvis_n} RAM-only), "
           f"{sum(len(c['forms']) for c in concepts)} surface forms, "
-          f"{sum(bool(c['genus']) for c in concepts)} with a genus")
+          f"{sum(bool(c['genus']) for c in concepts)} with a genus; WordNet: {wn_counts}")
     prov = f"""# mapper/vocab/data: provenance
 
 Generated by `scripts/make_vocab.py` from `../shared/vocab` (do not edit by hand; rerun the script).
@@ -102,6 +163,7 @@ Generated by `scripts/make_vocab.py` from `../shared/vocab` (do not edit by hand
 | file | derived from | licence |
 |---|---|---|
 | `concepts.json.gz` | `lvis_v1_categories.json` (LVIS v1 categories: names, synonyms, definitions, WordNet synsets; via Detic `datasets/metadata/lvis_v1_train_cat_info.json`), sha256 `{body['sources']['lvis_v1_categories.json']}`; `ram_tag_list.txt` (Recognize-Anything tag list), sha256 `{body['sources']['ram_tag_list.txt']}` | LVIS annotations CC BY 4.0 (Gupta, Dollar, Girshick, "LVIS: A Dataset for Large Vocabulary Instance Segmentation", CVPR 2019, lvisdataset.org); Detic metadata Apache-2.0 (facebookresearch/Detic); RAM tag list Apache-2.0 (xinyu1205/recognize-anything) |
+| `concepts.json.gz` fields `wn_*`, `real_words` | WordNet 3.0 noun database (Debian `wordnet-base`, `/usr/share/wordnet/data.noun`, `index.noun`), sha256 of data.noun `{body['sources']['wordnet data.noun']}` | WordNet 3.0 licence (Princeton University; permission to use, copy, modify and distribute for any purpose; "WordNet 3.0 Copyright 2006 by Princeton University. All rights reserved.") |
 | `minilm.npz` | all-MiniLM-L6-v2 (Apache-2.0) vectors of the surface forms and definitions above | as above |
 
 What was derived: names and synonyms normalised (lower case, '_' and '-' as spaces, parenthesised senses dropped

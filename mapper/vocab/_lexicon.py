@@ -155,9 +155,18 @@ def edit_distance_reference(a: str, b: str) -> int:
     return d[len(a)][len(b)]
 
 
-def max_typos(word: str) -> int:
-    """Typos forgiven in a word: none under 4 letters (too many real words are that close), 1 up to 7, then 2."""
-    return 0 if len(word) < 4 else 1 if len(word) < 8 else 2
+def max_typos(word: str, *, real_words: frozenset[str] | set[str] = frozenset()) -> int:
+    """Typos forgiven in a word the vocabulary does not know: none under 4 letters (too many real words are that
+    close), 1 up to 6; from 7 letters 2 ("bycicle", "elefant"), except for a real English word (WordNet's lemmas,
+    `real_words`): "photocopier" is no typo of "photographer", it is a word the vocabulary lacks."""
+    if len(word) >= 7 and word in real_words:
+        return 0
+    return 0 if len(word) < 4 else 1 if len(word) < 7 else 2
+
+
+def _reach(word: str) -> int:
+    """Edits a known word may be reached by: the most any query word of a similar length is forgiven."""
+    return 0 if len(word) < 4 else 1 if len(word) < 7 else 2
 
 
 def _deletes(word: str, depth: int) -> set[str]:
@@ -174,14 +183,16 @@ class SpellIndex:
     within k edits share a string reachable from both by <= k deletions. Candidates are verified with the exact
     distance, so the answer equals `nearest_reference` (tests compare them)."""
 
-    def __init__(self, words: Sequence[str], *, rank: dict[str, int] | None = None) -> None:
+    def __init__(self, words: Sequence[str], *, rank: dict[str, int] | None = None,
+                 real_words: frozenset[str] | set[str] = frozenset()) -> None:
         self.words = list(dict.fromkeys(w for w in words if w))
+        self.real_words = frozenset(real_words)
         self._set = set(self.words)
         # Lower rank wins a tie (the build ranks LVIS words, which carry definitions, first).
         self._rank = rank or {w: i for i, w in enumerate(self.words)}
         self._index: dict[str, list[str]] = {}
         for w in self.words:
-            k = max_typos(w)
+            k = _reach(w)
             if k == 0:
                 continue
             for d in _deletes(w, k):
@@ -194,7 +205,7 @@ class SpellIndex:
         """(known word, distance) closest to `word` within max_typos(word), ties by rank; None when none is."""
         if word in self._set:
             return word, 0
-        k = max_typos(word)
+        k = max_typos(word, real_words=self.real_words)
         if k == 0:
             return None
         cands: set[str] = set()
@@ -204,13 +215,13 @@ class SpellIndex:
 
     def neighbours(self, word: str) -> list[tuple[str, int]]:
         """Every known word within the forgiven typos of `word` (itself included when known), closest first."""
-        k = max_typos(word)
+        k = max_typos(word, real_words=self.real_words)
         cands: set[str] = set()
         for d in _deletes(word, k):
             cands.update(self._index.get(d, ()))
         out = [(word, 0)] if word in self._set else []
         for c in cands:
-            kk = min(k, max_typos(c))
+            kk = min(k, _reach(c))
             if c != word and kk and abs(len(c) - len(word)) <= kk:
                 dist = edit_distance_reference(word, c)
                 if dist <= kk:
@@ -221,7 +232,7 @@ class SpellIndex:
         best = None
         for c in cands:
             # Forgiven typos: the stricter of the two words' allowances ("tabel" -> "table", not "bagel").
-            k = min(max_typos(word), max_typos(c))
+            k = min(max_typos(word, real_words=self.real_words), _reach(c))
             if k == 0 or abs(len(c) - len(word)) > k:
                 continue
             dist = edit_distance_reference(word, c)
@@ -233,7 +244,6 @@ class SpellIndex:
         """The same answer by comparing against every known word."""
         if word in self._set:
             return word, 0
-        k = max_typos(word)
-        if k == 0:
+        if max_typos(word, real_words=self.real_words) == 0:
             return None
         return self._best(word, self.words)

@@ -141,20 +141,38 @@ class Resolver:
     def _hits(self, idx: list[int], score: float, rule: str) -> list[ConceptHit]:
         return [ConceptHit(self.vocab.concepts[i].id, self.vocab.concepts[i].name, score, rule) for i in idx]
 
+    def _named(self, phrase: str, score: float, rule: str) -> list[ConceptHit]:
+        """The concepts a phrase names: its vocabulary forms at `score`, then what WordNet relates it to (a synonym
+        at 0.95 of it, a kind of a concept at 0.92 / 0.90 one / two levels down, a more general word at 0.80:
+        below the 0.9 that makes a query 'understood', so a general word never yields 'absent')."""
+        v = self.vocab
+        out = self._hits(v.lookup(phrase), score, rule)
+        if any(v.concept(h.concept_id).definition for h in out):
+            return out     # an LVIS category's own name means that category, whatever else WordNet files it under
+        seen = {h.concept_id for h in out}
+        for w in v.lookup_wordnet(phrase):
+            c = v.concepts[w.index]
+            if c.id in seen:
+                continue
+            seen.add(c.id)
+            f = {"synonym": 0.95, "kind": 0.92 if w.depth <= 1 else 0.90, "general": 0.80}[w.relation]
+            out.append(ConceptHit(c.id, c.name, score * f, f"{rule}+wordnet-{w.relation}"))
+        return out
+
     def lexical(self, text: str) -> tuple[str, tuple[str, ...], list[ConceptHit]]:
         """Rules 1-4: (phrase that resolved, modifiers, concepts)."""
         v = self.vocab
         p = normalize(text)
         if not p:
             return "", (), []
-        hit = v.lookup(p)
+        hit = self._named(p, 1.0, "exact")
         if hit:
-            return p, (), self._hits(hit, 1.0, "exact")
+            return p, (), hit
         pre, _post = split_head(p)
         if pre != p:
-            hit = v.lookup(pre)
+            hit = self._named(pre, 0.97, "head")
             if hit:
-                return pre, (), self._hits(hit, 0.97, "head")
+                return pre, (), hit
         words = pre.split()
         fixed = []
         for w in words:
@@ -165,18 +183,19 @@ class Resolver:
             fixed.append(near[0] if near else w)
         spelled = " ".join(fixed)
         if spelled != pre:
-            hit = v.lookup(spelled)
+            hit = self._named(spelled, 0.92, "spelling")
             if hit:
-                return spelled, (), self._hits(hit, 0.92, "spelling")
+                return spelled, (), hit
         for i in range(1, len(fixed)):
             phrase = " ".join(fixed[i:])
             typo = 0.92 if fixed[i:] != words[i:] else 1.0
-            hit = v.lookup(phrase)
+            mods = tuple(fixed[:i])
+            if all(m in ATTRIBUTES or m.isdigit() for m in mods):
+                hit = self._named(phrase, 0.95 * typo, "modifiers")
+            else:
+                hit = self._named(phrase, self.config.weak_modifier_score * typo, "weak-modifiers")
             if hit:
-                mods = tuple(fixed[:i])
-                if all(m in ATTRIBUTES or m.isdigit() for m in mods):
-                    return phrase, mods, self._hits(hit, 0.95 * typo, "modifiers")
-                return phrase, mods, self._hits(hit, self.config.weak_modifier_score * typo, "weak-modifiers")
+                return phrase, mods, hit
         typo = 0.92 if spelled != pre else 1.0
         if len(fixed) == 1:
             split = v.split_closed_compound(fixed[0])
@@ -262,7 +281,7 @@ class ClassMatcher:
                 own, lexical = frozenset(ids), True
             else:
                 own, lexical = self._class_concepts(label)
-            hyper: dict[str, float] = {}
+            hyper: dict[str, float] = dict(self._wordnet_hypernyms(label)) if not ids else {}
             for cid in own:
                 for h, w in self._hypernyms(cid, label).items():
                     if h not in own:
@@ -297,14 +316,26 @@ class ClassMatcher:
         res = self.resolver.resolve(label)
         emb = [h.concept_id for h in res.concepts if h.rule == "embedding"
                and h.score >= self.config.class_concept_score][:1]
-        lex = [h.concept_id for h in res.lexical]
+        # What WordNet files a class name under ("hot dog": a kind of sandwich) is more general than the class,
+        # not the class itself: those are its hypernyms (_wordnet_hypernyms), only synonyms are its own.
+        lex = [h.concept_id for h in res.lexical if not h.rule.endswith(("wordnet-kind", "wordnet-general"))]
         if lex and not any(self.vocab.concept(c).definition for c in lex):
             # A bare tag or a name the vocabulary lacks ("hair drier"): its own concept, and a defined one that
             # close in meaning or one typo away in spelling ("hair dryer").
-            return frozenset(lex + emb + self._defined_spelling_variants(label)), True
+            # A name WordNet knows ("tablet") is no misspelling of a defined one ("table").
+            respelt = [] if self.vocab.lookup_wordnet(label) else self._defined_spelling_variants(label)
+            return frozenset(lex + emb + respelt), True
         if lex:
             return frozenset(lex), True
         return frozenset(emb), False
+
+    def _wordnet_hypernyms(self, label: str) -> dict[str, float]:
+        """Concepts a class name is a WordNet kind of -> hypernym weight (1.0 one level up, 0.9 two)."""
+        out: dict[str, float] = {}
+        for h in self.resolver.lexical(label)[2]:
+            if h.rule.endswith("wordnet-kind"):
+                out[h.concept_id] = max(out.get(h.concept_id, 0.0), 1.0 if h.score >= 0.92 else 0.9)
+        return out
 
     def _defined_spelling_variants(self, label: str) -> list[str]:
         """Defined concepts whose name is the label with one word respelt within its typo allowance."""

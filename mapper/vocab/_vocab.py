@@ -21,7 +21,9 @@ from ._lexicon import SpellIndex, normalize, singular_candidates
 class Concept:
     """One vocabulary concept. id: "lvis:<category id>", "ram:<tag>" or "map:<label>" (a map's own class name the
     vocabulary does not know); forms: normalised surface forms, name first; genus: the normalised head phrase of
-    the definition (the more general thing, e.g. backpack -> "bag"), "" when unknown."""
+    the definition (the more general thing, e.g. backpack -> "bag"), "" when unknown. From WordNet (names no LVIS
+    category has): wn_synonyms (its synset's other lemmas, "telly" for tv), wn_kinds ((name, levels down): its
+    hyponyms, "divan" for sofa), wn_general (its hypernyms' lemmas, "portable computer" for laptop)."""
 
     id: str
     name: str
@@ -29,14 +31,36 @@ class Concept:
     definition: str = ""
     genus: str = ""
     synset: str = ""
+    wn_synonyms: tuple[str, ...] = ()
+    wn_kinds: tuple[tuple[str, int], ...] = ()
+    wn_general: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class WordNetHit:
+    """A concept a phrase names through WordNet: relation synonym | kind (the phrase is a kind of the concept) |
+    general (the phrase is a more general word for it); depth: levels between them (0 for a synonym)."""
+
+    index: int
+    relation: str
+    depth: int
 
 
 class Vocabulary:
     """Concepts with their lookup structures: surface form -> concepts, known words, a spelling index."""
 
-    def __init__(self, concepts: list[Concept], *, version: str) -> None:
+    def __init__(self, concepts: list[Concept], *, version: str, real_words: frozenset[str] = frozenset()) -> None:
         self.concepts = list(concepts)
         self.version = version
+        self.real_words = frozenset(real_words)
+        self.by_wordnet: dict[str, list[WordNetHit]] = {}
+        for i, c in enumerate(self.concepts):
+            for f in c.wn_synonyms:
+                self.by_wordnet.setdefault(f, []).append(WordNetHit(i, "synonym", 0))
+            for f, d in c.wn_kinds:
+                self.by_wordnet.setdefault(f, []).append(WordNetHit(i, "kind", d))
+            for f in c.wn_general:
+                self.by_wordnet.setdefault(f, []).append(WordNetHit(i, "general", 1))
         self.by_id = {c.id: i for i, c in enumerate(self.concepts)}
         self.by_form: dict[str, list[int]] = {}
         for i, c in enumerate(self.concepts):
@@ -56,9 +80,11 @@ class Vocabulary:
         self._spell: SpellIndex | None = None
 
     @classmethod
-    def from_concepts(cls, raw: list[dict], *, version: str) -> "Vocabulary":
+    def from_concepts(cls, raw: list[dict], *, version: str, real_words: list[str] | None = None) -> "Vocabulary":
         return cls([Concept(r["id"], r["name"], tuple(r["forms"]), r.get("def", ""), r.get("genus", ""),
-                            r.get("synset", "")) for r in raw], version=version)
+                            r.get("synset", ""), tuple(r.get("wn_syn", ())),
+                            tuple((n, int(d)) for n, d in r.get("wn_kind", ())), tuple(r.get("wn_gen", ()))) for r in raw],
+                   version=version, real_words=frozenset(real_words or ()))
 
     @classmethod
     def load(cls, path: str | Path) -> "Vocabulary":
@@ -74,14 +100,14 @@ class Vocabulary:
             raise VocabularyFileError(path, "is not a goslam vocabulary (format 'goslam-vocab' with 'concepts')")
         version = hashlib.sha256(json.dumps(body, separators=(",", ":"), sort_keys=True).encode()).hexdigest()[:16]
         try:
-            return cls.from_concepts(body["concepts"], version=version)
-        except (KeyError, TypeError) as exc:
+            return cls.from_concepts(body["concepts"], version=version, real_words=body.get("real_words"))
+        except (KeyError, TypeError, ValueError) as exc:
             raise VocabularyFileError(path, f"has a malformed concept entry ({exc})") from None
 
     @property
     def spell(self) -> SpellIndex:
         if self._spell is None:
-            self._spell = SpellIndex(list(self.words), rank=self.words)
+            self._spell = SpellIndex(list(self.words), rank=self.words, real_words=self.real_words)
         return self._spell
 
     def __len__(self) -> int:
@@ -117,6 +143,23 @@ class Vocabulary:
                 return list(hit)
         return []
 
+    def lookup_wordnet(self, phrase: str) -> list[WordNetHit]:
+        """What WordNet says the phrase names (same plural and spacing variants as `lookup`), synonyms first, then
+        kinds by depth, then general words."""
+        p = normalize(phrase)
+        if not p:
+            return []
+        words = p.split()
+        cands = [p] + [" ".join(words[:-1] + [s]) for s in singular_candidates(words[-1])]
+        if len(words) > 1:
+            cands += ["".join(words)] + singular_candidates("".join(words))
+        for cand in cands:
+            hit = self.by_wordnet.get(cand)
+            if hit:
+                order = {"synonym": 0, "kind": 1, "general": 2}
+                return sorted(hit, key=lambda h: (order[h.relation], h.depth, h.index))
+        return []
+
     def split_closed_compound(self, word: str) -> tuple[str, str] | None:
         """(modifier, head) of a one-word compound: a known word of >= 4 letters it ends in, after a known word of
         >= 3 ("houseplant" -> ("house", "plant"), "teaspoon" -> ("tea", "spoon")); the longest head wins."""
@@ -132,7 +175,7 @@ class Vocabulary:
                  if normalize(l) and not self.lookup(l) and f"map:{normalize(l)}" not in self.by_id]
         if not extra:
             return self
-        v = Vocabulary(self.concepts + extra, version=self.version)
+        v = Vocabulary(self.concepts + extra, version=self.version, real_words=self.real_words)
         v._spell = None
         return v
 

@@ -130,17 +130,33 @@ def test_genus_is_the_head_of_the_definition():
     ("bakcpack", "backpack", "spelling"),
     ("small red mug", "mug", "modifiers"),
     ("marker board", "board", "weak-modifiers"),
-    ("teaspoon", "spoon", "compound"),
+    # "teaspoon" went through the compound rule until WordNet (round 2) named it a kind of spoon first.
+    ("teaspoon", "spoon", "exact+wordnet-kind"),
+    ("gardenchair", "chair", "compound"),
+    # WordNet names the vocabulary lacks: a synonym of an LVIS category, a kind of one, a misspelt kind of one.
+    ("telly", "television set", "exact+wordnet-synonym"),
+    ("divan", "sofa", "exact+wordnet-kind"),
+    ("looking glass", "mirror", "exact+wordnet-kind"),
+    ("small red divan", "sofa", "modifiers+wordnet-kind"),
 ])
 def test_resolve_lexical_paths(office, text, name, rule):
     res = office.resolver.resolve(text)
     assert res.lexical and res.lexical[0].name == name and res.lexical[0].rule == rule
 
 
-def test_resolve_embedding_path(office):
-    res = office.resolver.resolve("foliage")   # no name, synonym or known word
+def test_resolve_embedding_path(office, embedder):
+    # "foliage" is no LVIS / RAM name; WordNet now names it (a synonym of the leaf tag), so the embedding path is
+    # checked on the vocabulary without its WordNet names (the same rows and vectors).
+    import dataclasses
+
+    v = packaged_vocabulary()
+    bare = Vocabulary([dataclasses.replace(c, wn_synonyms=(), wn_kinds=(), wn_general=()) for c in v.concepts],
+                      version=v.version, real_words=v.real_words)
+    no_wordnet = ClassMatcher(OFFICE, embedder=embedder, vocab=bare)
+    res = no_wordnet.resolver.resolve("foliage")
     assert not res.lexical
     assert res.best.rule == "embedding" and res.best.name == "vegetation"
+    assert no_wordnet.match("foliage").matched_class == "plant"
     assert office.match("foliage").matched_class == "plant"
 
 
@@ -241,3 +257,33 @@ def test_the_map_s_class_vectors_count_with_the_wording(embedder):
     assert ClassMatcher(["zorb"], embedder=embedder, class_vectors=vec).match("backpack").matched_class == "zorb"
     # a wrong shape is ignored, not trusted
     assert ClassMatcher(["zorb"], embedder=embedder, class_vectors=vec[:, :10]).match("backpack").classes == ()
+
+
+def test_two_edit_typos_from_seven_letters_but_never_for_a_real_word(office):
+    spell = office.vocab.spell
+    assert spell.nearest("bycicle") == ("bicycle", 2)      # two edits, 7 letters
+    assert spell.nearest("elefant")[0] == "elephant"
+    # A real English word the vocabulary lacks is left alone rather than "fixed" into another word.
+    assert "photocopier" in office.vocab.real_words
+    assert spell.nearest("photocopier") is None
+    assert spell.nearest_reference("photocopier") is None
+    assert spell.nearest("bycicle") == spell.nearest_reference("bycicle")
+
+
+def test_wordnet_names_the_vocabulary_lacks_find_the_class(embedder):
+    from mapper.vocab import ClassMatcher
+
+    living = ClassMatcher(["sofa", "armchair", "tv", "picture", "coffee table"], embedder=embedder)
+    assert living.match("divan").classes[:1] == ("sofa",)
+    assert living.match("fauteuil").classes[:1] == ("armchair",)
+    assert living.match("telly").classes[:1] == ("tv",)
+    # A more general WordNet word is understood but not confidently: no 'absent' verdict on it in a map without it.
+    res = living.match("portable computer")
+    assert res.verdict != "absent" and res.classes == ()
+    bedroom = ClassMatcher(["bed", "laptop", "mirror"], embedder=embedder)
+    assert bedroom.match("portable computer").classes[:1] == ("laptop",)
+    assert bedroom.match("looking glass").classes[:1] == ("mirror",)
+    # A class name that WordNet files under a more general word keeps its own meaning ("hot dog" is no sandwich).
+    coco = ClassMatcher(["sandwich", "hot dog"], embedder=embedder)
+    assert coco.match("sandwich").classes[:1] == ("sandwich",)
+    assert coco.match("frankfurter").classes[:1] == ("hot dog",)
