@@ -163,10 +163,15 @@ def markdown(queries: list[dict], summ: dict, daemon: dict | None, engine_info: 
              f"{elapsed_s:.0f} s in all. `python -m bench.bench_paraphrase`.", "",
              f"{n_pos} (query, intended class) pairs ({n_hand} written by hand, {n_pos - n_hand} generated: a typo "
              f"and a plural of every label) over the office / living / bedroom labels and the 80 COCO labels, and "
-             f"{n_neg} absent-object probes. Split by sha1(scene|query) parity before tuning; thresholds tuned on "
+             f"{n_neg} absent-object probes. Split by sha1(scene|query) parity before tuning; round 1 tuned its thresholds on "
              "the tuning half only. Text step = `mapper.vocab.ClassMatcher`; engine = `QueryEngine.localize` on "
              "60-frame oracle maps of the three rooms (pairs whose object those frames never saw left out).", "",
-             "| | tuning half | held-back half | target (held-back) |", "|---|---|---|---|"]
+             "**The old held-back half is burnt**: its misses were published in round 1 and round 2 (WordNet names, "
+             "the real-word spelling guard) was tuned with both halves in view, so both columns below are tuning "
+             "data now. A fresh held-back set (bench/_paraphrase_fresh.py, written by another engineer and never "
+             "seen by the matcher's authors) is evaluated and reported separately.", "",
+             "| | tuning half | old held-back half (burnt: tuning data) | target (on a fresh held-back set) |",
+             "|---|---|---|---|"]
     rows = [("top-1 class, all pairs", "top1", f">= {TARGET_TOP1:.0%}"),
             ("top-1, hand-written", "top1_hand", ""), ("top-1, generated", "top1_generated", ""),
             ("top-1, query is a vocabulary name/synonym", "top1_in_lexicon", ""),
@@ -189,7 +194,7 @@ def markdown(queries: list[dict], summ: dict, daemon: dict | None, engine_info: 
                   f"{daemon['stage_median_ms'].get('match', float('nan')):.1f} ms; {daemon['errors']} errors."]
     held_fail = [r for r in queries if r["split"] == "held" and not r["ok"]]
     if held_fail:
-        lines += ["", "Held-back misses (text step): " + "; ".join(
+        lines += ["", "Old held-back half's misses (text step; tuning data now): " + "; ".join(
             f"{r['scene']} '{r['query']}' -> {r['classes'][0] if r['classes'] else r['verdict']}"
             + (f" (wanted {r['label']})" if r["label"] else " (absent)") for r in held_fail) + "."]
     return "\n".join(lines)

@@ -175,20 +175,24 @@ class Resolver:
                 return pre, (), hit
         words = pre.split()
         fixed = []
+        edits = 0
         for w in words:
             if w in v.spell or w.isdigit() or w in ATTRIBUTES:
                 fixed.append(w)
                 continue
             near = v.spell.nearest(w)
             fixed.append(near[0] if near else w)
+            edits = max(edits, near[1] if near else 0)
         spelled = " ".join(fixed)
+        # Two edits are a guess ("clicker" -> "blinker"): enough to match a class, not to say the thing is absent.
+        spelled_score = 0.92 if edits <= 1 else 0.86
         if spelled != pre:
-            hit = self._named(spelled, 0.92, "spelling")
+            hit = self._named(spelled, spelled_score, "spelling")
             if hit:
                 return spelled, (), hit
         for i in range(1, len(fixed)):
             phrase = " ".join(fixed[i:])
-            typo = 0.92 if fixed[i:] != words[i:] else 1.0
+            typo = spelled_score if fixed[i:] != words[i:] else 1.0
             mods = tuple(fixed[:i])
             if all(m in ATTRIBUTES or m.isdigit() for m in mods):
                 hit = self._named(phrase, 0.95 * typo, "modifiers")
@@ -196,7 +200,7 @@ class Resolver:
                 hit = self._named(phrase, self.config.weak_modifier_score * typo, "weak-modifiers")
             if hit:
                 return phrase, mods, hit
-        typo = 0.92 if spelled != pre else 1.0
+        typo = spelled_score if spelled != pre else 1.0
         if len(fixed) == 1:
             split = v.split_closed_compound(fixed[0])
             if split is not None:   # "teaspoon" -> a kind of spoon ("tea" may change what it is: a weak modifier)
