@@ -100,6 +100,44 @@ def test_undistorted_colour_matches_the_pinhole_render(logs, rig):
     assert diff.mean() < 0.4 * raw.mean(), (diff.mean(), raw.mean())
 
 
+def test_undistortion_inverts_the_rigs_lens_with_no_pixel_offset_and_the_same_k(logs, rig):
+    """The rig renders distorted pixel p through the ray undistort(K^-1 p) (pixel centres at integers); ingest
+    samples rectified pixel q at distort(K^-1 q) with the same K and hands the build that K. So the ray of the
+    source position must be q's own ray: no half-pixel offset, no principal-point or focal mismatch."""
+    from mapper.ingest import undistort_maps
+
+    from ._driver_scene import PLUMB_BOB, _undistort_points
+
+    cam = rig.color_camera
+    k = cam.k
+    mu, mv = undistort_maps(cam)
+    x, y = _undistort_points((mu.astype(np.float64) - k[0, 2]) / k[0, 0], (mv.astype(np.float64) - k[1, 2]) / k[1, 1],
+                             PLUMB_BOB)
+    v, u = np.mgrid[0:cam.height, 0:cam.width].astype(np.float64)
+    err_px = np.hypot(x * k[0, 0] + k[0, 2] - u, y * k[1, 1] + k[1, 2] - v)
+    assert err_px.max() < 1e-3, err_px.max()          # float32 maps: ~1e-5 px
+    intr = LogReader(logs["aligned"]).intrinsics
+    assert (intr.fx, intr.fy, intr.cx, intr.cy) == (k[0, 0], k[1, 1], k[0, 2], k[1, 2])
+    assert (intr.width, intr.height) == (cam.width, cam.height)
+
+
+def test_undistorted_and_registered_depth_match_the_true_aligned_depth(logs, rig):
+    """Per-pixel depth of the driver logs against the rig's true pinhole depth (4 office frames). Measured on
+    12 frames (mean |d| / share within 1 mm / share with depth): office aligned 1.66 mm / 0.972 / 1.000,
+    registered 0.25 mm / 0.977 / 0.980; living 0.84 / 0.978 / 1.000 and 0.23 / 0.985 / 0.991; bedroom 0.72 /
+    0.977 / 1.000 and 0.27 / 0.978 / 0.990; the contract log (mm quantisation only) 0.25 mm / 1.000 / 1.000.
+    The misses are the ~0.5 % of pixels on an occlusion edge (up to 1.4 m off: which side of a silhouette a
+    rectified pixel falls on is not in the point-sampled source image) and small steps within edge_ratio."""
+    for name in ("aligned", "offset"):
+        for k, f in enumerate(LogReader(logs[name]).frames(max_frames=4)):
+            truth = rig.pinhole_depth[k]
+            both = (f.depth_m > 0) & (truth > 0)
+            e = np.abs(f.depth_m - truth)[both]
+            assert both.sum() > 0.97 * (truth > 0).sum(), (name, k)
+            assert (e < 1e-3).mean() > 0.95 and np.median(e) < 4e-4, (name, k, (e < 1e-3).mean(), np.median(e))
+            assert (e > 0.05).mean() < 0.006, (name, k, (e > 0.05).mean())
+
+
 def _build_ate(log, out, rig, capsys) -> float:
     from mapstore import open_map
 
@@ -113,10 +151,29 @@ def _build_ate(log, out, rig, capsys) -> float:
 def test_driver_logs_build_to_the_contract_logs_ate(logs, rig, tmp_path, capsys):
     """No flag beyond the log: the builds from the driver-style logs track as well as the contract log's
     (measured at 36 frames: contract 0.084 cm, aligned + distorted 0.088, offset depth 0.081; bound 10 %.
-    At 30 frames the same logs gave 0.056 / 0.064 / 0.062: sub-0.1 mm differences, so the frame count matters.
-    The undistortion and registration were tuned on this office rig; held back, run once (not in the suite), the
-    living room gave 0.090 / 0.125 / 0.075 and the bedroom 0.072 / 0.072 / 0.086: there the 10 % bound fails
-    (by at most 0.35 mm), so it is a statement about this rig, not a general guarantee.)"""
+    At 30 frames the same logs gave 0.056 / 0.064 / 0.062: sub-0.1 mm differences, so the frame count matters.)
+
+    Held back (issue 14 follow-up, run by hand, not in the suite), ATE cm, 36 frames, 160x120, --preset fast:
+
+        log                                          office  living  bedroom
+        contract                                     0.084   0.090   0.072
+        aligned, distorted colour, compressedDepth   0.088   0.125   0.072
+        offset depth, rvl, registered                0.081   0.075   0.086
+        hybrids (the contract log with one input taken from a driver log):
+        undistorted colour + true depth                -     0.089     -
+        true colour + undistorted depth              0.092   0.109     -
+        true depth, aligned log's edge pixels removed 0.105   0.069   0.072
+        true depth, registered log's holes removed     -       -     0.078
+        aligned log, undistortion edge pixels invalid 0.102   0.072   0.077
+
+    The geometry is right (test_undistortion_inverts_the_rigs_lens...: no half-pixel offset, the same K; the
+    registration twin and plane test in test_ingest_realcam): the gap is the depth at the ~1-2 % of pixels on an
+    occlusion edge, where any resampling must guess the silhouette within a pixel. Removing exactly those pixels
+    from the TRUE depth moves the contract ATE by +25 % (office) and -23 % (living), and switching the edge policy
+    from nearest to invalid moves living from +39 % to -20 % but office from +5 % to +21 %: at 0.8 mm ATE the
+    build is that sensitive to 2 % of the depth, so the 10 % bound holds on this rig (office) and is not a
+    general guarantee; no edge policy passes it on all three scenes. The registered bedroom's +20 %: its ~1 %
+    disoccluded pixels (depth camera cannot see them, left 0 rather than invented) give +9 % on their own.)"""
     ate = {name: _build_ate(logs[name], tmp_path / f"{name}.map", rig, capsys) for name in logs}
     for name in ("aligned", "offset"):
         assert ate[name] <= 1.10 * ate["contract"], ate
