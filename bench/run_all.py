@@ -10,6 +10,7 @@ import time
 
 BENCHES = [
     ("bench.bench_ingest", []),
+    ("bench.bench_driver_geometry", ["--frames", "36", "--ate"]),
     ("bench.bench_sim", []),
     ("bench.bench_mapstore", []),
     ("bench.bench_foxglove", []),

@@ -123,7 +123,7 @@ def test_undistortion_inverts_the_rigs_lens_with_no_pixel_offset_and_the_same_k(
 
 def test_undistorted_and_registered_depth_match_the_true_aligned_depth(logs, rig):
     """Per-pixel depth of the driver logs against the rig's true pinhole depth (4 office frames). Measured on
-    12 frames (mean |d| / share within 1 mm / share with depth): office aligned 1.66 mm / 0.972 / 1.000,
+    12 frames (bench/bench_driver_geometry.py gives the same at 36) (mean |d| / share within 1 mm / share with depth): office aligned 1.66 mm / 0.972 / 1.000,
     registered 0.25 mm / 0.977 / 0.980; living 0.84 / 0.978 / 1.000 and 0.23 / 0.985 / 0.991; bedroom 0.72 /
     0.977 / 1.000 and 0.27 / 0.978 / 0.990; the contract log (mm quantisation only) 0.25 mm / 1.000 / 1.000.
     The misses are the ~0.5 % of pixels on an occlusion edge (up to 1.4 m off: which side of a silhouette a
@@ -153,7 +153,8 @@ def test_driver_logs_build_to_the_contract_logs_ate(logs, rig, tmp_path, capsys)
     (measured at 36 frames: contract 0.084 cm, aligned + distorted 0.088, offset depth 0.081; bound 10 %.
     At 30 frames the same logs gave 0.056 / 0.064 / 0.062: sub-0.1 mm differences, so the frame count matters.)
 
-    Held back (issue 14 follow-up, run by hand, not in the suite), ATE cm, 36 frames, 160x120, --preset fast:
+    Held back (issue 14 follow-up, `python -m bench.bench_driver_geometry --frames 36 --ate`, not in the suite),
+    ATE cm, 36 frames, 160x120, --preset fast:
 
         log                                          office  living  bedroom
         contract                                     0.084   0.090   0.072
@@ -162,8 +163,8 @@ def test_driver_logs_build_to_the_contract_logs_ate(logs, rig, tmp_path, capsys)
         hybrids (the contract log with one input taken from a driver log):
         undistorted colour + true depth                -     0.089     -
         true colour + undistorted depth              0.092   0.109     -
-        true depth, aligned log's edge pixels removed 0.105   0.069   0.072
-        true depth, registered log's holes removed     -       -     0.078
+        true depth, aligned log's edge pixels removed 0.105   0.069   0.080
+        true depth, registered log's holes removed   0.077   0.067   0.078
         aligned log, undistortion edge pixels invalid 0.102   0.072   0.077
 
     The geometry is right (test_undistortion_inverts_the_rigs_lens...: no half-pixel offset, the same K; the
@@ -173,7 +174,8 @@ def test_driver_logs_build_to_the_contract_logs_ate(logs, rig, tmp_path, capsys)
     from nearest to invalid moves living from +39 % to -20 % but office from +5 % to +21 %: at 0.8 mm ATE the
     build is that sensitive to 2 % of the depth, so the 10 % bound holds on this rig (office) and is not a
     general guarantee; no edge policy passes it on all three scenes. The registered bedroom's +20 %: its ~1 %
-    disoccluded pixels (depth camera cannot see them, left 0 rather than invented) give +9 % on their own.)"""
+    disoccluded pixels (depth camera cannot see them, left 0 rather than invented) give +8 % on their own, and
+    the same holes move office by -8 % and living by -26 %.)"""
     ate = {name: _build_ate(logs[name], tmp_path / f"{name}.map", rig, capsys) for name in logs}
     for name in ("aligned", "offset"):
         assert ate[name] <= 1.10 * ate["contract"], ate
