@@ -118,7 +118,8 @@ def main(argv=None) -> int:
         rows = [run_scene(s, frames=a.frames, ate=a.ate, tmp=Path(tmp)) for s, _ in SCENES]
     split = dict(SCENES)
     lines = [
-        "## driver-log geometry (`python -m bench.bench_driver_geometry" + (" --ate" if a.ate else "") + "`)",
+        f"## driver-log geometry (`python -m bench.bench_driver_geometry --frames {a.frames}" + (" --ate" if a.ate else "")
+        + "`)",
         "",
         f"{a.frames} frames per scene, 160x120, the realsense-like rig of tests/mapper/_driver_scene.py (plumb_bob "
         "colour, depth 1.5 cm to the side). office: ingest tuned on it; living, bedroom: held back. Machine: "
