@@ -1,0 +1,82 @@
+"""The paraphrase benchmark on the FRESH held-back set (issue 16, round 2).
+
+    python -m bench.bench_paraphrase_fresh [--no-results]
+
+bench/_paraphrase_fresh.py was written by hand by an engineer who saw neither the matcher (mapper/vocab) nor the
+first set (bench/_paraphrase_pairs.py), while another engineer improved the matcher on the first set alone; query
+strings shared with the first set were removed mechanically. Nothing was tuned on it: this is the held-back figure.
+The text step and the engine step are the same code as `bench_paraphrase` (its first set's held-back half became
+tuning data once its misses were published).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from collections import Counter
+
+import numpy as np
+
+from ._paraphrase_fresh import fresh_absent, fresh_pairs
+from .bench_paraphrase import DEFAULT_CACHE, TARGET_ABSENT, TARGET_TOP1, _rate, engine_step, text_step
+
+
+def fresh_queries() -> list[dict]:
+    rows = [{"scene": p.scene, "query": p.query, "label": p.intended_class, "kind": p.kind, "source": "hand"}
+            for p in fresh_pairs()]
+    rows += [{"scene": s, "query": q, "label": None, "kind": "absent", "source": "hand"} for s, q in fresh_absent()]
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m bench.bench_paraphrase_fresh", description=__doc__.splitlines()[0])
+    ap.add_argument("--no-results", action="store_true", help="do not write bench/RESULTS.md")
+    args = ap.parse_args(argv)
+    from mapper.embed import make_embedder
+
+    t0 = time.perf_counter()
+    embedder = make_embedder("minilm")
+    queries = fresh_queries()
+    text_step(queries, embedder)
+    engine_step(queries, DEFAULT_CACHE, embedder=embedder)
+    pairs = [r for r in queries if r["label"] is not None]
+    absent = [r for r in queries if r["label"] is None]
+    top1, n1 = _rate(pairs)
+    empty, n2 = _rate(absent)
+    e_top1, ne1 = _rate(pairs, "e_ok")
+    e_empty, ne2 = _rate(absent, "e_ok")
+    by_kind = sorted(Counter(r["kind"] for r in pairs))
+    kinds = " / ".join(f"{k} {_rate([r for r in pairs if r['kind'] == k])[0]:.1%} "
+                       f"({_rate([r for r in pairs if r['kind'] == k])[1]})" for k in by_kind)
+    by_scene = " / ".join(f"{s} {_rate([r for r in pairs if r['scene'] == s])[0]:.1%}"
+                          for s in ("office", "living", "bedroom", "coco"))
+    misses = [f"{r['scene']} '{r['query']}' -> {r['classes'][0] if r['classes'] else r['verdict']}"
+              f" (wanted {r['label'] or 'nothing'})" for r in queries if not r["ok"]]
+    md = ["## bench_paraphrase_fresh: the fresh held-back set (issue 16, round 2)", "",
+          f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other work, Python "
+          f"{platform.python_version()}, embedder all-MiniLM-L6-v2; {time.perf_counter() - t0:.0f} s. "
+          "`python -m bench.bench_paraphrase_fresh`.", "",
+          f"{n1} (query, intended class) pairs and {n2} absent-object probes written by hand by an engineer who saw "
+          "neither the matcher nor the first set (overlap with it removed mechanically); nothing was tuned on them. "
+          "Same text step (`mapper.vocab.ClassMatcher` over each scene's labels) and engine step (QueryEngine on the "
+          "60-frame oracle maps) as `bench_paraphrase`.", "",
+          "| | fresh set (held back) | target |", "|---|---|---|",
+          f"| top-1 class | {top1:.1%} ({n1}) | >= {TARGET_TOP1:.0%} |",
+          f"| absent probes answered with no class | {empty:.1%} ({n2}) | >= {TARGET_ABSENT:.0%} |",
+          f"| engine: first object has the intended label | {e_top1:.1%} ({ne1}) | |",
+          f"| engine: absent probes answered with no objects | {e_empty:.1%} ({ne2}) | |",
+          f"| top-1 by kind | {kinds} | |",
+          f"| top-1 by scene | {by_scene} | |", "",
+          f"Misses ({len(misses)}): " + "; ".join(misses) + "."]
+    text = "\n".join(md)
+    print(text)
+    if not args.no_results:
+        from ._results import write_section
+
+        write_section("bench_paraphrase_fresh", text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
