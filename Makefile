@@ -25,7 +25,7 @@ $(PY):
 	$(PY) -m pip install -q --upgrade pip setuptools wheel
 
 # torch first and pinned, so no dependency can pull a CUDA build.
-.stamp-install: .stamp-deb $(PY) pyproject.toml setup.py native/raster.cpp native/raster_tiles.inc
+.stamp-install: .stamp-deb $(PY) pyproject.toml setup.py native/raster.cpp native/raster_tiles.inc native/align.cpp
 	$(PY) -m pip install -q torch==2.13.0
 	$(PY) -m pip install -q pybind11 setuptools wheel
 	$(PY) -m pip install -q --no-build-isolation -e '.[dev]'

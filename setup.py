@@ -1,8 +1,10 @@
-"""Builds the optional native CPU rasterizer; the pure-torch path is the fallback when it fails to build."""
+"""Builds the optional native extensions: the CPU rasterizer (pure torch is its fallback) and the dense RGB-D
+alignment kernels (the numpy reference in mapper/slam/_align.py is theirs). Either may fail to build (no compiler):
+the install still works, on the fallbacks."""
 from pybind11.setup_helpers import Pybind11Extension, build_ext
 from setuptools import setup
 
-ext = Pybind11Extension(
+raster = Pybind11Extension(
     "splatraster._native_ext",
     ["native/raster.cpp"],
     depends=["native/raster_tiles.inc"],
@@ -13,6 +15,16 @@ ext = Pybind11Extension(
     extra_compile_args=["-O3", "-fopenmp", "-fno-math-errno", "-ffp-contract=off", "-Wno-psabi"],
     extra_link_args=["-fopenmp"],
 )
-ext.optional = True
+raster.optional = True
 
-setup(ext_modules=[ext], cmdclass={"build_ext": build_ext})
+align = Pybind11Extension(
+    "mapper.slam._align_native_ext",
+    ["native/align.cpp"],
+    cxx_std=17,
+    # -ffp-contract=off: no fused multiply-adds, so each pixel's float64 arithmetic is the numpy reference's.
+    extra_compile_args=["-O3", "-fopenmp", "-fno-math-errno", "-ffp-contract=off"],
+    extra_link_args=["-fopenmp"],
+)
+align.optional = True
+
+setup(ext_modules=[raster, align], cmdclass={"build_ext": build_ext})

@@ -11,6 +11,12 @@ directions free, is still pinned by its texture).
     res = align(src, ref, ref_from_src_guess, cfg=AlignConfig())
     res.ref_from_source   # (4, 4) float64; res.ok says whether to trust it
 
+Two implementations of the per-pixel work, same math: the C++/OpenMP kernels `_align_native_ext` (native/align.cpp:
+pyramid levels, depth smoothing, one Gauss-Newton iteration's normal equations) and the numpy reference twins
+(`smooth_depth_reference`, `build_level_reference`, `normal_equations_reference`, `align_reference`), compared in
+tests/mapper/test_slam_align_native.py. Native is used when it imports; env `GOSLAM_ALIGN=numpy` forces numpy
+(`align_backend()` says which runs).
+
 Conventions: camera optical frames; depth (H, W) metres, 0 = invalid; gray (H, W) intensity in [0, 1]. The unknown
 is ref_from_source (a point X in the source camera is T @ X in the reference camera), updated on the left,
 T <- exp(xi) T with xi = (omega, upsilon): rotation vector (rad) and translation (m).
@@ -18,13 +24,64 @@ T <- exp(xi) T with xi = (omega, upsilon): rotation vector (rad) and translation
 from __future__ import annotations
 
 import dataclasses
+import os
 from dataclasses import dataclass
 
 import numpy as np
 
 from mapstore import invert_pose
 
+from .._errors import InputError
 from ._pose import orthonormalized, rotation_angle_deg
+
+try:
+    from . import _align_native_ext as _ext
+except ImportError as exc:   # not built (optional extension, no compiler): the numpy reference runs
+    _ext = None
+    _NATIVE_IMPORT_ERROR = f"{type(exc).__name__}: {exc}"
+else:
+    _NATIVE_IMPORT_ERROR = ""
+
+ALIGN_BACKENDS = ("native", "numpy")
+ENV_VAR = "GOSLAM_ALIGN"
+
+
+class AlignBackendError(InputError):
+    def __init__(self, requested: str, *, unavailable: bool = False) -> None:
+        if unavailable:
+            msg = (f"{ENV_VAR}={requested}: mapper.slam._align_native_ext does not import ({_NATIVE_IMPORT_ERROR}); "
+                   f"build it with `python setup.py build_ext --inplace` or set {ENV_VAR}=numpy")
+        else:
+            msg = f"{ENV_VAR}={requested!r}: expected one of {', '.join(ALIGN_BACKENDS)}"
+        super().__init__(msg)
+
+
+def native_align_available() -> bool:
+    """True when the compiled alignment kernels imported."""
+    return _ext is not None
+
+
+def align_backend() -> str:
+    """The implementation the alignment runs: env GOSLAM_ALIGN=native|numpy, else native when it imports."""
+    requested = os.environ.get(ENV_VAR, "").strip().lower()
+    if requested and requested not in ALIGN_BACKENDS:
+        raise AlignBackendError(requested)
+    if requested == "native" and _ext is None:
+        raise AlignBackendError(requested, unavailable=True)
+    if requested == "numpy":
+        return "numpy"
+    return "native" if _ext is not None else "numpy"
+
+
+def _use_native(backend: str | None) -> bool:
+    return (backend or align_backend()) == "native"
+
+
+def _threads() -> int:
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
 
 
 @dataclass(frozen=True)
@@ -121,11 +178,20 @@ def _normals(depth: np.ndarray, vertices: np.ndarray) -> tuple[np.ndarray, np.nd
     return normals, ok
 
 
-def smooth_depth(depth_m: np.ndarray, *, radius_px: int = 2, sigma_px: float = 1.5, max_step_rel: float = 0.03
-                 ) -> np.ndarray:
+def smooth_depth(depth_m: np.ndarray, *, radius_px: int = 2, sigma_px: float = 1.5, max_step_rel: float = 0.03,
+                 backend: str | None = None) -> np.ndarray:
     """Edge-preserving smoothing of a depth image (H, W) metres, 0 invalid: a Gaussian-weighted mean over the
     (2r+1)^2 window of the valid neighbours within max_step_rel of the centre's depth (a truncated bilateral
-    filter). Invalid pixels stay invalid."""
+    filter). Invalid pixels stay invalid. Returns (H, W) float64 metres."""
+    if _use_native(backend):
+        return _ext.smooth_depth(np.asarray(depth_m, dtype=np.float64), int(radius_px), float(sigma_px),
+                                 float(max_step_rel), _threads())
+    return smooth_depth_reference(depth_m, radius_px=radius_px, sigma_px=sigma_px, max_step_rel=max_step_rel)
+
+
+def smooth_depth_reference(depth_m: np.ndarray, *, radius_px: int = 2, sigma_px: float = 1.5,
+                           max_step_rel: float = 0.03) -> np.ndarray:
+    """numpy twin of `smooth_depth` (the reference the native kernel is tested against)."""
     d = np.asarray(depth_m, dtype=np.float64)
     h, w = d.shape
     pad = np.pad(d, radius_px)
@@ -146,29 +212,46 @@ class RgbdPyramid:
 
     @classmethod
     def build(cls, depth_m: np.ndarray, gray: np.ndarray, intrinsics, strides: tuple[int, ...] = (4, 2, 1),
-              *, smooth_radius_px: int = 0) -> "RgbdPyramid":
+              *, smooth_radius_px: int = 0, backend: str | None = None) -> "RgbdPyramid":
         """depth_m (H, W) metres (0 invalid), gray (H, W) in [0, 1], at the intrinsics' size.
 
         smooth_radius_px > 0: edge-preserving smoothing of the depth first (`smooth_depth`), as KinectFusion
-        bilateral-filters before taking normals."""
+        bilateral-filters before taking normals. backend: "native" | "numpy" | None (`align_backend()`)."""
+        backend = backend or align_backend()
         depth_m = np.asarray(depth_m, dtype=np.float64)
         if smooth_radius_px > 0:
-            depth_m = smooth_depth(depth_m, radius_px=smooth_radius_px)
+            depth_m = smooth_depth(depth_m, radius_px=smooth_radius_px, backend=backend)
         gray = np.asarray(gray, dtype=np.float64)
+        make = build_level if backend == "native" else build_level_reference
         out = {}
         for s in strides:
             # Stride sampling keeps depth unmixed across edges; pixel s*i of the full image is pixel i here, so
             # the principal point and focal length simply divide by s.
-            d = depth_m[::s, ::s]
-            g = gray[::s, ::s]
-            fx, fy, cx, cy = intrinsics.fx / s, intrinsics.fy / s, intrinsics.cx / s, intrinsics.cy / s
-            verts = _vertices(d, fx, fy, cx, cy)
-            normals, nok = _normals(d, verts)
-            gv, gu = np.gradient(g)
-            sel = d > 0
-            out[s] = _Level(s, fx, fy, cx, cy, d, verts, normals, nok, verts[sel], g[sel],
-                            np.stack([g, gu, gv], -1).reshape(-1, 3))
+            out[s] = make(np.ascontiguousarray(depth_m[::s, ::s]), np.ascontiguousarray(gray[::s, ::s]), s,
+                          intrinsics.fx / s, intrinsics.fy / s, intrinsics.cx / s, intrinsics.cy / s)
         return cls(out)
+
+
+def build_level(depth_m: np.ndarray, gray: np.ndarray, stride: int, fx: float, fy: float, cx: float, cy: float
+                ) -> _Level:
+    """One pyramid level from its (h, w) depth (metres, 0 invalid) and gray, intrinsics already divided by the
+    stride: vertices, normals, intensity gradients, valid points (native kernel)."""
+    verts, normals, nok, gray_grads, points, point_gray = _ext.build_level(depth_m, gray, fx, fy, cx, cy)
+    return _Level(stride, fx, fy, cx, cy, np.asarray(depth_m, np.float64), verts, normals, nok.view(bool), points,
+                  point_gray, gray_grads)
+
+
+def build_level_reference(depth_m: np.ndarray, gray: np.ndarray, stride: int, fx: float, fy: float, cx: float,
+                          cy: float) -> _Level:
+    """numpy twin of `build_level`."""
+    d = np.asarray(depth_m, np.float64)
+    g = np.asarray(gray, np.float64)
+    verts = _vertices(d, fx, fy, cx, cy)
+    normals, nok = _normals(d, verts)
+    gv, gu = np.gradient(g)
+    sel = d > 0
+    return _Level(stride, fx, fy, cx, cy, d, verts, normals, nok, verts[sel], g[sel],
+                  np.stack([g, gu, gv], -1).reshape(-1, 3))
 
 
 def _huber_weights(r: np.ndarray, delta: float) -> np.ndarray:
@@ -243,19 +326,58 @@ def residuals(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg: AlignC
     return r_geo, j_geo, w_geo, r_col, j_col, w_col
 
 
+@dataclass(frozen=True)
+class NormalEquations:
+    """One Gauss-Newton iteration's system at one level: jtj xi = -jtr (both terms, Huber and colour weights in)."""
+
+    jtj: np.ndarray             # (6, 6) float64, sum w J^T J
+    jtr: np.ndarray             # (6,) float64, sum w J^T r
+    geo_count: int              # point-to-plane residuals (associated pairs)
+    color_count: int            # photometric residuals
+    inliers: int                # point-to-plane residuals with |r| <= 3 huber_depth_m
+    inlier_sq_sum_m2: float     # sum of their r^2, m^2
+    r_geo: np.ndarray | None    # (geo_count,) metres, in source-point order; only when asked for
+    r_col: np.ndarray | None    # (color_count,) gray; only when asked for
+
+
+def normal_equations(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg: AlignConfig, *,
+                     want_residuals: bool = False, backend: str | None = None) -> NormalEquations:
+    """The normal equations of `residuals` at one level and pose (native kernel unless backend says numpy)."""
+    if not _use_native(backend):
+        return normal_equations_reference(src, ref, ref_from_source, cfg)
+    a, g, n_geo, n_col, n_in, sq, r_geo, r_col = _ext.normal_equations(
+        src.points, src.point_gray, ref.vertices, ref.normals, np.asarray(ref.normal_ok).view(np.uint8), ref.depth,
+        ref.gray_grads, np.asarray(ref_from_source, np.float64), ref.fx, ref.fy, ref.cx, ref.cy,
+        cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, 3 * cfg.huber_depth_m,
+        want_residuals, _threads())
+    return NormalEquations(a, g, int(n_geo), int(n_col), int(n_in), float(sq), r_geo, r_col)
+
+
+def normal_equations_reference(src: _Level, ref: _Level, ref_from_source: np.ndarray,
+                               cfg: AlignConfig) -> NormalEquations:
+    """numpy twin of `normal_equations`, built on `residuals` (always returns the residuals)."""
+    r_geo, j_geo, w_geo, r_col, j_col, w_col = residuals(src, ref, ref_from_source, cfg)
+    a = (j_geo * w_geo[:, None]).T @ j_geo + (j_col * w_col[:, None]).T @ j_col
+    g = (j_geo * w_geo[:, None]).T @ r_geo + (j_col * w_col[:, None]).T @ r_col
+    inliers = np.abs(r_geo) <= 3 * cfg.huber_depth_m
+    return NormalEquations(a, g, len(r_geo), len(r_col), int(inliers.sum()), float(np.sum(r_geo[inliers] ** 2)),
+                           r_geo, r_col)
+
+
 def align(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np.ndarray, *,
-          cfg: AlignConfig = AlignConfig()) -> AlignResult:
-    """Gauss-Newton on point-to-plane + photometric residuals, coarse to fine, from a guess of ref_from_source."""
+          cfg: AlignConfig = AlignConfig(), backend: str | None = None) -> AlignResult:
+    """Gauss-Newton on point-to-plane + photometric residuals, coarse to fine, from a guess of ref_from_source.
+    backend: "native" | "numpy" | None (`align_backend()`); both give the same pose to float64 round-off."""
+    backend = backend or align_backend()
     pose = orthonormalized(ref_from_source_guess)
     steps = 0
     well_posed = True
-    r_geo = np.zeros(0)
+    last: NormalEquations | None = None
     for s, n_iter in zip(cfg.levels, cfg.iterations):
         src, ref = source.levels[s], reference.levels[s]
         for _ in range(n_iter):
-            r_geo, j_geo, w_geo, r_col, j_col, w_col = residuals(src, ref, pose, cfg)
-            a = (j_geo * w_geo[:, None]).T @ j_geo + (j_col * w_col[:, None]).T @ j_col
-            g = (j_geo * w_geo[:, None]).T @ r_geo + (j_col * w_col[:, None]).T @ r_col
+            last = normal_equations(src, ref, pose, cfg, backend=backend)
+            a, g = last.jtj, last.jtr
             eig = np.linalg.eigvalsh(a)
             if eig[0] <= 1e-9 * max(eig[-1], 1e-30):
                 well_posed = False
@@ -272,11 +394,11 @@ def align(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np
             break
     finest = source.levels[cfg.levels[-1]]
     if well_posed:   # score the final pose
-        r_geo, *_ = residuals(finest, reference.levels[cfg.levels[-1]], pose, cfg)
+        last = normal_equations(finest, reference.levels[cfg.levels[-1]], pose, cfg, backend=backend)
     n_valid = max(len(finest.points), 1)
-    inliers = np.abs(r_geo) <= 3 * cfg.huber_depth_m
-    frac = float(inliers.sum()) / n_valid
-    rms = float(np.sqrt(np.mean(r_geo[inliers] ** 2))) if inliers.any() else float("nan")
+    n_inliers = last.inliers if last is not None else 0
+    frac = float(n_inliers) / n_valid
+    rms = float(np.sqrt(last.inlier_sq_sum_m2 / n_inliers)) if n_inliers else float("nan")
     correction = invert_pose(orthonormalized(ref_from_source_guess)) @ pose
     moved_m = float(np.linalg.norm(correction[:3, 3]))
     turned_deg = rotation_angle_deg(np.eye(3), correction[:3, :3])
@@ -286,13 +408,20 @@ def align(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np
                        iterations=steps)
 
 
+def align_reference(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np.ndarray, *,
+                    cfg: AlignConfig = AlignConfig()) -> AlignResult:
+    """`align` on the numpy reference kernels (the twin the native path is tested against)."""
+    return align(source, reference, ref_from_source_guess, cfg=cfg, backend="numpy")
+
+
 def photometric_error(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source: np.ndarray, *,
-                      cfg: AlignConfig = AlignConfig()) -> float:
+                      cfg: AlignConfig = AlignConfig(), backend: str | None = None) -> float:
     """Median |reference intensity - source intensity| (gray in [0, 1]) over the source pixels that land on valid
     reference depth at the finest level, at this pose; inf when none do. Geometry alone cannot tell poses slid
     along a flat wall apart, texture can."""
     s = cfg.levels[-1]
-    # residuals() skips the colour term at weight 0; the residual it returns is unweighted either way.
-    *_, r_col, _, _ = residuals(source.levels[s], reference.levels[s], ref_from_source,
-                                dataclasses.replace(cfg, color_weight=max(cfg.color_weight, 1e-6)))
+    # The colour term is skipped at weight 0; the residual returned is unweighted either way.
+    r_col = normal_equations(source.levels[s], reference.levels[s], ref_from_source,
+                             dataclasses.replace(cfg, color_weight=max(cfg.color_weight, 1e-6)),
+                             want_residuals=True, backend=backend).r_col
     return float(np.median(np.abs(r_col))) if len(r_col) else float("inf")
