@@ -77,6 +77,11 @@ def _use_native(backend: str | None) -> bool:
     return (backend or align_backend()) == "native"
 
 
+# A coarse level (~1200 points at 160x120) is done in well under the cost of waking a second thread on a busy
+# machine; finer levels split.
+_MIN_POINTS_PER_THREAD = 4096
+
+
 def _threads() -> int:
     try:
         return max(1, len(os.sched_getaffinity(0)))
@@ -349,7 +354,7 @@ def normal_equations(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg:
         src.points, src.point_gray, ref.vertices, ref.normals, np.asarray(ref.normal_ok).view(np.uint8), ref.depth,
         ref.gray_grads, np.asarray(ref_from_source, np.float64), ref.fx, ref.fy, ref.cx, ref.cy,
         cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, 3 * cfg.huber_depth_m,
-        want_residuals, _threads())
+        want_residuals, _threads() if len(src.points) >= _MIN_POINTS_PER_THREAD else 1)
     return NormalEquations(a, g, int(n_geo), int(n_col), int(n_in), float(sq), r_geo, r_col)
 
 
@@ -393,8 +398,9 @@ def align(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np
         if not well_posed:
             break
     finest = source.levels[cfg.levels[-1]]
-    if well_posed:   # score the final pose
-        last = normal_equations(finest, reference.levels[cfg.levels[-1]], pose, cfg, backend=backend)
+    if well_posed:   # score the final pose: geometric inliers only, so the colour term need not run
+        last = normal_equations(finest, reference.levels[cfg.levels[-1]], pose,
+                                dataclasses.replace(cfg, color_weight=0.0), backend=backend)
     n_valid = max(len(finest.points), 1)
     n_inliers = last.inliers if last is not None else 0
     frac = float(n_inliers) / n_valid
