@@ -16,6 +16,7 @@ BENCHES = [
     ("bench.bench_raster", ["--quick"]),
     ("bench.bench_raster_native", ["--quick"]),
     ("bench.bench_slam", []),
+    ("bench.bench_align", []),
     ("bench.bench_objects", []),
     ("bench.bench_planner", []),
     ("bench.bench_queryd", ["--quick"]),
