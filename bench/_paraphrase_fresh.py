@@ -26,23 +26,8 @@ from dataclasses import dataclass
 
 KINDS = ("syn", "hyper", "hypo", "mod", "typo", "loan", "var")
 
-SCENE_LABELS: dict[str, tuple[str, ...]] = {
-    "office": ("desk", "desktop monitor", "office chair", "whiteboard", "bookshelf", "backpack", "water bottle",
-               "tablet", "plant", "lamp", "table", "trash bin", "cabinet", "printer"),
-    "living": ("sofa", "cushion", "coffee table", "tv stand", "tv", "guitar", "lamp", "plant", "bookshelf",
-               "armchair", "side table", "vase", "picture"),
-    "bedroom": ("bed", "pillow", "nightstand", "lamp", "wardrobe", "desk", "chair", "backpack", "sports bag",
-                "water bottle", "laptop", "plant", "mirror", "laundry basket"),
-    "coco": ("person", "bicycle", "car", "motorcycle", "airplane", "bus", "train", "truck", "boat", "traffic light",
-             "fire hydrant", "stop sign", "parking meter", "bench", "bird", "cat", "dog", "horse", "sheep", "cow",
-             "elephant", "bear", "zebra", "giraffe", "backpack", "umbrella", "handbag", "tie", "suitcase", "frisbee",
-             "skis", "snowboard", "sports ball", "kite", "baseball bat", "baseball glove", "skateboard", "surfboard",
-             "tennis racket", "bottle", "wine glass", "cup", "fork", "knife", "spoon", "bowl", "banana", "apple",
-             "sandwich", "orange", "broccoli", "carrot", "hot dog", "pizza", "donut", "cake", "chair", "couch",
-             "potted plant", "bed", "dining table", "toilet", "tv", "laptop", "mouse", "remote", "keyboard",
-             "cell phone", "microwave", "oven", "toaster", "sink", "refrigerator", "book", "clock", "vase",
-             "scissors", "teddy bear", "hair drier", "toothbrush"),
-}
+# The labels are the first set's (the simulator's rooms and COCO); only the queries had to be written apart.
+from ._paraphrase_pairs import SCENE_LABELS  # noqa: E402
 
 FRESH_PAIRS: dict[str, str] = {
     "office": """
