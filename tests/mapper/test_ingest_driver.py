@@ -20,12 +20,11 @@ from mapper.cli import main
 from mapper.ingest import IngestOptions, LogReader, summarise_log
 from mapper.slam import ate_rmse_cm
 
+from .._shared import SHARED, require
 from ._driver_scene import render_rig, write_contract_log, write_driver_log
 
 FRAMES = 36
-REALDATA = Path(__file__).resolve().parents[2].parent / "shared" / "realdata"
-if not REALDATA.is_dir():
-    REALDATA = Path("/work/shared/realdata")
+REALDATA = SHARED / "realdata"
 
 
 @pytest.fixture(scope="module")
@@ -261,10 +260,7 @@ def test_max_depth_and_invalid_codes(rig, tmp_path):
 # -- the real logs -------------------------------------------------------------------------------------------
 
 def _real(name):
-    p = REALDATA / name
-    if not p.exists():
-        pytest.skip(f"{p} is absent (shared/realdata not mounted)")
-    return p
+    return require(REALDATA / name)
 
 
 def test_info_on_every_rosbag2_test_bag(capsys):

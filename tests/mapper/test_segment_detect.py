@@ -2,8 +2,6 @@
 layouts against their reference decode, class prompts, and the registry it was added through."""
 from __future__ import annotations
 
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,18 +14,15 @@ from mapper.segment import _registry
 from mapper.segment._detect import (Letterbox, decode_yolox, decode_yolox_reference, grid_cells, letterbox,
                                     parse_classes, split_output, to_image_boxes)
 
-pytest.importorskip("onnxruntime")
+from .._shared import SHARED, needs
 
-SHARED = Path(os.environ.get("GOSLAM_SHARED", Path(__file__).resolve().parents[2].parent / "shared"))
 YOLOX = SHARED / "models" / "yolox_nano.onnx"
 SUNRGBD = SHARED / "realdata" / "sunrgbd4"
 # SUN RGB-D's annotated classes that COCO has (the rest of the labels -- night_stand, dresser, lamp, ottoman,
 # dresser_mirror -- are not COCO classes, so a COCO detector cannot be asked for them).
 SUN_TO_COCO = {"bed": "bed", "chair": "chair", "sofa": "couch", "toilet": "toilet", "tv": "tv", "table": "dining table"}
 
-needs_shared = pytest.mark.skipif(not (YOLOX.is_file() and (SUNRGBD / "image").is_dir()),
-                                  reason=f"real weights / photos not found under {SHARED} (set GOSLAM_SHARED to the "
-                                         "shared folder holding models/yolox_nano.onnx and realdata/sunrgbd4)")
+needs_shared = needs(YOLOX, SUNRGBD / "image")
 
 
 def _photo(name: str) -> np.ndarray:

@@ -9,7 +9,6 @@ path recorded beside the map, and queryd re-segmenting keyframes with the same b
 from __future__ import annotations
 
 import json
-import os
 import shutil
 from pathlib import Path
 
@@ -18,15 +17,15 @@ import pytest
 
 from mapper.cli import main
 
-pytest.importorskip("onnxruntime")
-ingest = pytest.importorskip("mapper.ingest")
-mapstore = pytest.importorskip("mapstore")
+import mapper.ingest as ingest
+import mapstore
 
-SHARED = Path(os.environ.get("GOSLAM_SHARED", Path(__file__).resolve().parents[2].parent / "shared"))
+from .._shared import SHARED, needs
+
 YOLOX = SHARED / "models" / "yolox_nano.onnx"
 PHOTO = SHARED / "realdata" / "sunrgbd4" / "image" / "000003.jpg"
-pytestmark = pytest.mark.skipif(not (YOLOX.is_file() and PHOTO.is_file()),
-                                reason=f"real weights / photos not found under {SHARED} (set GOSLAM_SHARED)")
+# The builds read the real weights and photo; the config tests below them do not, and run without ../shared.
+needs_shared = needs(YOLOX, PHOTO)
 
 QUICK = """
 [mapping]
@@ -69,6 +68,7 @@ def built(tmp_path_factory):
     return {"dir": d, "map": out}
 
 
+@needs_shared
 def test_the_build_stores_the_detected_objects_with_their_classes(built, capsys):
     m = mapstore.open_map(built["map"])
     labels = sorted(o.label for o in m.objects)
@@ -82,6 +82,7 @@ def test_the_build_stores_the_detected_objects_with_their_classes(built, capsys)
     assert 1.5 < bed.bbox_max[0] - bed.bbox_min[0] < 3.0
 
 
+@needs_shared
 def test_queryd_answers_on_the_detect_map_with_the_same_backend(built):
     from queryd._engine import QueryEngine
     from queryd._request import QueryRequest
@@ -100,6 +101,7 @@ def test_queryd_answers_on_the_detect_map_with_the_same_backend(built):
         engine.close()
 
 
+@needs_shared
 def test_a_missing_model_on_the_serving_machine_is_named(built, tmp_path, capsys):
     from queryd.cli import main as queryd_main
 
@@ -139,6 +141,7 @@ def built_640(tmp_path_factory):
     return {"map": out, "rgb": rgb}
 
 
+@needs_shared
 def test_a_detect_map_keeps_its_keyframes_at_640_for_re_segmentation(built_640):
     m = mapstore.open_map(built_640["map"])
     assert (m.intrinsics.width, m.intrinsics.height) == (160, 120)
@@ -154,6 +157,7 @@ def test_a_detect_map_keeps_its_keyframes_at_640_for_re_segmentation(built_640):
     assert mapstore.verify(built_640["map"]).ok
 
 
+@needs_shared
 def test_queryd_re_segments_the_640_images_and_answers(built_640):
     from queryd._engine import QueryEngine
     from queryd._request import QueryRequest
