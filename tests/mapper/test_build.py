@@ -10,8 +10,8 @@ import torch
 from mapper.cli import main
 from mapper.testing.slam_scene import default_intrinsics, render_frame, trajectory
 
-ingest = pytest.importorskip("mapper.ingest", reason="mapper.ingest (LogWriter/LogReader) not available yet")
-mapstore = pytest.importorskip("mapstore")
+import mapper.ingest as ingest
+import mapstore
 if not hasattr(mapstore, "open_map") or not hasattr(ingest, "LogWriter"):
     pytest.skip("mapstore.open_map / mapper.ingest.LogWriter not landed yet", allow_module_level=True)
 

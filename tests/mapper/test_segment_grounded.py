@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 torch = pytest.importorskip("torch")
-pytest.importorskip("onnxruntime")
 
 from mapper._errors import InputError  # noqa: E402
 from mapper.segment import (Detection, GroundedSegmenter, GroundingDinoDetector, ModelFileError,  # noqa: E402

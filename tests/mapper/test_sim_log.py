@@ -6,7 +6,7 @@ import pytest
 
 from mapper.sim import ground_truth_objects, intrinsics_for, make_scene, render_frames, simulate_log
 
-ingest = pytest.importorskip("mapper.ingest", reason="mapper.ingest (LogReader/LogWriter) not built yet")
+import mapper.ingest as ingest
 if not hasattr(ingest, "LogReader") or not hasattr(ingest, "LogWriter"):
     pytest.skip("mapper.ingest has no LogReader/LogWriter yet", allow_module_level=True)
 

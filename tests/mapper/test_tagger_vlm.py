@@ -215,7 +215,6 @@ def test_config_from_environment(server, monkeypatch):
 
 
 def test_make_segmenter_wires_vlm_tagger(server, tmp_path):
-    pytest.importorskip("onnxruntime")
     from mapper.segment import make_segmenter
 
     with pytest.raises(ModelConfigError, match="GOSLAM_VLM_MODEL"):

@@ -56,7 +56,7 @@ def test_one_occupancy_serves_an_aerial_and_a_ground_robot():
 
 def test_one_keyframe_map_occupancy_serves_both_robots(tmp_path):
     """From a mapstore map: the depth images' floor, their floor cells and their carving are shared."""
-    mapstore = pytest.importorskip("mapstore")
+    import mapstore
     from ._depth import look_at
 
     sc = pillar_room(spacing_m=0.05)

@@ -312,7 +312,7 @@ def _write_keyframe_map(mapstore, path, scene, poses, *, solids=None, w=32, h=24
 
 def test_from_real_mapstore_map_carves_from_keyframe_depth(tmp_path, pillar):
     """A map written with mapstore.MapWriter: observed space comes from its keyframes' depth images."""
-    mapstore = pytest.importorskip("mapstore")
+    import mapstore
     if not hasattr(mapstore, "MapWriter"):
         pytest.skip("mapstore.MapWriter not available yet")
     from ._depth import look_at
@@ -347,7 +347,7 @@ def test_from_real_mapstore_map_carves_from_keyframe_depth(tmp_path, pillar):
 def test_ground_robot_on_a_keyframe_map_avoids_furniture_no_camera_saw(tmp_path):
     """Cameras at 1.2 m looking down along both halves of the door room: the ground robot plans over the floor they
     saw, through the door, to the crate, and never over a box none of them saw (it has no splats either)."""
-    mapstore = pytest.importorskip("mapstore")
+    import mapstore
     if not hasattr(mapstore, "MapWriter"):
         pytest.skip("mapstore.MapWriter not available yet")
     from ._depth import look_at
