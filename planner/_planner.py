@@ -231,17 +231,9 @@ class Planner:
 
     # ------------------------------------------------------------------------------------------ lookups
 
-    @property
-    def bounds_min(self) -> np.ndarray:
-        return self.grid3.bounds_min
-
-    @property
-    def bounds_max(self) -> np.ndarray:
-        return self.grid3.bounds_max
-
-    @property
-    def resolution_m(self) -> float:
-        return self.grid3.resolution_m
+    bounds_min = property(lambda self: self.occupancy.bounds_min, doc="(3,) metres, world: the map's min corner")
+    bounds_max = property(lambda self: self.occupancy.bounds_max, doc="(3,) metres, world: the map's max corner")
+    resolution_m = property(lambda self: self.occupancy.resolution_m, doc="voxel edge, metres")
 
     def to_state(self, xyz: np.ndarray) -> np.ndarray:
         """(..., 3) world points -> (..., D) planning states (ground robots drop z)."""
