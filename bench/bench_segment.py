@@ -266,10 +266,10 @@ def detection_picture(path: Path) -> None:
     sheet = Image.new("RGB", (2 * w, 2 * h))
     for k, t in enumerate(tiles):
         sheet.paste(t, ((k % 2) * w, (k // 2) * h))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".tmp.png")
-    sheet.quantize(colors=96, method=Image.Quantize.MEDIANCUT).save(tmp, optimize=True)   # small enough for git
-    os.replace(tmp, path)
+    from mapstore import atomic_write
+
+    with atomic_write(path, parents=True) as f:
+        sheet.quantize(colors=96, method=Image.Quantize.MEDIANCUT).save(f, format="PNG", optimize=True)  # small for git
 
 
 def _mean(v) -> str:

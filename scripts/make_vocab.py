@@ -19,9 +19,7 @@ import argparse
 import gzip
 import hashlib
 import json
-import os
 import sys
-import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -29,14 +27,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from mapper.vocab._lexicon import genus_of, surface_forms  # noqa: E402
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    with os.fdopen(fd, "wb") as f:
-        f.write(data)
-    os.chmod(tmp, 0o644)
-    os.replace(tmp, path)
+from mapstore import write_bytes_atomic  # noqa: E402
 
 
 def _sha(path: Path) -> str:
@@ -151,7 +142,7 @@ def main(argv: list[str] | None = None) -> int:
                         "wordnet data.noun": _sha(args.wordnet / "data.noun")},
             "concepts": concepts, "real_words": real_words(net, min_len=7)}
     raw = json.dumps(body, separators=(",", ":"), sort_keys=True).encode()
-    _atomic_write(args.out / "concepts.json.gz", gzip.compress(raw, mtime=0))
+    write_bytes_atomic(args.out / "concepts.json.gz", gzip.compress(raw, mtime=0))
     lvis_n = sum(c["id"].startswith("lvis:") for c in concepts)
     print(f"concepts: {len(concepts)} ({lvis_n} LVIS, {len(concepts) - lvis_n} RAM-only), "
           f"{sum(len(c['forms']) for c in concepts)} surface forms, "
@@ -170,7 +161,7 @@ What was derived: names and synonyms normalised (lower case, '_' and '-' as spac
 from the surface form: "bow (weapon)" is matched as "bow"); each definition's genus (its head noun phrase) added;
 RAM tags that are an LVIS name or synonym folded into that concept.
 """
-    _atomic_write(args.out / "PROVENANCE.md", prov.encode())
+    write_bytes_atomic(args.out / "PROVENANCE.md", prov.encode())
     if not args.no_vectors:
         from mapper.embed import make_embedder
         from mapper.vocab._vectors import compute_vectors, save_vectors
