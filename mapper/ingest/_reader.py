@@ -28,8 +28,8 @@ from . import _msgdefs as md
 from ._camera import CameraModel, Undistorter, register_depth
 from ._depthcodec import DepthCodecError, compressed_depth_size, decode_compressed_depth
 from ._errors import (BadMessageError, BadOptionError, CorruptLogError, DepthFrameError, DistortionError,
-                      ImageSizeMismatchError, IngestError, MissingTopicError, NoPairedFramesError,
-                      UnknownFrameError)
+                      ImageSizeMismatchError, IngestError, LogNotFoundError, MissingTopicError,
+                      NoPairedFramesError, UnknownFrameError)
 from ._images import (compressed_size, decode_color, decode_depth, decode_instances, parse_compressed, parse_image,
                       parse_tf_message)
 from ._pairing import pair_nearest

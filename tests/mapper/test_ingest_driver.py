@@ -323,3 +323,12 @@ def test_info_json_into_a_closed_pipe_exits_quietly(tmp_path):
                        capture_output=True, text=True, env=env)
     assert p.returncode == 0 and len(p.stdout) == 100
     assert p.stderr == "", p.stderr
+
+
+def test_a_bag_folder_without_an_mcap_is_refused_naming_it(tmp_path, capsys):
+    folder = tmp_path / "robot"
+    folder.mkdir()
+    (folder / "metadata.yaml").write_text("rosbag2_bagfile_information: {}\n")
+    assert main(["info", str(folder)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and f"{folder}/*.mcap" in err

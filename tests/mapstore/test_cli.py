@@ -115,10 +115,6 @@ def test_render_top_down_library_path(built_map, tmp_path):
 
 
 def test_render_keyframe(built_map, capsys, tmp_path):
-    try:
-        from mapper.slam import rasterize  # noqa: F401
-    except Exception as e:
-        pytest.skip(f"mapper.slam.rasterize not importable yet: {e}")
     out = tmp_path / "kf.png"
     rc, _, err = run(capsys, "render", built_map, "--out", out, "--keyframe", 1)
     assert rc == 0, err
