@@ -20,7 +20,6 @@ import threading
 import time
 from pathlib import Path
 
-import numpy as np
 
 import mapstore as ms
 from mapstore.cli import export_ply

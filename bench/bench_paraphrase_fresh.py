@@ -16,7 +16,6 @@ import platform
 import time
 from collections import Counter
 
-import numpy as np
 
 from ._paraphrase_fresh import fresh_absent, fresh_pairs
 from .bench_paraphrase import DEFAULT_CACHE, TARGET_ABSENT, TARGET_TOP1, _rate, engine_step, text_step

@@ -13,7 +13,7 @@ import numpy as np
 
 from mapstore import Intrinsics, MapObject, Observation, invert_pose
 
-from .segment import carry_detections, record_model_paths, segment_at_resolution
+from .segment import record_model_paths, segment_at_resolution
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import numpy as np
 
 from . import _db, _manifest as mf
 from ._errors import CorruptMapError, MapInputError
-from ._types import Observation, Splats
+from ._types import Splats
 
 V1_SPLATS = "splats.npz"
 V1_CLASSES = "classes.npy"

@@ -5,7 +5,7 @@ from pathlib import Path
 
 from ._errors import MapInputError
 from ._reader import open_map
-from ._types import MapObject, Observation
+from ._types import Observation
 from ._writer import MapWriter
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import _manifest as mf
 from ._camera import matrix_to_quat
-from ._errors import CorruptMapError, MapInputError, MapstoreError
+from ._errors import CorruptMapError, MapInputError
 from ._atomic import atomic_write, write_bytes_atomic
 from ._reader import Map, open_map
 

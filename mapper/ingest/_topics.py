@@ -222,7 +222,6 @@ def resolve_topics(channels: Iterable[ChannelSummary], requested: Topics = Topic
         ns = _namespace(image_topic)
 
         def score(c: ChannelSummary) -> int:
-            n = c.topic.lower()
             return 16 * (c.topic == ns + "/camera_info") + 4 * (bool(ns) and c.topic.startswith(ns + "/"))
         cands = [c for c in infos if c.has_camera_info and c.topic != exclude]
         return sorted(cands, key=lambda c: (-score(c), c.topic)), score
