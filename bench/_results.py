@@ -1,10 +1,10 @@
 """Shared helper: each benchmark owns one section of bench/RESULTS.md, replaced atomically."""
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from pathlib import Path
+
+from mapstore import write_bytes_atomic
 
 RESULTS = Path(__file__).resolve().parent / "RESULTS.md"
 HEADER = "# Benchmark results\n\nEach section is written by the benchmark it names (`python -m bench.NAME`); machine: see each section.\n"
@@ -16,7 +16,4 @@ def write_section(name: str, markdown: str) -> None:
     block = f"<!-- {name} -->\n{markdown.rstrip()}\n<!-- /{name} -->"
     pattern = re.compile(rf"<!-- {re.escape(name)} -->.*?<!-- /{re.escape(name)} -->", re.S)
     text = pattern.sub(lambda _: block, text) if pattern.search(text) else text.rstrip() + "\n\n" + block + "\n"
-    fd, tmp = tempfile.mkstemp(dir=RESULTS.parent, prefix=".RESULTS.", suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, RESULTS)
+    write_bytes_atomic(RESULTS, text.encode())
