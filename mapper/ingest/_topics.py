@@ -144,6 +144,25 @@ def _best(cands, score) -> str | None:
     return scored[0][1] if scored else None
 
 
+def _pick_image(chans: dict[str, ChannelSummary], *, requested: tuple[str, str], defaults: tuple[str, str], what: str,
+                flag: str, score, candidates: list[ChannelSummary], kinds: str) -> tuple[str, str | None]:
+    """One image stream: the requested raw topic, else its compressed twin, else (only when neither was named on the
+    command line) the best-scoring candidate by type. Returns (topic, the choice line when found by type)."""
+    for name in requested:
+        if name in chans:
+            return name, None
+    named = [name for name, default in zip(requested, defaults) if name != default]
+    if named:
+        raise MissingTopicError(named[0], what=f"{what}, named on the command line",
+                                hint=f"image topics in the log: {_listing(chans, _IMAGE_TYPES)}")
+    found = _best(candidates, score)
+    if found is None:
+        raise MissingTopicError(requested[0], what=what,
+                                hint=f"nor {requested[1]}, nor any {kinds}; image topics in the log: "
+                                     f"{_listing(chans, _IMAGE_TYPES)}; pass {flag}")
+    return found, f"{what}: {found} (found by type; {requested[0]} is absent)"
+
+
 def resolve_topics(channels: Iterable[ChannelSummary], requested: Topics = Topics()) -> ResolvedTopics:
     """The topics to read (see the module doc). Raises MissingTopicError / WrongTopicTypeError /
     UnsupportedEncodingError naming the topic, with the candidate topics that are in the log."""
@@ -159,26 +178,13 @@ def resolve_topics(channels: Iterable[ChannelSummary], requested: Topics = Topic
             return -1
         return 4 * ("color" in n or "colour" in n or "rgb" in n) + 2 * (c.type == md.IMAGE) + ("rect" not in n)
 
-    if t.color in chans:
-        color = t.color
-    elif t.color_compressed in chans:
-        color = t.color_compressed
-    elif t.color != _DEFAULTS.color:
-        raise MissingTopicError(t.color, what="colour images, named on the command line",
-                                hint=f"image topics in the log: {_listing(chans, _IMAGE_TYPES)}")
-    elif t.color_compressed != _DEFAULTS.color_compressed:
-        raise MissingTopicError(t.color_compressed, what="compressed colour images, named on the command line",
-                                hint=f"image topics in the log: {_listing(chans, _IMAGE_TYPES)}")
-    else:
-        cands = [c for c in usable if (c.type == md.IMAGE and c.encoding in COLOR_ENCODINGS)
-                 or (c.type == md.COMPRESSED_IMAGE and compressed_kind(c.encoding or ""))]
-        color = _best(cands, color_score)
-        if color is None:
-            raise MissingTopicError(
-                t.color, what="colour images",
-                hint=f"nor {t.color_compressed}, nor any Image ({'/'.join(COLOR_ENCODINGS)}) or CompressedImage "
-                     f"(jpeg/png); image topics in the log: {_listing(chans, _IMAGE_TYPES)}; pass --color-topic")
-        choices.append(f"colour images: {color} (found by type; {t.color} is absent)")
+    color, choice = _pick_image(
+        chans, requested=(t.color, t.color_compressed), defaults=(_DEFAULTS.color, _DEFAULTS.color_compressed),
+        what="colour images", flag="--color-topic", score=color_score,
+        candidates=[c for c in usable if (c.type == md.IMAGE and c.encoding in COLOR_ENCODINGS)
+                    or (c.type == md.COMPRESSED_IMAGE and compressed_kind(c.encoding or ""))],
+        kinds=f"Image ({'/'.join(COLOR_ENCODINGS)}) or CompressedImage (jpeg/png)")
+    choices += [choice] if choice else []
     cc = chans[color]
     _cdr(cc)
     _check_color(cc)
@@ -194,23 +200,12 @@ def resolve_topics(channels: Iterable[ChannelSummary], requested: Topics = Topic
         return 16 * ("depth" in n) + 8 * ("aligned" in n or "registered" in n) + 4 * (c.size == csize) \
             + 2 * (c.type == md.IMAGE)
 
-    if t.depth in chans:
-        depth = t.depth
-    elif t.depth_compressed in chans:
-        depth = t.depth_compressed
-    elif t.depth != _DEFAULTS.depth or t.depth_compressed != _DEFAULTS.depth_compressed:
-        name = t.depth if t.depth != _DEFAULTS.depth else t.depth_compressed
-        raise MissingTopicError(name, what="depth images, named on the command line",
-                                hint=f"image topics in the log: {_listing(chans, _IMAGE_TYPES)}")
-    else:
-        cands = [c for c in usable if c.topic != color and _is_depth_like(c)]
-        depth = _best(cands, depth_score)
-        if depth is None:
-            raise MissingTopicError(
-                t.depth, what="depth images",
-                hint=f"nor {t.depth_compressed}, nor any Image ({'/'.join(DEPTH_ENCODINGS)}) or compressedDepth "
-                     f"CompressedImage; image topics in the log: {_listing(chans, _IMAGE_TYPES)}; pass --depth-topic")
-        choices.append(f"depth images: {depth} (found by type; {t.depth} is absent)")
+    depth, choice = _pick_image(
+        chans, requested=(t.depth, t.depth_compressed), defaults=(_DEFAULTS.depth, _DEFAULTS.depth_compressed),
+        what="depth images", flag="--depth-topic", score=depth_score,
+        candidates=[c for c in usable if c.topic != color and _is_depth_like(c)],
+        kinds=f"Image ({'/'.join(DEPTH_ENCODINGS)}) or compressedDepth CompressedImage")
+    choices += [choice] if choice else []
     dc = chans[depth]
     _cdr(dc)
     _check_depth(dc)
