@@ -142,15 +142,6 @@ class Occupancy:
     def resolution_m(self) -> float:
         return self.grid3.resolution_m
 
-    def occupied_floor_z_m(self) -> float:
-        """World z (metres) of the centre of the lowest voxel layer holding at least half as many occupied voxels as
-        the fullest layer (`Planner.with_robot`'s floor for a ground robot when nothing else gives one)."""
-        counts = self.occupied.sum(axis=(0, 1))
-        if counts.max() == 0:
-            raise PlannerInputError("map", "no occupied voxels: cannot detect a floor")
-        k = int(np.flatnonzero(counts >= 0.5 * counts.max())[0])
-        return float(self.grid3.origin[2] + (k + 0.5) * self.grid3.resolution_m)
-
     # ------------------------------------------------------------------------------------------ construction
 
     @classmethod

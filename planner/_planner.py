@@ -144,11 +144,8 @@ class Planner:
 
     def with_robot(self, robot: RobotModel) -> "Planner":
         """The same occupancy for another robot model. A ground robot without its own floor_z_m stands on this
-        planner's floor, else on the lowest well-filled layer of occupied voxels (`Occupancy.occupied_floor_z_m`)."""
-        floor = self.floor_z_m
-        if robot.kind == "ground":
-            floor = robot.floor_z_m if robot.floor_z_m is not None else (
-                floor if floor is not None else self._occupancy.occupied_floor_z_m())
+        planner's floor; where this planner has none, the same rule as the constructor's picks it."""
+        floor = robot.floor_z_m if robot.kind == "ground" and robot.floor_z_m is not None else self.floor_z_m
         return Planner(self._occupancy, robot=robot, config=self.config, floor_z_m=floor)
 
     # ------------------------------------------------------------------------------------------ the occupancy

@@ -117,3 +117,15 @@ def test_bad_occupancy_and_planner_arguments_are_named():
         Planner.from_points(np.zeros((0, 3)), np.zeros(0), sc.bounds_min, sc.bounds_max, robot=GROUND, config=FAST)
     assert Planner(empty, robot=AERIAL).valid.any()                       # nothing occupied, all observed
     assert Planner(empty, robot=RobotModel.ground(floor_z_m=0.0)).floor_z_m == 0.0
+
+
+def test_ground_floor_is_one_rule_with_or_without_with_robot():
+    """Without depth images the occupancy has no depth floor: a ground robot stands on the splat centres' floor
+    whether its planner is built directly or derived from an aerial one."""
+    sc = pillar_room(spacing_m=0.05)
+    occ = Occupancy.from_points(sc.means, sc.opacities, camera_xyz=sc.cameras_xyz, config=FAST)
+    assert occ.floor_z_m is None and occ.centres_floor_z_m is not None
+    direct = Planner(occ, robot=GROUND)
+    derived = Planner(occ, robot=AERIAL).with_robot(GROUND)
+    assert direct.floor_z_m == derived.floor_z_m == occ.centres_floor_z_m
+    assert_same_planner(direct, derived)
