@@ -9,6 +9,7 @@ subpackage other than its own (never `pkg.sub._private` from outside `pkg.sub`).
 from __future__ import annotations
 
 import ast
+import re
 from collections import defaultdict
 from pathlib import Path
 
@@ -35,7 +36,9 @@ def _modules() -> dict[str, Path]:
 
 def _imports(mods: dict[str, Path]) -> dict[str, set[str]]:
     """module -> the project modules it imports (resolved to the deepest module that exists)."""
-    compiled = {_module_name(p).split(".cpython")[0] for pkg in LAYERS for p in (ROOT / pkg).rglob("*.so")}
+    # Native extensions are modules too, built or not (an unbuilt one must not read as an import of its package).
+    compiled = set(re.findall(r'Extension\(\s*"([\w.]+)"', (ROOT / "setup.py").read_text()))
+    compiled |= {_module_name(p).split(".cpython")[0] for pkg in LAYERS for p in (ROOT / pkg).rglob("*.so")}
     graph: dict[str, set[str]] = defaultdict(set)
     for mod, path in mods.items():
         is_pkg = path.name == "__init__.py"
