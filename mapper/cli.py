@@ -63,7 +63,11 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("simulate", help="render a procedural indoor scene to a contract log")
-    p.add_argument("--scene", required=True, help="office, living or bedroom")
+    p.add_argument("--scene", required=True, help="office, living, bedroom (14-16 objects); kitchen, openoffice, "
+                   "apartment (cluttered, 46-59 objects, rooms turned off the axes)")
+    p.add_argument("--path", default=None, choices=["loop", "person"],
+                   help="camera path: the hand-held loop or a person walking from stop to stop (default: loop for "
+                        "office/living/bedroom, person for the cluttered rooms)")
     p.add_argument("--out", required=True, type=Path)
     p.add_argument("--frames", type=int, default=300)
     p.add_argument("--width", type=int, default=160)
@@ -109,7 +113,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     out = simulate_log(args.scene, args.out, frames=args.frames, width=args.width, height=args.height,
                        seed=args.seed, depth_noise=args.depth_noise, color_format=args.color_format,
-                       progress=False if args.json else None)
+                       progress=False if args.json else None, path=args.path)
     if args.json:
         print(json.dumps({"out": str(out), "scene": args.scene, "frames": args.frames,
                           "width": args.width, "height": args.height, "seed": args.seed}))

@@ -17,6 +17,9 @@ from ._scene import CameraPath, Light, Material, Scene, SceneObject
 
 P = math.pi
 SCENES: tuple[str, ...] = ("office", "living", "bedroom")
+#: the cluttered real-scale rooms of mapper.sim._clutter (issue 19); `apartment` is held back from tuning
+CLUTTERED_SCENES: tuple[str, ...] = ("kitchen", "openoffice", "apartment")
+ALL_SCENES: tuple[str, ...] = SCENES + CLUTTERED_SCENES
 
 
 def _fabric(rgb) -> Material:
@@ -147,15 +150,20 @@ def _bedroom(rng) -> Scene:
     )
 
 
-_BUILDERS = {"office": _office, "living": _living, "bedroom": _bedroom}
+def _builders() -> dict:
+    from . import _clutter
+
+    return {"office": _office, "living": _living, "bedroom": _bedroom, **{
+        name: getattr(_clutter, f"_{name}") for name in CLUTTERED_SCENES if hasattr(_clutter, f"_{name}")}}
 
 
-def _jitter(scene: Scene, rng: np.random.Generator) -> Scene:
-    """Seed-dependent variation: each object slides up to 3 cm along its own front axis (so wall-standing
-    objects stay on their wall) and its colours change by up to 8 %."""
+def _jitter(scene: Scene, rng: np.random.Generator, *, slide_m: float = 0.03) -> Scene:
+    """Seed-dependent variation: each object slides up to `slide_m` along its own x axis (so wall-standing
+    objects stay on their wall) and its colours change by up to 8 %. The cluttered rooms do not slide (their
+    neighbours touch: a slide would push one into the next)."""
     objects = []
     for obj in scene.objects:
-        shift = float(rng.uniform(-0.03, 0.03))
+        shift = float(rng.uniform(-slide_m, slide_m))
         pos = (obj.position[0] + shift * math.cos(obj.yaw), obj.position[1] + shift * math.sin(obj.yaw),
                obj.position[2])
         gain = float(rng.uniform(0.92, 1.08))
@@ -166,12 +174,13 @@ def _jitter(scene: Scene, rng: np.random.Generator) -> Scene:
 
 
 def make_scene(name: str, *, seed: int = 0) -> Scene:
-    """The frozen description of room `name` (one of SCENES); `seed` varies book/leaf layout, object
+    """The frozen description of room `name` (one of ALL_SCENES); `seed` varies book/leaf layout, object
     placement (+- 3 cm), colours and the texture noise, deterministically."""
-    if name not in _BUILDERS:
-        raise UnknownSceneError(name, SCENES)
-    rng = np.random.default_rng([int(seed) & 0xFFFFFFFF, SCENES.index(name)])
-    scene = _BUILDERS[name](rng)
+    builders = _builders()
+    if name not in builders:
+        raise UnknownSceneError(name, ALL_SCENES)
+    rng = np.random.default_rng([int(seed) & 0xFFFFFFFF, ALL_SCENES.index(name)])
+    scene = builders[name](rng)
     if seed != 0:
-        scene = _jitter(scene, rng)
+        scene = _jitter(scene, rng, slide_m=0.0 if name in CLUTTERED_SCENES else 0.03)
     return replace(scene, texture_seed=int(seed) & 0xFFFFFFFF)

@@ -8,6 +8,7 @@ from ._errors import SimulateOptionError
 from ._layouts import make_scene
 from ._render import intrinsics_for, render_frames
 from ._scene import ground_truth_objects
+from ._walk import scene_trajectory
 
 COLOR_FORMATS = ("rgb8", "bgr8", "jpeg", "png")
 DEPTH_FORMATS = ("16UC1", "32FC1")
@@ -30,16 +31,18 @@ def check_options(*, frames: int, width: int, height: int, color_format: str = "
 
 def simulate_log(name: str, out, *, frames: int = 300, width: int = 160, height: int = 120, seed: int = 0,
                  depth_noise: bool = False, color_format: str = "rgb8", depth_format: str = "16UC1",
-                 progress: bool | None = None) -> Path:
+                 progress: bool | None = None, path: str | None = None) -> Path:
     """Render scene `name` and write it to the MCAP log `out` (atomically: LogWriter renames a temp file).
 
     Topics: colour (`color_format`), depth (`depth_format`, 16UC1 millimetres by default), camera_info per frame,
     /tf map -> camera_color_optical_frame ground-truth poses, instance images, labels JSON per frame and
-    /groundtruth/objects once. `progress=None` shows a bar only when stderr is a terminal.
+    /groundtruth/objects once. `path` names the camera path ("loop", "person"; None = the scene's default).
+    `progress=None` shows a bar only when stderr is a terminal.
     Returns the written path.
     """
     check_options(frames=frames, width=width, height=height, color_format=color_format, depth_format=depth_format)
     scene = make_scene(name, seed=seed)     # raises UnknownSceneError before any file is touched
+    scene_trajectory(scene, 1, path)        # raises SimulateOptionError for an unknown or missing path
     from mapper.ingest import LogWriter
 
     out = Path(out)
@@ -51,7 +54,8 @@ def simulate_log(name: str, out, *, frames: int = 300, width: int = 160, height:
 
     # LogWriter is atomic (temp file renamed on a clean exit, removed on an exception).
     with LogWriter(out) as writer:
-        it = render_frames(scene, frames=frames, width=width, height=height, seed=seed, depth_noise=depth_noise)
+        it = render_frames(scene, frames=frames, width=width, height=height, seed=seed, depth_noise=depth_noise,
+                           path=path)
         for k, f in enumerate(tqdm(it, total=frames, desc=f"simulate {name}", unit="frame", disable=not show)):
             if k == 0:
                 writer.write_ground_truth(gt, stamp_ns=f.stamp_ns)

@@ -18,7 +18,8 @@ from mapstore import Intrinsics
 
 from ._scene import Scene, SceneMesh, build_mesh
 from ._texture import albedo
-from ._trajectory import camera_trajectory, stamps_ns
+from ._trajectory import stamps_ns
+from ._walk import scene_trajectory
 
 HFOV_DEG = 62.0
 DEPTH_RANGE_M = (0.35, 5.0)     # Kinect-like valid range, applied only with depth noise
@@ -172,15 +173,16 @@ def kinect_noise(depth_m: np.ndarray, view_cos: np.ndarray, rng: np.random.Gener
 
 
 def render_frames(scene: Scene, *, frames: int = 300, width: int = 160, height: int = 120, seed: int = 0,
-                  depth_noise: bool = False) -> Iterator[SimFrame]:
-    """Render the scene along its camera loop sampled at `frames` poses (30 Hz stamps).
+                  depth_noise: bool = False, path: str | None = None) -> Iterator[SimFrame]:
+    """Render the scene along its camera path (`path`: "loop", "person", None = the scene's default; _walk)
+    sampled at `frames` poses (30 Hz stamps).
 
     `seed` drives only the depth noise (per-frame generators, so frame k is the same whether or not the
     earlier frames were rendered); the scene's own seed is fixed by make_scene.
     """
     renderer = Renderer(scene)
     intr = intrinsics_for(width=width, height=height)
-    poses = camera_trajectory(scene, frames)
+    poses = scene_trajectory(scene, frames, path)
     stamps = stamps_ns(frames)
     labels = dict(scene.labels)
     for k in range(frames):

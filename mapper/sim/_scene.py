@@ -87,8 +87,35 @@ class CameraPath:
 
 
 @dataclass(frozen=True)
+class Stop:
+    """One place on a person's walk: stand at floor point `at` (x, y world) looking at `look` (x, y, z world),
+    for `dwell_s` seconds (0 = walk on without pausing) while glancing `glance_rad` either side of it."""
+
+    at: tuple[float, float]
+    look: Vec3
+    dwell_s: float = 1.0
+    glance_rad: float = 0.3
+
+
+@dataclass(frozen=True)
+class WalkPath:
+    """A person walking through the room with a hand-held camera (see _walk): through the `stops` in order,
+    the camera at `eye_height_m` (bobbing with each step), `speed_m_s` between stops."""
+
+    stops: tuple[Stop, ...]
+    eye_height_m: float = 1.45
+    speed_m_s: float = 0.6
+    turn_rad_s: float = 0.7
+
+
+@dataclass(frozen=True)
 class Scene:
-    """A frozen room: size (metres), shell materials, objects, lights and the camera path."""
+    """A frozen room: size (metres), shell materials, objects, lights and the camera paths.
+
+    `room_yaw_rad` turns the room shell about the world z axis through the origin corner: the room spans
+    `[0, size]` in its own frame, `world_from_room()` maps that frame into the world. Objects, lights and paths
+    are given in the world frame (layouts place them in the room frame, then turn them). `walk` is the person's
+    path (`--path person`); `default_path` the one `mapper simulate` uses when none is named."""
 
     name: str
     size: Vec3
@@ -101,6 +128,16 @@ class Scene:
     path: CameraPath
     texture_seed: int
     wall_materials: tuple[Material, ...] = field(default=())   # optional per-wall (x=0, x=L, y=0, y=L) override
+    room_yaw_rad: float = 0.0
+    walk: WalkPath | None = None
+    default_path: str = "loop"
+
+    def world_from_room(self) -> np.ndarray:
+        """(4, 4) float64: the room frame (origin at its floor corner, walls along its axes) in the world."""
+        pose = np.eye(4)
+        if self.room_yaw_rad:
+            pose[:3, :3] = rotation_rpy((0.0, 0.0, self.room_yaw_rad))
+        return pose
 
     @property
     def labels(self) -> dict[int, str]:
@@ -210,8 +247,9 @@ def build_mesh(scene: Scene) -> SceneMesh:
         mats.append(np.full(len(t), mat_id(material), np.int32))
         offset += len(v)
 
+    shell_pose = scene.world_from_room()
     for part, material in _shell_parts(scene):
-        add(part, np.eye(4), 0, material)
+        add(part, shell_pose, 0, material)
     for obj in scene.objects:
         pose = world_from_object(obj)
         for part in obj.parts:

@@ -50,11 +50,11 @@ def test_scenes_have_enough_labelled_objects_with_duplicates_and_hard_labels():
 
 def test_unknown_scene_is_an_input_error_listing_the_valid_ones():
     with pytest.raises(InputError) as err:
-        make_scene("kitchen", seed=0)
+        make_scene("garage", seed=0)
     assert isinstance(err.value, UnknownSceneError)
     for name in SCENES:
         assert name in str(err.value)
-    assert "kitchen" in str(err.value)
+    assert "garage" in str(err.value) and "kitchen" in str(err.value)
 
 
 def test_cli_rejects_bad_scene_and_bad_sizes_with_exit_2(tmp_path, capsys):
