@@ -21,7 +21,7 @@ PATHS: tuple[str, ...] = ("loop", "person")
 RAMP = 0.25           # fraction of a walk spent speeding up (and the same slowing down)
 STEP_M = 0.65         # one step: one bob of the camera
 BOB_M = 0.012
-LEAD = 0.25           # share of the angle to the travel direction the gaze turns towards mid-walk
+LEAD = 0.2           # share of the angle to the travel direction the gaze turns towards mid-walk
 
 
 def _speed_profile(n: int) -> np.ndarray:
@@ -60,11 +60,13 @@ def walk_timeline(walk: WalkPath, frames: int) -> tuple[np.ndarray, np.ndarray, 
     segments: list[tuple[str, int, float]] = []
     for i, st in enumerate(stops):
         if st.dwell_s > 0:
-            # glancing either side and back is a turn of 4 glance_rad: no faster than turn_rad_s either
-            segments.append(("dwell", i, max(float(st.dwell_s), 4 * st.glance_rad / walk.turn_rad_s)))
+            # glancing either side and back (a sine of amplitude glance_rad): no faster than turn_rad_s either
+            segments.append(("dwell", i, max(float(st.dwell_s), 2 * np.pi * st.glance_rad / walk.turn_rad_s)))
         if i + 1 < len(stops):
             dist = float(np.hypot(*(np.subtract(stops[i + 1].at, st.at))))
             turn = abs(float(_wrap(gazes[i + 1][0] - gazes[i][0])))
+            travel = float(np.arctan2(*np.subtract(stops[i + 1].at, st.at)[::-1]))
+            turn += 2 * LEAD * min(abs(float(_wrap(travel - gazes[i][0]))) + turn, np.pi / 2)   # glance ahead, back
             # a long turn slows the walk down: no faster than turn_rad_s (what keeps frames trackable)
             segments.append(("walk", i, max(dist / walk.speed_m_s, turn / walk.turn_rad_s)))
     total = sum(d for _, _, d in segments)
