@@ -82,7 +82,8 @@ def greedy_matches(ious: np.ndarray, thr: float) -> dict[int, int]:
 
 def reason(target, returned, map_objects, gt, *, small: bool) -> str:
     """Why a target's best box is poor, by kind: 'too small' / 'missing' (no map object near it), 'not returned'
-    (a map object boxes it but the query did not return it), 'merged with <label>' (the best box holds most of
+    (the query returned nothing), 'query box worse than the map's' (a map object boxes it better than any box the
+    query returned: lost in the query's re-segmentation or in the class step), 'merged with <label>' (the best box holds most of
     another object), 'split' (two or more map objects each inside the target), 'seen in part' (the best box lies
     inside the target and covers little of it), 'box too large', else 'offset'."""
     from queryd._eval import box_iou
@@ -97,7 +98,7 @@ def reason(target, returned, map_objects, gt, *, small: bool) -> str:
         return "not returned (query)"
     best_map = max(touching, key=lambda o: box_iou(o.bbox_min, o.bbox_max, t_lo, t_hi))
     if box_iou(r[0], r[1], t_lo, t_hi) + 0.1 < box_iou(best_map.bbox_min, best_map.bbox_max, t_lo, t_hi):
-        return "not returned (query)"
+        return "query box worse than the map's"
     inter = _inter(r[0], r[1], t_lo, t_hi)
     for o in gt:
         if int(o.id) == int(target.id):
@@ -198,6 +199,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--dir", type=Path, default=Path("/tmp/goslam-bench-clutter"))
     ap.add_argument("--jobs", type=int, default=1, help="builds at a time (each single-threaded when > 1)")
     ap.add_argument("--reuse", action="store_true", help="keep logs, maps and scores already in DIR")
+    ap.add_argument("--seen-res", default="160x120,320x240",
+                    help="resolutions at which to count the seen small objects (logs only, no builds)")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args(argv)
     args.dir.mkdir(parents=True, exist_ok=True)
@@ -213,6 +216,18 @@ def main(argv: list[str] | None = None) -> int:
             if r.returncode:
                 print(r.stderr, file=sys.stderr)
                 return 1
+    seen_rows = []
+    for s in args.scenes.split(","):
+        for r in args.seen_res.split(","):
+            wh = tuple(int(v) for v in r.split("x"))
+            log = stem(s, wh).with_suffix(".mcap")
+            if not log.exists():
+                p = _py("mapper.cli", "simulate", "--scene", s, "--frames", str(args.frames), "--width",
+                        str(wh[0]), "--height", str(wh[1]), "--out", str(log), "--json")
+                if p.returncode:
+                    print(p.stderr, file=sys.stderr)
+                    return 1
+            seen_rows.append((s, r, *seen_counts(log, args.min_px)))
     todo = [(s, wh) for s, wh in runs if not (args.reuse and stem(s, wh).with_suffix(".map").exists())]
     build_s: dict[tuple, float] = {}
     for i in range(0, len(todo), args.jobs):
@@ -244,7 +259,7 @@ def main(argv: list[str] | None = None) -> int:
         results.append(res)
         q = res["queries"]
         print(s, res["res"], f"seen {res['seen']}/{res['objects']}", "P/R/IoU", _prf(q), flush=True)
-    text = report(results, args=args, load=(load0, os.getloadavg()))
+    text = report(results, args=args, load=(load0, os.getloadavg()), seen_rows=seen_rows)
     print(text)
     if not args.no_write:
         from bench._results import write_section
@@ -253,7 +268,18 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def report(results: list[dict], *, args, load) -> str:
+def seen_counts(log: Path, min_px: int) -> tuple[int, int, int, int]:
+    """(objects, seen, small objects, small seen) of a log at its own resolution."""
+    from mapper.ingest import LogReader
+
+    gt = LogReader(log).ground_truth_objects()
+    px = seen_pixels(log)
+    small = [o for o in gt if float(np.max(np.asarray(o.max) - np.asarray(o.min))) < SMALL_M]
+    return (len(gt), sum(px.get(int(o.id), 0) >= min_px for o in gt), len(small),
+            sum(px.get(int(o.id), 0) >= min_px for o in small))
+
+
+def report(results: list[dict], *, args, load, seen_rows=()) -> str:
     split = lambda s: "held back" if s in HELD_BACK else "tuned on"
     lines = [f"## Queries on the cluttered rooms (`python -m bench.bench_clutter --res {args.res}"
              f"{' --jobs ' + str(args.jobs) if args.jobs > 1 else ''}`)", "",
@@ -278,6 +304,11 @@ def report(results: list[dict], *, args, load) -> str:
         lines.append(f"| {r['scene']} | {split(r['scene'])} | {r['res']} | {r['objects']} | {r['seen']} | "
                      f"{r['small_seen']} / {r['small']} | {'-' if ate is None else f'{ate:.2f}'} | "
                      f"{r['map_objects']} | {_prf(r['queries'])} | {ok} of {len(ab)} |")
+    if seen_rows:
+        lines += ["", f"Seen (>= {args.min_px} px in some frame) by resolution, from the logs alone:", "",
+                  "| room | res | seen / objects | small seen / small |", "|---|---|---:|---:|"]
+        lines += [f"| {s} | {r} | {n_seen} / {n} | {s_seen} / {n_small} |"
+                  for s, r, n, n_seen, n_small, s_seen in seen_rows]
     lines += ["", "By size class and for groups of one class (P / R / IoU (queries)):", "",
               "| room | res | small | medium | large | groups (>= 2 of a label) |", "|---|---|---|---|---|---|"]
     for r in results:
