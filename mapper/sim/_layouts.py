@@ -13,7 +13,7 @@ import numpy as np
 
 from . import _furniture as F
 from ._errors import UnknownSceneError
-from ._scene import CameraPath, Light, Material, Scene, SceneObject
+from ._scene import CameraPath, Light, Material, Scene, SceneObject, Stop, WalkPath
 
 P = math.pi
 SCENES: tuple[str, ...] = ("office", "living", "bedroom")
@@ -34,6 +34,11 @@ def _objects(specs) -> tuple[SceneObject, ...]:
 def _lights(lx, ly, lz) -> tuple[Light, ...]:
     return (Light(0.75, position=(lx * 0.5, ly * 0.5, lz - 0.15), falloff_m=3.5),
             Light(0.35, direction=(-0.45, 0.3, -0.84)))
+
+
+def _walk(*stops) -> WalkPath:
+    """A person's walk (`--path person`; these rooms' default stays the loop) through (at, look) stops."""
+    return WalkPath(tuple(Stop(at, look, 0.4, 0.12) for at, look in stops), eye_height_m=1.5)
 
 
 def _office(rng) -> Scene:
@@ -71,6 +76,8 @@ def _office(rng) -> Scene:
         objects=_objects(specs), lights=_lights(lx, ly, lz), ambient=0.35,
         path=CameraPath(center=(3.0, 2.5), radii=(1.25, 0.85), height_m=1.35),
         texture_seed=0,
+        walk=_walk(((3.0, 2.5), (2.3, 4.5, 0.8)), ((1.6, 2.6), (0.0, 2.5, 1.4)), ((1.6, 1.6), (1.05, 0.2, 1.0)),
+                   ((3.9, 1.6), (4.3, 0.3, 0.85)), ((4.2, 2.6), (5.2, 2.6, 0.75))),
     )
 
 
@@ -107,6 +114,8 @@ def _living(rng) -> Scene:
         objects=_objects(specs), lights=_lights(lx, ly, lz), ambient=0.35,
         path=CameraPath(center=(3.5, 3.0), radii=(1.3, 0.85), height_m=1.25),
         texture_seed=0,
+        walk=_walk(((3.5, 3.0), (3.5, 5.3, 0.8)), ((2.0, 3.0), (0.2, 2.3, 1.0)), ((2.5, 2.1), (3.5, 1.0, 0.4)),
+                   ((4.1, 2.1), (6.0, 0.6, 0.6)), ((4.7, 2.9), (6.88, 3.9, 0.7))),
     )
 
 
@@ -147,6 +156,8 @@ def _bedroom(rng) -> Scene:
         objects=_objects(specs), lights=_lights(lx, ly, lz), ambient=0.35,
         path=CameraPath(center=(2.85, 2.3), radii=(0.9, 0.55), height_m=1.45),
         texture_seed=0,
+        walk=_walk(((2.8, 2.2), (1.1, 2.25, 0.5)), ((3.0, 1.5), (3.6, 0.3, 0.8)), ((3.9, 2.3), (5.2, 3.55, 1.2)),
+                   ((3.2, 3.3), (3.0, 4.4, 0.9))),
     )
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from mapper import InputError
-from mapper.sim import (CLUTTERED_SCENES, SCENES, Renderer, SimulateOptionError, camera_trajectory,
+from mapper.sim import (ALL_SCENES, CLUTTERED_SCENES, SCENES, Renderer, SimulateOptionError, camera_trajectory,
                         ground_truth_objects, intrinsics_for, make_scene, person_trajectory, render_frames,
                         scene_trajectory)
 from mapper.sim._scene import part_vertices, rotation_rpy, world_from_object
@@ -125,10 +125,13 @@ def test_objects_touch_but_do_not_interpenetrate(name):
             assert not hit.any(), (name, labels[a.id], labels[b.id], int(hit.sum()))
 
 
-@pytest.mark.parametrize("name", CLUTTERED_SCENES)
+@pytest.mark.parametrize("name", ALL_SCENES)
 def test_person_path_walks_inside_the_room_above_the_floor_pausing_and_looking_down(name):
     scene = make_scene(name, seed=0)
-    poses = scene_trajectory(scene, 300)                   # the cluttered rooms' default path is the person's
+    poses = scene_trajectory(scene, 300, "person")
+    # the cluttered rooms' default path is the person's, the Replica-like rooms keep their loop
+    default = scene_trajectory(scene, 300)
+    assert np.array_equal(default, poses if name in CLUTTERED_SCENES else camera_trajectory(scene, 300))
     assert np.array_equal(poses, person_trajectory(scene, 300))
     rot, pos = poses[:, :3, :3], poses[:, :3, 3]
     assert np.allclose(np.einsum("nji,njk->nik", rot, rot), np.eye(3), atol=1e-9)
@@ -147,7 +150,7 @@ def test_person_path_walks_inside_the_room_above_the_floor_pausing_and_looking_d
     assert (step < 0.004).sum() >= 20, name
     # it looks down at counters and tables (optical axis 25+ degrees below the horizon) and around (>= 150 deg)
     fwd = rot[:, :, 2]
-    assert (np.degrees(np.arcsin(-fwd[:, 2])) > 25).sum() >= 30, name
+    assert (np.degrees(np.arcsin(-fwd[:, 2])) > 25).sum() >= (30 if name in CLUTTERED_SCENES else 10), name
     heading = np.unwrap(np.arctan2(fwd[:, 1], fwd[:, 0]))
     assert np.degrees(heading.max() - heading.min()) >= 150, name
 
@@ -196,16 +199,22 @@ def test_simulate_writes_a_turned_cluttered_log(tmp_path):
                  "--height", "12", "--out", str(loop)]) == 0
 
 
-def test_person_path_on_a_room_without_a_walk_is_a_clear_input_error(tmp_path, capsys):
+def test_a_missing_or_unknown_path_is_a_clear_input_error(tmp_path, capsys):
+    from dataclasses import replace
+
     from mapper.cli import main
 
     with pytest.raises(InputError) as err:
-        scene_trajectory(make_scene("office", seed=0), 3, "person")
+        scene_trajectory(replace(make_scene("office", seed=0), walk=None), 3, "person")
     assert isinstance(err.value, SimulateOptionError) and "loop" in str(err.value)
     with pytest.raises(SimulateOptionError):
         scene_trajectory(make_scene("kitchen", seed=0), 3, "spiral")
-    assert main(["simulate", "--scene", "office", "--path", "person", "--out", str(tmp_path / "o.mcap")]) == 2
-    assert "person" in capsys.readouterr().err and not (tmp_path / "o.mcap").exists()
+    with pytest.raises(SystemExit) as exit_:
+        main(["simulate", "--scene", "office", "--path", "spiral", "--out", str(tmp_path / "o.mcap")])
+    assert exit_.value.code == 2
+    assert "spiral" in capsys.readouterr().err and not (tmp_path / "o.mcap").exists()
+    assert main(["simulate", "--scene", "office", "--path", "person", "--frames", "2", "--width", "16",
+                 "--height", "12", "--out", str(tmp_path / "p.mcap")]) == 0
 
 
 def test_seeds_vary_colours_but_never_push_cluttered_neighbours_together():
