@@ -85,7 +85,8 @@ def reason(target, returned, map_objects, gt, *, small: bool) -> str:
     (the query returned nothing), 'query box worse than the map's' (a map object boxes it better than any box the
     query returned: lost in the query's re-segmentation or in the class step), 'merged with <label>' (the best box holds most of
     another object), 'split' (two or more map objects each inside the target), 'seen in part' (the best box lies
-    inside the target and covers little of it), 'box too large', else 'offset'."""
+    inside the target and covers little of it: its top missing, or one face seen and the depth missing), 'box too
+    large', else 'offset'."""
     from queryd._eval import box_iou
 
     t_lo, t_hi = np.asarray(target.min), np.asarray(target.max)
@@ -110,9 +111,13 @@ def reason(target, returned, map_objects, gt, *, small: bool) -> str:
     if len(inside) >= 2 and box_iou(r[0], r[1], t_lo, t_hi) < 0.6:
         return "split"
     if inter > 0.7 * _vol(*r) and inter < 0.6 * _vol(t_lo, t_hi):
-        return "seen in part"
+        # which part is missing: the top (a tall thing seen below its top) or the depth (one face seen)
+        z_cover = (min(r[1][2], t_hi[2]) - max(r[0][2], t_lo[2])) / max(t_hi[2] - t_lo[2], 1e-9)
+        return "seen in part (top missing)" if z_cover < 0.8 else "seen in part (one face, depth missing)"
     if inter > 0.7 * _vol(t_lo, t_hi) and inter < 0.6 * _vol(*r):
         return "box too large"
+    if t_hi[2] - t_lo[2] < 0.05:
+        return "offset (thin: the box off in height)"
     return "offset"
 
 
@@ -170,6 +175,12 @@ def _prf(rows) -> str:
     if not rows:
         return "- (0)"
     return f"{_mean(rows, 'precision'):.2f} / {_mean(rows, 'recall'):.2f} / {_mean(rows, 'iou'):.2f} ({len(rows)})"
+
+
+def _git_rev() -> str:
+    r = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                       cwd=Path(__file__).resolve().parent)
+    return r.stdout.strip() or "unknown"
 
 
 def _current_presets() -> str:
@@ -292,6 +303,9 @@ def report(results: list[dict], *, args, load, seen_rows=()) -> str:
              "(text = the label, targets = its seen objects), scored per CONTRACT.md section 4 (P / R / IoU, mean "
              "over queries, count in brackets). Size by the ground-truth box's largest side: small < 15 cm, large "
              "> 1 m. Groups: labels with >= 2 seen objects. `apartment` is held back (never tuned on).", "",
+             f"Code under test: {_git_rev()} (the baseline of issue 19). Resolutions without maps in this run: "
+             f"{', '.join(r for r in args.seen_res.split(',') if r not in {x['res'] for x in results}) or 'none'} "
+             "(seen counts from their logs only).", "",
              f"Current presets, same preset and poses (`bench_build_accurate`, go-slam P / R / IoU): "
              f"{_current_presets()}.", "",
              "| room | split | res | objects | seen | small seen / all | ATE cm | map objects | P / R / IoU "
@@ -337,7 +351,7 @@ def report(results: list[dict], *, args, load, seen_rows=()) -> str:
         bad = [x for x in r["targets"] if x["reason"]]
         counts: dict[str, int] = {}
         for x in bad:
-            k = x["reason"].split(" (")[0]
+            k = x["reason"].split(" (")[0] if x["reason"].startswith(("merged", "too small")) else x["reason"]
             counts[k] = counts.get(k, 0) + 1
         lines.append(f"- {r['scene']} {r['res']}: " + (", ".join(f"{k} {v}" for k, v in
                                                                   sorted(counts.items(), key=lambda kv: -kv[1]))
