@@ -3,7 +3,7 @@ segmenter) -> the go-slam query of every seen object, scored per CONTRACT.md sec
 groups of one class, and for the held-back room apart.
 
     python -m bench.bench_clutter [--scenes kitchen,openoffice,apartment] [--res 160x120,320x240] [--frames 300]
-                                  [--min-px 200] [--dir DIR] [--reuse] [--jobs 2] [--no-write]
+                                  [--min-px 200] [--dir DIR] [--reuse] [--jobs 2] [--note TEXT] [--no-write]
 
 Seen objects: those covering >= --min-px pixels (the same count at every resolution, so a higher resolution sees
 more small objects) in some frame of the log's instance images. The query set per room: one query per distinct
@@ -212,6 +212,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--reuse", action="store_true", help="keep logs, maps and scores already in DIR")
     ap.add_argument("--seen-res", default="160x120,320x240",
                     help="resolutions at which to count the seen small objects (logs only, no builds)")
+    ap.add_argument("--note", default="", help="what the code under test is (printed in the section)")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args(argv)
     args.dir.mkdir(parents=True, exist_ok=True)
@@ -303,7 +304,7 @@ def report(results: list[dict], *, args, load, seen_rows=()) -> str:
              "(text = the label, targets = its seen objects), scored per CONTRACT.md section 4 (P / R / IoU, mean "
              "over queries, count in brackets). Size by the ground-truth box's largest side: small < 15 cm, large "
              "> 1 m. Groups: labels with >= 2 seen objects. `apartment` is held back (never tuned on).", "",
-             f"Code under test: {_git_rev()} (the baseline of issue 19). Resolutions without maps in this run: "
+             f"Code under test: {_git_rev()}{'; ' + args.note if args.note else ''}. Resolutions without maps in this run: "
              f"{', '.join(r for r in args.seen_res.split(',') if r not in {x['res'] for x in results}) or 'none'} "
              "(seen counts from their logs only).", "",
              f"Current presets, same preset and poses (`bench_build_accurate`, go-slam P / R / IoU): "
@@ -324,10 +325,10 @@ def report(results: list[dict], *, args, load, seen_rows=()) -> str:
         lines += [f"| {s} | {r} | {n_seen} / {n} | {s_seen} / {n_small} |"
                   for s, r, n, n_seen, n_small, s_seen in seen_rows]
     lines += ["", "By size class and for groups of one class (P / R / IoU (queries)):", "",
-              "| room | res | small | medium | large | groups (>= 2 of a label) |", "|---|---|---|---|---|---|"]
+              "| room | res | all | small | medium | large | groups (>= 2 of a label) |", "|---|---|---|---|---|---|---|"]
     for r in results:
         q = r["queries"]
-        lines.append(f"| {r['scene']} | {r['res']} | " + " | ".join(
+        lines.append(f"| {r['scene']} | {r['res']} | {_prf(q)} | " + " | ".join(
             _prf([x for x in q if x["size"] == c]) for c in ("small", "medium", "large"))
             + f" | {_prf([x for x in q if x['group']])} |")
     for group, name in ((lambda s: s not in HELD_BACK, "tuned-on rooms"), (lambda s: s in HELD_BACK, "held back")):
@@ -335,7 +336,7 @@ def report(results: list[dict], *, args, load, seen_rows=()) -> str:
             rs = [r for r in results if group(r["scene"]) and r["res"] == res]
             if rs:
                 q = [x for r in rs for x in r["queries"]]
-                lines.append(f"| all {name} | {res} | " + " | ".join(
+                lines.append(f"| all {name} | {res} | {_prf(q)} | " + " | ".join(
                     _prf([x for x in q if x["size"] == c]) for c in ("small", "medium", "large"))
                     + f" | {_prf([x for x in q if x['group']])} |")
     lines += ["", "Objects (targets) by size: found (a true positive) / seen, and mean best IoU:", "",
