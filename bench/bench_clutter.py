@@ -11,7 +11,9 @@ label of the seen objects, its text the label (everyday names), its targets the 
 ABSENT probes (things not in the room, which should get no box). Size classes by the ground-truth box's largest
 side: small < 15 cm, large > 1 m, medium between. A group query is one whose label has >= 2 seen objects.
 `apartment` is held back: nothing is tuned on it; it is reported in its own rows. Every target whose best box has
-IoU < 0.5 is listed with a reason (module `reason`). Writes the `bench_clutter` section of RESULTS.md.
+IoU < 0.5 is listed with a reason (module `reason`). Writes the `bench_clutter` section of RESULTS.md; every query,
+target (pixels, IoU, reason) and probe is kept in DIR/ROOM_WxH.evalN.json. A 300-frame `accurate` build of one room
+took 30-34 min with three at a time on the loaded shared cores (load 14-35).
 """
 from __future__ import annotations
 
