@@ -85,10 +85,10 @@ def greedy_matches(ious: np.ndarray, thr: float) -> dict[int, int]:
 def reason(target, returned, map_objects, gt, *, small: bool) -> str:
     """Why a target's best box is poor, by kind: 'too small' / 'missing' (no map object near it), 'not returned'
     (the query returned nothing), 'query box worse than the map's' (a map object boxes it better than any box the
-    query returned: lost in the query's re-segmentation or in the class step), 'merged with <label>' (the best box holds most of
-    another object), 'split' (two or more map objects each inside the target), 'seen in part' (the best box lies
-    inside the target and covers little of it: its top missing, or one face seen and the depth missing), 'box too
-    large', else 'offset'."""
+    query returned: lost in the query's re-segmentation or in the class step), 'merged with <label>' (the best box
+    holds most of another object), 'split' (two or more map objects each inside the target), 'seen in part' (the
+    best box lies inside the target and covers little of it: its top missing, or one face seen and the depth
+    missing), 'box too large', else 'offset'."""
     from queryd._eval import box_iou
 
     t_lo, t_hi = np.asarray(target.min), np.asarray(target.max)
@@ -143,11 +143,20 @@ def evaluate_scene(map_dir: Path, log: Path, scene: str, *, min_px: int) -> dict
         loc = engine.localize(label, max_results=20)
         ret = [(np.asarray(h.bbox_min), np.asarray(h.bbox_max)) for h in loc.objects]
         tboxes = [(np.asarray(o.min), np.asarray(o.max)) for o in objs]
+        # a box on an object of this label that the camera saw too little of to be a target is right, not a false
+        # positive: it is left out of the scoring (counted in `ignored`)
+        seen_ids = {int(o.id) for o in objs}
+        unseen = [(np.asarray(o.min), np.asarray(o.max)) for o in gt
+                  if o.label == label and int(o.id) not in seen_ids]
+        keep = [b for b in ret if not unseen or max(box_iou(*b, *u) for u in unseen) < IOU_TP
+                or max(box_iou(*b, *u) for u in unseen) <= max(box_iou(*b, *t) for t in tboxes)]
+        ignored, ret = len(ret) - len(keep), keep
         tp, p, r, iou = score_query(ret, tboxes)
-        ious = np.array([[box_iou(a[0], a[1], b[0], b[1]) for b in tboxes] for a in ret]).reshape(len(ret), len(tboxes))
+        ious = np.array([[box_iou(*a, *b) for b in tboxes] for a in ret]).reshape(len(ret), len(tboxes))
         matched = greedy_matches(ious, IOU_TP)
         cls = size_class(float(np.median([ext[int(o.id)] for o in objs])))
-        queries.append({"text": label, "targets": len(objs), "returned": len(ret), "tp": tp, "precision": p,
+        queries.append({"text": label, "targets": len(objs), "returned": len(ret), "ignored": ignored, "tp": tp,
+                        "precision": p,
                         "recall": r, "iou": iou, "size": cls, "group": len(objs) >= 2,
                         "classes": list(loc.classes), "verdict": loc.verdict})
         for j, o in enumerate(objs):
@@ -294,6 +303,7 @@ def seen_counts(log: Path, min_px: int) -> tuple[int, int, int, int]:
 
 
 def report(results: list[dict], *, args, load, seen_rows=()) -> str:
+    built = {x["res"] for x in results}
     split = lambda s: "held back" if s in HELD_BACK else "tuned on"
     lines = [f"## Queries on the cluttered rooms (`python -m bench.bench_clutter --res {args.res}"
              f"{' --jobs ' + str(args.jobs) if args.jobs > 1 else ''}`)", "",
@@ -304,10 +314,11 @@ def report(results: list[dict], *, args, load, seen_rows=()) -> str:
              "(`QueryEngine.localize`, up to 20 boxes). Seen: an object covering >= "
              f"{args.min_px} pixels in some frame (the same count at every resolution). One query per seen label "
              "(text = the label, targets = its seen objects), scored per CONTRACT.md section 4 (P / R / IoU, mean "
-             "over queries, count in brackets). Size by the ground-truth box's largest side: small < 15 cm, large "
-             "> 1 m. Groups: labels with >= 2 seen objects. `apartment` is held back (never tuned on).", "",
-             f"Code under test: {_git_rev()}{'; ' + args.note if args.note else ''}. Resolutions without maps in this run: "
-             f"{', '.join(r for r in args.seen_res.split(',') if r not in {x['res'] for x in results}) or 'none'} "
+             "over queries, count in brackets); a returned box on an object of the label seen below the pixel "
+             "count is left out (neither true nor false). Size by the ground-truth box's largest side: small < 15 "
+             "cm, large > 1 m. Groups: labels with >= 2 seen objects. `apartment` is held back (never tuned on).", "",
+             f"Code under test: {_git_rev()}{'; ' + args.note if args.note else ''}. Resolutions without maps in "
+             f"this run: {', '.join(r for r in args.seen_res.split(',') if r not in built) or 'none'} "
              "(seen counts from their logs only).", "",
              f"Current presets, same preset and poses (`bench_build_accurate`, go-slam P / R / IoU): "
              f"{_current_presets()}.", "",
@@ -327,7 +338,8 @@ def report(results: list[dict], *, args, load, seen_rows=()) -> str:
         lines += [f"| {s} | {r} | {n_seen} / {n} | {s_seen} / {n_small} |"
                   for s, r, n, n_seen, n_small, s_seen in seen_rows]
     lines += ["", "By size class and for groups of one class (P / R / IoU (queries)):", "",
-              "| room | res | all | small | medium | large | groups (>= 2 of a label) |", "|---|---|---|---|---|---|---|"]
+              "| room | res | all | small | medium | large | groups (>= 2 of a label) |",
+              "|---|---|---|---|---|---|---|"]
     for r in results:
         q = r["queries"]
         lines.append(f"| {r['scene']} | {r['res']} | {_prf(q)} | " + " | ".join(
@@ -374,7 +386,9 @@ def report(results: list[dict], *, args, load, seen_rows=()) -> str:
     for r in results:
         picks = [x for x in r["queries"] if x["group"] or x["text"] in NEAR]
         lines.append(f"- {r['scene']} {r['res']}: " + "; ".join(
-            f"{x['text']}: {x['returned']}/{x['targets']}, TP {x['tp']}, IoU {x['iou']:.2f} "
+            f"{x['text']}: {x['returned']}/{x['targets']}"
+            f"{' (+' + str(x['ignored']) + ' on objects seen too little)' if x.get('ignored') else ''}, "
+            f"TP {x['tp']}, IoU {x['iou']:.2f} "
             f"[{', '.join(x['classes'])}]" for x in picks))
     return "\n".join(lines)
 
