@@ -19,8 +19,11 @@ _LEADING = re.compile(r"^(?:(?:" + "|".join(re.escape(w) for w in sorted(_REQUES
                       + r")\s+)+")
 _TRAILING = re.compile(r"(?:\s+(?:please|here|there|in the room|in here))+$")
 # Post-modifiers: English noun phrases put the head before "of", "with", ... ("cup of coffee" -> "cup").
+# Locative ones too: "the picture above the sofa" is a picture, the sofa only says where it is.
 POST_MODIFIERS = ("of", "with", "for", "on", "in", "at", "near", "from", "by", "under", "next to", "behind",
-                  "beside", "that", "which", "to", "filled with", "full of")
+                  "beside", "that", "which", "to", "filled with", "full of", "above", "below", "over", "beneath",
+                  "underneath", "against", "inside", "outside", "along", "around", "across from", "opposite",
+                  "between", "close to", "in front of", "on top of", "where", "who", "you", "i", "we", "the")
 _POST = re.compile(r"\s(?:" + "|".join(sorted((re.escape(p) for p in POST_MODIFIERS), key=len, reverse=True))
                    + r")\s")
 # Plain attribute words: they narrow an object ("small red mug" is a mug) but never change what it is.
@@ -92,12 +95,17 @@ def split_head(phrase: str) -> tuple[str, str]:
     parts = _POST.split(f" {phrase} ", maxsplit=1)
     if len(parts) == 1 or not parts[0].strip():
         return phrase, ""
-    return parts[0].strip(), phrase[len(parts[0].strip()):].strip()
+    pre = parts[0].strip()
+    # A participle between the thing and its place describes the place ("the guitar leaning against the wall").
+    words = pre.split()
+    while len(words) > 1 and words[-1].endswith(("ing", "ed")) and len(words[-1]) >= 5:
+        words.pop()
+    return " ".join(words), phrase[len(pre):].strip()
 
 
 _GENUS_SKIP = re.compile(r"^(?:a|an|the|any|one|some|various|several)\s+")
 _GENUS_OF = re.compile(r"^(?:(?:piece|type|kind|sort|article|item|form|set|pair|unit|variety) of (?:a |an |the )?)+")
-_GENUS_STOP = frozenset(POST_MODIFIERS) | {"that", "which", "who", "where", "used", "usually", "often", "typically",
+_GENUS_STOP = frozenset(POST_MODIFIERS[:17]) | {"that", "which", "who", "where", "used", "usually", "often", "typically",
                                            "having", "made", "designed", "consisting", "resembling", "carried",
                                            "worn", "or", "and", "enough", "such", "as", "like"}
 

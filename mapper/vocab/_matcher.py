@@ -29,11 +29,23 @@ import numpy as np
 
 from schemas.config import check_at_least, check_non_negative
 
-from ._lexicon import ATTRIBUTES, normalize, split_head
+from ._lexicon import ATTRIBUTES, edit_distance_reference, normalize, split_head
 from ._vectors import KIND_DEF, text_rows, vocabulary_vectors
 from ._vocab import Vocabulary, packaged_vocabulary
+from ._wordnet import NounHierarchy, packaged_hierarchy
 
 HYPERNYM_WEIGHT = 0.85
+_CLASS_SENSES = 3          # senses of a tag's name a class may denote
+WN_SYNONYM = 0.95          # the query names a class's synset (a non-first sense: * WN_OTHER_SENSE)
+WN_OTHER_SENSE = 0.96
+WN_KIND = 0.92             # the query is a kind of a class, one level down; WN_KIND_STEP less per level
+WN_KIND_STEP = 0.03
+WN_KIND_DEPTH = 6          # ... at most this many levels (a seagull is a bird five levels down)
+WN_BROAD = 0.80            # the query is a more general word for a class, one level up
+WN_BROAD_STEP = 0.05
+WN_BROAD_DEPTH = 3
+# Nouns that say nothing of what a thing is: "a place to sleep", "something to sit on" are described by the rest.
+LIGHT_NOUNS = frozenset("place thing something stuff object item one device piece unit spot".split())
 HYPONYM_WEIGHT = 0.75
 SIBLING_WEIGHT = 0.70
 
@@ -53,6 +65,8 @@ class MatchConfig:
     weak_modifier_score: float = 0.75 # confidence of a head noun behind a modifier that is not a plain attribute
     embedding_top: int = 5            # embedding concepts kept per text
     sibling_text_score: float = 0.55  # two kinds of one thing match when their wording is at least this close
+    named_embedding_score: float = 0.68  # a query that names a thing takes an embedding neighbour's class only
+                                         # this close ("parrot" ~ bird 0.73; "goat" ~ sheep 0.63 is another animal)
 
     def __post_init__(self) -> None:
         check_non_negative(self)
@@ -247,6 +261,8 @@ class _ClassEntry:
     lexical: bool
     defined: bool                     # one of its concepts has a definition (an LVIS category)
     heads: frozenset[str]             # compound-name heads ("office chair" -> chair), for sibling matches
+    synsets: frozenset[int] = frozenset()   # its WordNet noun synsets
+    ancestors: dict = field(default_factory=dict)   # synset -> levels above one of its synsets
 
 
 class ClassMatcher:
@@ -260,8 +276,10 @@ class ClassMatcher:
 
     def __init__(self, labels: Sequence[str], *, embedder, vocab: Vocabulary | None = None,
                  config: MatchConfig = MatchConfig(), class_concepts: dict[str, list[str]] | None = None,
-                 vectors: np.ndarray | None = None, class_vectors: np.ndarray | None = None) -> None:
+                 vectors: np.ndarray | None = None, class_vectors: np.ndarray | None = None,
+                 hierarchy: NounHierarchy | None = None) -> None:
         base = vocab or packaged_vocabulary()
+        self.wordnet = hierarchy or packaged_hierarchy()
         self.labels = list(dict.fromkeys(labels))
         self.vocab = base.with_map_classes(self.labels)
         if vectors is not None and self.vocab is not base:
@@ -298,7 +316,12 @@ class ClassMatcher:
                                         + self._compound_heads(normalize(label))
                                         + (self.vocab.lookup(self.vocab.concept(cid).genus)
                                            if self.vocab.concept(cid).genus else [])))
-            self.entries.append(_ClassEntry(label, own, hyper, lexical, defined, heads))
+            synsets = self._class_synsets(label, own)
+            anc: dict[int, int] = {}
+            for sy in synsets:
+                for a, d in self.wordnet.ancestors(sy).items():
+                    anc[a] = min(anc.get(a, d), d)
+            self.entries.append(_ClassEntry(label, own, hyper, lexical, defined, heads, synsets, anc))
             forms = [normalize(label)]
             for cid in sorted(own):
                 c = self.vocab.concept(cid)
@@ -332,6 +355,21 @@ class ClassMatcher:
         if lex:
             return frozenset(lex), True
         return frozenset(emb), False
+
+    def _class_synsets(self, label: str, own: frozenset[str]) -> frozenset[int]:
+        """The WordNet synsets a class denotes: an LVIS category's own synset (LVIS names the sense); for a tag or
+        a map's own name, the first noun senses of its name (a tag names no sense: "plant" is a factory first)."""
+        wn = self.wordnet
+        out: set[int] = set()
+        for cid in own:
+            if cid.startswith("lvis:") and cid in wn.concept:
+                out.add(wn.concept[cid])
+        if not out:
+            for name in [normalize(label)] + sorted(self.vocab.concept(c).name for c in own):
+                out.update(wn.senses(name)[:_CLASS_SENSES])
+                if out:
+                    break
+        return frozenset(out)
 
     def _wordnet_hypernyms(self, label: str) -> dict[str, float]:
         """Concepts a class name is a WordNet kind of -> hypernym weight (1.0 one level up, 0.9 two)."""
@@ -402,6 +440,75 @@ class ClassMatcher:
         return {e.label: sorted(e.concepts) for e in self.entries}
 
     # -- query side ----------------------------------------------------------------------------------------------
+    def _query_synsets(self, res: Resolution) -> tuple[list[int], tuple[str, ...]]:
+        """(the query's WordNet senses, most frequent first; the noun modifiers before its head, () when the
+        senses are the whole phrase's or only plain attributes precede the head).
+
+        The thing itself is the phrase before any relative or locative clause ("the guitar leaning against the
+        wall" -> guitar); a whole phrase WordNet knows is one name ("hot water bottle"); otherwise its head is the
+        longest known suffix ("laptop bag" -> bag), a kind of that head unless every modifier is a plain
+        attribute ("small green plant" is a plant)."""
+        wn = self.wordnet
+        pre = split_head(res.normalized)[0]
+        words = pre.split()
+        for cand in dict.fromkeys([pre, res.phrase]):
+            if cand and wn.senses(cand):
+                if cand == pre or not pre.endswith(" " + cand):
+                    return wn.senses(cand), ()     # the whole phrase (or its respelling)
+                return wn.senses(cand), self._noun_modifiers(words[:len(words) - len(cand.split())])
+        for i in range(1, len(words)):
+            sub = " ".join(words[i:])
+            if wn.senses(sub):
+                return wn.senses(sub), self._noun_modifiers(words[:i])
+        return [], ()
+
+    @staticmethod
+    def _noun_modifiers(mods: list[str]) -> tuple[str, ...]:
+        return () if all(m in ATTRIBUTES or m.isdigit() for m in mods) else tuple(
+            m for m in mods if m not in ATTRIBUTES and not m.isdigit())
+
+    def _wordnet_score(self, e: _ClassEntry, senses: list[int], kind_of_head: bool) -> tuple[float, str]:
+        """How the query's senses relate to a class through the hierarchy: (score, via) with via concept (the
+        same synset), hyponym (the query is a kind of the class) or hypernym (a more general word for it)."""
+        best = (0.0, "none")
+        for rank, sy in enumerate(senses):
+            sense_w = 1.0 if rank == 0 else WN_OTHER_SENSE
+            if sy in e.synsets:
+                cand = (WN_SYNONYM * sense_w * (self.config.weak_modifier_score if kind_of_head else 1.0),
+                        "hyponym" if kind_of_head else "concept")
+                best = max(best, cand)
+                continue
+            anc = self.wordnet.ancestors(sy, depth=WN_KIND_DEPTH if rank == 0 else 1)
+            up = min((anc[c] for c in e.synsets if c in anc), default=None)
+            if up is not None:
+                s = (WN_KIND - WN_KIND_STEP * (up - 1)) * sense_w
+                best = max(best, (s * (self.config.weak_modifier_score if kind_of_head else 1.0), "hyponym"))
+            # A broad word finds the class it covers; a modified head ("laptop bag") is a kind of the broad thing,
+            # not every kind of it (a backpack is a bag, not a laptop bag).
+            if rank == 0 and not kind_of_head and e.ancestors.get(sy, 99) <= WN_BROAD_DEPTH:
+                best = max(best, (WN_BROAD - WN_BROAD_STEP * (e.ancestors[sy] - 1), "hypernym"))
+        return best
+
+    def _typo_of_class(self, res: Resolution) -> tuple[str, int] | None:
+        """A class whose name (or a form of its concept) the whole query is a misspelling of, within 1 edit from 4
+        letters, 2 from 8 ("lamo", "trash bni"); None when the query is a real word or no single class is close."""
+        q = res.normalized
+        if len(q) < 4 or self.wordnet.senses(q) or self.vocab.lookup(q):
+            return None
+        k = 1 if len(q) < 8 else 2
+        hits: dict[int, int] = {}
+        for i, e in enumerate(self.entries):
+            for f in [normalize(e.label)] + [f for c in sorted(e.concepts) for f in self.vocab.concept(c).forms[:3]]:
+                if abs(len(f) - len(q)) <= k:
+                    d = edit_distance_reference(q, f)
+                    if d <= k:
+                        hits[i] = min(hits.get(i, d), d)
+        if not hits:
+            return None
+        best = min(hits.values())
+        winners = [i for i, d in hits.items() if d == best]
+        return (self.entries[winners[0]].label, best) if len(winners) == 1 else None
+
     def match(self, text: str, *, vec: np.ndarray | None = None) -> ClassMatch:
         cfg = self.config
         if vec is None:
@@ -411,10 +518,26 @@ class ClassMatcher:
         if len(self._text_owner):
             np.maximum.at(text_sim, self._text_owner,
                           np.einsum("ij,j->i", self._text_vecs, np.asarray(vec, np.float32)))
+        wn = self.wordnet
+        q_senses, noun_mods = self._query_synsets(res)
+        kind_of_head = bool(noun_mods)
+        # "laptop bag", "umbrella stand": the modifier is a thing of its own, so the compound is its own kind of
+        # the head, not any other kind of it a map holds (a backpack, a tv stand).
+        mod_ids = {self.vocab.concepts[j].id for j in self.vocab.lookup(" ".join(noun_mods))} if kind_of_head \
+            else set()
+        mod_is_thing = any(self.vocab.concept(c).definition for c in mod_ids)
+        # The query names a WordNet noun as a whole (not just its head): what it is, is known.
+        wn_named = bool(q_senses) and not kind_of_head
+        # What the query names is placed when it is an LVIS category or WordNet knows it (not a bare tag).
+        q_placed = wn_named or any(self.vocab.concept(h.concept_id).definition for h in res.lexical
+                                   if h.score >= 0.9)
         lexical_query = any(h.score >= 0.9 for h in res.lexical)
         # A confidently named thing relates to classes through its own concepts; the embedding's neighbours may
         # still name a class directly ("closet" ~ wardrobe) but not through the hierarchy ("sofa" ~ furniture).
         graph = res.lexical if lexical_query else res.concepts
+        # ... nor, below the strict score, stand in for the thing the query named ("goat" ~ sheep 0.63).
+        named_concepts = [h for h in res.concepts if h.rule != "embedding"
+                          or not q_placed or h.score >= cfg.named_embedding_score]
         q_hyper: dict[str, tuple[float, str]] = {}     # concepts more general than the query's
         for h in graph:
             for g, w in self._hypernyms(h.concept_id).items():
@@ -431,20 +554,36 @@ class ClassMatcher:
             for j in (self._compound_heads(c.name) + self._compound_heads(res.phrase or res.normalized)
                       + (self.vocab.lookup(c.genus) if c.genus else [])):
                 q_heads[self.vocab.concepts[j].id] = max(q_heads.get(self.vocab.concepts[j].id, 0.0), h.score)
+        # An LVIS category relates to classes through its definition (its genus) and its synset's names; a word
+        # the categories lack, or a tag without a definition ("monstera", "cactus"), through WordNet's hierarchy.
+        q_lvis = any(self.vocab.concept(h.concept_id).definition and h.rule in ("exact", "head", "spelling",
+                                                                                 "modifiers") for h in confident)
+        if q_lvis:
+            # LVIS names the sense: its synset, not the word's most frequent sense ("banana" is first the plant).
+            q_senses = list(dict.fromkeys(wn.concept[h.concept_id] for h in confident
+                                          if h.concept_id in wn.concept and h.concept_id.startswith("lvis:")))
+            kind_of_head = False
+        placed = bool(q_senses)
         ranked = []
         for i, e in enumerate(self.entries):
             t = float(text_sim[i])
             best = (0.0, "none", None)
-            for h in res.concepts:
+            for h in named_concepts:
                 if h.concept_id in e.concepts and h.score > best[0]:
                     best = (h.score, "concept", h.concept_id)
+            below = False     # the class is a kind of the query's head ("bag" -> backpack)
             for h in graph:
                 w = e.hypernyms.get(h.concept_id)
-                if w and h.score * w * HYPERNYM_WEIGHT > best[0]:
+                below = below or bool(w)
+                if w and h.score * w * HYPERNYM_WEIGHT > best[0] and not mod_is_thing:
                     best = (h.score * w * HYPERNYM_WEIGHT, "hypernym", h.concept_id)
             for cid in e.concepts:
                 if cid in q_hyper and q_hyper[cid][0] * HYPONYM_WEIGHT > best[0]:
                     best = (q_hyper[cid][0] * HYPONYM_WEIGHT, "hyponym", q_hyper[cid][1])
+            if placed and e.synsets:
+                s, via = self._wordnet_score(e, q_senses, kind_of_head)
+                if s > best[0]:
+                    best = (s, via, next((h.concept_id for h in res.lexical), None))
             if t >= cfg.sibling_text_score and not (e.defined or q_defined):
                 # Two kinds of the same thing ("swivel chair", "office chair"), when their wording agrees too.
                 for g in e.heads:
@@ -452,6 +591,18 @@ class ClassMatcher:
                         best = (q_heads[g] * SIBLING_WEIGHT, "sibling", g)
             if lexical_query and e.lexical:
                 gate = cfg.strict_text_score if (q_defined and e.defined) else cfg.named_text_score
+            elif kind_of_head:
+                # A kind of a known head ("night table", "desk fan"): a class that is that head or a kind of it may
+                # match on wording; any other class (the desk the fan stands on) only on very close wording.
+                below = below or any(e.ancestors.get(sy, 99) <= WN_BROAD_DEPTH for sy in q_senses[:1])
+                # The modifier's own object (the desk under "desk fan") is no match; nor, when the modifier is a
+                # thing of its own ("laptop bag"), another kind of the head (a backpack) or anything else.
+                # ... unless that object is itself a kind of the head ("tablet pc": the tablet is a computer).
+                pulled = (bool(mod_ids & e.concepts) or normalize(e.label) == " ".join(noun_mods)) and not below
+                if pulled:
+                    best = (0.0, "none", None)
+                gate = (cfg.strict_text_score if pulled or (mod_is_thing and best[0] == 0 and not below)
+                        or (mod_is_thing and below) else cfg.accept_score)
             else:
                 gate = cfg.accept_score
             if t >= gate and t > best[0]:
@@ -465,8 +616,21 @@ class ClassMatcher:
             classes = tuple(c.label for c in ranked if c.score >= floor)
             concept = next((h for h in res.concepts if h.concept_id == top.concept_id), res.best)
             return ClassMatch(text, "matched", classes, top.score, concept, res, tuple(ranked))
-        verdict = "absent" if res.understood else "unknown"
-        concept = (res.lexical[0] if res.lexical else res.best)
+        typo = None if (lexical_query or kind_of_head) else self._typo_of_class(res)
+        if typo is not None:
+            label, dist = typo
+            score = 0.92 if dist <= 1 else 0.86
+            ranked = [ClassScore(label, score, "spelling", None, float(text_sim[self.labels.index(label)]))] + \
+                [c for c in ranked if c.label != label]
+            concept = ConceptHit(f"map:{normalize(label)}", label, score, "spelling")
+            return ClassMatch(text, "matched", (label,), score, concept, res, tuple(ranked))
+        understood = res.understood or wn_named or (kind_of_head and bool(res.lexical or q_senses))
+        verdict = "absent" if understood else "unknown"
+        concept = res.lexical[0] if res.lexical else None
+        if concept is None and q_senses:
+            name = wn.name(q_senses[0])
+            concept = ConceptHit(f"wordnet:{name}", name, 0.9, "wordnet")
+        concept = concept or res.best
         return ClassMatch(text, verdict, (), None if top is None else top.score, concept, res, tuple(ranked))
 
 
