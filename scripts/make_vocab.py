@@ -21,6 +21,7 @@ import argparse
 import gzip
 import hashlib
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -128,8 +129,20 @@ def wordnet_graph(concepts: list[dict], net) -> dict:
     return {"format": "goslam-wordnet", "version": 1,
             "names": [net.synsets[o].lemmas[0] for o in offsets],
             "hyper": [[index[h] for h in net.synsets[o].hypernyms if h in index] for o in offsets],
-            "senses": {w: [index[o] for o in offs if o in index] for w, offs in sorted(net.senses.items())},
+            "senses": _lemma_senses(net, index),
             "concept": concept}
+
+
+def _lemma_senses(net, index: dict[int, int]) -> dict[str, list[int]]:
+    """lemma -> synset indices in sense order, keyed as queries are normalised ("hot-water bottle" ->
+    "hot water bottle", "w.c." -> "w c"); lemmas that meet on one key keep both sense lists, first lemma first."""
+    out: dict[str, list[int]] = {}
+    for w, offs in sorted(net.senses.items()):
+        key = " ".join(re.sub(r"[^a-z0-9 ]+", " ", w.lower().replace("'", "")).split())
+        if key:
+            lst = out.setdefault(key, [])
+            lst += [index[o] for o in offs if o in index and index[o] not in lst]
+    return out
 
 
 def real_words(net, *, min_len: int) -> list[str]:

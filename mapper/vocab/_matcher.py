@@ -44,6 +44,7 @@ WN_KIND_DEPTH = 6          # ... at most this many levels (a seagull is a bird f
 WN_BROAD = 0.80            # the query is a more general word for a class, one level up
 WN_BROAD_STEP = 0.05
 WN_BROAD_DEPTH = 3
+WN_SIBLING_DEPTH = 2       # two synsets under one parent this close are two kinds of one thing
 # Nouns that say nothing of what a thing is: "a place to sleep", "something to sit on" are described by the rest.
 LIGHT_NOUNS = frozenset("place thing something stuff object item one device piece unit spot".split())
 HYPONYM_WEIGHT = 0.75
@@ -294,6 +295,7 @@ class ClassMatcher:
         self.resolver = Resolver(self.vocab, embedder, config=config, vectors=vectors)
         self._lock = threading.Lock()
         self._hyper_cache: dict[tuple[str, str | None], dict[str, float]] = {}
+        self._thing_roots: tuple[set[int], set[int]] | None = None
         self.entries: list[_ClassEntry] = []
         texts: list[list[str]] = []
         stored = class_concepts or {}
@@ -462,6 +464,20 @@ class ClassMatcher:
                 return wn.senses(sub), self._noun_modifiers(words[:i])
         return [], ()
 
+    def _names_a_thing(self, phrase: str) -> bool:
+        """Whether a word's most frequent noun sense is an object one can point at (a made thing, a food, a living
+        thing, not a room or place): "makeup", "espresso", "cat" are; "night", "bedside", "kitchen" are not."""
+        wn = self.wordnet
+        if self._thing_roots is None:
+            self._thing_roots = ({wn.senses(w)[0] for w in ("artifact", "food", "organism") if wn.senses(w)},
+                                 {wn.senses(w)[0] for w in ("structure",) if wn.senses(w)})
+        things, places = self._thing_roots
+        senses = wn.senses(phrase)
+        if not senses:
+            return False
+        anc = wn.ancestors(senses[0])
+        return bool(things & anc.keys()) and not (places & anc.keys())
+
     @staticmethod
     def _noun_modifiers(mods: list[str]) -> tuple[str, ...]:
         return () if all(m in ATTRIBUTES or m.isdigit() for m in mods) else tuple(
@@ -488,6 +504,10 @@ class ClassMatcher:
             if rank == 0 and not kind_of_head and e.ancestors.get(sy, 99) <= WN_BROAD_DEPTH:
                 best = max(best, (WN_BROAD - WN_BROAD_STEP * (e.ancestors[sy] - 1), "hypernym"))
         return best
+
+    @staticmethod
+    def _concept_rule(res: Resolution, concept_id: str) -> str:
+        return next((h.rule for h in res.concepts if h.concept_id == concept_id), "")
 
     def _typo_of_class(self, res: Resolution) -> tuple[str, int] | None:
         """A class whose name (or a form of its concept) the whole query is a misspelling of, within 1 edit from 4
@@ -525,7 +545,8 @@ class ClassMatcher:
         # the head, not any other kind of it a map holds (a backpack, a tv stand).
         mod_ids = {self.vocab.concepts[j].id for j in self.vocab.lookup(" ".join(noun_mods))} if kind_of_head \
             else set()
-        mod_is_thing = any(self.vocab.concept(c).definition for c in mod_ids)
+        mod_is_thing = kind_of_head and (any(self.vocab.concept(c).definition for c in mod_ids)
+                                         or self._names_a_thing(" ".join(noun_mods)))
         # The query names a WordNet noun as a whole (not just its head): what it is, is known.
         wn_named = bool(q_senses) and not kind_of_head
         # What the query names is placed when it is an LVIS category or WordNet knows it (not a bare tag).
@@ -536,8 +557,10 @@ class ClassMatcher:
         # still name a class directly ("closet" ~ wardrobe) but not through the hierarchy ("sofa" ~ furniture).
         graph = res.lexical if lexical_query else res.concepts
         # ... nor, below the strict score, stand in for the thing the query named ("goat" ~ sheep 0.63).
-        named_concepts = [h for h in res.concepts if h.rule != "embedding"
-                          or not q_placed or h.score >= cfg.named_embedding_score]
+        named_concepts = [h for h in res.concepts if (h.rule != "embedding"
+                          or not q_placed or h.score >= cfg.named_embedding_score)
+                          # a kind of a head is not every thing the head's broader word covers
+                          and not (kind_of_head and h.rule.endswith("wordnet-general"))]
         q_hyper: dict[str, tuple[float, str]] = {}     # concepts more general than the query's
         for h in graph:
             for g, w in self._hypernyms(h.concept_id).items():
@@ -558,6 +581,8 @@ class ClassMatcher:
         # the categories lack, or a tag without a definition ("monstera", "cactus"), through WordNet's hierarchy.
         q_lvis = any(self.vocab.concept(h.concept_id).definition and h.rule in ("exact", "head", "spelling",
                                                                                  "modifiers") for h in confident)
+        # Any sense of the word itself may be a class's synset: "closet" is LVIS's cupboard and WordNet's wardrobe.
+        word_senses = wn.senses(split_head(res.normalized)[0]) if not kind_of_head else []
         if q_lvis:
             # LVIS names the sense: its synset, not the word's most frequent sense ("banana" is first the plant).
             q_senses = list(dict.fromkeys(wn.concept[h.concept_id] for h in confident
@@ -580,10 +605,23 @@ class ClassMatcher:
             for cid in e.concepts:
                 if cid in q_hyper and q_hyper[cid][0] * HYPONYM_WEIGHT > best[0]:
                     best = (q_hyper[cid][0] * HYPONYM_WEIGHT, "hyponym", q_hyper[cid][1])
+            # WordNet files the two side by side, under one parent at most two levels up: two kinds of one thing
+            # ("goat" / sheep, "dresser" / wardrobe, "hot water bottle" / water bottle), so a neighbour in wording
+            # or embedding is another thing unless worded almost alike. (Kin further apart, "kitten" / cat, WordNet
+            # files by another facet: there the embedding still speaks.)
+            wn_apart = False
             if placed and e.synsets:
                 s, via = self._wordnet_score(e, q_senses, kind_of_head)
+                if s == 0 and any(sy in e.synsets for sy in word_senses):
+                    s, via = WN_SYNONYM * WN_OTHER_SENSE, "concept"
+                wn_apart = s == 0 and not kind_of_head and any(
+                    e.ancestors.get(a, 99) <= WN_SIBLING_DEPTH
+                    for a, d in wn.ancestors(q_senses[0], depth=WN_SIBLING_DEPTH).items())
                 if s > best[0]:
                     best = (s, via, next((h.concept_id for h in res.lexical), None))
+                if wn_apart and best[1] == "concept" and best[2] is not None and \
+                        self._concept_rule(res, best[2]) == "embedding" and best[0] < cfg.strict_text_score:
+                    best = (0.0, "none", None)
             if t >= cfg.sibling_text_score and not (e.defined or q_defined):
                 # Two kinds of the same thing ("swivel chair", "office chair"), when their wording agrees too.
                 for g in e.heads:
@@ -603,6 +641,8 @@ class ClassMatcher:
                     best = (0.0, "none", None)
                 gate = (cfg.strict_text_score if pulled or (mod_is_thing and best[0] == 0 and not below)
                         or (mod_is_thing and below) else cfg.accept_score)
+            elif wn_apart:
+                gate = cfg.strict_text_score
             else:
                 gate = cfg.accept_score
             if t >= gate and t > best[0]:
@@ -611,19 +651,22 @@ class ClassMatcher:
         # Ties (two classes sharing a concept) go to the closer wording.
         ranked.sort(key=lambda c: (-(c.score + 0.05 * max(c.text_score, 0.0)), c.label))
         top = ranked[0] if ranked else None
-        if top is not None and top.score >= cfg.accept_score:
-            floor = max(cfg.accept_score, top.score - cfg.class_margin)
-            classes = tuple(c.label for c in ranked if c.score >= floor)
-            concept = next((h for h in res.concepts if h.concept_id == top.concept_id), res.best)
-            return ClassMatch(text, "matched", classes, top.score, concept, res, tuple(ranked))
-        typo = None if (lexical_query or kind_of_head) else self._typo_of_class(res)
-        if typo is not None:
+        # A word the vocabulary does not know, respelt: a class name that close is the likelier word in this map
+        # ("lamo" is a lamp here, not a lamb).
+        respelt = any(h.rule.startswith("spelling") or h.score < 0.95 for h in res.lexical)
+        typo = self._typo_of_class(res) if (respelt or not (lexical_query or kind_of_head)) else None
+        if typo is not None and (top is None or top.score < cfg.accept_score or top.label != typo[0]):
             label, dist = typo
             score = 0.92 if dist <= 1 else 0.86
             ranked = [ClassScore(label, score, "spelling", None, float(text_sim[self.labels.index(label)]))] + \
                 [c for c in ranked if c.label != label]
             concept = ConceptHit(f"map:{normalize(label)}", label, score, "spelling")
             return ClassMatch(text, "matched", (label,), score, concept, res, tuple(ranked))
+        if top is not None and top.score >= cfg.accept_score:
+            floor = max(cfg.accept_score, top.score - cfg.class_margin)
+            classes = tuple(c.label for c in ranked if c.score >= floor)
+            concept = next((h for h in res.concepts if h.concept_id == top.concept_id), res.best)
+            return ClassMatch(text, "matched", classes, top.score, concept, res, tuple(ranked))
         understood = res.understood or wn_named or (kind_of_head and bool(res.lexical or q_senses))
         verdict = "absent" if understood else "unknown"
         concept = res.lexical[0] if res.lexical else None
