@@ -66,8 +66,8 @@ class MatchConfig:
     weak_modifier_score: float = 0.75 # confidence of a head noun behind a modifier that is not a plain attribute
     embedding_top: int = 5            # embedding concepts kept per text
     sibling_text_score: float = 0.55  # two kinds of one thing match when their wording is at least this close
-    named_embedding_score: float = 0.68  # a query that names a thing takes an embedding neighbour's class only
-                                         # this close ("parrot" ~ bird 0.73; "goat" ~ sheep 0.63 is another animal)
+    named_embedding_score: float = 0.68  # a query naming an LVIS category takes an embedding neighbour's class
+                                         # only this close ("mug" ~ cup 0.71; "faucet" ~ sink 0.65 is another thing)
 
     def __post_init__(self) -> None:
         check_non_negative(self)
@@ -549,16 +549,16 @@ class ClassMatcher:
                                          or self._names_a_thing(" ".join(noun_mods)))
         # The query names a WordNet noun as a whole (not just its head): what it is, is known.
         wn_named = bool(q_senses) and not kind_of_head
-        # What the query names is placed when it is an LVIS category or WordNet knows it (not a bare tag).
-        q_placed = wn_named or any(self.vocab.concept(h.concept_id).definition for h in res.lexical
-                                   if h.score >= 0.9)
+        # An LVIS category (disjoint from the others by construction) takes another category's class only when
+        # the embedding puts them this close; a word only WordNet knows ("foliage") leans on the embedding more.
+        q_named_category = any(self.vocab.concept(h.concept_id).definition for h in res.lexical if h.score >= 0.9)
         lexical_query = any(h.score >= 0.9 for h in res.lexical)
         # A confidently named thing relates to classes through its own concepts; the embedding's neighbours may
         # still name a class directly ("closet" ~ wardrobe) but not through the hierarchy ("sofa" ~ furniture).
         graph = res.lexical if lexical_query else res.concepts
         # ... nor, below the strict score, stand in for the thing the query named ("goat" ~ sheep 0.63).
         named_concepts = [h for h in res.concepts if (h.rule != "embedding"
-                          or not q_placed or h.score >= cfg.named_embedding_score)
+                          or not q_named_category or h.score >= cfg.named_embedding_score)
                           # a kind of a head is not every thing the head's broader word covers
                           and not (kind_of_head and h.rule.endswith("wordnet-general"))]
         q_hyper: dict[str, tuple[float, str]] = {}     # concepts more general than the query's
