@@ -66,6 +66,8 @@ class MatchConfig:
     weak_modifier_score: float = 0.75 # confidence of a head noun behind a modifier that is not a plain attribute
     embedding_top: int = 5            # embedding concepts kept per text
     sibling_text_score: float = 0.55  # two kinds of one thing match when their wording is at least this close
+    description_score: float = 0.55   # a described thing ("tall cabinet for clothes") is the class whose definition
+    description_margin: float = 0.10  # is this close to the whole text, and this much closer than any other's
     named_embedding_score: float = 0.68  # a query naming an LVIS category takes an embedding neighbour's class
                                          # only this close ("mug" ~ cup 0.71; "faucet" ~ sink 0.65 is another thing)
 
@@ -184,6 +186,8 @@ class Resolver:
         if hit:
             return p, (), hit
         pre, _post = split_head(p)
+        if _post and pre in LIGHT_NOUNS:
+            return "", (), []      # "a place to sleep": the clause says what it is, the embedding reads it
         if pre != p:
             hit = self._named(pre, 0.97, "head")
             if hit:
@@ -338,6 +342,13 @@ class ClassMatcher:
                 vecs = np.concatenate([vecs, cv])
                 owner += list(range(len(self.labels)))
         self._text_vecs = np.ascontiguousarray(vecs)
+        # Each class's definition rows in the vocabulary's vectors (its LVIS categories' one-line definitions).
+        rows = text_rows(self.vocab)
+        def_rows = {int(c): [] for c in ()}
+        for r in np.flatnonzero(rows.kind == KIND_DEF):
+            def_rows.setdefault(int(rows.concept[r]), []).append(int(r))
+        self._def_rows = [np.asarray(sorted(r for cid in e.concepts for r in def_rows.get(self.vocab.by_id[cid], ())),
+                                     np.int64) for e in self.entries]
         self._text_owner = np.asarray(owner, np.int64)
 
     # -- class side ----------------------------------------------------------------------------------------------
@@ -505,6 +516,30 @@ class ClassMatcher:
                 best = max(best, (WN_BROAD - WN_BROAD_STEP * (e.ancestors[sy] - 1), "hypernym"))
         return best
 
+    def _is_description(self, res: Resolution) -> bool:
+        """A text that describes a thing rather than naming it: a clause after the head ("place to sleep",
+        "cabinet for clothes") or a head that says nothing of what it is ("something", "a thing"); a name with
+        a clause in it ("chest of drawers") is a name."""
+        if self.vocab.lookup(res.normalized) or self.wordnet.senses(res.normalized):
+            return False
+        pre, post = split_head(res.normalized)
+        return bool(post) or bool(pre) and pre.split()[-1] in LIGHT_NOUNS
+
+    def _described_class(self, vec: np.ndarray) -> tuple[int, float] | None:
+        """(entry index, cosine) of the class whose definition is closest to the whole text, when it reaches
+        description_score and leads every other class's by description_margin; else None."""
+        cfg = self.config
+        V = self.resolver._vectors
+        sims = [float(np.max(V[r] @ vec)) if len(r) else -1.0 for r in self._def_rows]
+        if not sims:
+            return None
+        order = np.argsort(sims)[::-1]
+        best = sims[order[0]]
+        second = sims[order[1]] if len(order) > 1 else -1.0
+        if best >= cfg.description_score and best - second >= cfg.description_margin:
+            return int(order[0]), best
+        return None
+
     @staticmethod
     def _concept_rule(res: Resolution, concept_id: str) -> str:
         return next((h.rule for h in res.concepts if h.concept_id == concept_id), "")
@@ -619,8 +654,10 @@ class ClassMatcher:
                     for a, d in wn.ancestors(q_senses[0], depth=WN_SIBLING_DEPTH).items())
                 if s > best[0]:
                     best = (s, via, next((h.concept_id for h in res.lexical), None))
-                if wn_apart and best[1] == "concept" and best[2] is not None and \
-                        self._concept_rule(res, best[2]) == "embedding" and best[0] < cfg.strict_text_score:
+                # The whole phrase is its own name ("hot water bottle"): what its last words name ("water bottle"),
+                # or what the embedding puts near it, is not what it is.
+                if wn_apart and best[1] == "concept" and best[2] is not None and best[0] < cfg.strict_text_score \
+                        and not self._concept_rule(res, best[2]).startswith(("exact", "head", "spelling")):
                     best = (0.0, "none", None)
             if t >= cfg.sibling_text_score and not (e.defined or q_defined):
                 # Two kinds of the same thing ("swivel chair", "office chair"), when their wording agrees too.
@@ -654,6 +691,14 @@ class ClassMatcher:
         # A word the vocabulary does not know, respelt: a class name that close is the likelier word in this map
         # ("lamo" is a lamp here, not a lamb).
         respelt = any(h.rule.startswith("spelling") or h.score < 0.95 for h in res.lexical)
+        if (top is None or top.score < cfg.accept_score) and self._is_description(res):
+            desc = self._described_class(vec)
+            if desc is not None:
+                i, score = desc
+                ranked = [ClassScore(self.entries[i].label, score, "definition", None, float(text_sim[i]))] + \
+                    [c for c in ranked if c.label != self.entries[i].label]
+                concept = next((h for h in res.concepts if h.concept_id in self.entries[i].concepts), res.best)
+                return ClassMatch(text, "matched", (self.entries[i].label,), score, concept, res, tuple(ranked))
         typo = self._typo_of_class(res) if (respelt or not (lexical_query or kind_of_head)) else None
         if typo is not None and (top is None or top.score < cfg.accept_score or top.label != typo[0]):
             label, dist = typo

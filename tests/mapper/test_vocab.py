@@ -277,9 +277,11 @@ def test_wordnet_names_the_vocabulary_lacks_find_the_class(embedder):
     assert living.match("divan").classes[:1] == ("sofa",)
     assert living.match("fauteuil").classes[:1] == ("armchair",)
     assert living.match("telly").classes[:1] == ("tv",)
-    # A more general WordNet word is understood but not confidently: no 'absent' verdict on it in a map without it.
+    # A more general word names nothing here: with the whole noun hierarchy (round 3) the matcher can tell that no
+    # class is a portable computer or a kind of one, so the verdict is "absent" (it was "unknown" while only one
+    # WordNet level was known and a general word might have covered a present class).
     res = living.match("portable computer")
-    assert res.verdict != "absent" and res.classes == ()
+    assert res.verdict == "absent" and res.classes == ()
     bedroom = ClassMatcher(["bed", "laptop", "mirror"], embedder=embedder)
     assert bedroom.match("portable computer").classes[:1] == ("laptop",)
     assert bedroom.match("looking glass").classes[:1] == ("mirror",)
@@ -287,3 +289,118 @@ def test_wordnet_names_the_vocabulary_lacks_find_the_class(embedder):
     coco = ClassMatcher(["sandwich", "hot dog"], embedder=embedder)
     assert coco.match("sandwich").classes[:1] == ("sandwich",)
     assert coco.match("frankfurter").classes[:1] == ("hot dog",)
+
+
+# -- round 3: the WordNet noun hierarchy, head nouns, near-but-absent things, class-name typos, locative clauses ----
+COCO_SOME = ["person", "bird", "cat", "dog", "sheep", "cow", "handbag", "sink", "truck", "car", "bus", "chair",
+             "couch", "bench", "toothbrush", "pizza", "carrot", "traffic light"]
+
+
+@pytest.fixture(scope="module")
+def coco(embedder):
+    return ClassMatcher(COCO_SOME, embedder=embedder)
+
+
+def test_packaged_wordnet_hierarchy_closure_agrees_with_its_reference_twin():
+    from mapper.vocab import packaged_hierarchy
+
+    wn = packaged_hierarchy()
+    assert len(wn.names) > 80000
+    for word in ("fern", "seagull", "monstera", "settee", "wheelchair", "pickup truck"):
+        for sy in wn.senses(word)[:2]:
+            assert wn.ancestors(sy) == wn.ancestors_reference(sy), word
+            assert wn.ancestors(sy, depth=2) == wn.ancestors_reference(sy, depth=2), word
+    # Lemmas are keyed as queries are normalised: "hot-water bottle" is asked as "hot water bottle".
+    assert wn.senses("hot water bottle") and wn.senses("Hot-Water Bottles") == wn.senses("hot water bottle")
+    assert wn.senses("zxqv") == []
+
+
+@pytest.mark.parametrize("matcher, text, label", [
+    ("office", "monstera", "plant"),        # liana > vine > vascular plant > plant: four levels down
+    ("office", "succulent", "plant"),       # a tag with no definition, placed by WordNet
+    ("living", "fern", "plant"),
+    ("coco", "seagull", "bird"),            # five levels down
+    ("coco", "pickup", "truck"),            # the word's first sense is the pickup truck
+    ("living", "settee", "sofa"),           # a non-first sense, one level down
+])
+def test_a_kind_of_a_class_found_through_the_wordnet_hierarchy(request, matcher, text, label):
+    m = request.getfixturevalue(matcher).match(text)
+    assert m.verdict == "matched" and m.matched_class == label, (text, m.classes)
+    assert m.ranked[0].via in ("hyponym", "concept")
+
+
+def test_an_lvis_category_is_placed_by_its_own_sense_not_the_word_s_first(office):
+    # WordNet's first sense of "banana" is the plant; LVIS's banana is the fruit: no plant in the office is one.
+    m = office.match("banana")
+    assert m.verdict == "absent" and m.concept.name == "banana"
+
+
+@pytest.mark.parametrize("matcher, text, modifier_class", [
+    ("office", "desk fan", "desk"),                # the fan on the desk is a fan
+    ("office", "whiteboard marker", "whiteboard"),
+    ("office", "laptop bag", "backpack"),          # a laptop bag is a bag, but not the backpack
+    ("living", "umbrella stand", "tv stand"),      # a stand, but not the tv's
+    ("living", "lamp table", "lamp"),
+])
+def test_a_modifier_names_another_thing_and_does_not_pull_the_query(request, matcher, text, modifier_class):
+    m = request.getfixturevalue(matcher).match(text)
+    assert modifier_class not in m.classes, (text, m.classes)
+    assert m.verdict == "absent" and m.concept is not None
+
+
+def test_a_kind_of_a_present_head_still_matches_it(office, living, bedroom):
+    assert office.match("standing desk").matched_class == "desk"
+    assert living.match("couch pillow").matched_class == "cushion"    # a pillow (of the couch), not the couch
+    assert bedroom.match("gaming chair").matched_class == "chair"
+
+
+@pytest.mark.parametrize("text, near", [("goat", "sheep"), ("wallet", "handbag"), ("faucet", "sink"),
+                                        ("traffic cone", "traffic light")])
+def test_a_known_thing_near_a_present_one_is_absent_and_named(coco, text, near):
+    m = coco.match(text)
+    assert m.verdict == "absent" and not m.classes, (text, m.classes)
+    assert near not in m.classes and m.concept is not None and m.concept.name
+
+
+def test_two_kinds_filed_under_one_close_parent_are_two_things(bedroom):
+    m = bedroom.match("dresser")        # chest of drawers and wardrobe: both furniture, one level up
+    assert m.verdict == "absent" and "wardrobe" not in m.classes
+
+
+@pytest.mark.parametrize("matcher, text, label", [
+    ("bedroom", "lamo", "lamp"),         # the vocabulary's nearest word is "lamb"; the map holds a lamp
+    ("office", "trash bni", "trash bin"),
+    ("coco", "piza", "pizza"),
+    ("coco", "carot", "carrot"),
+])
+def test_a_misspelt_class_name_finds_the_class(request, matcher, text, label):
+    m = request.getfixturevalue(matcher).match(text)
+    assert m.verdict == "matched" and m.matched_class == label and m.ranked[0].via == "spelling", text
+
+
+def test_a_real_word_is_not_respelt_into_a_class(bedroom, coco):
+    assert bedroom.match("lamb").verdict == "absent"     # one edit from lamp, but a word of its own
+    assert coco.match("cart").matched_class != "car"
+
+
+@pytest.mark.parametrize("text, label", [
+    ("the picture above the sofa", "picture"),
+    ("the guitar leaning against the wall", "guitar"),
+    ("small table next to the sofa", None),     # a table: which one is the embedding's call, never the sofa
+])
+def test_a_locative_clause_says_where_not_what(living, text, label):
+    m = living.match(text)
+    assert "sofa" not in m.classes[:1]
+    if label is not None:
+        assert m.matched_class == label
+
+
+@pytest.mark.parametrize("text, label", [("place to sleep", "bed"), ("tall cabinet for clothes", "wardrobe")])
+def test_a_description_finds_the_class_whose_definition_it_paraphrases(bedroom, text, label):
+    m = bedroom.match(text)
+    assert m.verdict == "matched" and m.matched_class == label and m.ranked[0].via == "definition", m.classes
+
+
+def test_a_name_with_a_clause_in_it_is_a_name_not_a_description(bedroom):
+    m = bedroom.match("chest of drawers")     # WordNet's dresser: no desk, no wardrobe in it
+    assert m.verdict == "absent" and not m.classes
