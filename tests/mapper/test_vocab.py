@@ -395,10 +395,13 @@ def test_a_locative_clause_says_where_not_what(living, text, label):
         assert m.matched_class == label
 
 
-@pytest.mark.parametrize("text, label", [("place to sleep", "bed"), ("tall cabinet for clothes", "wardrobe")])
-def test_a_description_finds_the_class_whose_definition_it_paraphrases(bedroom, text, label):
+@pytest.mark.parametrize("text, label, via", [
+    ("place to sleep", "bed", "text"),                   # "place" is no thing: the clause's wording decides
+    ("tall cabinet for clothes", "wardrobe", "definition"),   # no cabinet here; the wardrobe's definition says it
+])
+def test_a_description_finds_the_class_whose_definition_it_paraphrases(bedroom, text, label, via):
     m = bedroom.match(text)
-    assert m.verdict == "matched" and m.matched_class == label and m.ranked[0].via == "definition", m.classes
+    assert m.verdict == "matched" and m.matched_class == label and m.ranked[0].via == via, m.classes
 
 
 def test_a_name_with_a_clause_in_it_is_a_name_not_a_description(bedroom):
