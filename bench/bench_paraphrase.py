@@ -166,11 +166,14 @@ def markdown(queries: list[dict], summ: dict, daemon: dict | None, engine_info: 
              f"{n_neg} absent-object probes. Split by sha1(scene|query) parity before tuning; round 1 tuned its thresholds on "
              "the tuning half only. Text step = `mapper.vocab.ClassMatcher`; engine = `QueryEngine.localize` on "
              "60-frame oracle maps of the three rooms (pairs whose object those frames never saw left out).", "",
-             "**The old held-back half is burnt**: its misses were published in round 1 and round 2 (WordNet names, "
-             "the real-word spelling guard) was tuned with both halves in view, so both columns below are tuning "
-             "data now. A fresh held-back set (bench/_paraphrase_fresh.py, written by another engineer and never "
-             "seen by the matcher's authors) is evaluated and reported separately.", "",
-             "| | tuning half | old held-back half (burnt: tuning data) | target (on a fresh held-back set) |",
+             "**Both halves are tuning data**: the old held-back half's misses were published in round 1, round 2 "
+             "(WordNet names, the real-word spelling guard) was tuned with both halves in view, and round 3 (the "
+             "WordNet noun hierarchy, head nouns, near-but-absent siblings, class-name typos, descriptions) with "
+             "both halves and the fresh set (bench_paraphrase_fresh, now tuning data too) in view. Round 2's figures "
+             "here were: tuning half top-1 91.9% (284), absent 100.0% (70); old held-back half top-1 94.6% (312), "
+             "absent 98.8% (82). The held-back figure is a blind set written apart from the matcher "
+             "(bench/_paraphrase_blind.py), evaluated by the lead.", "",
+             "| | tuning half | old held-back half (tuning data) | target (on a blind held-back set) |",
              "|---|---|---|---|"]
     rows = [("top-1 class, all pairs", "top1", f">= {TARGET_TOP1:.0%}"),
             ("top-1, hand-written", "top1_hand", ""), ("top-1, generated", "top1_generated", ""),

@@ -1,10 +1,12 @@
-"""The paraphrase benchmark on the FRESH held-back set (issue 16, round 2).
+"""The paraphrase benchmark on the second ("fresh") set (issue 16; held back in round 2, tuning data since round 3).
 
     python -m bench.bench_paraphrase_fresh [--no-results]
 
 bench/_paraphrase_fresh.py was written by hand by an engineer who saw neither the matcher (mapper/vocab) nor the
 first set (bench/_paraphrase_pairs.py), while another engineer improved the matcher on the first set alone; query
-strings shared with the first set were removed mechanically. Nothing was tuned on it: this is the held-back figure.
+strings shared with the first set were removed mechanically. Nothing was tuned on it in round 2; its misses were
+published then, and round 3 tuned with them in view, so it is tuning data now (the blind set that replaced it as
+the held-back figure is evaluated apart from the matcher's authors).
 The text step and the engine step are the same code as `bench_paraphrase` (its first set's held-back half became
 tuning data once its misses were published).
 """
@@ -52,15 +54,17 @@ def main(argv: list[str] | None = None) -> int:
                           for s in ("office", "living", "bedroom", "coco"))
     misses = [f"{r['scene']} '{r['query']}' -> {r['classes'][0] if r['classes'] else r['verdict']}"
               f" (wanted {r['label'] or 'nothing'})" for r in queries if not r["ok"]]
-    md = ["## bench_paraphrase_fresh: the fresh held-back set (issue 16, round 2)", "",
+    md = ["## bench_paraphrase_fresh: the second set (issue 16; held back in round 2, TUNING DATA since round 3)", "",
           f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other work, Python "
           f"{platform.python_version()}, embedder all-MiniLM-L6-v2; {time.perf_counter() - t0:.0f} s. "
           "`python -m bench.bench_paraphrase_fresh`.", "",
           f"{n1} (query, intended class) pairs and {n2} absent-object probes written by hand by an engineer who saw "
-          "neither the matcher nor the first set (overlap with it removed mechanically); nothing was tuned on them. "
+          "neither the matcher nor the first set (overlap with it removed mechanically). Round 2 did not tune on them "
+          "(its figures then: top-1 76.2%, absent probes empty 84.0%, engine 75.1% / 74.1%); round 3 tuned with "
+          "their misses in view, by general mechanisms (never per word), so **these figures are tuning data**. "
           "Same text step (`mapper.vocab.ClassMatcher` over each scene's labels) and engine step (QueryEngine on the "
           "60-frame oracle maps) as `bench_paraphrase`.", "",
-          "| | fresh set (held back) | target |", "|---|---|---|",
+          "| | second set (tuning data) | target (on a blind held-back set) |", "|---|---|---|",
           f"| top-1 class | {top1:.1%} ({n1}) | >= {TARGET_TOP1:.0%} |",
           f"| absent probes answered with no class | {empty:.1%} ({n2}) | >= {TARGET_ABSENT:.0%} |",
           f"| engine: first object has the intended label | {e_top1:.1%} ({ne1}) | |",

@@ -2,22 +2,37 @@
 
 resolve(text), in order, the first that finds something being the text's lexical concept:
   1. exact      the normalised phrase (case, plural, hyphen, punctuation, request words) is a name or synonym
-  2. head       the phrase before a post-modifier ("cup of coffee" -> "cup")
+  2. head       the phrase before a post-modifier or a locative clause ("cup of coffee" -> "cup", "the picture
+                above the sofa" -> "picture", "the guitar leaning against the wall" -> "guitar"); a light noun
+                ("place to sleep") resolves to nothing, the clause's wording decides
   3. spelling   each unknown word replaced by the nearest known word within 1-2 edits ("bakcpack")
   4. modifiers  the longest known suffix ("small red mug" -> "mug"); plain attributes (colour, size, material)
                 keep full confidence, other modifiers ("marker board") only a weak one: they may change the thing
   5. embedding  cosine of the text with every name, synonym and definition (always added, weighted below)
 
-ClassMatcher.match(query): each class holds its concepts (resolve(label)) and their hypernyms (the definition's genus,
-e.g. backpack -> bag, and a compound name's head, office chair -> chair). A class scores
-  max( concept shared with the query                       * query concept's confidence,
-       query concept is a hypernym of the class (bag)      * HYPERNYM_WEIGHT,
-       class concept is a hypernym of the query (coffee table -> table) * HYPONYM_WEIGHT,
-       cosine(query, class label and synonyms)  -- only >= strict_text_score when both sides resolved lexically,
-                                                   so "armchair" does not land on "office chair" by wording )
+ClassMatcher.match(query): each class holds its concepts (resolve(label)), their hypernyms (the definition's genus,
+e.g. backpack -> bag, and a compound name's head, office chair -> chair) and its WordNet synsets (an LVIS
+category's own, a tag's first senses) with their ancestors. A class scores the best of
+  concept shared with the query                       * query concept's confidence,
+  query concept is a hypernym of the class (bag)      * HYPERNYM_WEIGHT,
+  class concept is a hypernym of the query (coffee table -> table) * HYPONYM_WEIGHT,
+  WordNet: the query's synset is the class's, a kind of it up to WN_KIND_DEPTH levels down ("monstera" -> plant),
+           or a broader word up to WN_BROAD_DEPTH levels up; an LVIS query by its own synset (LVIS names the sense)
+  cosine(query, class label and synonyms)  -- only >= strict_text_score when both sides resolved lexically,
+                                              so "armchair" does not land on "office chair" by wording
+and is held back where the query names another thing:
+  - a noun modifier's own object is no match ("desk fan" is a fan, not the desk); a modifier that is a thing of its
+    own ("laptop bag", "umbrella stand") makes its own kind of the head, not every kind of it (the backpack);
+  - WordNet files the query and the class side by side under one close parent (goat / sheep, dresser / wardrobe):
+    an embedding neighbour or similar wording is another thing unless worded almost alike;
+  - a query naming an LVIS category takes an embedding neighbour's class only from named_embedding_score.
+Fallbacks when no class reaches accept_score: a description (a clause after the head) takes the class whose
+definition is closest to the whole text (description_score, with a margin over the next); a query whose words
+are not real words, within 1-2 edits of one class's name, takes that class ("lamo" -> lamp, not lamb).
 The verdict: "matched" when the best class reaches accept_score (every class within class_margin comes too);
-"absent" when none does but the query resolved to a known concept with confidence (the map has no such object);
-"unknown" when neither (the caller may fall back to open-vocabulary segmentation).
+"absent" when none does but the query resolved to a known concept (or a WordNet noun) with confidence (the map
+has no such object, and the reply names it); "unknown" when neither (the caller may fall back to
+open-vocabulary segmentation).
 """
 from __future__ import annotations
 
