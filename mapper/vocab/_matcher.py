@@ -357,6 +357,10 @@ class ClassMatcher:
                 vecs = np.concatenate([vecs, cv])
                 owner += list(range(len(self.labels)))
         self._text_vecs = np.ascontiguousarray(vecs)
+        # Names a misspelt query may be of: each class's label and its concepts' first forms.
+        self._class_forms = [list(dict.fromkeys([normalize(e.label)] + [f for c in sorted(e.concepts)
+                                                                        for f in self.vocab.concept(c).forms[:3]]))
+                             for e in self.entries]
         # Each class's definition rows in the vocabulary's vectors (its LVIS categories' one-line definitions).
         rows = text_rows(self.vocab)
         def_rows = {int(c): [] for c in ()}
@@ -568,7 +572,7 @@ class ClassMatcher:
         k = 1 if len(q) < 8 else 2
         hits: dict[int, int] = {}
         for i, e in enumerate(self.entries):
-            for f in [normalize(e.label)] + [f for c in sorted(e.concepts) for f in self.vocab.concept(c).forms[:3]]:
+            for f in self._class_forms[i]:
                 if abs(len(f) - len(q)) <= k:
                     d = edit_distance_reference(q, f)
                     if d <= k:
@@ -599,6 +603,12 @@ class ClassMatcher:
                                          or self._names_a_thing(" ".join(noun_mods)))
         # The query names a WordNet noun as a whole (not just its head): what it is, is known.
         wn_named = bool(q_senses) and not kind_of_head
+        # A compound known as a whole name ("desk phone", "ink cartridge") is no more its first word's object than
+        # an unknown compound is: a class its modifier names is not it.
+        whole_words = split_head(res.normalized)[0].split()
+        compound_mod_ids: set[str] = set()
+        if wn_named and len(whole_words) > 1 and not self.vocab.lookup(" ".join(whole_words)):
+            compound_mod_ids = {self.vocab.concepts[j].id for j in self.vocab.lookup(" ".join(whole_words[:-1]))}
         # An LVIS category (disjoint from the others by construction) takes another category's class only when
         # the embedding puts them this close; a word only WordNet knows ("foliage") leans on the embedding more.
         q_named_category = any(self.vocab.concept(h.concept_id).definition for h in res.lexical if h.score >= 0.9)
@@ -699,6 +709,9 @@ class ClassMatcher:
                 gate = cfg.accept_score
             if t >= gate and t > best[0]:
                 best = (t, "text", None)
+            if compound_mod_ids & e.concepts and best[1] != "concept" or (
+                    compound_mod_ids & e.concepts and self._concept_rule(res, best[2] or "") == "embedding"):
+                best = (0.0, "none", None) if t < cfg.strict_text_score else (t, "text", None)
             ranked.append(ClassScore(e.label, float(best[0]), best[1], best[2], t))
         # Ties (two classes sharing a concept) go to the closer wording.
         ranked.sort(key=lambda c: (-(c.score + 0.05 * max(c.text_score, 0.0)), c.label))
