@@ -24,7 +24,7 @@ and is held back where the query names another thing:
   - a noun modifier's own object is no match ("desk fan" is a fan, not the desk); a modifier that is a thing of its
     own ("laptop bag", "umbrella stand") makes its own kind of the head, not every kind of it (the backpack);
   - WordNet files the query and the class side by side under one close parent (goat / sheep, dresser / wardrobe):
-    an embedding neighbour or similar wording is another thing unless worded almost alike;
+    an embedding neighbour is another thing unless very close, and wording must reach named_text_score;
   - a query naming an LVIS category takes an embedding neighbour's class only from named_embedding_score.
 Fallbacks when no class reaches accept_score: a description (a clause after the head) takes the class whose
 definition is closest to the whole text (description_score, with a margin over the next); a query whose words
@@ -704,7 +704,7 @@ class ClassMatcher:
                 gate = (cfg.strict_text_score if pulled or (mod_is_thing and best[0] == 0 and not below)
                         or (mod_is_thing and below) else cfg.accept_score)
             elif wn_apart:
-                gate = cfg.strict_text_score
+                gate = cfg.named_text_score
             else:
                 gate = cfg.accept_score
             if t >= gate and t > best[0]:
