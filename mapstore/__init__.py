@@ -21,7 +21,8 @@ from ._manifest import FORMAT_VERSION, map_id
 from ._migrate import migrate
 from ._ply import SH_C0, LazySplats, canonical_colors, canonical_opacities
 from ._reader import Map, open_map
-from ._types import ClassEntry, FramePoses, Keyframe, MapObject, Observation, Splats
+from ._types import (ClassEntry, FramePoses, Keyframe, KeyframeQuality, MapObject, Observation, Splats,
+                     keyframe_quality_summary)
 from ._verify import Problem, VerifyReport, verify
 from ._writer import MapWriter, TempDir, find_temp_dirs, remove_stale_temp_dirs
 
@@ -63,6 +64,7 @@ __all__ = [
     "MapstoreError", "MapInputError", "NotAMapError", "UnsupportedVersionError", "CorruptMapError", "MapWriteError",
     "RenderUnavailableError",
     "Splats", "LazySplats", "MapObject", "Observation", "Keyframe", "ClassEntry", "FramePoses",
+    "KeyframeQuality", "keyframe_quality_summary",
     "MapWriter", "Map", "open_map", "verify", "VerifyReport", "Problem", "migrate", "render_top_down",
     "FORMAT_VERSION", "SH_C0", "canonical_colors", "canonical_opacities", *_LAZY,
     "map_id", "TempDir", "find_temp_dirs", "remove_stale_temp_dirs",

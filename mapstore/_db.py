@@ -18,6 +18,15 @@ SEGMENTATION_IMAGES_DDL = ("CREATE TABLE segmentation_images (keyframe_id INTEGE
                            "width INTEGER NOT NULL, height INTEGER NOT NULL, fx REAL NOT NULL, fy REAL NOT NULL, "
                            "cx REAL NOT NULL, cy REAL NOT NULL)")
 
+# Optional per-keyframe render quality of the final map (mapper build, issue 17): PSNR and depth L1 of the map
+# rendered from the keyframe's pose against the stored keyframe, the render's colour std (0-255), the largest
+# fraction of the view one Gaussian covers at alpha >= 0.5, and whether the view is degenerate. Added within
+# version 2 like segmentation_images: maps written before lack the table (`has_table`). depth_l1_cm is NULL when
+# the keyframe has no valid depth; psnr_db may be +inf (a perfect render).
+KEYFRAME_QUALITY_DDL = ("CREATE TABLE keyframe_quality (keyframe_id INTEGER PRIMARY KEY, psnr_db REAL NOT NULL, "
+                        "depth_l1_cm REAL, render_std REAL NOT NULL, max_coverage REAL NOT NULL, "
+                        "degenerate INTEGER NOT NULL)")
+
 SCHEMA_V2 = [
     "CREATE TABLE schema_version (version INTEGER PRIMARY KEY)",
     f"CREATE TABLE keyframes (id INTEGER PRIMARY KEY, frame_index INTEGER NOT NULL, stamp_ns INTEGER NOT NULL, "
@@ -35,6 +44,7 @@ SCHEMA_V2 = [
     "CREATE TABLE metrics (key TEXT PRIMARY KEY, value TEXT NOT NULL)",
     "CREATE TABLE config (json TEXT NOT NULL)",
     SEGMENTATION_IMAGES_DDL,
+    KEYFRAME_QUALITY_DDL,
     "INSERT INTO schema_version (version) VALUES (2)",
 ]
 
@@ -85,6 +95,7 @@ MIGRATIONS: dict[int, list[str]] = {
         "CREATE INDEX observations_keyframe ON observations (keyframe_id)",
         "CREATE TABLE classes (row INTEGER PRIMARY KEY, label TEXT NOT NULL UNIQUE, object_count INTEGER NOT NULL)",
         SEGMENTATION_IMAGES_DDL,
+        KEYFRAME_QUALITY_DDL,
         "INSERT INTO schema_version (version) VALUES (2)",
     ],
 }

@@ -13,7 +13,7 @@ import numpy as np
 from . import _db, _images, _manifest as mf, _ply
 from ._camera import Intrinsics
 from ._errors import CorruptMapError, MapInputError, MapstoreError
-from ._types import ClassEntry, FramePoses, Keyframe, MapObject, Observation, Splats
+from ._types import ClassEntry, FramePoses, Keyframe, KeyframeQuality, MapObject, Observation, Splats
 
 
 def _pose(row: Sequence[float]) -> np.ndarray:
@@ -139,6 +139,24 @@ class Map:
     def classes(self) -> list[ClassEntry]:
         rows = self._rows("SELECT row, label, object_count FROM classes ORDER BY row")
         return [ClassEntry(row=r[0], label=r[1], object_count=r[2]) for r in rows]
+
+    @cached_property
+    def keyframe_quality(self) -> list[KeyframeQuality]:
+        """Per-keyframe render quality of the final map, by keyframe id; empty for maps written before it."""
+        with self._lock:
+            try:
+                present = _db.has_table(self._conn, "keyframe_quality")
+            except sqlite3.DatabaseError as e:
+                raise CorruptMapError(mf.SQLITE, f"query failed ({e})") from None
+        if not present:
+            return []
+        rows = self._rows("SELECT keyframe_id, psnr_db, depth_l1_cm, render_std, max_coverage, degenerate "
+                          "FROM keyframe_quality ORDER BY keyframe_id")
+        try:
+            return [KeyframeQuality(int(k), float(p), float("nan") if d is None else float(d), float(s), float(c),
+                                    bool(g)) for k, p, d, s, c, g in rows]
+        except (TypeError, ValueError):
+            raise CorruptMapError(mf.SQLITE, "a keyframe_quality row is not valid") from None
 
     @cached_property
     def metrics(self) -> dict:

@@ -171,3 +171,43 @@ class FramePoses:
 
     def __len__(self) -> int:
         return int(self.stamps_ns.shape[0])
+
+
+@dataclass(frozen=True)
+class KeyframeQuality:
+    """How well the final map reproduces one keyframe (table `keyframe_quality`, written by `mapper build`).
+
+    psnr_db: colour PSNR of the map rendered from the keyframe's pose vs the stored keyframe (may be +inf);
+    depth_l1_cm: mean |depth error| over the keyframe's valid depth, cm (nan when it has none);
+    render_std: std of the rendered colour, 0-255 (a flat, blank-looking render is near 0);
+    max_coverage: the largest fraction of the view a single Gaussian covers at alpha >= 0.5;
+    degenerate: the builder's verdict (see mapper.slam.DEGENERATE_*).
+    """
+
+    keyframe_id: int
+    psnr_db: float
+    depth_l1_cm: float
+    render_std: float
+    max_coverage: float
+    degenerate: bool
+
+    def to_dict(self) -> dict:
+        """JSON-safe: a non-finite PSNR (perfect render) or depth L1 (no valid depth) becomes None."""
+        finite = lambda x: float(x) if np.isfinite(x) else None  # noqa: E731
+        return {"keyframe": self.keyframe_id, "psnr_db": finite(self.psnr_db), "depth_l1_cm": finite(self.depth_l1_cm),
+                "render_std": self.render_std, "max_coverage": self.max_coverage, "degenerate": self.degenerate}
+
+
+def keyframe_quality_summary(rows, *, worst: int = 5) -> dict | None:
+    """Mean PSNR / depth L1, the `worst` keyframes by PSNR (lowest first) and the degenerate ones; None if no rows."""
+    rows = list(rows)
+    if not rows:
+        return None
+    finite = [r.psnr_db for r in rows if np.isfinite(r.psnr_db)]
+    l1 = [r.depth_l1_cm for r in rows if np.isfinite(r.depth_l1_cm)]
+    order = sorted(rows, key=lambda r: (r.psnr_db, r.keyframe_id))
+    return {"keyframes": len(rows),
+            "psnr_db_mean": float(np.mean(finite)) if finite else None,
+            "depth_l1_cm_mean": float(np.mean(l1)) if l1 else None,
+            "worst": [r.to_dict() for r in order[:worst]],
+            "degenerate": [r.keyframe_id for r in rows if r.degenerate]}

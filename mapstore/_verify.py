@@ -165,6 +165,11 @@ def verify(path: str | Path) -> VerifyReport:
                         problems.append(Problem(rel, "is named by the keyframes table but not in the manifest"))
             if _db.has_table(conn, "segmentation_images"):
                 problems += _segmentation_checks(path, conn, kf_ids, listed, present)
+            if _db.has_table(conn, "keyframe_quality"):
+                for (kid,) in conn.execute("SELECT keyframe_id FROM keyframe_quality"):
+                    if int(kid) not in kf_ids:
+                        problems.append(Problem(mf.SQLITE, f"keyframe_quality has a row for keyframe {kid}, which "
+                                                           "the map does not have"))
         finally:
             conn.close()
     # keep one entry per (file, detail), in order

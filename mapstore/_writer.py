@@ -32,7 +32,7 @@ from . import _db, _images, _manifest as mf, _ply
 from ._modes import honour_umask
 from ._camera import Intrinsics
 from ._errors import MapInputError, MapstoreError, MapWriteError
-from ._types import MapObject, Observation, Splats
+from ._types import KeyframeQuality, MapObject, Observation, Splats
 
 
 log = logging.getLogger("mapstore")
@@ -183,6 +183,7 @@ class MapWriter:
         self._classes: tuple[list[str], np.ndarray, str] | None = None
         self._metrics: dict = {}
         self._config: dict = {}
+        self._keyframe_quality: list[dict] = []
 
     # -- construction -------------------------------------------------------------------------------------------
     @classmethod
@@ -359,6 +360,31 @@ class MapWriter:
             raise MapInputError("set_classes: embedder name is required")
         self._classes = (labels, emb, str(embedder))
 
+    def set_keyframe_quality(self, rows: Sequence[KeyframeQuality]) -> None:
+        """Per-keyframe render quality of the final map (replaces any given before); each row names a keyframe
+        already added, once. psnr_db may be +inf, depth_l1_cm nan (no valid depth); the rest must be finite."""
+        self._check_open()
+        seen: set[int] = set()
+        out = []
+        for r in rows:
+            if not isinstance(r, KeyframeQuality):
+                raise MapInputError(f"set_keyframe_quality: rows must be mapstore.KeyframeQuality, got "
+                                    f"{type(r).__name__}")
+            kid = int(r.keyframe_id)
+            if kid not in self._keyframe_set:
+                raise MapInputError(f"keyframe quality for keyframe {kid}, which was never added")
+            if kid in seen:
+                raise MapInputError(f"keyframe quality for keyframe {kid} given twice")
+            seen.add(kid)
+            psnr, l1 = float(r.psnr_db), float(r.depth_l1_cm)
+            if math.isnan(psnr) or psnr == -math.inf or l1 == math.inf or l1 < 0 or not (
+                    math.isfinite(r.render_std) and math.isfinite(r.max_coverage) and 0 <= r.max_coverage <= 1):
+                raise MapInputError(f"keyframe quality of keyframe {kid} is not valid: {r}")
+            out.append({"keyframe_id": kid, "psnr_db": psnr, "depth_l1_cm": None if math.isnan(l1) else l1,
+                        "render_std": float(r.render_std), "max_coverage": float(r.max_coverage),
+                        "degenerate": int(bool(r.degenerate))})
+        self._keyframe_quality = out
+
     def set_metrics(self, metrics: Mapping[str, object]) -> None:
         self._check_open()
         self._metrics.update(_json_safe(dict(metrics), "metrics"))
@@ -451,6 +477,7 @@ class MapWriter:
                 labels, _emb, _name = self._classes
                 db["classes"].insert_all(({"row": i, "label": s, "object_count": labels_of.get(s, 0)}
                                           for i, s in enumerate(labels)), batch_size=1000)
+            db["keyframe_quality"].insert_all(self._keyframe_quality, batch_size=1000)
             db["metrics"].insert_all(({"key": str(k), "value": json.dumps(v)} for k, v in self._metrics.items()))
             db["config"].insert({"json": json.dumps(self._config, sort_keys=True)})
         # make the file self-contained: fold the WAL back in and leave WAL mode (no -wal/-shm files)

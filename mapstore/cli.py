@@ -18,6 +18,7 @@ from ._camera import matrix_to_quat
 from ._errors import CorruptMapError, MapInputError
 from ._atomic import atomic_write, write_bytes_atomic
 from ._reader import Map, open_map
+from ._types import keyframe_quality_summary
 
 
 # -- typed functions ------------------------------------------------------------------------------------------------
@@ -67,6 +68,10 @@ def inspect_map(m: Map) -> dict:
         "sizes_bytes": _dir_sizes(m.path),
         "segmentation_images": _segmentation_summary(m),
         "metrics": m.metrics,
+        # Per-keyframe render quality of the final map (mapper build): the summary, then every keyframe's row;
+        # None / [] for maps written before it was stored.
+        "keyframe_quality": keyframe_quality_summary(m.keyframe_quality),
+        "keyframe_quality_rows": [r.to_dict() for r in m.keyframe_quality],
         # The resolved config tree the map was built with (preset + --config), as `mapper build` stored it.
         "config": m.config.get("build"),
     }
@@ -240,6 +245,17 @@ def _print_inspect(info: dict) -> None:
     print("sizes        " + "  ".join(f"{k} {v / 1e6:.2f} MB" for k, v in s.items() if v))
     for k, v in info["metrics"].items():
         print(f"metric       {k} = {v}")
+    q = info.get("keyframe_quality")
+    if q:
+        fmt = lambda x, unit: "n/a" if x is None else f"{x:.2f} {unit}"  # noqa: E731
+        print(f"kf quality   {q['keyframes']} keyframes: mean PSNR {fmt(q['psnr_db_mean'], 'dB')}, depth L1 "
+              f"{fmt(q['depth_l1_cm_mean'], 'cm')}, {len(q['degenerate'])} degenerate"
+              + (f" ({', '.join(map(str, q['degenerate'][:20]))}{', ...' if len(q['degenerate']) > 20 else ''})"
+                 if q["degenerate"] else ""))
+        for r in q["worst"]:
+            print(f"kf worst     keyframe {r['keyframe']}: PSNR {fmt(r['psnr_db'], 'dB')}, depth L1 "
+                  f"{fmt(r['depth_l1_cm'], 'cm')}, render std {r['render_std']:.1f}, one Gaussian covers "
+                  f"{100 * r['max_coverage']:.0f}%{'  DEGENERATE' if r['degenerate'] else ''}")
     if info.get("config"):
         for line in _config_lines(info["config"]):
             print(f"config       {line}")
