@@ -18,7 +18,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from mapstore import Intrinsics
+from mapstore import Intrinsics, keyframe_quality_summary
 
 from ._config import BuildConfig, load_build_config
 from ._errors import InputError
@@ -60,12 +60,14 @@ class BuildResult:
     seconds: float
     ingest: dict = field(default_factory=dict)    # what the ingest chose and dropped (topics, frames, damage)
     keyframes_without_masks: int = 0             # keyframes the annotations segmenter had to skip
+    keyframe_quality: list = field(default_factory=list)   # mapstore.KeyframeQuality per keyframe, as stored
 
     def to_json(self) -> dict:
         return {"map": str(self.map_dir), "metrics": self.metrics, "objects": self.objects,
                 "raster_backend": self.raster_backend, "segmenter": self.segmenter,
                 "intrinsics": self.intrinsics.to_dict(), "seconds": self.seconds, "ingest": self.ingest,
-                "keyframes_without_masks": self.keyframes_without_masks}
+                "keyframes_without_masks": self.keyframes_without_masks,
+                "keyframe_quality": keyframe_quality_summary(self.keyframe_quality)}
 
 
 def check_options(opts: BuildOptions) -> None:
@@ -111,6 +113,7 @@ class _Tracked:
     detections: dict | None = None  # {keyframe slot: detections on the SLAM frame}, from full-resolution frames
     segmentation_intrinsics: Intrinsics | None = None   # of the segmentation images stored per keyframe, or None
     jpeg_quality: int = 90
+    keyframe_quality: list = field(default_factory=list)   # mapstore.KeyframeQuality per keyframe (write_results)
 
 
 @dataclass(frozen=True)
@@ -270,23 +273,42 @@ def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_mea
     return _Semantics(objects=len(sem.objects), splat_object_ids=sem.splat_object_ids, config=sem.config)
 
 
-def _quality(slam, log_poses: list) -> dict:
-    """ATE (cm) against the log poses when every frame has one; PSNR / depth L1 of keyframes from the final map."""
-    from .slam import ate_rmse_cm, depth_l1_cm, psnr_db
+def keyframe_quality(slam, keyframe_ids: list[int]) -> list:
+    """mapstore.KeyframeQuality of every keyframe: the final map rendered from its pose vs the stored keyframe."""
+    import dataclasses
+
+    import torch
+
+    from mapstore import invert_pose
+
+    from .slam import view_quality
+
+    rows = []
+    for kf, kid in zip(slam.keyframes, keyframe_ids):
+        r = slam.render_keyframe(kf)
+        cam = torch.as_tensor(invert_pose(kf.world_from_camera), dtype=slam.gaussians.dtype, device=slam.device)
+        _, fractions = slam.gaussians.footprints(cam, slam.intrinsics)
+        q = view_quality(r.color.cpu(), r.depth.cpu(), kf.rgb.astype(np.float32) / 255.0, kf.depth_m,
+                         max_coverage=float(fractions.max()) if fractions.numel() else 0.0)
+        rows.append(dataclasses.replace(q, keyframe_id=int(kid)))
+    return rows
+
+
+def _quality(slam, log_poses: list, rows: list) -> dict:
+    """ATE (cm) against the log poses when every frame has one; PSNR / depth L1 of keyframes from the final map
+    (the means of `rows`, `keyframe_quality`), its lowest PSNR and how many keyframes are degenerate."""
+    from .slam import ate_rmse_cm
 
     out: dict = {"ate_rmse_cm": None, "psnr_db": None, "depth_l1_cm": None}
     have = [i for i, p in enumerate(log_poses) if p is not None]
     if have and len(have) == len(log_poses):
         out["ate_rmse_cm"] = ate_rmse_cm(np.stack([slam.poses[i] for i in have]), np.stack([log_poses[i] for i in have]))
-    psnrs, l1s = [], []
-    for kf in slam.keyframes:
-        r = slam.render_keyframe(kf)
-        psnrs.append(psnr_db(r.color.cpu(), kf.rgb.astype(np.float32) / 255.0))
-        l1 = depth_l1_cm(r.depth.cpu(), kf.depth_m)
-        if math.isfinite(l1):
-            l1s.append(l1)
+    psnrs = [r.psnr_db for r in rows]
+    l1s = [r.depth_l1_cm for r in rows if math.isfinite(r.depth_l1_cm)]
     if psnrs:
         out["psnr_db"] = float(np.mean(psnrs))
+        out["psnr_db_min"] = float(np.min(psnrs))
+        out["degenerate_keyframes"] = sum(r.degenerate for r in rows)
     if l1s:
         out["depth_l1_cm"] = float(np.mean(l1s))
     return out
@@ -302,8 +324,11 @@ def write_results(writer, tracked: _Tracked, sem: _Semantics, splats, opts: Buil
     writer.set_frame_poses(np.asarray(slam.stamps_ns, np.int64), np.stack(slam.poses),
                            frame_indices=np.asarray(slam.frame_indices, np.int64))
     n_frames = len(slam.poses)
+    rows = keyframe_quality(slam, tracked.keyframe_ids)
+    writer.set_keyframe_quality(rows)
+    tracked.keyframe_quality = rows
     metrics = {
-        **_quality(slam, tracked.log_poses),
+        **_quality(slam, tracked.log_poses, rows),
         "frames": n_frames,
         "keyframes": len(slam.keyframes),
         "gaussians": len(splats.means),
@@ -369,4 +394,5 @@ def build_map(opts: BuildOptions, *, config: BuildConfig | None = None, progress
     return BuildResult(map_dir=Path(opts.out), metrics=metrics, objects=sem.objects, raster_backend=backend,
                        segmenter=source.segmenter_name, intrinsics=source.intrinsics,
                        seconds=time.perf_counter() - t_start, ingest=ingest,
-                       keyframes_without_masks=int(sem.config.get("keyframes_without_masks", 0)))
+                       keyframes_without_masks=int(sem.config.get("keyframes_without_masks", 0)),
+                       keyframe_quality=list(tracked.keyframe_quality))

@@ -187,6 +187,13 @@ def _cmd_build(args: argparse.Namespace) -> int:
     print(f"mapper build: wrote {result.map_dir}: " + ", ".join(parts))
     if quality:
         print("quality: " + ", ".join(quality))
+    q = result.to_json()["keyframe_quality"]
+    if q:
+        worst = ", ".join(f"{r['keyframe']} ({'inf' if r['psnr_db'] is None else format(r['psnr_db'], '.1f')} dB)"
+                          for r in q["worst"])
+        print(f"keyframes: {len(q['degenerate'])} degenerate of {q['keyframes']}"
+              + (f" ({', '.join(map(str, q['degenerate'][:20]))}{', ...' if len(q['degenerate']) > 20 else ''})"
+                 if q["degenerate"] else "") + f"; worst PSNR: {worst}")
     return 0
 
 

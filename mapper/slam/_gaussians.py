@@ -30,6 +30,51 @@ def view_mask(means_world: torch.Tensor, camera_from_world: torch.Tensor, intrin
         return (z > VIEW_NEAR_M) & (pc[:, 0].abs() <= lim_x * z) & (pc[:, 1].abs() <= lim_y * z)
 
 
+def footprint_fractions(means_world: torch.Tensor, log_scales: torch.Tensor, opacities: torch.Tensor,
+                        camera_from_world: torch.Tensor, intrinsics, *, alpha: float = 0.5,
+                        min_fraction: float = 0.01) -> tuple[torch.Tensor, torch.Tensor]:
+    """Which Gaussians alone cover a large part of the view: (indices (K,), fractions (K,)) of the Gaussians whose
+    alpha >= `alpha` on more than `min_fraction` of the image's pixels, with that fraction.
+
+    Uses the rasterizer's own footprint (docs/ARCHITECTURE.md): isotropic cov s^2 I, Sigma2d = s^2 J J^T + 0.3 I,
+    alpha = opacity exp(-q / 2) within q <= 9, and only the centres `view_mask` lets through (as `render` does).
+    A Gaussian passes alpha where q <= min(9, 2 ln(opacity / alpha)). The ellipse area bounds the pixel count, so
+    only the few candidates big enough are counted pixel by pixel.
+    """
+    with torch.no_grad():
+        dev, dt = means_world.device, means_world.dtype
+        empty = (torch.zeros(0, dtype=torch.long, device=dev), torch.zeros(0, dtype=dt, device=dev))
+        ok = view_mask(means_world, camera_from_world, intrinsics) & (opacities > alpha)
+        idx = torch.nonzero(ok).flatten()
+        if idx.numel() == 0:
+            return empty
+        r, t = camera_from_world[:3, :3].to(dt), camera_from_world[:3, 3].to(dt)
+        pc = means_world[idx] @ r.T + t
+        x, y, z = pc[:, 0], pc[:, 1], pc[:, 2]
+        s2 = torch.exp(2 * log_scales[idx].amax(dim=1))
+        fx, fy = intrinsics.fx, intrinsics.fy
+        a = s2 * (fx ** 2 / z ** 2 + fx ** 2 * x ** 2 / z ** 4) + 0.3
+        c = s2 * (fy ** 2 / z ** 2 + fy ** 2 * y ** 2 / z ** 4) + 0.3
+        b = s2 * fx * fy * x * y / z ** 4
+        det = a * c - b * b
+        qmax = torch.clamp(2 * torch.log(opacities[idx] / alpha), max=9.0)
+        n_px = intrinsics.width * intrinsics.height
+        cand = torch.nonzero(torch.pi * torch.sqrt(det) * qmax > min_fraction * n_px).flatten()
+        if cand.numel() == 0:
+            return empty
+        vv, uu = torch.meshgrid(torch.arange(intrinsics.height, device=dev, dtype=dt),
+                                torch.arange(intrinsics.width, device=dev, dtype=dt), indexing="ij")
+        fracs = []
+        for k in cand.tolist():   # few: only Gaussians whose ellipse could cover min_fraction of the view
+            du = uu - (fx * x[k] / z[k] + intrinsics.cx)
+            dv = vv - (fy * y[k] / z[k] + intrinsics.cy)
+            q = (c[k] * du * du - 2 * b[k] * du * dv + a[k] * dv * dv) / det[k]
+            fracs.append((q <= qmax[k]).to(dt).mean())
+        fr = torch.stack(fracs)
+        keep = fr > min_fraction
+        return idx[cand[keep]], fr[keep]
+
+
 class GaussianMap:
     """Growable set of isotropic Gaussians; `render` goes through `mapper.slam.rasterize`."""
 
@@ -79,6 +124,12 @@ class GaussianMap:
         sel = {k: v.index_select(0, idx) for k, v in p.items()}
         return rasterize(sel["means"], sel["colors"], torch.sigmoid(sel["opacity_logits"]), sel["log_scales"],
                          camera_from_world, intrinsics, backend=self.backend)
+
+    def footprints(self, camera_from_world: torch.Tensor, intrinsics, *, alpha: float = 0.5,
+                   min_fraction: float = 0.01) -> tuple[torch.Tensor, torch.Tensor]:
+        """`footprint_fractions` of the stored Gaussians from camera_from_world (4, 4)."""
+        return footprint_fractions(self.means, self.log_scales, torch.sigmoid(self.opacity_logits),
+                                   camera_from_world, intrinsics, alpha=alpha, min_fraction=min_fraction)
 
     def to_splats(self):
         """Export as `mapstore.Splats` (float32 numpy, colours clamped to [0, 1], identity rotations)."""

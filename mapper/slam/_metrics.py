@@ -4,6 +4,8 @@
 - `psnr_db(rendered, target)`: colour PSNR for images in [0, 1].
 - `depth_l1_cm(rendered, target)`: mean |depth error| over pixels with valid target depth (> 0), centimetres.
 - `ssim(a, b)`: SSIM with an 11 x 11 Gaussian window (sigma 1.5), as in 3DGS / SplaTAM; differentiable (torch).
+- `view_quality(...)`: one keyframe's PSNR, depth L1, render std and largest one-Gaussian coverage, and whether the
+  view is degenerate (`DEGENERATE_*`).
 """
 from __future__ import annotations
 
@@ -60,6 +62,28 @@ def depth_l1_cm(rendered_depth, target_depth) -> float:
     if not bool(valid.any()):
         return float("nan")
     return float((a[valid] - b[valid]).abs().mean()) * 100.0
+
+
+# A degenerate view (issue 17: keyframes of a real kitchen rendered as one flat beige image, std 4 of 255):
+# a render this flat, or this far from the keyframe, or one Gaussian painting this much of the view. Normal
+# keyframes of the simulated scenes measure std 40-70, PSNR 22-32 dB and a largest coverage of a few percent.
+DEGENERATE_STD = 10.0           # render colour std, 0-255
+DEGENERATE_PSNR_DB = 12.0
+DEGENERATE_COVERAGE = 0.25      # fraction of the view one Gaussian covers at alpha >= 0.5
+
+
+def view_quality(rendered_rgb, rendered_depth, rgb, depth_m, *, max_coverage: float):
+    """mapstore.KeyframeQuality fields of one view (keyframe_id left 0): rendered_rgb (H, W, 3) in [0, 1],
+    rendered_depth (H, W) metres, rgb (H, W, 3) target in [0, 1], depth_m (H, W) target (0 invalid), max_coverage
+    the largest one-Gaussian fraction of the view (`GaussianMap.footprints`)."""
+    from mapstore import KeyframeQuality
+
+    psnr = psnr_db(rendered_rgb, rgb)
+    l1 = depth_l1_cm(rendered_depth, depth_m)
+    a = torch.as_tensor(np.asarray(rendered_rgb) if not torch.is_tensor(rendered_rgb) else rendered_rgb).double()
+    std = float(a.clamp(0, 1).std()) * 255.0
+    degenerate = std < DEGENERATE_STD or psnr < DEGENERATE_PSNR_DB or max_coverage > DEGENERATE_COVERAGE
+    return KeyframeQuality(0, psnr, l1, std, float(max_coverage), bool(degenerate))
 
 
 _WINDOWS: dict = {}

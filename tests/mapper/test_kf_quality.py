@@ -1,0 +1,161 @@
+"""Per-keyframe map quality (issue 17): the footprint measure, the degenerate-view detector, the stored table and
+`mapstore inspect`, and the mapping rules that keep views from going degenerate."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+import mapstore
+from mapper.slam import DEGENERATE_COVERAGE, view_quality
+from mapper.slam._gaussians import GaussianMap, footprint_fractions, seed_gaussians
+from mapper.slam._mapping import frame_tensors
+from mapper.testing.slam_scene import default_intrinsics, render_frame, trajectory
+from mapstore import invert_pose
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _one_thread():
+    old = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(old)
+
+
+def _seeded_map(intr, pose):
+    rgb, depth = render_frame(pose, intr)
+    t_rgb, t_depth = frame_tensors(rgb, depth, device="cpu")
+    gmap = GaussianMap(backend="torch")
+    gmap.add(*seed_gaussians(t_rgb, t_depth, torch.tensor(pose, dtype=torch.float32), intr,
+                             torch.ones_like(t_depth, dtype=torch.bool), subsample_px=1, scale_factor=1.0,
+                             opacity_logit=3.0, max_depth_m=10.0))
+    return gmap, rgb, depth
+
+
+def _plant(gmap, pose, *, depth_m, radius_m, opacity_logit=4.0):
+    """One grey Gaussian on the optical axis, depth_m in front of the camera."""
+    centre = (pose[:3, :3] @ np.array([0.0, 0.0, depth_m]) + pose[:3, 3]).astype(np.float32)
+    gmap.add(torch.tensor(centre)[None], torch.full((1, 3), 0.8), torch.tensor([[np.log(radius_m)]]),
+             torch.tensor([opacity_logit]))
+
+
+def _quality(gmap, rgb, depth, pose, intr):
+    cam = torch.tensor(invert_pose(pose), dtype=torch.float32)
+    r = gmap.render(cam, intr)
+    _, fr = gmap.footprints(cam, intr)
+    return view_quality(r.color, r.depth, rgb.astype(np.float32) / 255, depth,
+                        max_coverage=float(fr.max()) if fr.numel() else 0.0)
+
+
+@pytest.mark.parametrize("depth_m,radius_m,opacity", [(0.5, 0.05, 0.9), (1.0, 0.3, 0.7), (0.3, 0.02, 0.99)])
+def test_footprint_matches_the_rasterizers_alpha_of_a_lone_gaussian(depth_m, radius_m, opacity):
+    intr = default_intrinsics(64, 48)
+    pose = trajectory(1)[0]
+    centre = pose[:3, :3] @ np.array([0.07, -0.04, depth_m]) + pose[:3, 3]
+    means = torch.tensor(centre, dtype=torch.float32)[None]
+    log_s = torch.tensor([[np.log(radius_m)]], dtype=torch.float32)
+    op = torch.tensor([opacity], dtype=torch.float32)
+    cam = torch.tensor(invert_pose(pose), dtype=torch.float32)
+    from mapper.slam import rasterize
+
+    r = rasterize(means, torch.ones(1, 3), op, log_s, cam, intr, backend="torch")
+    want = float((r.silhouette >= 0.5).float().mean())        # one Gaussian: silhouette = its alpha
+    idx, fr = footprint_fractions(means, log_s, op, cam, intr, min_fraction=0.0)
+    assert want > 0.01
+    assert idx.tolist() == [0] and abs(float(fr[0]) - want) <= 2 / (64 * 48), (float(fr[0]), want)
+
+
+def test_detector_fires_on_a_planted_view_filling_gaussian_and_not_on_a_normal_map():
+    intr = default_intrinsics(48, 36)
+    pose = trajectory(1)[0]
+    gmap, rgb, depth = _seeded_map(intr, pose)
+    normal = _quality(gmap, rgb, depth, pose, intr)
+    assert not normal.degenerate, normal
+    assert normal.max_coverage < 0.05 and normal.render_std > 10
+    _plant(gmap, pose, depth_m=0.3, radius_m=0.12)
+    bad = _quality(gmap, rgb, depth, pose, intr)
+    assert bad.degenerate and bad.max_coverage > DEGENERATE_COVERAGE, bad
+    assert bad.psnr_db < normal.psnr_db - 3
+
+
+def test_detector_fires_on_a_flat_render():
+    intr = default_intrinsics(48, 36)
+    flat = torch.full((36, 48, 3), 0.7)
+    rgb = render_frame(trajectory(1)[0], intr)[0].astype(np.float32) / 255
+    q = view_quality(flat, torch.ones(36, 48), flat.numpy(), np.ones((36, 48), np.float32), max_coverage=0.0)
+    assert q.degenerate and q.render_std < 1 and q.psnr_db == float("inf")   # perfect, yet blank: still flagged
+    q2 = view_quality(flat, torch.ones(36, 48), rgb, np.ones((36, 48), np.float32), max_coverage=0.0)
+    assert q2.degenerate
+
+
+# -- storage and inspect ----------------------------------------------------------------------------------------
+
+QUICK = """
+[tracking]
+iterations = 30
+[mapping]
+iterations = 10
+first_frame_iterations = 60
+every_n_frames = 2
+[keyframes]
+every_n_frames = 3
+"""
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    import mapper.ingest as ingest
+    from mapper.cli import main
+
+    d = tmp_path_factory.mktemp("kfq")
+    intr = default_intrinsics(48, 36)
+    with ingest.LogWriter(d / "tf.mcap") as w:
+        w.write_camera_info(intr, stamp_ns=0)
+        for i, pose in enumerate(trajectory(7, step_m=0.02)):
+            rgb, depth = render_frame(pose, intr)
+            w.write_frame(stamp_ns=(i + 1) * 33_333_333, rgb=rgb, depth_m=depth, world_from_camera=pose)
+    (d / "quick.toml").write_text(QUICK)
+    out = d / "map"
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["build", str(d / "tf.mcap"), "--out", str(out), "--config", str(d / "quick.toml"),
+                     "--poses", "log", "--json"]) == 0
+    return out, json.loads(buf.getvalue())
+
+
+def test_build_stores_per_keyframe_quality_and_reports_it(built):
+    out, report = built
+    m = mapstore.open_map(out)
+    rows = m.keyframe_quality
+    assert [r.keyframe_id for r in rows] == [k.id for k in m.keyframes] and len(rows) == 3
+    assert all(r.psnr_db > 15 and r.depth_l1_cm < 20 and not r.degenerate for r in rows), rows
+    np.testing.assert_allclose(m.metrics["psnr_db"], np.mean([r.psnr_db for r in rows]))
+    assert m.metrics["degenerate_keyframes"] == 0
+    q = report["keyframe_quality"]
+    assert q["keyframes"] == 3 and q["degenerate"] == [] and len(q["worst"]) == 3
+    assert q["worst"][0]["psnr_db"] == pytest.approx(min(r.psnr_db for r in rows))
+    assert mapstore.verify(out).ok
+
+
+def test_inspect_shows_keyframe_quality(built, capsys):
+    from mapstore.cli import main
+
+    out, _ = built
+    assert main(["inspect", str(out), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert len(info["keyframe_quality_rows"]) == 3 and info["keyframe_quality"]["degenerate"] == []
+    assert main(["inspect", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "kf quality   3 keyframes: mean PSNR" in text and text.count("kf worst") == 3
+
+
+def test_writer_refuses_quality_of_an_unknown_keyframe(tmp_path):
+    intr = default_intrinsics(8, 6)
+    with pytest.raises(mapstore.MapInputError, match="keyframe 5, which was never added"):
+        with mapstore.MapWriter.create(tmp_path / "m", intrinsics=intr) as w:
+            w.set_keyframe_quality([mapstore.KeyframeQuality(5, 20.0, 1.0, 30.0, 0.0, False)])
