@@ -92,6 +92,8 @@ class DensifyConfig:
     silhouette_threshold: float = 0.5   # add Gaussians where the rendered silhouette is below this ...
     depth_error_factor: float = 50.0    # ... or where |depth error| > factor * median error and the observation is in front
     subsample_px: int = 1               # ... at every k-th such pixel in u and v
+    edge_mask_rel: float = 0.0          # (0 off) pixels whose depth differs from their 3x3 median by more than this
+                                        # fraction (flying pixels at depth jumps) seed no Gaussian
 
     def __post_init__(self) -> None:
         check_non_negative(self)
@@ -103,9 +105,16 @@ class PruneConfig:
     min_opacity: float = 0.005       # remove Gaussians less opaque than this after mapping
     max_scale_m: float = 0.5         # ... or larger than this radius (metres)
     max_scale_frac_of_scene: float = 0.1  # ... or than this fraction of the scene radius (half the first frame's max depth)
+    carve_rel: float = 0.0           # (0 off) every frame: remove Gaussians whose 3-sigma extent lies in front of
+                                     # (1 - carve_rel) x the nearest observed depth around them (seen through)
+    max_view_fraction: float = 0.0   # (0 off) every frame: remove Gaussians that alone cover more than this fraction
+                                     # of the view at alpha >= 0.5
 
     def __post_init__(self) -> None:
         check_non_negative(self)
+        if not (self.carve_rel < 1 and self.max_view_fraction <= 1):
+            raise ValueError(f"carve_rel must be < 1 and max_view_fraction <= 1, got {self.carve_rel} and "
+                             f"{self.max_view_fraction}")
 
 
 @dataclass(frozen=True)

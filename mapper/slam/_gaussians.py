@@ -148,17 +148,71 @@ class GaussianMap:
         )
 
 
+_AXES = ((0, 1), (1, 0), (1, 1), (1, -1))     # (dv, du): horizontal, vertical and the two diagonals
+
+
+def depth_edge_mask(depth_m: torch.Tensor, rel: float) -> torch.Tensor:
+    """(H, W) bool: flying pixels, valid pixels whose depth lies *between* their two neighbours along some axis
+    (horizontal, vertical or diagonal), more than `rel` of their depth away from each.
+
+    At a jump between a foreground and a background surface a depth sensor returns mixed pixels that belong to
+    neither; a pixel of a real surface agrees with the neighbour on its own side (a foreground edge pixel with
+    the foreground, a thin structure is nearer than both sides, not between them). Invalid neighbours decide
+    nothing. rel <= 0: nothing is masked.
+    """
+    out = torch.zeros_like(depth_m, dtype=torch.bool)
+    if rel <= 0:
+        return out
+    h, w = depth_m.shape
+    pad = torch.nn.functional.pad(depth_m[None, None], (1, 1, 1, 1))[0, 0]
+    z = depth_m
+    gap = rel * z
+    for dv, du in _AXES:
+        a = pad[1 + dv:1 + dv + h, 1 + du:1 + du + w]
+        b = pad[1 - dv:1 - dv + h, 1 - du:1 - du + w]
+        lo, hi = torch.minimum(a, b), torch.maximum(a, b)
+        out |= (lo > 0) & (z > 0) & (z > lo + gap) & (z < hi - gap)
+    return out
+
+
+def depth_edge_mask_reference(depth_m: np.ndarray, rel: float) -> np.ndarray:
+    """Slow twin of `depth_edge_mask`: the same test written as a loop over pixels and axes."""
+    h, w = depth_m.shape
+    out = np.zeros((h, w), bool)
+    if rel <= 0:
+        return out
+    for v in range(h):
+        for u in range(w):
+            z = float(depth_m[v, u])
+            for dv, du in _AXES:
+                if not (0 <= v + dv < h and 0 <= u + du < w and 0 <= v - dv < h and 0 <= u - du < w):
+                    continue
+                za, zb = float(depth_m[v + dv, u + du]), float(depth_m[v - dv, u - du])
+                if z > 0 and za > 0 and zb > 0 and min(za, zb) + rel * z < z < max(za, zb) - rel * z:
+                    out[v, u] = True
+    return out
+
+
+def _valid_neighbourhood(depth_m: torch.Tensor) -> torch.Tensor:
+    """(H, W, 9) the 3x3 neighbourhood of every pixel, invalid (0) and outside pixels as nan."""
+    d = torch.where(depth_m > 0, depth_m, torch.full_like(depth_m, float("nan")))
+    pad = torch.nn.functional.pad(d[None, None], (1, 1, 1, 1), value=float("nan"))[0, 0]
+    h, w = depth_m.shape
+    return torch.stack([pad[dy:dy + h, dx:dx + w] for dy in range(3) for dx in range(3)], dim=-1)
+
+
 def seed_gaussians(rgb: torch.Tensor, depth_m: torch.Tensor, world_from_camera: torch.Tensor, intrinsics,
                    mask: torch.Tensor, *, subsample_px: int, scale_factor: float, opacity_logit: float,
-                   max_depth_m: float):
+                   max_depth_m: float, edge_rel: float = 0.0):
     """Back-project masked pixels to new Gaussians (SplaTAM): one per kept pixel, colour from the pixel.
 
     rgb (H, W, 3) in [0, 1]; depth_m (H, W) metres (0 invalid); world_from_camera (4, 4); mask (H, W) bool.
     Radius = scale_factor * subsample_px * depth / mean focal (the pixel footprint at that depth).
+    Pixels of `depth_edge_mask(depth_m, edge_rel)` (flying pixels) seed nothing.
     Returns means (M, 3) world, colors (M, 3), log_scales (M, 1), opacity_logits (M,).
     """
     h, w = depth_m.shape
-    sel = mask & (depth_m > 0) & (depth_m <= max_depth_m)
+    sel = mask & (depth_m > 0) & (depth_m <= max_depth_m) & ~depth_edge_mask(depth_m, edge_rel)
     if subsample_px > 1:
         grid = torch.zeros_like(sel)
         grid[::subsample_px, ::subsample_px] = True

@@ -11,7 +11,7 @@ import numpy as np
 import torch
 
 from ._config import DensifyConfig, InitConfig, MappingConfig, PruneConfig
-from ._gaussians import GaussianMap, seed_gaussians
+from ._gaussians import GaussianMap, _valid_neighbourhood, seed_gaussians, view_mask
 from ._metrics import ssim
 
 
@@ -86,9 +86,56 @@ def densify(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, world_f
             mask = torch.ones_like(depth_m, dtype=torch.bool)
         new = seed_gaussians(rgb, depth_m, world_from_camera, intrinsics, mask, subsample_px=cfg.subsample_px,
                              scale_factor=init_cfg.scale_factor, opacity_logit=init_cfg.opacity_logit,
-                             max_depth_m=init_cfg.max_depth_m)
+                             max_depth_m=init_cfg.max_depth_m, edge_rel=cfg.edge_mask_rel)
         gmap.add(*new)
         return int(new[0].shape[0])
+
+
+def seen_through(gmap: GaussianMap, depth_m: torch.Tensor, camera_from_world: torch.Tensor, intrinsics,
+                 rel: float) -> torch.Tensor:
+    """(N,) bool: Gaussians the depth sensor sees through in this view (free-space carving).
+
+    A Gaussian is seen through when its centre is in view, projects inside the image, and its whole 3-sigma extent
+    lies in front of (1 - rel) x the *nearest* valid depth of the 3x3 pixels around it: the sensor measured a
+    surface further away along every ray near it, so nothing solid is there. The nearest of nine, not the one
+    pixel, so a thin or edge structure some neighbouring ray does hit is kept; invalid depth (holes, closer than
+    the sensor's minimum range) carves nothing.
+    """
+    n = len(gmap)
+    out = torch.zeros(n, dtype=torch.bool, device=gmap.device)
+    if n == 0 or rel <= 0:
+        return out
+    with torch.no_grad():
+        idx = torch.nonzero(view_mask(gmap.means, camera_from_world, intrinsics)).flatten()
+        pc = gmap.means[idx] @ camera_from_world[:3, :3].T + camera_from_world[:3, 3]
+        u = torch.round(intrinsics.fx * pc[:, 0] / pc[:, 2] + intrinsics.cx).long()
+        v = torch.round(intrinsics.fy * pc[:, 1] / pc[:, 2] + intrinsics.cy).long()
+        inside = (u >= 0) & (u < intrinsics.width) & (v >= 0) & (v < intrinsics.height)
+        idx, pc, u, v = idx[inside], pc[inside], u[inside], v[inside]
+        nearest = torch.nan_to_num(_valid_neighbourhood(depth_m).nan_to_num(float("inf")).amin(dim=-1),
+                                   posinf=0.0)[v, u]
+        extent = 3 * torch.exp(gmap.log_scales[idx].amax(dim=1))
+        out[idx[(nearest > 0) & (pc[:, 2] + extent < (1 - rel) * nearest)]] = True
+    return out
+
+
+def clear_view(gmap: GaussianMap, depth_m: torch.Tensor, camera_from_world: torch.Tensor, intrinsics,
+               cfg: PruneConfig) -> int:
+    """Remove what the current view shows to be wrong; returns how many Gaussians went.
+
+    - `carve_rel` > 0: Gaussians the observed depth sees through (`seen_through`);
+    - `max_view_fraction` > 0: Gaussians that alone cover more than that fraction of the view at alpha >= 0.5.
+      No surface element of a map at the pixel footprint of its creation depth does, unless the camera is almost
+      touching it; a near-camera floater or a blown-up Gaussian does, and paints a blank view (issue 17).
+    """
+    if len(gmap) == 0:
+        return 0
+    with torch.no_grad():
+        drop = seen_through(gmap, depth_m, camera_from_world, intrinsics, cfg.carve_rel)
+        if cfg.max_view_fraction > 0:
+            idx, _ = gmap.footprints(camera_from_world, intrinsics, min_fraction=cfg.max_view_fraction)
+            drop[idx] = True
+        return gmap.keep(~drop)
 
 
 def prune(gmap: GaussianMap, cfg: PruneConfig, *, scene_radius_m: float) -> int:

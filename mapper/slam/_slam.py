@@ -32,7 +32,7 @@ from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, photometric_
 from ._config import SlamConfig
 from ._gaussians import GaussianMap
 from ._keyframes import KeyframeData, KeyframeStore
-from ._mapping import View, densify, frame_tensors, optimise_map, prune
+from ._mapping import View, clear_view, densify, frame_tensors, optimise_map, prune
 from ._pose import orthonormalized
 from ._reloc import RelocConfig, choose, motion_hypotheses
 from ._tracking import constant_velocity_guess, track_frame
@@ -149,7 +149,8 @@ class SplatSlam:
             ic = cfg.init
             new = seed_gaussians(t_rgb, t_depth, self._t(pose), self.intrinsics, torch.ones_like(t_depth, dtype=torch.bool),
                                  subsample_px=ic.subsample_px, scale_factor=ic.scale_factor,
-                                 opacity_logit=ic.opacity_logit, max_depth_m=ic.max_depth_m)
+                                 opacity_logit=ic.opacity_logit, max_depth_m=ic.max_depth_m,
+                                 edge_rel=cfg.densify.edge_mask_rel)
             self.gaussians.add(*new)
             added = int(new[0].shape[0])
             views = [View(t_rgb, t_depth, cam_from_world)]
@@ -157,6 +158,7 @@ class SplatSlam:
                                     iterations=cfg.mapping.first_frame_iterations)
             pruned = prune(self.gaussians, cfg.prune, scene_radius_m=self.scene_radius_m)
         else:
+            pruned = clear_view(self.gaussians, t_depth, cam_from_world, self.intrinsics, cfg.prune)
             added = densify(self.gaussians, t_rgb, t_depth, self._t(pose), cam_from_world, self.intrinsics,
                             cfg.densify, cfg.init)
             if n % cfg.mapping.every_n_frames == 0:
@@ -172,7 +174,7 @@ class SplatSlam:
                     views.append(self._view(kf.rgb, kf.depth_m, kf.world_from_camera))
                 map_loss = optimise_map(self.gaussians, views, self.intrinsics, cfg.mapping,
                                         iterations=cfg.mapping.iterations)
-                pruned = prune(self.gaussians, cfg.prune, scene_radius_m=self.scene_radius_m)
+                pruned += prune(self.gaussians, cfg.prune, scene_radius_m=self.scene_radius_m)
         t2 = time.perf_counter()
 
         slot = None

@@ -159,3 +159,77 @@ def test_writer_refuses_quality_of_an_unknown_keyframe(tmp_path):
     with pytest.raises(mapstore.MapInputError, match="keyframe 5, which was never added"):
         with mapstore.MapWriter.create(tmp_path / "m", intrinsics=intr) as w:
             w.set_keyframe_quality([mapstore.KeyframeQuality(5, 20.0, 1.0, 30.0, 0.0, False)])
+
+
+# -- the mapping rules ------------------------------------------------------------------------------------------
+
+def test_depth_edge_mask_matches_its_reference():
+    from mapper.slam._gaussians import depth_edge_mask, depth_edge_mask_reference
+
+    rng = np.random.default_rng(3)
+    d = rng.choice([1.0, 2.0, 3.0], size=(20, 26)).astype(np.float32) + rng.normal(0, 0.01, (20, 26)).astype(
+        np.float32)
+    d[rng.random(d.shape) < 0.1] = 0.0
+    for rel in (0.0, 0.06, 0.3):
+        got = depth_edge_mask(torch.tensor(d), rel).numpy()
+        assert np.array_equal(got, depth_edge_mask_reference(d, rel)), rel
+
+
+def _step_scene(h=24, w=32):
+    """A foreground plane at 1 m (left half), a background at 3 m (right), and one column of flying pixels at the
+    jump, half-way between them (what a real sensor returns there)."""
+    intr = default_intrinsics(w, h)
+    depth = np.full((h, w), 3.0, np.float32)
+    depth[:, : w // 2] = 1.0
+    depth[:, w // 2] = 2.0
+    rgb = np.full((h, w, 3), 128, np.uint8)
+    return intr, *frame_tensors(rgb, depth, device="cpu")
+
+
+def test_a_flying_pixel_between_foreground_and_background_spawns_no_gaussian():
+    intr, t_rgb, t_depth = _step_scene()
+    pose = torch.eye(4)
+    everywhere = torch.ones_like(t_depth, dtype=torch.bool)
+    kw = dict(subsample_px=1, scale_factor=1.0, opacity_logit=0.0, max_depth_m=10.0)
+    plain = seed_gaussians(t_rgb, t_depth, pose, intr, everywhere, **kw)[0]
+    masked = seed_gaussians(t_rgb, t_depth, pose, intr, everywhere, edge_rel=0.06, **kw)[0]
+    in_between = lambda m: int(((m[:, 2] > 1.1) & (m[:, 2] < 2.9)).sum())  # noqa: E731
+    assert in_between(plain) == 24             # the flying column, one Gaussian per row
+    assert in_between(masked) == 0
+    assert len(masked) == len(plain) - 24      # the surfaces, their edge pixels included, keep every seed
+
+
+def test_a_planted_near_camera_gaussian_is_removed_and_nothing_else():
+    from mapper.slam._config import PruneConfig
+    from mapper.slam._mapping import clear_view
+
+    intr = default_intrinsics(48, 36)
+    pose = trajectory(1)[0]
+    gmap, _, depth = _seeded_map(intr, pose)
+    n = len(gmap)
+    _plant(gmap, pose, depth_m=0.3, radius_m=0.12)
+    cam = torch.tensor(invert_pose(pose), dtype=torch.float32)
+    no_depth = torch.zeros(36, 48)      # closer than the sensor's range: only the footprint rule can see it
+    assert clear_view(gmap, no_depth, cam, intr, PruneConfig(max_view_fraction=0.1)) == 1
+    planted = pose[:3, :3] @ np.array([0.0, 0.0, 0.3]) + pose[:3, 3]
+    assert len(gmap) == n and float((gmap.means - torch.tensor(planted, dtype=torch.float32)).norm(dim=1).min()) > 0.05
+
+
+def test_a_gaussian_the_depth_sees_through_is_carved_and_surfaces_are_kept():
+    from mapper.slam._config import PruneConfig
+    from mapper.slam._mapping import clear_view
+
+    intr = default_intrinsics(48, 36)
+    pose = trajectory(1)[0]
+    gmap, _, depth = _seeded_map(intr, pose)
+    n = len(gmap)
+    _plant(gmap, pose, depth_m=0.6 * float(depth[18, 24]), radius_m=0.01)    # a small floater in free space
+    cam = torch.tensor(invert_pose(pose), dtype=torch.float32)
+    t_depth = torch.tensor(depth)
+    assert clear_view(gmap, t_depth, cam, intr, PruneConfig(carve_rel=0.1)) == 1
+    assert len(gmap) == n
+    # from a second view the surface Gaussians are still not "seen through"
+    pose2 = trajectory(8)[7]
+    _, depth2 = render_frame(pose2, intr)
+    assert clear_view(gmap, torch.tensor(depth2), torch.tensor(invert_pose(pose2), dtype=torch.float32), intr,
+                      PruneConfig(carve_rel=0.1)) <= 0.01 * n
