@@ -5,7 +5,8 @@ A minimal injector over `mapper.sim` (the simulator's own options for these trai
 - `flying_pixels(depth_m, rng)`: at a depth discontinuity a real ToF / structured-light sensor returns *mixed*
   pixels, depths between the foreground and the background edge; each pixel on the far side of a jump (4-neighbour
   differs by more than 6% of its depth) becomes a random blend of the two with probability `fraction`.
-- a near-camera path: the scene's loop widened by `widen` so the camera passes close to the furniture and walls;
+- near-camera passes (`swoops`): that many times per loop the camera moves forward until what it looks at is
+  0.05 m away (closer than the sensor's 0.35 m minimum range) and back, as a hand-held camera passing furniture;
 - exposure drift: colour gain 1 + `gain` * sin(2 pi k / period), as auto-exposure does;
 - Kinect depth noise and edge holes (`mapper.sim.kinect_noise`).
 
@@ -13,7 +14,6 @@ A minimal injector over `mapper.sim` (the simulator's own options for these trai
 """
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -46,22 +46,49 @@ def flying_pixels(depth_m: np.ndarray, rng: np.random.Generator, *, fraction: fl
     return out.astype(np.float32)
 
 
+def swooping_trajectory(scene, frames: int, *, swoops: int = 0, closest_m: float = 0.05,
+                        swoop_frac: float = 0.2) -> np.ndarray:
+    """(frames, 4, 4) world_from_camera: the scene's loop, `swoops` times per loop moved forward along the view
+    (a raised-cosine pulse lasting `swoop_frac` of the loop) until the nearest of what the camera looks at is
+    `closest_m` away: near-camera passes past the furniture. The distance ahead is taken from ray casts of the
+    base loop, smoothed over the neighbouring frames so the motion stays smooth."""
+    from mapstore import Intrinsics
+    from mapper.sim import Renderer, camera_trajectory
+
+    base = camera_trajectory(scene, frames)
+    if swoops <= 0 or frames == 0:
+        return base
+    renderer = Renderer(scene)
+    probe = Intrinsics(fx=16.0, fy=16.0, cx=7.5, cy=5.5, width=16, height=12)   # the central ~50 degrees
+    ahead = []
+    for pose in base:
+        d = renderer.cast(pose, probe).depth_m
+        ahead.append(np.percentile(d[d > 0], 5) if (d > 0).any() else 0.0)
+    ahead = np.asarray(ahead)
+    win = max(1, int(swoop_frac * frames / 4))
+    near = np.array([ahead[max(0, k - win):k + win + 1].min() for k in range(frames)])
+    kernel = np.ones(2 * win + 1) / (2 * win + 1)
+    near = np.convolve(np.pad(near, win, mode="edge"), kernel, mode="valid")
+    phase = (np.arange(frames) / frames * swoops) % 1.0          # each swoop centred at phase 0.5
+    pulse = np.where(np.abs(phase - 0.5) < swoop_frac * swoops / 2,
+                     0.5 + 0.5 * np.cos(2 * np.pi * (phase - 0.5) / (swoop_frac * swoops)), 0.0)
+    out = base.copy()
+    out[:, :3, 3] += (pulse * np.maximum(near - closest_m, 0.0))[:, None] * base[:, :3, 2]
+    return out
+
+
 def write_sensor_log(scene_name: str, out, *, frames: int = 300, width: int = 160, height: int = 120,
-                     seed: int = 0, depth_noise: bool = True, flying: float = 0.7, widen: float = 1.0,
+                     seed: int = 0, depth_noise: bool = True, flying: float = 0.7, swoops: int = 0,
                      gain: float = 0.0, gain_period_frames: int = 150) -> Path:
-    """Render `scene_name` along its loop (half-axes x `widen`) with the traits above and write a contract log."""
+    """Render `scene_name` along its loop with the traits above and write a contract log."""
     from mapper.ingest import LogWriter
-    from mapper.sim import Renderer, camera_trajectory, ground_truth_objects, intrinsics_for, kinect_noise, make_scene
+    from mapper.sim import Renderer, ground_truth_objects, intrinsics_for, kinect_noise, make_scene
     from mapper.sim._trajectory import stamps_ns
 
     scene = make_scene(scene_name, seed=seed)
-    if widen != 1.0:
-        path = scene.path
-        scene = dataclasses.replace(scene, path=dataclasses.replace(
-            path, radii=(path.radii[0] * widen, path.radii[1] * widen)))
     renderer = Renderer(scene)
     intr = intrinsics_for(width=width, height=height)
-    poses = camera_trajectory(scene, frames)
+    poses = swooping_trajectory(scene, frames, swoops=swoops)
     stamps = stamps_ns(frames)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
