@@ -80,9 +80,11 @@ def view_quality(rendered_rgb, rendered_depth, rgb, depth_m, *, max_coverage: fl
 
     psnr = psnr_db(rendered_rgb, rgb)
     l1 = depth_l1_cm(rendered_depth, depth_m)
-    a = torch.as_tensor(np.asarray(rendered_rgb) if not torch.is_tensor(rendered_rgb) else rendered_rgb).double()
-    std = float(a.clamp(0, 1).std()) * 255.0
-    degenerate = std < DEGENERATE_STD or psnr < DEGENERATE_PSNR_DB or max_coverage > DEGENERATE_COVERAGE
+    as_t = lambda x: torch.as_tensor(np.asarray(x) if not torch.is_tensor(x) else x).double()  # noqa: E731
+    std = float(as_t(rendered_rgb).clamp(0, 1).std()) * 255.0
+    # Flat only counts when the keyframe is not: a keyframe of a blank wall rightly renders blank.
+    flat = std < DEGENERATE_STD <= float(as_t(rgb).std()) * 255.0
+    degenerate = flat or psnr < DEGENERATE_PSNR_DB or max_coverage > DEGENERATE_COVERAGE
     return KeyframeQuality(0, psnr, l1, std, float(max_coverage), bool(degenerate))
 
 

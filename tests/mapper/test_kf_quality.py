@@ -84,10 +84,10 @@ def test_detector_fires_on_a_flat_render():
     intr = default_intrinsics(48, 36)
     flat = torch.full((36, 48, 3), 0.7)
     rgb = render_frame(trajectory(1)[0], intr)[0].astype(np.float32) / 255
-    q = view_quality(flat, torch.ones(36, 48), flat.numpy(), np.ones((36, 48), np.float32), max_coverage=0.0)
-    assert q.degenerate and q.render_std < 1 and q.psnr_db == float("inf")   # perfect, yet blank: still flagged
-    q2 = view_quality(flat, torch.ones(36, 48), rgb, np.ones((36, 48), np.float32), max_coverage=0.0)
-    assert q2.degenerate
+    q = view_quality(flat, torch.ones(36, 48), rgb, np.ones((36, 48), np.float32), max_coverage=0.0)
+    assert q.degenerate and q.render_std < 1          # the keyframe has texture, the render none
+    wall = view_quality(flat, torch.ones(36, 48), flat.numpy(), np.ones((36, 48), np.float32), max_coverage=0.0)
+    assert not wall.degenerate and wall.psnr_db == float("inf")   # a blank wall rightly renders blank
 
 
 # -- storage and inspect ----------------------------------------------------------------------------------------

@@ -1,0 +1,146 @@
+"""Per-keyframe map quality and degenerate views (issue 17), before and after the mapping rules.
+
+    python -m bench.bench_kf_quality [--jobs 2] [--dir DIR] [--reuse] [--no-write]
+
+Scenes: office (the rules were tuned on it) and bedroom (held back: built only to report). Settings:
+- `loop300`: the default `mapper simulate` 300-frame loop (clean depth), today's short-loop figures;
+- `hard`: 600 frames (`mapper.testing.sensor_log`): Kinect depth noise and edge holes, flying pixels at 70% of the
+  depth jumps' far-side pixels, two near-camera passes per loop (the camera moves in until what it looks at is
+  about 5 cm away, 4-5 cm per frame at the fastest) and an auto-exposure gain drift of +-15%.
+Variants: `before` = the `fast` preset with the three rules off (`[densify] edge_mask_rel = 0`, `[prune] carve_rel
+= 0`, `max_view_fraction = 0`, what every map did before), `after` = the `fast` preset as it ships. `mapper build
+--preset fast --poses slam --segmenter none` (segmentation does not touch the Gaussians). Per build: ATE, the mean
+keyframe PSNR / depth L1, the 5 worst keyframes by PSNR, the degenerate count (mapper.slam.DEGENERATE_*), the
+largest one-Gaussian coverage of any keyframe, Gaussians, s/frame. Writes the `bench_kf_quality` section.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+SCENES, HELD_BACK = ("office",), ("bedroom",)
+SETTINGS = ("loop300", "hard")
+RULES_OFF = "[densify]\nedge_mask_rel = 0.0\n[prune]\ncarve_rel = 0.0\nmax_view_fraction = 0.0\n"
+HARD = dict(frames=600, depth_noise=True, flying=0.7, swoops=2, gain=0.15)
+
+
+def _log(directory: Path, scene: str, setting: str, reuse: bool) -> Path:
+    log = directory / f"{scene}_{setting}.mcap"
+    if reuse and log.exists():
+        return log
+    if setting == "loop300":
+        r = subprocess.run([sys.executable, "-m", "mapper.cli", "simulate", "--scene", scene, "--frames", "300",
+                            "--out", str(log)], capture_output=True, text=True)
+        if r.returncode:
+            raise SystemExit(r.stderr)
+    else:
+        from mapper.testing.sensor_log import write_sensor_log
+
+        write_sensor_log(scene, log, **HARD)
+    return log
+
+
+def _row(map_dir: Path, seconds: float) -> dict:
+    from mapstore import keyframe_quality_summary, open_map
+
+    m = open_map(map_dir)
+    try:
+        met, rows = m.metrics, m.keyframe_quality
+        q = keyframe_quality_summary(rows)
+        return {"ate_cm": met["ate_rmse_cm"], "psnr_db": met["psnr_db"], "depth_l1_cm": met["depth_l1_cm"],
+                "worst": [(r["keyframe"], r["psnr_db"]) for r in q["worst"]], "degenerate": len(q["degenerate"]),
+                "max_coverage": max(r.max_coverage for r in rows), "min_std": min(r.render_std for r in rows),
+                "gaussians": met["gaussians"], "s_per_frame": met["seconds_per_frame"], "wall_s": seconds,
+                "keyframes": len(rows)}
+    finally:
+        m.close()
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--dir", type=Path, default=Path("/tmp/goslam-bench-kfq"))
+    ap.add_argument("--jobs", type=int, default=2, help="builds at a time (each single-threaded)")
+    ap.add_argument("--scenes", default=",".join(SCENES + HELD_BACK))
+    ap.add_argument("--settings", default=",".join(SETTINGS))
+    ap.add_argument("--reuse", action="store_true", help="keep logs and maps already in DIR")
+    ap.add_argument("--no-write", action="store_true")
+    args = ap.parse_args(argv)
+    args.dir.mkdir(parents=True, exist_ok=True)
+    off = args.dir / "rules_off.toml"
+    off.write_text(RULES_OFF)
+    scenes, settings = args.scenes.split(","), args.settings.split(",")
+    jobs = []
+    for scene in scenes:
+        for setting in settings:
+            log = _log(args.dir, scene, setting, args.reuse)
+            for variant in ("before", "after"):
+                jobs.append((scene, setting, variant, log, args.dir / f"{scene}_{setting}_{variant}.map"))
+    env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    results: dict = {}
+    todo = [j for j in jobs if not (args.reuse and j[4].exists())]
+    for i in range(0, len(todo), args.jobs):
+        t0 = time.perf_counter()
+        procs = []
+        for scene, setting, variant, log, out in todo[i:i + args.jobs]:
+            cmd = [sys.executable, "-m", "mapper.cli", "build", str(log), "--out", str(out), "--preset", "fast",
+                   "--poses", "slam", "--segmenter", "none", "--json"]
+            if variant == "before":
+                cmd += ["--config", str(off)]
+            procs.append(((scene, setting, variant), subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL,
+                                                                      stderr=subprocess.PIPE, text=True)))
+        for key, p in procs:
+            _, err = p.communicate()
+            if p.returncode:
+                print(err, file=sys.stderr)
+                return 1
+            results[key] = time.perf_counter() - t0
+    rows = {(s, st, v): _row(out, results.get((s, st, v), float("nan"))) for s, st, v, _, out in jobs}
+    for k, r in rows.items():
+        print(*k, json.dumps(r))
+
+    def worst(r):
+        return ", ".join(f"{k} {p:.1f}" if p is not None else f"{k} inf" for k, p in r["worst"])
+
+    lines = [
+        "## Per-keyframe quality and degenerate views (`python -m bench.bench_kf_quality`)",
+        "",
+        f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), Python {platform.python_version()}; "
+        f"load average at the end {open('/proc/loadavg').read().split()[0]}. 160x120, `mapper build --preset fast "
+        "--poses slam --segmenter none`, builds 2 at a time single-threaded. `loop300`: the default simulated "
+        "300-frame loop; `hard`: 600 frames with Kinect noise + edge holes, flying pixels (70% of far-side jump "
+        "pixels blended), two near-camera passes (to ~5 cm from what the camera faces) and a +-15% exposure drift "
+        "(mapper/testing/sensor_log.py). `before`: the three rules off; `after`: the preset as shipped. office "
+        "tuned the rules; bedroom is held back. Worst 5: keyframe id and PSNR dB.",
+        "",
+        "| scene | setting | variant | ATE cm | PSNR dB | depth L1 cm | worst 5 (kf PSNR) | degenerate / KF | "
+        "max 1-Gaussian coverage | min render std | Gaussians | s/frame |",
+        "|---|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|",
+    ]
+    for (s, st, v), r in rows.items():
+        split = " (held back)" if s in HELD_BACK else ""
+        lines.append(f"| {s}{split} | {st} | {v} | {r['ate_cm']:.2f} | {r['psnr_db']:.2f} | {r['depth_l1_cm']:.2f} | "
+                     f"{worst(r)} | {r['degenerate']} / {r['keyframes']} | {100 * r['max_coverage']:.1f}% | "
+                     f"{r['min_std']:.1f} | {r['gaussians']} | {r['s_per_frame']:.2f} |")
+    for s in scenes:
+        if (s, "loop300", "before") in rows and (s, "loop300", "after") in rows:
+            d = rows[(s, "loop300", "after")]["psnr_db"] - rows[(s, "loop300", "before")]["psnr_db"]
+            lines.append("")
+            lines.append(f"Short loop, {s}: PSNR after - before = {d:+.2f} dB (bound: no drop over 0.2 dB: "
+                         f"{'met' if d >= -0.2 else 'MISSED'}).")
+    text = "\n".join(lines)
+    print(text)
+    if not args.no_write:
+        from bench._results import write_section
+
+        write_section("bench_kf_quality", text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
