@@ -46,6 +46,27 @@ def _log(directory: Path, scene: str, setting: str, reuse: bool) -> Path:
     return log
 
 
+def floaters(m) -> int:
+    """Gaussians (opacity > 0.5) that the stored depth of at least two keyframes sees through (free-space
+    violations, `mapper.slam._mapping.seen_through` at 10%): what flying pixels and mis-posed seeds leave."""
+    import numpy as np
+    import torch
+
+    from mapper.slam._gaussians import GaussianMap
+    from mapper.slam._mapping import seen_through
+    from mapstore import invert_pose
+
+    s = m.splats
+    g = GaussianMap()
+    g.add(torch.tensor(np.asarray(s.means)), torch.tensor(np.asarray(s.colors)), torch.tensor(np.asarray(s.log_scales)),
+          torch.logit(torch.tensor(np.asarray(s.opacities)).clamp(1e-6, 1 - 1e-6)))
+    hits = torch.zeros(len(g), dtype=torch.int32)
+    for kf in m.keyframes:
+        cam = torch.tensor(invert_pose(kf.world_from_camera), dtype=torch.float32)
+        hits += seen_through(g, torch.tensor(m.keyframe_depth(kf.id)), cam, m.intrinsics, 0.1).int()
+    return int(((hits >= 2) & (torch.sigmoid(g.opacity_logits) > 0.5)).sum())
+
+
 def _row(map_dir: Path, seconds: float) -> dict:
     from mapstore import keyframe_quality_summary, open_map
 
@@ -57,7 +78,7 @@ def _row(map_dir: Path, seconds: float) -> dict:
                 "worst": [(r["keyframe"], r["psnr_db"]) for r in q["worst"]], "degenerate": len(q["degenerate"]),
                 "max_coverage": max(r.max_coverage for r in rows), "min_std": min(r.render_std for r in rows),
                 "gaussians": met["gaussians"], "s_per_frame": met["seconds_per_frame"], "wall_s": seconds,
-                "keyframes": len(rows)}
+                "keyframes": len(rows), "floaters": floaters(m)}
     finally:
         m.close()
 
@@ -116,17 +137,19 @@ def main(argv: list[str] | None = None) -> int:
         "300-frame loop; `hard`: 600 frames with Kinect noise + edge holes, flying pixels (70% of far-side jump "
         "pixels blended), two near-camera passes (to ~5 cm from what the camera faces) and a +-15% exposure drift "
         "(mapper/testing/sensor_log.py). `before`: the three rules off; `after`: the preset as shipped. office "
-        "tuned the rules; bedroom is held back. Worst 5: keyframe id and PSNR dB.",
+        "tuned the rules; bedroom is held back. Worst 5: keyframe id and PSNR dB. Floaters: Gaussians (opacity > "
+        "0.5) the stored depth of >= 2 keyframes sees through (free-space violations). s/frame: one core's share "
+        "under the load above (not comparable between rows built at different times).",
         "",
         "| scene | setting | variant | ATE cm | PSNR dB | depth L1 cm | worst 5 (kf PSNR) | degenerate / KF | "
-        "max 1-Gaussian coverage | min render std | Gaussians | s/frame |",
-        "|---|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|",
+        "max 1-Gaussian coverage | min render std | floaters | Gaussians | s/frame |",
+        "|---|---|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|",
     ]
     for (s, st, v), r in rows.items():
         split = " (held back)" if s in HELD_BACK else ""
         lines.append(f"| {s}{split} | {st} | {v} | {r['ate_cm']:.2f} | {r['psnr_db']:.2f} | {r['depth_l1_cm']:.2f} | "
                      f"{worst(r)} | {r['degenerate']} / {r['keyframes']} | {100 * r['max_coverage']:.1f}% | "
-                     f"{r['min_std']:.1f} | {r['gaussians']} | {r['s_per_frame']:.2f} |")
+                     f"{r['min_std']:.1f} | {r['floaters']} | {r['gaussians']} | {r['s_per_frame']:.2f} |")
     for s in scenes:
         if (s, "loop300", "before") in rows and (s, "loop300", "after") in rows:
             d = rows[(s, "loop300", "after")]["psnr_db"] - rows[(s, "loop300", "before")]["psnr_db"]

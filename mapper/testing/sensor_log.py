@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+START_NS = 1_700_000_000 * 10**9
 JUMP_REL = 0.06    # the same discontinuity test as the simulator's Kinect edge dropouts
 
 
@@ -83,13 +84,12 @@ def write_sensor_log(scene_name: str, out, *, frames: int = 300, width: int = 16
     """Render `scene_name` along its loop with the traits above and write a contract log."""
     from mapper.ingest import LogWriter
     from mapper.sim import Renderer, ground_truth_objects, intrinsics_for, kinect_noise, make_scene
-    from mapper.sim._trajectory import stamps_ns
 
     scene = make_scene(scene_name, seed=seed)
     renderer = Renderer(scene)
     intr = intrinsics_for(width=width, height=height)
     poses = swooping_trajectory(scene, frames, swoops=swoops)
-    stamps = stamps_ns(frames)
+    stamps = START_NS + np.round(np.arange(frames) * 1e9 / 30.0).astype(np.int64)    # 30 Hz, as the simulator
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with LogWriter(out) as writer:
