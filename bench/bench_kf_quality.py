@@ -67,6 +67,43 @@ def floaters(m) -> int:
     return int(((hits >= 2) & (torch.sigmoid(g.opacity_logits) > 0.5)).sum())
 
 
+def flying_pixel_mask_figures(scene: str, *, frames: int = 300, every: int = 15) -> dict:
+    """The flying-pixel mask (`[densify] edge_mask_rel` of the fast preset) against the injector's ground truth
+    on every `every`-th frame of the loop at 160x120: the share of injected mixed pixels it flags (all of them, and
+    those more than 12% of their depth from both surfaces: the ones that would seed a floater), and the share of
+    the other valid pixels it flags, on Kinect-noisy and on clean depth."""
+    import numpy as np
+    import torch
+
+    from mapper.sim import Renderer, camera_trajectory, intrinsics_for, kinect_noise, make_scene
+    from mapper.slam import preset_config
+    from mapper.slam._gaussians import depth_edge_mask
+    from mapper.testing.sensor_log import depth_edges, flying_pixels
+
+    rel = preset_config("fast").densify.edge_mask_rel
+    sc = make_scene(scene, seed=0)
+    ren, intr = Renderer(sc), intrinsics_for(width=160, height=120)
+    poses = camera_trajectory(sc, frames)
+    n = {k: 0 for k in ("inj", "inj_hit", "far", "far_hit", "real", "real_hit", "clean", "clean_hit")}
+    for k in range(0, frames, every):
+        hits = ren.cast(poses[k], intr)
+        view = hits.points - poses[k][:3, 3]
+        view /= np.maximum(np.linalg.norm(view, axis=-1, keepdims=True), 1e-12)
+        rng = np.random.default_rng([0, k, 17])
+        noisy = kinect_noise(hits.depth_m, -np.sum(view * hits.normals, axis=-1), rng)
+        fly = flying_pixels(noisy, rng, fraction=HARD["flying"])
+        truth = fly != noisy
+        _, near = depth_edges(noisy)
+        far = truth & (np.abs(fly - near) > 0.12 * fly) & (np.abs(fly - noisy) > 0.12 * fly)
+        m = depth_edge_mask(torch.tensor(fly), rel).numpy()
+        c = depth_edge_mask(torch.tensor(hits.depth_m), rel).numpy()
+        for key, sel, mask in (("inj", truth, m), ("far", far, m), ("real", ~truth & (fly > 0), m),
+                               ("clean", hits.depth_m > 0, c)):
+            n[key] += int(sel.sum())
+            n[key + "_hit"] += int((sel & mask).sum())
+    return {k: n[k + "_hit"] / max(n[k], 1) for k in ("inj", "far", "real", "clean")} | {"injected": n["inj"]}
+
+
 def _row(map_dir: Path, seconds: float) -> dict:
     from mapstore import keyframe_quality_summary, open_map
 
@@ -150,6 +187,16 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"| {s}{split} | {st} | {v} | {r['ate_cm']:.2f} | {r['psnr_db']:.2f} | {r['depth_l1_cm']:.2f} | "
                      f"{worst(r)} | {r['degenerate']} / {r['keyframes']} | {100 * r['max_coverage']:.1f}% | "
                      f"{r['min_std']:.1f} | {r['floaters']} | {r['gaussians']} | {r['s_per_frame']:.2f} |")
+    lines += ["", "Flying-pixel mask vs the injector's ground truth (every 15th frame of the 300-frame loop, Kinect noise "
+              "+ 70% flying): share flagged of the injected mixed pixels / of those > 12% of their depth from both "
+              "surfaces / of the other valid pixels; and of clean depth's pixels.", "",
+              "| scene | injected | flagged: all injected | > 12% from both | other pixels | clean depth |",
+              "|---|---:|---:|---:|---:|---:|"]
+    for s in scenes:
+        f = flying_pixel_mask_figures(s)
+        split = " (held back)" if s in HELD_BACK else ""
+        lines.append(f"| {s}{split} | {f['injected']} | {100 * f['inj']:.1f}% | {100 * f['far']:.1f}% | "
+                     f"{100 * f['real']:.3f}% | {100 * f['clean']:.3f}% |")
     for s in scenes:
         if (s, "loop300", "before") in rows and (s, "loop300", "after") in rows:
             d = rows[(s, "loop300", "after")]["psnr_db"] - rows[(s, "loop300", "before")]["psnr_db"]
