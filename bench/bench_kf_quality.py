@@ -1,6 +1,6 @@
 """Per-keyframe map quality and degenerate views (issue 17), before and after the mapping rules.
 
-    python -m bench.bench_kf_quality [--jobs 2] [--dir DIR] [--reuse] [--no-write]
+    python -m bench.bench_kf_quality [--jobs 2] [--dir DIR] [--reuse] [--ablation] [--no-write]
 
 Scenes: office (the rules were tuned on it) and bedroom (held back: built only to report). Settings:
 - `loop300`: the default `mapper simulate` 300-frame loop (clean depth), today's short-loop figures;
@@ -24,9 +24,15 @@ import sys
 import time
 from pathlib import Path
 
+from mapper.slam import DEGENERATE_COVERAGE
+
 SCENES, HELD_BACK = ("office",), ("bedroom",)
 SETTINGS = ("loop300", "hard")
 RULES_OFF = "[densify]\nedge_mask_rel = 0.0\n[prune]\ncarve_rel = 0.0\nmax_view_fraction = 0.0\n"
+# --ablation (office, hard): one rule at a time, the others off (the footprint rule alone is the `after` row minus
+# these: it never fired on these maps, see max 1-Gaussian coverage)
+ABLATION = {"mask-only": "[prune]\ncarve_rel = 0.0\nmax_view_fraction = 0.0\n",
+            "carve-only": "[densify]\nedge_mask_rel = 0.0\n[prune]\nmax_view_fraction = 0.0\n"}
 HARD = dict(frames=600, depth_noise=True, flying=0.7, swoops=2, gain=0.15)
 
 
@@ -127,17 +133,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scenes", default=",".join(SCENES + HELD_BACK))
     ap.add_argument("--settings", default=",".join(SETTINGS))
     ap.add_argument("--reuse", action="store_true", help="keep logs and maps already in DIR")
+    ap.add_argument("--ablation", action="store_true", help="also office/hard with each rule alone")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args(argv)
     args.dir.mkdir(parents=True, exist_ok=True)
-    off = args.dir / "rules_off.toml"
-    off.write_text(RULES_OFF)
+    configs = {"before": args.dir / "rules_off.toml", "after": None}
+    configs["before"].write_text(RULES_OFF)
+    for name, text in ABLATION.items():
+        configs[name] = args.dir / f"{name}.toml"
+        configs[name].write_text(text)
     scenes, settings = args.scenes.split(","), args.settings.split(",")
     jobs = []
     for scene in scenes:
         for setting in settings:
             log = _log(args.dir, scene, setting, args.reuse)
-            for variant in ("before", "after"):
+            extra = tuple(ABLATION) if args.ablation and scene in SCENES and setting == "hard" else ()
+            for variant in ("before", "after", *extra):
                 jobs.append((scene, setting, variant, log, args.dir / f"{scene}_{setting}_{variant}.map"))
     env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
     results: dict = {}
@@ -148,8 +159,8 @@ def main(argv: list[str] | None = None) -> int:
         for scene, setting, variant, log, out in todo[i:i + args.jobs]:
             cmd = [sys.executable, "-m", "mapper.cli", "build", str(log), "--out", str(out), "--preset", "fast",
                    "--poses", "slam", "--segmenter", "none", "--json"]
-            if variant == "before":
-                cmd += ["--config", str(off)]
+            if configs[variant] is not None:
+                cmd += ["--config", str(configs[variant])]
             procs.append(((scene, setting, variant), subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL,
                                                                       stderr=subprocess.PIPE, text=True)))
         for key, p in procs:
@@ -170,10 +181,11 @@ def main(argv: list[str] | None = None) -> int:
         "",
         f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), Python {platform.python_version()}; "
         f"load average at the end {open('/proc/loadavg').read().split()[0]}. 160x120, `mapper build --preset fast "
-        "--poses slam --segmenter none`, builds 2 at a time single-threaded. `loop300`: the default simulated "
+        f"--poses slam --segmenter none`, builds {args.jobs} at a time single-threaded. `loop300`: the default simulated "
         "300-frame loop; `hard`: 600 frames with Kinect noise + edge holes, flying pixels (70% of far-side jump "
         "pixels blended), two near-camera passes (to ~5 cm from what the camera faces) and a +-15% exposure drift "
-        "(mapper/testing/sensor_log.py). `before`: the three rules off; `after`: the preset as shipped. office "
+        "(mapper/testing/sensor_log.py). `before`: the three rules off; `after`: the preset as shipped; `mask-only` / "
+        "`carve-only`: one rule alone (--ablation). office "
         "tuned the rules; bedroom is held back. Worst 5: keyframe id and PSNR dB. Floaters: Gaussians (opacity > "
         "0.5) the stored depth of >= 2 keyframes sees through (free-space violations). s/frame: one core's share "
         "under the load above (not comparable between rows built at different times).",
@@ -197,6 +209,10 @@ def main(argv: list[str] | None = None) -> int:
         split = " (held back)" if s in HELD_BACK else ""
         lines.append(f"| {s}{split} | {f['injected']} | {100 * f['inj']:.1f}% | {100 * f['far']:.1f}% | "
                      f"{100 * f['real']:.3f}% | {100 * f['clean']:.3f}% |")
+    degenerate = sum(r["degenerate"] for r in rows.values())
+    lines += ["", f"Degenerate keyframes over all {len(rows)} builds: {degenerate} (largest one-Gaussian coverage of "
+              f"any keyframe {100 * max(r['max_coverage'] for r in rows.values()):.1f}%, detector at "
+              f"{100 * DEGENERATE_COVERAGE:.0f}%)."]
     for s in scenes:
         if (s, "loop300", "before") in rows and (s, "loop300", "after") in rows:
             d = rows[(s, "loop300", "after")]["psnr_db"] - rows[(s, "loop300", "before")]["psnr_db"]
