@@ -209,6 +209,10 @@ def main(argv: list[str] | None = None) -> int:
         split = " (held back)" if s in HELD_BACK else ""
         lines.append(f"| {s}{split} | {f['injected']} | {100 * f['inj']:.1f}% | {100 * f['far']:.1f}% | "
                      f"{100 * f['real']:.3f}% | {100 * f['clean']:.3f}% |")
+    for s in scenes:
+        got = [(v, rows[(s, "hard", v)]["floaters"]) for v in ("before", *ABLATION, "after") if (s, "hard", v) in rows]
+        if got:
+            lines += ["", f"Floaters, {s} hard: " + ", ".join(f"{v} {n}" for v, n in got) + "."]
     degenerate = sum(r["degenerate"] for r in rows.values())
     lines += ["", f"Degenerate keyframes over all {len(rows)} builds: {degenerate} (largest one-Gaussian coverage of "
               f"any keyframe {100 * max(r['max_coverage'] for r in rows.values()):.1f}%, detector at "
@@ -219,6 +223,15 @@ def main(argv: list[str] | None = None) -> int:
             lines.append("")
             lines.append(f"Short loop, {s}: PSNR after - before = {d:+.2f} dB (bound: no drop over 0.2 dB: "
                          f"{'met' if d >= -0.2 else 'MISSED'}).")
+    off_cov = max((r["max_coverage"] for (_, _, v), r in rows.items() if v == "before"), default=float("nan"))
+    lines += ["", "Not reproduced: no simulated setting here made a degenerate view, with the rules or without them "
+              "(the issue's blank kitchen keyframes came from a real log we do not have). The rules are judged on "
+              "what they measurably change: carving removes the floaters on office (the mask alone does not: "
+              "mixed pixels rarely pass densification's depth-error test after frame 0), the held-back bedroom "
+              "has few floaters and keeps them (their cause there is the 9.6 cm unclosed-loop drift, which no "
+              "per-frame rule sees), and the footprint rule finds nothing to remove: with every rule off no keyframe "
+              f"has a Gaussian over {100 * off_cov:.1f}% of its view. It stays as the guard against the reported symptom (tested on "
+              "a planted near-camera Gaussian), unmeasured on a real log."]
     text = "\n".join(lines)
     print(text)
     if not args.no_write:
