@@ -226,10 +226,10 @@ def main(argv: list[str] | None = None) -> int:
     off_cov = max((r["max_coverage"] for (_, _, v), r in rows.items() if v == "before"), default=float("nan"))
     lines += ["", "Not reproduced: no simulated setting here made a degenerate view, with the rules or without them "
               "(the issue's blank kitchen keyframes came from a real log we do not have). The rules are judged on "
-              "what they measurably change: carving removes the floaters on office (the mask alone does not: "
-              "mixed pixels rarely pass densification's depth-error test after frame 0), the held-back bedroom "
-              "has few floaters and keeps them (their cause there is the 9.6 cm unclosed-loop drift, which no "
-              "per-frame rule sees), and the footprint rule finds nothing to remove: with every rule off no keyframe "
+              "what they measurably change: carving removes the floaters on office (the mask alone does not; a "
+              "guess, not measured: after frame 0 densification seeds a mixed pixel only past its depth-error "
+              "test), the held-back bedroom has few floaters and keeps them (a guess, not measured: they come "
+              "from the unclosed loop's drift, which no per-frame rule sees), and the footprint rule finds nothing to remove: with every rule off no keyframe "
               f"has a Gaussian over {100 * off_cov:.1f}% of its view. It stays as the guard against the reported symptom (tested on "
               "a planted near-camera Gaussian), unmeasured on a real log."]
     text = "\n".join(lines)
