@@ -233,3 +233,26 @@ def test_a_gaussian_the_depth_sees_through_is_carved_and_surfaces_are_kept():
     _, depth2 = render_frame(pose2, intr)
     assert clear_view(gmap, torch.tensor(depth2), torch.tensor(invert_pose(pose2), dtype=torch.float32), intr,
                       PruneConfig(carve_rel=0.1)) <= 0.01 * n
+
+
+def test_a_map_written_before_the_table_opens_verifies_and_inspects(tmp_path, monkeypatch, capsys):
+    from mapstore import _db
+    from mapstore.cli import main
+
+    # the writer as it was before keyframe_quality existed: the same layout without that table
+    monkeypatch.setattr(_db, "SCHEMA_V2", [q for q in _db.SCHEMA_V2 if q != _db.KEYFRAME_QUALITY_DDL])
+    intr = default_intrinsics(8, 6)
+    with mapstore.MapWriter.create(tmp_path / "old", intrinsics=intr) as w:
+        w.add_keyframe(frame_index=0, stamp_ns=0, world_from_camera=np.eye(4), rgb=np.zeros((6, 8, 3), np.uint8),
+                       depth_m=np.ones((6, 8), np.float32))
+    monkeypatch.undo()
+    import sqlite3
+
+    conn = sqlite3.connect(tmp_path / "old" / "map.sqlite")
+    assert not _db.has_table(conn, "keyframe_quality")
+    conn.close()
+    m = mapstore.open_map(tmp_path / "old")
+    assert m.keyframe_quality == [] and mapstore.verify(tmp_path / "old").ok
+    assert main(["inspect", str(tmp_path / "old"), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["keyframe_quality"] is None and info["keyframe_quality_rows"] == []
