@@ -256,3 +256,21 @@ def test_a_map_written_before_the_table_opens_verifies_and_inspects(tmp_path, mo
     assert main(["inspect", str(tmp_path / "old"), "--json"]) == 0
     info = json.loads(capsys.readouterr().out)
     assert info["keyframe_quality"] is None and info["keyframe_quality_rows"] == []
+
+
+def test_the_builds_keyframe_report_flags_a_planted_view_filling_gaussian():
+    from mapper._build import keyframe_quality
+    from mapper.slam import SplatSlam, load_config
+
+    intr = default_intrinsics(48, 36)
+    pose = trajectory(1)[0]
+    rgb, depth = render_frame(pose, intr)
+    slam = SplatSlam(intr, load_config("fast").replace(mapping={"first_frame_iterations": 10}), backend="torch")
+    try:
+        slam.process(index=0, stamp_ns=0, rgb=rgb, depth_m=depth, world_from_camera=pose)
+        assert not keyframe_quality(slam, [7])[0].degenerate
+        _plant(slam.gaussians, pose, depth_m=0.3, radius_m=0.12)
+        (row,) = keyframe_quality(slam, [7])
+        assert row.keyframe_id == 7 and row.degenerate and row.max_coverage > DEGENERATE_COVERAGE
+    finally:
+        slam.close()
