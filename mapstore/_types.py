@@ -180,7 +180,8 @@ class KeyframeQuality:
     psnr_db: colour PSNR of the map rendered from the keyframe's pose vs the stored keyframe (may be +inf);
     depth_l1_cm: mean |depth error| over the keyframe's valid depth, cm (nan when it has none);
     render_std: std of the rendered colour, 0-255 (a flat, blank-looking render is near 0);
-    max_coverage: the largest fraction of the view a single Gaussian covers at alpha >= 0.5;
+    max_coverage: the largest fraction of the view a single Gaussian covers at alpha >= 0.5 (mapper build
+        counts only Gaussians over 1% of the view: 0 means none is);
     degenerate: the builder's verdict (see mapper.slam.DEGENERATE_*).
     """
 
