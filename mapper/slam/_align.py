@@ -77,16 +77,11 @@ def _use_native(backend: str | None) -> bool:
     return (backend or align_backend()) == "native"
 
 
-# A coarse level (~1200 points at 160x120) is done in well under the cost of waking a second thread on a busy
-# machine; finer levels split.
-_MIN_POINTS_PER_THREAD = 4096
-
-
-def _threads() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # not Linux
-        return max(1, os.cpu_count() or 1)
+# One thread per kernel call. On a shared 2-core machine an OpenMP team of two waits at its barrier for whichever
+# thread the scheduler parked (the finest level took 5.6 ms with 2 threads, 3.6 ms with 1, at load 7), and its idle
+# workers spin against torch's intra-op threads; the build runs mapping concurrently on the other core instead
+# (mapper/slam/_pipeline.py). The kernels take a thread count and give the same sums for any (tested).
+_THREADS = 1
 
 
 @dataclass(frozen=True)
@@ -190,7 +185,7 @@ def smooth_depth(depth_m: np.ndarray, *, radius_px: int = 2, sigma_px: float = 1
     filter). Invalid pixels stay invalid. Returns (H, W) float64 metres."""
     if _use_native(backend):
         return _ext.smooth_depth(np.asarray(depth_m, dtype=np.float64), int(radius_px), float(sigma_px),
-                                 float(max_step_rel), _threads())
+                                 float(max_step_rel), _THREADS)
     return smooth_depth_reference(depth_m, radius_px=radius_px, sigma_px=sigma_px, max_step_rel=max_step_rel)
 
 
@@ -354,7 +349,7 @@ def normal_equations(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg:
         src.points, src.point_gray, ref.vertices, ref.normals, np.asarray(ref.normal_ok).view(np.uint8), ref.depth,
         ref.gray_grads, np.asarray(ref_from_source, np.float64), ref.fx, ref.fy, ref.cx, ref.cy,
         cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, 3 * cfg.huber_depth_m,
-        want_residuals, _threads() if len(src.points) >= _MIN_POINTS_PER_THREAD else 1)
+        want_residuals, _THREADS)
     return NormalEquations(a, g, int(n_geo), int(n_col), int(n_in), float(sq), r_geo, r_col)
 
 
@@ -369,42 +364,63 @@ def normal_equations_reference(src: _Level, ref: _Level, ref_from_source: np.nda
                            r_geo, r_col)
 
 
+def _gauss_newton_reference(src: _Level, ref: _Level, pose: np.ndarray, cfg: AlignConfig, n_iter: int
+                            ) -> tuple[np.ndarray, int, bool]:
+    """Up to n_iter Gauss-Newton steps at one level from ref_from_source `pose`, on the numpy kernels.
+    Returns (pose, steps, well_posed); stops early when |xi| < cfg.step_tolerance."""
+    steps = 0
+    for _ in range(n_iter):
+        ne = normal_equations_reference(src, ref, pose, cfg)
+        a, g = ne.jtj, ne.jtr
+        eig = np.linalg.eigvalsh(a)
+        if eig[0] <= 1e-9 * max(eig[-1], 1e-30):
+            return pose, steps, False
+        xi = -np.linalg.solve(a, g)
+        step = np.eye(4)
+        step[:3, :3] = rotation_from_vector(xi[:3])
+        step[:3, 3] = xi[3:]
+        pose = orthonormalized(step @ pose)
+        steps += 1
+        if float(np.linalg.norm(xi)) < cfg.step_tolerance:
+            break
+    return pose, steps, True
+
+
+def _gauss_newton_native(src: _Level, ref: _Level, pose: np.ndarray, cfg: AlignConfig, n_iter: int
+                         ) -> tuple[np.ndarray, int, bool]:
+    """`_gauss_newton_reference` in one native call (the loop too: its numpy bookkeeping cost ~40 % of the kernel);
+    the rotation is re-orthonormalised once per level instead of once per step."""
+    pose, steps, well_posed = _ext.gauss_newton(
+        src.points, src.point_gray, ref.vertices, ref.normals, np.asarray(ref.normal_ok).view(np.uint8), ref.depth,
+        ref.gray_grads, np.ascontiguousarray(pose, np.float64), ref.fx, ref.fy, ref.cx, ref.cy,
+        cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, int(n_iter),
+        cfg.step_tolerance, _THREADS)
+    return orthonormalized(pose), int(steps), bool(well_posed)
+
+
 def align(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np.ndarray, *,
           cfg: AlignConfig = AlignConfig(), backend: str | None = None) -> AlignResult:
     """Gauss-Newton on point-to-plane + photometric residuals, coarse to fine, from a guess of ref_from_source.
     backend: "native" | "numpy" | None (`align_backend()`); both give the same pose to float64 round-off."""
     backend = backend or align_backend()
+    level_fit = _gauss_newton_native if _use_native(backend) else _gauss_newton_reference
     pose = orthonormalized(ref_from_source_guess)
     steps = 0
     well_posed = True
-    last: NormalEquations | None = None
     for s, n_iter in zip(cfg.levels, cfg.iterations):
-        src, ref = source.levels[s], reference.levels[s]
-        for _ in range(n_iter):
-            last = normal_equations(src, ref, pose, cfg, backend=backend)
-            a, g = last.jtj, last.jtr
-            eig = np.linalg.eigvalsh(a)
-            if eig[0] <= 1e-9 * max(eig[-1], 1e-30):
-                well_posed = False
-                break
-            xi = -np.linalg.solve(a, g)
-            step = np.eye(4)
-            step[:3, :3] = rotation_from_vector(xi[:3])
-            step[:3, 3] = xi[3:]
-            pose = orthonormalized(step @ pose)
-            steps += 1
-            if float(np.linalg.norm(xi)) < cfg.step_tolerance:
-                break
+        pose, n, well_posed = level_fit(source.levels[s], reference.levels[s], pose, cfg, n_iter)
+        steps += n
         if not well_posed:
             break
     finest = source.levels[cfg.levels[-1]]
+    n_inliers, inlier_sq = 0, 0.0
     if well_posed:   # score the final pose: geometric inliers only, so the colour term need not run
         last = normal_equations(finest, reference.levels[cfg.levels[-1]], pose,
                                 dataclasses.replace(cfg, color_weight=0.0), backend=backend)
+        n_inliers, inlier_sq = last.inliers, last.inlier_sq_sum_m2
     n_valid = max(len(finest.points), 1)
-    n_inliers = last.inliers if last is not None else 0
     frac = float(n_inliers) / n_valid
-    rms = float(np.sqrt(last.inlier_sq_sum_m2 / n_inliers)) if n_inliers else float("nan")
+    rms = float(np.sqrt(inlier_sq / n_inliers)) if n_inliers else float("nan")
     correction = invert_pose(orthonormalized(ref_from_source_guess)) @ pose
     moved_m = float(np.linalg.norm(correction[:3, 3]))
     turned_deg = rotation_angle_deg(np.eye(3), correction[:3, :3])
