@@ -13,10 +13,16 @@ log pose with use_log_poses) ->
 densification at that pose -> every `mapping.every_n_frames` a mapping round over the current frame, the last
 keyframe and the best-overlap keyframes -> pruning. Every `keyframes.every_n_frames`-th frame becomes a keyframe;
 `on_keyframe(KeyframeData)` is called once per keyframe (the build streams it to the map writer).
+
+With concurrent_mapping=True a frame's map work (densify, mapping round, pruning) runs on a worker thread
+(`_pipeline.MapWorker`) while the caller tracks the next frame; the result is the same as inline (the tracker
+reads the map only in its splat-loss fallback, which waits for the worker). Call `finish_mapping()` before reading
+`gaussians` directly.
 """
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from collections import OrderedDict
 from dataclasses import dataclass
@@ -33,6 +39,7 @@ from ._config import SlamConfig
 from ._gaussians import GaussianMap
 from ._keyframes import KeyframeData, KeyframeStore
 from ._mapping import View, clear_view, densify, frame_tensors, optimise_map, prune
+from ._pipeline import MapWorker
 from ._pose import orthonormalized
 from ._reloc import RelocConfig, choose, motion_hypotheses
 from ._tracking import constant_velocity_guess, track_frame
@@ -58,13 +65,27 @@ class FrameStats:
     pruned: int
     keyframe_slot: int | None
     tracking_s: float
-    mapping_s: float
+    mapping_s: float                  # map work finished during this call (with concurrent mapping: the worker's)
+    mapped_index: int | None = None   # the frame mapping_loss / gaussians / added / pruned describe: this one, or
+                                      # with concurrent mapping the latest one the worker finished (None: none yet)
+
+
+@dataclass(frozen=True)
+class _MapWork:
+    """What one frame's map work did (densify, mapping round, pruning)."""
+
+    index: int
+    mapping_loss: float
+    gaussians: int
+    added: int
+    pruned: int
+    seconds: float
 
 
 class SplatSlam:
     def __init__(self, intrinsics, config: SlamConfig, *, device: str | torch.device = "cpu",
                  backend: str | None = None, use_log_poses: bool = False,
-                 on_keyframe: Callable[[KeyframeData], None] | None = None) -> None:
+                 on_keyframe: Callable[[KeyframeData], None] | None = None, concurrent_mapping: bool = False) -> None:
         self.intrinsics = intrinsics
         self.config = config
         self.device = torch.device(device)
@@ -86,6 +107,9 @@ class SplatSlam:
         self._reloc_config = RelocConfig(voxel_m=tc.reloc_voxel_m, tries=tc.reloc_tries,
                                          max_photometric=tc.reloc_max_photometric)
         torch.manual_seed(config.seed)
+        self._worker = MapWorker() if concurrent_mapping else None
+        self._last_map: _MapWork | None = None
+        self.mapping_seconds = 0.0        # map work finished so far, seconds (worker thread time with concurrency)
 
     def _t(self, pose: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(pose, dtype=self.gaussians.dtype, device=self.device)
@@ -109,15 +133,15 @@ class SplatSlam:
                              f"{w}x{h} intrinsics")
         n = len(self.poses)
         t_rgb, t_depth = frame_tensors(rgb, depth_m, device=self.device)
-        track_loss = map_loss = align_rms = float("nan")
+        track_loss = align_rms = float("nan")
         fallback = relocalized = False
+        seconds_before = self.mapping_seconds
         t0 = time.perf_counter()
         pyramid = None
         if cfg.tracking.align == "rgbd" and not self.use_log_poses:
             pyramid = RgbdPyramid.build(np.where(np.isfinite(depth_m), depth_m, 0.0), gray_from_rgb(rgb),
                                         self.intrinsics, self._align_config.levels,
                                         smooth_radius_px=cfg.tracking.align_smooth_px)
-        pruned = 0
         if n == 0:
             pose = np.asarray(world_from_camera, np.float64).copy() if world_from_camera is not None else np.eye(4)
             valid = t_depth[t_depth > 0]
@@ -135,6 +159,7 @@ class SplatSlam:
                 self.relocalizations += int(relocalized)
                 self.tracking_fallbacks += int(fallback)
             if not aligned or cfg.tracking.refine_after_align:
+                self._wait_for_map()      # the splat loss reads the map: it must hold every earlier frame
                 tr = track_frame(self.gaussians, t_rgb, t_depth, pose if aligned else guess, self.intrinsics,
                                  cfg.tracking)
                 pose, track_loss = tr.world_from_camera, tr.loss
@@ -142,6 +167,59 @@ class SplatSlam:
         if self.use_log_poses and world_from_camera is None:
             raise MissingPoseError(index)
 
+        t_views = time.perf_counter()
+        # The keyframe images of the mapping round are read here, on the caller's thread: the store is not shared.
+        views = self._mapping_views(n, t_depth, pose) if n and n % cfg.mapping.every_n_frames == 0 else []
+        self.mapping_seconds += time.perf_counter() - t_views
+        work = functools.partial(self._map_frame, n, int(index), pose, t_rgb, t_depth, views)
+        self._finished(work() if self._worker is None else self._worker.submit(work))
+
+        slot = None
+        if n % cfg.keyframes.every_n_frames == 0:
+            kf = self.keyframes.add(frame_index=index, stamp_ns=stamp_ns, world_from_camera=pose, rgb=rgb,
+                                    depth_m=depth_m, instances=instances, labels=labels)
+            slot = kf.slot
+            if pyramid is not None:
+                self._keep_keyframe_pyramid(slot, pyramid)
+            if self.on_keyframe is not None:
+                self.on_keyframe(kf)
+        if pyramid is not None:
+            self._previous = (pose, pyramid)
+        self.poses.append(pose)
+        self.stamps_ns.append(int(stamp_ns))
+        self.frame_indices.append(int(index))
+        m = self._last_map
+        return FrameStats(index=index, stamp_ns=int(stamp_ns), world_from_camera=pose, tracking_loss=track_loss,
+                          align_rms_m=align_rms, tracking_fallback=fallback, relocalized=relocalized,
+                          mapping_loss=m.mapping_loss if m else float("nan"), gaussians=m.gaussians if m else 0,
+                          added=m.added if m else 0, pruned=m.pruned if m else 0, keyframe_slot=slot,
+                          tracking_s=t1 - t0, mapping_s=self.mapping_seconds - seconds_before,
+                          mapped_index=m.index if m else None)
+
+    def _mapping_views(self, n: int, t_depth: torch.Tensor, pose: np.ndarray) -> list[View]:
+        """The keyframe views of frame n's mapping round (the current frame's own view is added by the job)."""
+        cfg = self.config
+        chosen: list[int] = []
+        if len(self.keyframes):
+            chosen.append(len(self.keyframes) - 1)           # the latest keyframe always takes part
+        chosen += self.keyframes.best_overlap(
+            t_depth, pose, self.intrinsics, k=cfg.mapping.window_size - 1 - len(chosen),
+            samples=cfg.mapping.overlap_samples, exclude=set(chosen), seed=cfg.seed + n)
+        views = []
+        for slot in chosen:
+            kf = self.keyframes.get(slot)
+            views.append(self._view(kf.rgb, kf.depth_m, kf.world_from_camera))
+        return views
+
+    def _map_frame(self, n: int, index: int, pose: np.ndarray, t_rgb: torch.Tensor, t_depth: torch.Tensor,
+                   keyframe_views: list[View]) -> _MapWork:
+        """Frame n's map work at its tracked pose: seed the map (n = 0) or densify, the mapping round over the frame
+        and `keyframe_views` when n is a mapping frame, pruning. May run on the worker thread: touches only the
+        Gaussians and its arguments."""
+        cfg = self.config
+        t0 = time.perf_counter()
+        map_loss = float("nan")
+        pruned = 0
         cam_from_world = self._t(invert_pose(pose))
         if n == 0:
             from ._gaussians import seed_gaussians
@@ -162,38 +240,28 @@ class SplatSlam:
             added = densify(self.gaussians, t_rgb, t_depth, self._t(pose), cam_from_world, self.intrinsics,
                             cfg.densify, cfg.init)
             if n % cfg.mapping.every_n_frames == 0:
-                views = [View(t_rgb, t_depth, cam_from_world)]
-                chosen: list[int] = []
-                if len(self.keyframes):
-                    chosen.append(len(self.keyframes) - 1)           # the latest keyframe always takes part
-                chosen += self.keyframes.best_overlap(
-                    t_depth, pose, self.intrinsics, k=cfg.mapping.window_size - 1 - len(chosen),
-                    samples=cfg.mapping.overlap_samples, exclude=set(chosen), seed=cfg.seed + n)
-                for slot in chosen:
-                    kf = self.keyframes.get(slot)
-                    views.append(self._view(kf.rgb, kf.depth_m, kf.world_from_camera))
+                views = [View(t_rgb, t_depth, cam_from_world), *keyframe_views]
                 map_loss = optimise_map(self.gaussians, views, self.intrinsics, cfg.mapping,
                                         iterations=cfg.mapping.iterations)
                 pruned += prune(self.gaussians, cfg.prune, scene_radius_m=self.scene_radius_m)
-        t2 = time.perf_counter()
+        return _MapWork(index=index, mapping_loss=map_loss, gaussians=len(self.gaussians), added=added,
+                        pruned=pruned, seconds=time.perf_counter() - t0)
 
-        slot = None
-        if n % cfg.keyframes.every_n_frames == 0:
-            kf = self.keyframes.add(frame_index=index, stamp_ns=stamp_ns, world_from_camera=pose, rgb=rgb,
-                                    depth_m=depth_m, instances=instances, labels=labels)
-            slot = kf.slot
-            if pyramid is not None:
-                self._keep_keyframe_pyramid(slot, pyramid)
-            if self.on_keyframe is not None:
-                self.on_keyframe(kf)
-        if pyramid is not None:
-            self._previous = (pose, pyramid)
-        self.poses.append(pose)
-        self.stamps_ns.append(int(stamp_ns))
-        self.frame_indices.append(int(index))
-        return FrameStats(index=index, stamp_ns=int(stamp_ns), world_from_camera=pose, tracking_loss=track_loss,
-                          align_rms_m=align_rms, tracking_fallback=fallback, relocalized=relocalized, mapping_loss=map_loss, gaussians=len(self.gaussians), added=added, pruned=pruned,
-                          keyframe_slot=slot, tracking_s=t1 - t0, mapping_s=t2 - t1)
+    def _finished(self, work: _MapWork | None) -> None:
+        if work is not None:
+            self._last_map = work
+            self.mapping_seconds += work.seconds
+
+    def _wait_for_map(self) -> None:
+        if self._worker is not None:
+            self._finished(self._worker.wait())
+
+    def finish_mapping(self) -> float:
+        """Wait for the map work in flight (concurrent mapping); afterwards `gaussians` holds every frame processed.
+        Returns the seconds of map work that finished while waiting."""
+        before = self.mapping_seconds
+        self._wait_for_map()
+        return self.mapping_seconds - before
 
     _KEYFRAME_PYRAMIDS = 6   # pyramids kept in RAM (about 2 MB each at 160x120); older ones are rebuilt
 
@@ -245,7 +313,7 @@ class SplatSlam:
                 kf_pose = orthonormalized(self.keyframes.poses[slot])
                 # The frame-to-frame pose is already within a millimetre or so: no need for the coarsest level.
                 kres = align(pyramid, self._keyframe_pyramid(slot), invert_pose(kf_pose) @ pose,
-                             cfg=dataclasses.replace(acfg, levels=acfg.levels[1:], iterations=acfg.iterations[1:]))
+                             cfg=dataclasses.replace(acfg, levels=acfg.levels[-1:], iterations=acfg.iterations[-1:]))
                 if kres.ok:
                     kpose = orthonormalized(kf_pose @ kres.ref_from_source)
                     if np.linalg.norm(kpose[:3, 3] - pose[:3, 3]) <= tc.max_keyframe_correction_m:
@@ -254,8 +322,11 @@ class SplatSlam:
 
     def render_keyframe(self, kf: KeyframeData):
         """Render the current map from a keyframe's pose (no grad); returns RenderResult."""
+        self._wait_for_map()
         with torch.no_grad():
             return self.gaussians.render(self._t(invert_pose(kf.world_from_camera)), self.intrinsics)
 
     def close(self) -> None:
+        if self._worker is not None:
+            self._worker.close()
         self.keyframes.close()
