@@ -45,6 +45,7 @@ class BuildOptions:
     device: str = "cpu"
     topics: Any = None                  # mapper.ingest.Topics; None: the contract defaults
     ingest: Any = None                  # mapper.ingest.IngestOptions (--world-frame ...); None: all automatic
+    concurrent_mapping: bool = True     # map work behind tracking on a worker thread (same map; False: inline)
 
 
 @dataclass(frozen=True)
@@ -110,6 +111,7 @@ class _Tracked:
     tracking_s: float = 0.0
     mapping_s: float = 0.0
     seconds: float = 0.0
+    log_seconds: float = 0.0    # the span of the log the frames cover (stamps, one frame period included)
     detections: dict | None = None  # {keyframe slot: detections on the SLAM frame}, from full-resolution frames
     segmentation_intrinsics: Intrinsics | None = None   # of the segmentation images stored per keyframe, or None
     jpeg_quality: int = 90
@@ -196,7 +198,8 @@ def track_and_map(source: _Source, opts: BuildOptions, config: BuildConfig, writ
                                                 world_from_camera=kf.world_from_camera, rgb=kf.rgb,
                                                 depth_m=kf.depth_m, instances=kf.instances))
 
-    slam = SplatSlam(intr, config.slam, device=opts.device, use_log_poses=opts.poses == "log", on_keyframe=on_keyframe)
+    slam = SplatSlam(intr, config.slam, device=opts.device, use_log_poses=opts.poses == "log", on_keyframe=on_keyframe,
+                     concurrent_mapping=opts.concurrent_mapping)
     out = _Tracked(slam=slam, keyframe_ids=keyframe_ids, log_poses=[], detections=detections,
                    segmentation_intrinsics=segmentation_image_intrinsics(source, config),
                    jpeg_quality=config.keyframe_images.keyframe_jpeg_quality)
@@ -219,6 +222,7 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, writer, *, p
     bar = tqdm(source.reader.frames(stride=opts.stride, max_frames=opts.max_frames), total=source.total_frames,
                unit="frame", desc="build", disable=not progress, dynamic_ncols=True)
     seg_intr = out.segmentation_intrinsics
+    stamps: list[int] = []
     for frame in bar:
         t0 = time.perf_counter()
         keyframes_before = len(out.keyframe_ids)
@@ -239,6 +243,7 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, writer, *, p
         out.log_poses.append(frame.world_from_camera)
         out.tracking_s += stats.tracking_s
         out.mapping_s += stats.mapping_s
+        stamps.append(int(frame.stamp_ns))
         if progress:
             # align_mm: RMS point-to-plane residual of the RGB-D alignment; relocalized: frames it tracked
             # only from a global guess; fallbacks: frames it refused;
@@ -249,11 +254,31 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, writer, *, p
                 if math.isfinite(loss):
                     post["loss"] = f"{loss:.3g}"
                     break
-            bar.set_postfix(**post, gaussians=stats.gaussians, s_per_frame=f"{time.perf_counter() - t0:.2f}")
+            rtf = real_time_factor(stamps, time.perf_counter() - t_start)
+            bar.set_postfix(**post, gaussians=stats.gaussians, s_per_frame=f"{time.perf_counter() - t0:.2f}",
+                            rtf="-" if rtf is None else f"{rtf:.2f}")
+    out.mapping_s += slam.finish_mapping()     # the last frame's map work, still in flight
     bar.close()
     out.seconds = time.perf_counter() - t_start
+    out.log_seconds = log_span_s(stamps)
     if not slam.poses:
         raise InputError(f"{opts.log}: no frames to build from (stride {opts.stride})")
+
+
+def log_span_s(stamps_ns: list[int]) -> float:
+    """Seconds of log the frames cover: first to last stamp plus one median frame period (so 300 frames at 30 fps
+    are 10 s); 0 for fewer than two frames."""
+    if len(stamps_ns) < 2:
+        return 0.0
+    s = np.asarray(stamps_ns, np.float64)
+    span = float(s.max() - s.min())
+    return (span + float(np.median(np.abs(np.diff(s))))) / 1e9
+
+
+def real_time_factor(stamps_ns: list[int], wall_s: float) -> float | None:
+    """Log seconds processed per wall-clock second (>= 1: the build keeps up with the log); None when unknown."""
+    span = log_span_s(stamps_ns)
+    return span / wall_s if span > 0 and wall_s > 0 else None
 
 
 def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_means: np.ndarray, writer, *,
@@ -333,6 +358,10 @@ def write_results(writer, tracked: _Tracked, sem: _Semantics, splats, opts: Buil
         "keyframes": len(slam.keyframes),
         "gaussians": len(splats.means),
         "seconds_per_frame": tracked.seconds / n_frames,
+        "log_seconds": tracked.log_seconds,
+        # log seconds per second of tracking and mapping (the semantic pass after it is not counted)
+        "real_time_factor": tracked.log_seconds / tracked.seconds if tracked.log_seconds > 0 and tracked.seconds > 0
+        else None,
         "tracking_s_per_frame": tracked.tracking_s / n_frames,
         "mapping_s_per_frame": tracked.mapping_s / n_frames,
         "raster_backend": backend,

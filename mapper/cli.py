@@ -176,6 +176,8 @@ def _cmd_build(args: argparse.Namespace) -> int:
     m = result.metrics
     parts = [f"frames {m['frames']}", f"keyframes {m['keyframes']}", f"gaussians {m['gaussians']}",
              f"objects {result.objects}", f"{m['seconds_per_frame']:.2f} s/frame ({result.raster_backend} rasterizer)"]
+    if m.get("real_time_factor") is not None:   # log seconds per wall second of tracking and mapping
+        parts.append(f"real-time factor {m['real_time_factor']:.2f} ({m['log_seconds']:.1f} s of log)")
     quality = [f"{name} {m[key]:.2f} {unit}" for name, key, unit in
                (("ATE", "ate_rmse_cm", "cm"), ("PSNR", "psnr_db", "dB"), ("depth L1", "depth_l1_cm", "cm"))
                if m.get(key) is not None]

@@ -95,7 +95,8 @@ class AlignConfig:
     min_inlier_fraction: float = 0.25            # of the source's valid pixels, at the finest level, else not ok
     max_correction_m: float = 0.1                # a fit this far from the guess is refused (a wrong basin: the
     max_correction_deg: float = 10.0             # ... constant-velocity guess is within a few cm and degrees)
-    step_tolerance: float = 1e-5                 # stop a level when |xi| falls below this (rad / m)
+    step_tolerance: float = 1e-5                 # stop the finest level when |xi| falls below this (rad / m)
+    coarse_step_tolerance: float = 1e-4          # ... a coarser one (the next level refines it anyway)
 
 
 def pyramid_strides(width: int, height: int, *, max_points: int = 19_200, levels: int = 3) -> tuple[int, ...]:
@@ -364,10 +365,10 @@ def normal_equations_reference(src: _Level, ref: _Level, ref_from_source: np.nda
                            r_geo, r_col)
 
 
-def _gauss_newton_reference(src: _Level, ref: _Level, pose: np.ndarray, cfg: AlignConfig, n_iter: int
-                            ) -> tuple[np.ndarray, int, bool]:
+def _gauss_newton_reference(src: _Level, ref: _Level, pose: np.ndarray, cfg: AlignConfig, n_iter: int,
+                            step_tolerance: float) -> tuple[np.ndarray, int, bool]:
     """Up to n_iter Gauss-Newton steps at one level from ref_from_source `pose`, on the numpy kernels.
-    Returns (pose, steps, well_posed); stops early when |xi| < cfg.step_tolerance."""
+    Returns (pose, steps, well_posed); stops early when |xi| < step_tolerance."""
     steps = 0
     for _ in range(n_iter):
         ne = normal_equations_reference(src, ref, pose, cfg)
@@ -381,20 +382,20 @@ def _gauss_newton_reference(src: _Level, ref: _Level, pose: np.ndarray, cfg: Ali
         step[:3, 3] = xi[3:]
         pose = orthonormalized(step @ pose)
         steps += 1
-        if float(np.linalg.norm(xi)) < cfg.step_tolerance:
+        if float(np.linalg.norm(xi)) < step_tolerance:
             break
     return pose, steps, True
 
 
-def _gauss_newton_native(src: _Level, ref: _Level, pose: np.ndarray, cfg: AlignConfig, n_iter: int
-                         ) -> tuple[np.ndarray, int, bool]:
+def _gauss_newton_native(src: _Level, ref: _Level, pose: np.ndarray, cfg: AlignConfig, n_iter: int,
+                         step_tolerance: float) -> tuple[np.ndarray, int, bool]:
     """`_gauss_newton_reference` in one native call (the loop too: its numpy bookkeeping cost ~40 % of the kernel);
     the rotation is re-orthonormalised once per level instead of once per step."""
     pose, steps, well_posed = _ext.gauss_newton(
         src.points, src.point_gray, ref.vertices, ref.normals, np.asarray(ref.normal_ok).view(np.uint8), ref.depth,
         ref.gray_grads, np.ascontiguousarray(pose, np.float64), ref.fx, ref.fy, ref.cx, ref.cy,
         cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, int(n_iter),
-        cfg.step_tolerance, _THREADS)
+        float(step_tolerance), _THREADS)
     return orthonormalized(pose), int(steps), bool(well_posed)
 
 
@@ -407,8 +408,9 @@ def align(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np
     pose = orthonormalized(ref_from_source_guess)
     steps = 0
     well_posed = True
-    for s, n_iter in zip(cfg.levels, cfg.iterations):
-        pose, n, well_posed = level_fit(source.levels[s], reference.levels[s], pose, cfg, n_iter)
+    for k, (s, n_iter) in enumerate(zip(cfg.levels, cfg.iterations)):
+        tol = cfg.step_tolerance if k == len(cfg.levels) - 1 else cfg.coarse_step_tolerance
+        pose, n, well_posed = level_fit(source.levels[s], reference.levels[s], pose, cfg, n_iter, tol)
         steps += n
         if not well_posed:
             break

@@ -311,7 +311,8 @@ class SplatSlam:
             if len(seen):
                 slot = int(seen.min())
                 kf_pose = orthonormalized(self.keyframes.poses[slot])
-                # The frame-to-frame pose is already within a millimetre or so: no need for the coarsest level.
+                # The frame-to-frame pose is already within a millimetre or so: the finest level alone (with level 2 too, ATE
+                # office/living/bedroom tracking-only 0.32/0.44/0.23 cm; without, 0.26/0.44/0.23 and 3 ms less).
                 kres = align(pyramid, self._keyframe_pyramid(slot), invert_pose(kf_pose) @ pose,
                              cfg=dataclasses.replace(acfg, levels=acfg.levels[-1:], iterations=acfg.iterations[-1:]))
                 if kres.ok:
