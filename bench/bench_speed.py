@@ -135,7 +135,8 @@ def main(argv=None) -> int:
     for (w, h), r in track.items():
         lines += [f"Profile at {w}x{h} (wall ms/frame):", "", "| step | baseline | new |", "|---|---|---|"]
         for step in r["baseline"]["steps_ms"]:
-            lines.append(f"| {step} | {r['baseline']['steps_ms'][step]:.1f} | {r['new']['steps_ms'].get(step, 0):.1f} |")
+            a, b = r["baseline"]["steps_ms"][step], r["new"]["steps_ms"].get(step, 0.0)
+            lines.append(f"| {step} | {a:.1f} | {b:.1f} |")
         lines.append("")
 
     # 2. whole builds

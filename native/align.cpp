@@ -13,8 +13,10 @@
 // each block accumulates into its own slot and the slots are summed in block order afterwards, so the result
 // is bit-identical for any number of OpenMP threads.
 //
-// Plain C++ (no AVX2 / SSE2 copies): the loop is gathers from the reference images at data-dependent pixels,
-// and at 160x120 one iteration is ~0.1-0.3 ms (bench/bench_align.py), far below the Python around it.
+// The per-pixel part is plain C++ (gathers from the reference images at data-dependent pixels); the sums of
+// A and g run over each block's rows as vector dot products, in an AVX2 and a baseline (SSE2) clone picked at load
+// time (`accumulate_rows`), so the build stays portable. gauss_newton runs a level's whole loop (solve, pose update,
+// stopping test) in one call: the numpy around each iteration had cost ~40 % of the kernel.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 

@@ -311,8 +311,9 @@ class SplatSlam:
             if len(seen):
                 slot = int(seen.min())
                 kf_pose = orthonormalized(self.keyframes.poses[slot])
-                # The frame-to-frame pose is already within a millimetre or so: the finest level alone (with level 2 too, ATE
-                # office/living/bedroom tracking-only 0.32/0.44/0.23 cm; without, 0.26/0.44/0.23 and 3 ms less).
+                # The frame-to-frame pose is already within a millimetre or so: the finest level alone suffices
+                # (tracking-only ATE, office/living/bedroom 300-frame loops: with level 2 too 0.32/0.44/0.23 cm,
+                # without 0.26/0.44/0.23; bench/RESULTS.md bench_speed).
                 kres = align(pyramid, self._keyframe_pyramid(slot), invert_pose(kf_pose) @ pose,
                              cfg=dataclasses.replace(acfg, levels=acfg.levels[-1:], iterations=acfg.iterations[-1:]))
                 if kres.ok:

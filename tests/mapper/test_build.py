@@ -92,6 +92,10 @@ def test_slam_build_tracks_within_ate_bound_and_anchors_first_pose(logs, tmp_pat
     assert m.metrics["tracking"] == "rgbd" and m.metrics["tracking_fallback_frames"] == 0
     assert report["metrics"]["raster_backend"] in ("torch", "native")
     assert m.metrics["frames"] == 7 and m.metrics["keyframes"] == 3
+    # real-time factor: 7 frames at 30 fps are 0.233 s of log, over the wall time of tracking and mapping
+    met = report["metrics"]
+    assert met["log_seconds"] == pytest.approx(7 / 30, rel=1e-6)
+    assert met["real_time_factor"] == pytest.approx(met["log_seconds"] / (met["seconds_per_frame"] * 7))
 
 
 def test_stride_max_frames_and_downscale(logs, tmp_path, capsys):
@@ -107,6 +111,22 @@ def test_stride_max_frames_and_downscale(logs, tmp_path, capsys):
     assert len(fp) == 3
     third = list(ingest.LogReader(logs["tf"]).frames())[2].world_from_camera
     np.testing.assert_array_equal(fp.world_from_camera[1], third)   # stride 2: frames 0, 2, 4
+    assert m.metrics["log_seconds"] == pytest.approx(6 / 30, rel=1e-6)   # the log they span, not 3 frames' worth
+
+
+def test_text_summary_names_the_real_time_factor(logs, tmp_path, capsys):
+    out = tmp_path / "map_text"
+    assert main(["build", str(logs["tf"]), "--out", str(out), "--config", str(logs["config"]), "--poses", "log"]) == 0
+    line = [ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("mapper build: wrote")][0]
+    rtf = mapstore.open_map(out).metrics["real_time_factor"]
+    assert f"real-time factor {rtf:.2f} (0.2 s of log)" in line
+
+
+def test_real_time_factor_of_one_frame_is_unknown():
+    from mapper._build import log_span_s, real_time_factor
+
+    assert log_span_s([5]) == 0.0 and real_time_factor([5], 1.0) is None
+    assert real_time_factor([0, 100_000_000, 200_000_000], 0.15) == pytest.approx(2.0)   # 0.3 s of log in 0.15 s
 
 
 @pytest.mark.parametrize("flags, match", [
