@@ -210,3 +210,95 @@ def make_scene(name: str, seed: int = 0) -> Scene:
     else:
         raise ValueError(f"unknown synthetic scene {name!r}; known: office, living, bedroom")
     return Scene(shapes)
+
+
+@dataclass(frozen=True)
+class SceneKeyframe:
+    """A rendered keyframe in the shape `mapper._semantic.semantic_pass` reads from SLAM keyframes."""
+
+    slot: int
+    rgb: np.ndarray            # (H, W, 3) uint8, grey shaded by depth (the annotations backend never reads it)
+    depth_m: np.ndarray        # (H, W) float32 metres, sensed (noisy when asked)
+    instances: np.ndarray      # (H, W) uint16
+    labels: dict
+    world_from_camera: np.ndarray
+
+
+def yaw(deg: float) -> np.ndarray:
+    """(4, 4) rotation about world z by deg degrees: a room whose walls are not along the map's axes."""
+    c, s = np.cos(np.deg2rad(deg)), np.sin(np.deg2rad(deg))
+    out = np.eye(4)
+    out[:2, :2] = [[c, -s], [s, c]]
+    return out
+
+
+def render_keyframes(scene: Scene, intrinsics, poses, *, noise: bool = True, seed: int = 0,
+                     world_from_scene: np.ndarray | None = None, pose_error: tuple[float, float] = (0.0, 0.0)
+                     ) -> list[SceneKeyframe]:
+    """poses: scene_from_camera (the ray caster's axis-aligned frame); the keyframes carry world_from_scene @ pose,
+    perturbed by pose_error = (translation std m, rotation std deg) per keyframe like a SLAM estimate."""
+    rng = np.random.default_rng(seed)
+    prng = np.random.default_rng(seed + 1)
+    w_s = np.eye(4) if world_from_scene is None else np.asarray(world_from_scene, np.float64)
+    out = []
+    for k, pose in enumerate(poses):
+        depth, inst = render(scene, intrinsics, pose)
+        sensed = add_depth_noise(depth, rng) if noise else depth
+        grey = np.clip(255 - 40 * depth, 0, 255).astype(np.uint8)
+        err = np.eye(4)
+        if pose_error[0] > 0 or pose_error[1] > 0:
+            from scipy.spatial.transform import Rotation
+
+            err[:3, :3] = Rotation.from_rotvec(np.deg2rad(pose_error[1]) * prng.normal(size=3)).as_matrix()
+            err[:3, 3] = pose_error[0] * prng.normal(size=3)
+        out.append(SceneKeyframe(k, np.repeat(grey[..., None], 3, axis=2), sensed, inst, dict(scene.labels),
+                                 w_s @ pose @ err))
+    return out
+
+
+def world_gt_boxes(scene: Scene, world_from_scene: np.ndarray | None = None) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """Instance id -> world AABB (min, max) of its shapes' corners carried by world_from_scene."""
+    w_s = np.eye(4) if world_from_scene is None else np.asarray(world_from_scene, np.float64)
+    out = {}
+    for i, (lo, hi) in scene.gt_boxes().items():
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        c = corners @ w_s[:3, :3].T + w_s[:3, 3]
+        out[i] = (c.min(axis=0), c.max(axis=0))
+    return out
+
+
+def build_fused_map(out, scene: Scene, intrinsics, poses, *, embedder, cell_m: float = 0.03, noise: bool = True,
+                    fuse_config=None, seed: int = 0, world_from_scene: np.ndarray | None = None,
+                    pose_error: tuple[float, float] = (0.0, 0.0), keyframes: list[SceneKeyframe] | None = None):
+    """A map of a synthetic scene through the build's semantic half (annotations masks -> `semantic_pass`: fusion,
+    amodal boxes, classes), with back-projected keyframe pixels (one per cell_m cell) standing in for the SLAM
+    Gaussians. keyframes: `render_keyframes` output to use (edited: holes in depth, ...) instead of rendering poses.
+    Returns (map path, SemanticResult, keyframes). Test and benchmark scaffolding."""
+    from pathlib import Path
+
+    from mapstore import MapWriter, Splats
+
+    from .._semantic import semantic_pass
+    from ..segment import make_segmenter
+
+    kfs = keyframes if keyframes is not None else render_keyframes(
+        scene, intrinsics, poses, noise=noise, seed=seed, world_from_scene=world_from_scene, pose_error=pose_error)
+    pts, ids = zip(*[surface_points(k.depth_m, k.instances, intrinsics, k.world_from_camera) for k in kfs])
+    means, _ = voxel_downsample(np.concatenate(pts), np.concatenate(ids), cell_m)
+    seg = make_segmenter("annotations", {}, embedder=embedder)
+    sem = semantic_pass(kfs, keyframe_ids=list(range(len(kfs))), splat_means=means, intrinsics=intrinsics,
+                        segmenter=seg, embedder=embedder, segmenter_name="annotations", fuse_config=fuse_config)
+    n = len(means)
+    splats = Splats(means=means, log_scales=np.full((n, 1), np.log(cell_m / 2), np.float32),
+                    rotations=np.tile(np.array([1, 0, 0, 0], np.float32), (n, 1)),
+                    colors=np.full((n, 3), 0.5, np.float32), opacities=np.full(n, 0.9, np.float32),
+                    object_ids=sem.splat_object_ids)
+    with MapWriter.create(Path(out), intrinsics=intrinsics, source_log=None) as w:
+        for k in kfs:
+            w.add_keyframe(frame_index=k.slot, stamp_ns=k.slot * 100_000_000, world_from_camera=k.world_from_camera,
+                           rgb=k.rgb, depth_m=k.depth_m, instances=k.instances)
+        w.set_frame_poses(np.array([k.slot * 100_000_000 for k in kfs]), np.stack([k.world_from_camera for k in kfs]))
+        w.set_splats(splats)
+        sem.write_to(w)
+        w.set_config(sem.config)
+    return Path(out), sem, kfs
