@@ -127,7 +127,7 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
     seen = observed_points(views)
     boxes = complete_boxes([(np.asarray(o.bbox_min), np.asarray(o.bbox_max)) for o in fused],
                            [int(o.id) for o in fused], np.asarray(splat_means, np.float64), ids, views,
-                           floor_z=floor_height(seen), observed=seen)
+                           floor_z=floor_height(seen), observed=seen, open_top=[o.open_top for o in fused])
     objects = [MapObject(id=int(o.id), label=o.label, bbox_min=np.asarray(lo, np.float64),
                          bbox_max=np.asarray(hi, np.float64), splat_count=int(np.count_nonzero(ids == o.id)))
                for o, (lo, hi) in zip(fused, boxes)]

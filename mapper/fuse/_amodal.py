@@ -14,6 +14,12 @@ outwards in small steps while the slab it sweeps is
 and stop at the first slab that fails either test (the floor under a table, the wall behind a TV) or at
 `max_grow_m`. Objects seen from all sides do not grow: the space around them is observed free.
 
+Downwards, growth also stops on a support: a horizontal surface seen in a ring just outside the footprint (a mug's
+counter top, seen around the mug and never under it). Upwards, only objects whose top a view cut grow
+(`FusedObject.open_top`: the image's top row, no depth, an occluder above ended their outline there): a wardrobe
+seen below 1.5 m grows through the space no ray crossed until a slab was seen free (rays to the wall passed over
+its top), another surface (a shelf, the ceiling) or the room's top.
+
 Downwards, the floor is also known directly: `floor_height` finds it in the keyframes' raw depth (the densest
 horizontal level near the bottom), and no box reaches below it. The Gaussians are no guide here: a floor seen at a
 slant is fitted 3-5 cm too deep by isotropic splats, and nobody sees the floor under a bed. Objects with a
@@ -47,10 +53,19 @@ class AmodalConfig:
     max_free_share: float = 0.25    # stop when more of the slab than this was seen free ...
     max_surface_share: float = 0.25  # ... or holds other surfaces
     surface_voxel_m: float = 0.04
-    directions: tuple[str, ...] = ("-z", "+x", "-x", "+y", "-y")   # never up: nothing rests upside down
+    directions: tuple[str, ...] = ("-z", "+x", "-x", "+y", "-y", "+z")   # up last (footprint known), open tops only
     min_footprint_m: float = 0.08   # thinner than this in x or y: hangs on a wall, does not grow down
     floor_bin_m: float = 0.01       # histogram bin of the floor search
     floor_min_share: float = 0.05   # the floor level must hold this share of the observed points
+    support_ring_m: float = 0.04    # a support is looked for this far outside the footprint ...
+    support_share: float = 0.5      # ... and found when this share of the ring holds a horizontal surface (foreign
+                                    # Gaussians at the slab's level, none support_clear_m above): a mug on a counter
+                                    # whose top the camera saw only around it, not under it. Walls and neighbours
+                                    # beside an object rise above the level and are no support.
+    support_clear_m: float = 0.10   # (over two surface voxels: the test is dilated by one)
+    max_grow_up_m: float = 1.2      # upwards (open tops only): a wardrobe the camera saw only below 1.5 m grows
+                                    # through space no ray crossed until observed free space, another surface or the
+                                    # room's top caps it
 
 
 @dataclass(frozen=True)
@@ -121,11 +136,13 @@ def floor_height(observed: np.ndarray, config: AmodalConfig = AmodalConfig()) ->
 def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: Sequence[int],
                    splat_means: np.ndarray, splat_ids: np.ndarray, views: Sequence[View],
                    config: AmodalConfig = AmodalConfig(), *, floor_z: float | None = None,
-                   observed: np.ndarray | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+                   observed: np.ndarray | None = None,
+                   open_top: Sequence[bool] | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
     """Grown boxes, one per input box. splat_means (N, 3) world; splat_ids (N,) object id per Gaussian (0 = room).
 
     floor_z: the floor's world z (`floor_height`); boxes never reach below it. None: no floor known.
-    observed: `observed_points(views)` if the caller has them already."""
+    observed: `observed_points(views)` if the caller has them already.
+    open_top: per box, whether a view cut it at its top (`FusedObject.open_top`); only those grow up. None: none."""
     cfg = config
     # The room: what the cameras measured, when there are views (Gaussians of a wall seen at a slant sit behind it,
     # and a mirror on that wall would grow into it), else the Gaussians.
@@ -154,10 +171,12 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
         for direction in cfg.directions:
             if direction == "-z" and thin:
                 continue
+            if direction == "+z" and not (open_top is not None and open_top[j]):
+                continue
             axis = "xyz".index(direction[1])
             sign = 1 if direction[0] == "+" else -1
             grown = 0.0
-            limit = cfg.max_grow_down_m if direction == "-z" else cfg.max_grow_side_m
+            limit = {"-z": cfg.max_grow_down_m, "+z": cfg.max_grow_up_m}.get(direction, cfg.max_grow_side_m)
             while grown + cfg.step_m <= limit + 1e-9:
                 face = hi[axis] if sign > 0 else lo[axis]
                 if (sign > 0 and face + cfg.step_m > room_hi[axis]) or (sign < 0 and face - cfg.step_m < room_lo[axis]):
@@ -170,6 +189,9 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                         lo[2] = floor_z
                     break
                 mid = face + sign * cfg.step_m * 0.5
+                if direction == "-z" and _support_share(lo, hi, mid, oid, keys_sorted, ids_sorted, cfg) >= \
+                        cfg.support_share:
+                    break
                 pts = _slab_samples(lo, hi, axis, mid, cfg)
                 # Sideways, a surface may sit a voxel off the slab (a mirror 1 cm proud of its wall); downwards the
                 # floor is the slab itself, and a dilated test would stop a bag 8 cm above it.
@@ -189,6 +211,22 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                 grown += cfg.step_m
         out.append((lo, hi))
     return out
+
+
+def _support_share(lo, hi, z, oid, keys_sorted, ids_sorted, cfg: AmodalConfig) -> float:
+    """Share of a ring of points just outside the footprint [lo, hi] (x, y) at height z that lies on a horizontal
+    surface: a foreign Gaussian within a voxel at z, none support_clear_m above (a counter top, not a wall)."""
+    r = cfg.support_ring_m
+    n = cfg.samples_per_axis
+    xs = np.linspace(lo[0], hi[0], n)
+    ys = np.linspace(lo[1], hi[1], n)
+    ring = np.concatenate([np.column_stack([xs, np.full(n, lo[1] - r)]), np.column_stack([xs, np.full(n, hi[1] + r)]),
+                           np.column_stack([np.full(n, lo[0] - r), ys]), np.column_stack([np.full(n, hi[0] + r), ys])])
+    at = np.column_stack([ring, np.full(len(ring), z)])
+    above = at + (0.0, 0.0, cfg.support_clear_m)
+    on = _surface_hits(at, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m, dilate=True)
+    clear = ~_surface_hits(above, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m, dilate=True)
+    return float(np.mean(on & clear))
 
 
 def _inside_share(pts, los, his) -> float:
@@ -223,6 +261,11 @@ _NEIGHBOURS = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c 
 def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool = True) -> float:
     """Share of sample points with a foreign Gaussian in their voxel or a neighbouring one (surfaces are sampled
     sparsely, and a mirror 1 cm in front of its wall must still see the wall)."""
+    return float(_surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, dilate=dilate).mean())
+
+
+def _surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool = True) -> np.ndarray:
+    """(M,) bool: the sample point has a foreign Gaussian in its voxel (or, dilate, a neighbouring one)."""
     vox = np.floor(pts / voxel_m).astype(np.int64)
     offsets = _NEIGHBOURS if dilate else np.zeros((1, 3), np.int64)
     k = _hash((vox[:, None, :] + offsets[None]).reshape(-1, 3))
@@ -231,4 +274,4 @@ def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool =
     hit = np.zeros(len(k), bool)
     for i in np.flatnonzero(right > left):
         hit[i] = np.any(ids_sorted[left[i]:right[i]] != oid)
-    return float(hit.reshape(len(pts), -1).any(axis=1).mean())
+    return hit.reshape(len(pts), -1).any(axis=1)

@@ -258,3 +258,27 @@ def robust_box(points: np.ndarray, percentile: float) -> tuple[np.ndarray, np.nd
         return points.min(axis=0), points.max(axis=0)
     lo, hi = np.percentile(points, [percentile, 100.0 - percentile], axis=0)
     return lo, hi
+
+
+def top_cut_share(mask: np.ndarray, depth_m: np.ndarray, *, edge_rel: float, edge_abs_m: float) -> float:
+    """Share of a detection's upper outline (the mask pixels with valid depth whose pixel above is not one) where
+    the object does not end but the view of it does: the image's top row, no depth above (a dark or glossy door,
+    out of range), or a nearer surface above (an occluder). Where the pixel above holds valid depth at least as far
+    (the wall behind a wardrobe's top) the object ends. Image rows stand for up: cameras on robots and people are
+    held about level. 0.0 for an empty mask."""
+    d = depth_m
+    valid = np.asarray(mask, bool) & (d > 0)
+    above_valid = np.zeros_like(valid)
+    above_valid[1:] = valid[:-1]
+    top = valid & ~above_valid
+    n = int(top.sum())
+    if n == 0:
+        return 0.0
+    v, u = np.nonzero(top)
+    at_border = v == 0
+    va = np.maximum(v - 1, 0)
+    da = d[va, u]
+    z = d[v, u]
+    nearer = da < z - (edge_abs_m + edge_rel * z)
+    cut = at_border | (~at_border & ((da <= 0) | nearer))
+    return float(cut.mean())

@@ -70,6 +70,9 @@ class FuseConfig:
       box_percentile trims each axis to [p, 100 - p] percent of the object's fused surface points (its masked
       pixels back-projected from raw depth, one per surface cell); an object with fewer than
       min_box_surface_cells cells also counts its Gaussians (when at least min_box_splats carry its ID).
+    Open tops: a detection whose upper outline the view cut (>= top_cut_share of it at the image's top row, below
+      invalid depth or below a nearer surface) says the object may go on above; the object is open_top when such a
+      detection reached within top_cut_tolerance_m of its box's top (amodal completion may then grow it up).
     """
 
     edge_erosion_px: int = 2
@@ -122,6 +125,9 @@ class FuseConfig:
     min_box_splats: int = 10
     min_box_surface_cells: int = 20
 
+    top_cut_share: float = 0.5
+    top_cut_tolerance_m: float = 0.1
+
     def __post_init__(self) -> None:
         for f in fields(self):
             v = getattr(self, f.name)
@@ -137,6 +143,7 @@ class FuseConfig:
             if getattr(self, name) <= 0:
                 raise FuseInputError(f"FuseConfig.{name}", f"must be > 0, got {getattr(self, name)!r}")
         for name in ("min_vote_share", "background_share", "component_min_share", "merge_max_codetected_share",
+                     "top_cut_share",
                      "one_off_min_image_fraction", "one_off_min_detection_rate", "seen_min_point_share"):
             if getattr(self, name) > 1:
                 raise FuseInputError(f"FuseConfig.{name}", f"is a share and must be <= 1, got {getattr(self, name)!r}")
@@ -158,6 +165,8 @@ class FusedObject:
     point_count: fused surface points (one per surface_voxel_m cell) the object holds.
     splat_count: Gaussians that carry the id. score: mean detection score.
     instance_id: the most frequent non-zero simulator instance id of its detections (0: none; diagnostics only).
+    open_top: a view cut the object at the top of its box (the image border, no depth, an occluder above): where it
+      ends above was never seen.
     """
 
     id: int
@@ -170,6 +179,7 @@ class FusedObject:
     score: float = 1.0
     detection_count: int = 0
     instance_id: int = 0
+    open_top: bool = False
 
     @property
     def center(self) -> np.ndarray:
