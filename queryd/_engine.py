@@ -357,7 +357,7 @@ class QueryEngine:
             return Localization(None, None, [], timing, "absent", match.concept)
 
         t = time.perf_counter()
-        classes = list(match.classes)
+        classes = _exact_class_first(text, list(match.classes))
         candidate_ids = [oid for lab in classes for oid in self._objects_by_label.get(lab, [])]
         pruned = self._pick_keyframes(candidate_ids)
         # Matched: the annotations backend re-segments for exactly the matched labels (its own embedding match would
@@ -443,12 +443,13 @@ class QueryEngine:
             # (a detection from the annotations backend is the same mask for the same instance every time)
         return out
 
-    def _vote(self, world: np.ndarray, labels: set[str]) -> list[int]:
+    def _vote(self, world: np.ndarray, labels: set[str], *, strict: bool = False) -> list[int]:
         """Object IDs voted in by the Gaussians inside the robust 3D box of one back-projected mask.
 
         An ID is in when most of its Gaussians lie in the box (a chair seen whole) or when it holds most of the
-        box (a bed seen in part). Among the IDs in, those whose label is the detection's or a matched class win:
-        the pillow lying wholly inside a bed's box is not the bed.
+        box (a bed seen in part). Among the IDs in, those whose label is one of `labels` win: the pillow lying
+        wholly inside a bed's box is not the bed. strict (the query matched classes): only those; a detector's mask
+        on the toaster oven beside the toaster asked for votes the toaster oven, which is no answer to "toaster".
         """
         cfg = self.config
         lo, hi = np.percentile(world, [cfg.box_percentile, 100 - cfg.box_percentile], axis=0)
@@ -470,19 +471,21 @@ class QueryEngine:
                        & (share >= cfg.min_vote_share)]
         keep = [int(i) for i in keep if int(i) in self._objects]
         same = [i for i in keep if self._objects[i].label in labels]
-        return same or keep
+        return same if strict else (same or keep)
 
     def _localize(self, detections, classes: set[str]) -> list[ObjectHit]:
         """Group detections that vote for the same IDs into instances, expand each to all its Gaussians."""
         cfg = self.config
         groups: list[dict] = []  # {"ids": set, "keyframes": set, "scores": list, "labels": list}
         for k, det, world in detections:
-            labels = classes | {det.label}
+            # Matched classes decide which objects answer; the detection's own label only where none matched (a
+            # detector names what it was prompted with, near neighbours included).
+            labels = set(classes) if classes else {det.label}
             key = (k, int(getattr(det, "instance_id", 0) or 0), frozenset(labels))
             if key[1] > 0 and key in self._vote_cache:
                 ids = set(self._vote_cache[key])
             else:
-                voted = self._vote(world, labels)
+                voted = self._vote(world, labels, strict=bool(classes))
                 if key[1] > 0:
                     if len(self._vote_cache) > 100_000:   # bounded: a daemon lives for weeks of queries
                         self._vote_cache.clear()
@@ -562,6 +565,17 @@ def _class_vectors(m: Map, embedder) -> np.ndarray | None:
             or (m.embedder and m.embedder != getattr(embedder, "name", None)):
         return None
     return index.reconstruct_n(0, index.ntotal)
+
+
+def _exact_class_first(text: str, classes: list[str]) -> list[str]:
+    """The matched classes a query may be answered with: when the query names one of them exactly (after
+    normalising: "the Toaster" names "toaster"), that one alone, so "toaster" never also returns the toaster oven
+    the matcher found close by; otherwise all of them (the query is ambiguous: "oven" -> microwave, toaster oven)."""
+    if len(classes) < 2:
+        return classes
+    said = vocab_normalize(text)
+    exact = [c for c in classes if vocab_normalize(c) == said]
+    return exact[:1] or classes
 
 
 def _spread(items: list[int], n: int) -> list[int]:

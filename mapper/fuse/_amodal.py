@@ -177,6 +177,14 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
             sign = 1 if direction[0] == "+" else -1
             grown = 0.0
             limit = {"-z": cfg.max_grow_down_m, "+z": cfg.max_grow_up_m}.get(direction, cfg.max_grow_side_m)
+            # Vertically, only boxes beyond the face can stop the growth: the desk under a laptop, the shelf over a
+            # wardrobe. A neighbour beside the object (whose axis-aligned box, in a room turned off the axes,
+            # overlaps this one's footprint) is not what it stands on.
+            blocking = ~holds
+            if direction == "-z":
+                blocking = blocking & (others_hi[:, 2] <= lo[2] + cfg.step_m)
+            elif direction == "+z":
+                blocking = blocking & (others_lo[:, 2] >= hi[2] - cfg.step_m)
             while grown + cfg.step_m <= limit + 1e-9:
                 face = hi[axis] if sign > 0 else lo[axis]
                 if (sign > 0 and face + cfg.step_m > room_hi[axis]) or (sign < 0 and face - cfg.step_m < room_lo[axis]):
@@ -200,7 +208,7 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                     break
                 # The unseen underside of a laptop is the desk it stands on, not more laptop. A box that holds this
                 # one (the bed around its pillows) is no neighbour: inside it is where the object lies.
-                if _inside_share(pts, others_lo[~holds], others_hi[~holds]) > cfg.max_surface_share:
+                if _inside_share(pts, others_lo[blocking], others_hi[blocking]) > cfg.max_surface_share:
                     break
                 if np.mean(_observed_free(pts, views, cfg.free_tolerance_m)) > cfg.max_free_share:
                     break
