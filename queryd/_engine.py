@@ -39,7 +39,9 @@ class EngineConfig:
     match: MatchConfig = MatchConfig()  # the text step: query -> classes (mapper.vocab.ClassMatcher)
     keyframes_per_object: int = 3     # keyframes re-segmented per candidate object ...
     max_keyframes: int = 12           # ... and in all, per pass
-    min_mask_pixels: int = 30         # masks smaller than this are too noisy to back-project
+    # Masks smaller than this are too noisy to back-project. 12, the fusion's own floor (FuseConfig.min_detection_points):
+    # at 30 an 8 cm mug 2.8 m away (16-25 px at 160x120) was in the map and never answered (tests/queryd/test_clutter.py).
+    min_mask_pixels: int = 12
     box_percentile: float = 2.0       # robust box of the back-projected mask: [p, 100 - p] percentiles per axis
     box_pad_m: float = 0.03           # padding of that box (depth noise, splat extent)
     min_coverage: float = 0.40        # an ID is voted in when this share of its Gaussians lies in the box ...

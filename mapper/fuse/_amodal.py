@@ -41,7 +41,9 @@ from ._geometry import backproject_pixels
 class AmodalConfig:
     step_m: float = 0.02            # slab thickness per growth step
     max_grow_down_m: float = 1.5    # towards the floor: down to whatever supports the object
-    max_grow_side_m: float = 0.10   # sideways: behind an object against a wall, never across the room
+    max_grow_side_m: float = 0.10   # sideways: behind an object against a wall, never across the room ...
+    max_reach_side_m: float = 0.8   # ... unless the unobserved space goes on and a surface closes it within this
+                                    # (a fridge or wardrobe seen from the front, its back on the wall)
     room_percentile: float = 0.05   # the room is the [p, 100 - p] percentile box of the observed points; never grow out
     samples_per_axis: int = 7       # slab samples: a samples x samples grid on the face
     face_shrink: float = 0.15       # shrink the face's extent by this share per side (neighbours touch corners)
@@ -62,7 +64,9 @@ class AmodalConfig:
                                     # Gaussians at the slab's level, none support_clear_m above): a mug on a counter
                                     # whose top the camera saw only around it, not under it. Walls and neighbours
                                     # beside an object rise above the level and are no support.
-    support_clear_m: float = 0.10   # (over two surface voxels: the test is dilated by one)
+    support_clear_m: float = 0.10
+    beyond_tolerance_m: float = 0.05  # a box counts as below (above) another when its top (bottom) is within this
+                                      # of the other's bottom (top): an apple's points reach 3 cm into its counter
     max_grow_up_m: float = 1.2      # upwards (open tops only): a wardrobe the camera saw only below 1.5 m grows
                                     # through space no ray crossed until observed free space, another surface or the
                                     # room's top caps it
@@ -175,48 +179,66 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                 continue
             axis = "xyz".index(direction[1])
             sign = 1 if direction[0] == "+" else -1
-            grown = 0.0
             limit = {"-z": cfg.max_grow_down_m, "+z": cfg.max_grow_up_m}.get(direction, cfg.max_grow_side_m)
             # Vertically, only boxes beyond the face can stop the growth: the desk under a laptop, the shelf over a
             # wardrobe. A neighbour beside the object (whose axis-aligned box, in a room turned off the axes,
             # overlaps this one's footprint) is not what it stands on.
             blocking = ~holds
             if direction == "-z":
-                blocking = blocking & (others_hi[:, 2] <= lo[2] + cfg.step_m)
+                blocking = blocking & (others_hi[:, 2] <= lo[2] + cfg.beyond_tolerance_m)
             elif direction == "+z":
-                blocking = blocking & (others_lo[:, 2] >= hi[2] - cfg.step_m)
-            while grown + cfg.step_m <= limit + 1e-9:
+                blocking = blocking & (others_lo[:, 2] >= hi[2] - cfg.beyond_tolerance_m)
+            def stop(lo, hi) -> str | None:
+                """Why the next slab in this direction is not the object's (None: it is); may set lo[2] to the
+                floor when the slab reaches it through unobserved space."""
                 face = hi[axis] if sign > 0 else lo[axis]
                 if (sign > 0 and face + cfg.step_m > room_hi[axis]) or (sign < 0 and face - cfg.step_m < room_lo[axis]):
-                    break
+                    return "room"
                 if direction == "-z" and floor_z is not None and face - cfg.step_m < floor_z:
                     # the next slab reaches the floor: rest on it if the gap is unobserved, else stop here
                     if face > floor_z and np.mean(_observed_free(
                             _slab_samples(lo, hi, axis, (face + floor_z) / 2, cfg), views,
                             cfg.free_tolerance_m)) <= cfg.max_free_share:
                         lo[2] = floor_z
-                    break
+                    return "floor"
                 mid = face + sign * cfg.step_m * 0.5
                 if direction == "-z" and _support_share(lo, hi, mid, oid, keys_sorted, ids_sorted, cfg) >= \
                         cfg.support_share:
-                    break
+                    return "support"
                 pts = _slab_samples(lo, hi, axis, mid, cfg)
                 # Sideways, a surface may sit a voxel off the slab (a mirror 1 cm proud of its wall); downwards the
                 # floor is the slab itself, and a dilated test would stop a bag 8 cm above it.
                 if _surface_share(pts, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m,
                                   dilate=direction != "-z") > cfg.max_surface_share:
-                    break
+                    return "surface"
                 # The unseen underside of a laptop is the desk it stands on, not more laptop. A box that holds this
                 # one (the bed around its pillows) is no neighbour: inside it is where the object lies.
                 if _inside_share(pts, others_lo[blocking], others_hi[blocking]) > cfg.max_surface_share:
-                    break
+                    return "inside"
                 if np.mean(_observed_free(pts, views, cfg.free_tolerance_m)) > cfg.max_free_share:
-                    break
-                if sign > 0:
-                    hi[axis] += cfg.step_m
-                else:
-                    lo[axis] -= cfg.step_m
-                grown += cfg.step_m
+                    return "free"
+                return None
+
+            def grow(lo, hi, limit) -> str | None:
+                grown = 0.0
+                while grown + cfg.step_m <= limit + 1e-9:
+                    why = stop(lo, hi)
+                    if why is not None:
+                        return why
+                    if sign > 0:
+                        hi[axis] += cfg.step_m
+                    else:
+                        lo[axis] -= cfg.step_m
+                    grown += cfg.step_m
+                return None
+
+            why = grow(lo, hi, limit)
+            if why is None and direction[1] != "z" and cfg.max_reach_side_m > limit:
+                # Still unobserved at the sideways limit: the object goes on where no ray reached, up to the surface
+                # that closes that space (the wall behind a fridge seen from the front), if one does within reach.
+                far_lo, far_hi = lo.copy(), hi.copy()
+                if grow(far_lo, far_hi, cfg.max_reach_side_m - limit) in ("surface", "inside", "room"):
+                    lo, hi = far_lo, far_hi
         out.append((lo, hi))
     return out
 
@@ -231,9 +253,13 @@ def _support_share(lo, hi, z, oid, keys_sorted, ids_sorted, cfg: AmodalConfig) -
     ring = np.concatenate([np.column_stack([xs, np.full(n, lo[1] - r)]), np.column_stack([xs, np.full(n, hi[1] + r)]),
                            np.column_stack([np.full(n, lo[0] - r), ys]), np.column_stack([np.full(n, hi[0] + r), ys])])
     at = np.column_stack([ring, np.full(len(ring), z)])
-    above = at + (0.0, 0.0, cfg.support_clear_m)
     on = _surface_hits(at, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m, dilate=True)
-    clear = ~_surface_hits(above, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m, dilate=True)
+    # Above, the exact voxels: dilated, the ring's neighbourhood would reach the object itself, whose Gaussians
+    # are not all labelled when it is small.
+    clear = np.ones(len(at), bool)
+    for dz in (0.5, 1.0):
+        clear &= ~_surface_hits(at + (0.0, 0.0, dz * cfg.support_clear_m), oid, keys_sorted, ids_sorted,
+                                cfg.surface_voxel_m, dilate=False)
     return float(np.mean(on & clear))
 
 
