@@ -7,6 +7,10 @@
          --back-project with depth and pose--> a 3D box per mask
          --Gaussians inside the box vote--> object IDs --expand--> every Gaussian of those IDs --> boxes, ranked
 
+Which objects may answer: those of the matched classes only (a detector prompted "toaster" also masks the toaster
+oven; its votes answer nothing), and of one class alone when the query names it exactly ("toaster" beside a matched
+"toaster oven"); a query naming none of them exactly is ambiguous and keeps them all ("oven": microwave, toaster oven).
+
 Frames: every 3D quantity is metres in the world frame `map`.
 """
 from __future__ import annotations
