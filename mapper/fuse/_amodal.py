@@ -43,7 +43,10 @@ class AmodalConfig:
     max_grow_down_m: float = 1.5    # towards the floor: down to whatever supports the object
     max_grow_side_m: float = 0.10   # sideways: behind an object against a wall, never across the room ...
     max_reach_side_m: float = 0.8   # ... unless the unobserved space goes on and a surface closes it within this
-                                    # (a fridge or wardrobe seen from the front, its back on the wall)
+                                    # (a fridge or wardrobe seen from the front, its back on the wall) ...
+    min_reach_height_m: float = 1.2  # ... for furniture at least this tall: what stands against a wall. Shorter
+                                     # things stand free as often (office trash bin IoU 0.85 -> 0.73 with the reach;
+                                     # an apple at the back of a counter grew to the wall)
     room_percentile: float = 0.05   # the room is the [p, 100 - p] percentile box of the observed points; never grow out
     samples_per_axis: int = 7       # slab samples: a samples x samples grid on the face
     face_shrink: float = 0.15       # shrink the face's extent by this share per side (neighbours touch corners)
@@ -233,7 +236,8 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                 return None
 
             why = grow(lo, hi, limit)
-            if why is None and direction[1] != "z" and cfg.max_reach_side_m > limit:
+            if why is None and direction[1] != "z" and cfg.max_reach_side_m > limit and \
+                    hi[2] - lo[2] >= cfg.min_reach_height_m:
                 # Still unobserved at the sideways limit: the object goes on where no ray reached, up to the surface
                 # that closes that space (the wall behind a fridge seen from the front), if one does within reach.
                 far_lo, far_hi = lo.copy(), hi.copy()

@@ -87,3 +87,43 @@ def test_an_object_inside_another_box_still_grows_and_a_neighbour_box_still_stop
     laptop = (np.array([2.6, 0.1, 0.8]), np.array([2.9, 0.4, 0.95]))
     [_, (lo, hi)] = complete_boxes([desk, laptop], [2, 1], means, ids, [], floor_z=0.0)
     assert lo[2] >= 0.74
+
+
+def test_top_cut_share_tells_a_view_that_ended_from_an_object_that_ended():
+    from mapper.fuse._geometry import top_cut_share
+
+    depth = np.full((20, 10), 3.0, np.float32)        # the wall behind
+    mask = np.zeros((20, 10), bool)
+    mask[8:, 2:8] = True
+    depth[mask] = 2.0
+    edge = dict(edge_rel=0.04, edge_abs_m=0.03)
+    assert top_cut_share(mask, depth, **edge) == 0.0            # the wall shows above: its top is there
+    assert top_cut_share(np.roll(mask, -8, axis=0), depth, **edge) == 1.0   # at the image's top row
+    holes = depth.copy()
+    holes[8:12, 2:8] = 0.0                                       # dark doors: no depth at the top
+    assert top_cut_share(mask, holes, **edge) == 1.0
+    occluded = depth.copy()
+    occluded[5:8, 2:8] = 1.0                                     # a nearer thing hides its top
+    assert top_cut_share(mask, occluded, **edge) == 1.0
+    assert top_cut_share(np.zeros_like(mask), depth, **edge) == 0.0
+
+
+def test_an_open_top_grows_up_to_seen_free_space_and_a_closed_one_does_not():
+    # A wardrobe's front, seen below 1.5 m; a camera looking along +y at the wall behind it saw over its 2 m top.
+    rng = np.random.default_rng(1)
+    front = np.column_stack([rng.uniform(0.0, 1.0, 600), np.full(600, 1.0), rng.uniform(0.0, 1.5, 600)])
+    wall = np.column_stack([rng.uniform(-1, 2, 800), np.full(800, 1.62), rng.uniform(0.0, 2.6, 800)])
+    means = np.concatenate([front, wall])
+    ids = np.concatenate([np.ones(600, np.int64), np.zeros(800, np.int64)])
+    pose = np.eye(4)
+    pose[:3, :3] = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]])
+    pose[:3, 3] = (0.5, -1.5, 2.3)
+    depth = np.full((H, W), 3.12, np.float32)                   # rays to the wall at y = 1.62 ...
+    rows = (np.arange(H) - (H - 1) / 2) / F * 3.12                # ... their world z: 2.3 - row offset * depth
+    depth[(2.3 - rows) < 2.0, :] = 0.0                           # below 2 m: the wardrobe, no depth (dark doors)
+    view = _view(pose, depth)
+    box = (np.array([0.0, 1.0, 0.0]), np.array([1.0, 1.06, 1.5]))
+    [(lo, hi)] = complete_boxes([box], [1], means, ids, [view], floor_z=0.0, open_top=[True])
+    assert hi[2] == pytest.approx(2.0, abs=0.06)
+    [(lo, hi)] = complete_boxes([box], [1], means, ids, [view], floor_z=0.0, open_top=[False])
+    assert hi[2] == pytest.approx(1.5)

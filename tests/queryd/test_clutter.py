@@ -49,9 +49,11 @@ def test_touching_cabinets_and_stools_stay_one_id_and_one_box_each(tmp_path, emb
         assert len(hits) == len(members) and min(best.values()) >= 0.5, best
 
 
-def test_a_10_cm_mug_on_a_counter_is_found_and_boxed_on_the_counter(tmp_path, embedder):
-    # From 2.8 m at 160x120 the mug covers about 25 pixels; nobody sees the counter under it, only around it.
-    mug = ((0.2, 2.6, 0.9), (0.3, 2.7, 1.0))
+@pytest.mark.parametrize("size_m", [0.10, 0.08])
+def test_a_10_cm_mug_on_a_counter_is_found_and_boxed_on_the_counter(tmp_path, embedder, size_m):
+    # From 2.8 m at 160x120 the 10 cm mug covers about 25 pixels, the 8 cm one 16-20; nobody sees the counter
+    # under it, only around it.
+    mug = ((0.2, 2.6, 0.9), (0.2 + size_m, 2.6 + size_m, 0.9 + size_m))
     scene = S.Scene([S.box(1, "counter", (-1.0, 2.4, 0.0), (1.0, 3.0, 0.9)), S.box(2, "mug", *mug)])
     poses = [look_at(np.array([x, -0.2, 1.55]), (x * 0.5, 2.6, 0.8)) for x in np.linspace(-0.8, 0.8, 8)]
     path, _, _ = S.build_fused_map(tmp_path / "m", scene, K, poses, embedder=embedder)
