@@ -68,8 +68,6 @@ class AmodalConfig:
                                     # whose top the camera saw only around it, not under it. Walls and neighbours
                                     # beside an object rise above the level and are no support.
     support_clear_m: float = 0.10
-    beyond_tolerance_m: float = 0.05  # a box counts as below (above) another when its top (bottom) is within this
-                                      # of the other's bottom (top): an apple's points reach 3 cm into its counter
     max_grow_up_m: float = 1.2      # upwards (open tops only): a wardrobe the camera saw only below 1.5 m grows
                                     # through space no ray crossed until observed free space, another surface or the
                                     # room's top caps it
@@ -183,14 +181,15 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
             axis = "xyz".index(direction[1])
             sign = 1 if direction[0] == "+" else -1
             limit = {"-z": cfg.max_grow_down_m, "+z": cfg.max_grow_up_m}.get(direction, cfg.max_grow_side_m)
-            # Vertically, only boxes beyond the face can stop the growth: the desk under a laptop, the shelf over a
-            # wardrobe. A neighbour beside the object (whose axis-aligned box, in a room turned off the axes,
-            # overlaps this one's footprint) is not what it stands on.
+            # Vertically, only boxes below (above) the object's middle can stop the growth: the desk under a
+            # laptop (whose points may reach a few cm into it), the shelf over a wardrobe. A neighbour beside it
+            # (whose axis-aligned box, in a room turned off the axes, overlaps this one's footprint) is not what it
+            # stands on.
             blocking = ~holds
             if direction == "-z":
-                blocking = blocking & (others_hi[:, 2] <= lo[2] + cfg.beyond_tolerance_m)
+                blocking = blocking & (others_hi[:, 2] <= centre[2])
             elif direction == "+z":
-                blocking = blocking & (others_lo[:, 2] >= hi[2] - cfg.beyond_tolerance_m)
+                blocking = blocking & (others_lo[:, 2] >= centre[2])
             def stop(lo, hi) -> str | None:
                 """Why the next slab in this direction is not the object's (None: it is); may set lo[2] to the
                 floor when the slab reaches it through unobserved space."""
