@@ -256,7 +256,8 @@ def _support_share(lo, hi, z, oid, keys_sorted, ids_sorted, cfg: AmodalConfig) -
     ring = np.concatenate([np.column_stack([xs, np.full(n, lo[1] - r)]), np.column_stack([xs, np.full(n, hi[1] + r)]),
                            np.column_stack([np.full(n, lo[0] - r), ys]), np.column_stack([np.full(n, hi[0] + r), ys])])
     at = np.column_stack([ring, np.full(len(ring), z)])
-    on = _surface_hits(at, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m, dilate=True)
+    # Beside, not above or below: dilated in z, the floor 8 cm under an armchair's seen bottom would be its support.
+    on = _surface_hits(at, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m, dilate="xy")
     # Above, the exact voxels: dilated, the ring's neighbourhood would reach the object itself, whose Gaussians
     # are not all labelled when it is small.
     clear = np.ones(len(at), bool)
@@ -301,10 +302,11 @@ def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool =
     return float(_surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, dilate=dilate).mean())
 
 
-def _surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool = True) -> np.ndarray:
-    """(M,) bool: the sample point has a foreign Gaussian in its voxel (or, dilate, a neighbouring one)."""
+def _surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool | str = True) -> np.ndarray:
+    """(M,) bool: the sample point has a foreign Gaussian in its voxel (or, dilate, a neighbouring one; "xy": a
+    neighbour at the same height)."""
     vox = np.floor(pts / voxel_m).astype(np.int64)
-    offsets = _NEIGHBOURS if dilate else np.zeros((1, 3), np.int64)
+    offsets = {True: _NEIGHBOURS, "xy": _NEIGHBOURS[_NEIGHBOURS[:, 2] == 0], False: np.zeros((1, 3), np.int64)}[dilate]
     k = _hash((vox[:, None, :] + offsets[None]).reshape(-1, 3))
     left = np.searchsorted(keys_sorted, k, side="left")
     right = np.searchsorted(keys_sorted, k, side="right")

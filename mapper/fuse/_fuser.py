@@ -36,7 +36,8 @@ class _Candidate:
     voxels: np.ndarray = None  # association voxels (voxel_m), sorted int64
     bbox_min: np.ndarray = None
     bbox_max: np.ndarray = None
-    cut_top_z: float = -np.inf  # highest world z of a detection whose top the view cut (mapper.fuse._geometry)
+    cut_top_z: float = -np.inf     # highest world z of a detection whose top the view cut (mapper.fuse._geometry)
+    closed_top_z: float = -np.inf  # ... and of one whose top the view showed ending
 
     @property
     def label(self) -> str:
@@ -308,6 +309,8 @@ class ObjectFuser:
         c.max_pixels = max(c.max_pixels, g.pixel_count)
         if g.top_cut:
             c.cut_top_z = max(c.cut_top_z, float(g.bbox_max[2]))
+        else:
+            c.closed_top_z = max(c.closed_top_z, float(g.bbox_max[2]))
         self._refresh(c)
         self._observations.append((keyframe_id, c.cid, g.box_xyxy, g.pixel_count))
         c.keyframes.add(keyframe_id)
@@ -541,8 +544,10 @@ class ObjectFuser:
                 splat_count=int(counts[oid]), keyframe_ids=tuple(sorted(gr.keyframes)), point_count=int(len(gr.keys)),
                 score=float(gr.score_sum / max(gr.detections, 1)), detection_count=int(gr.detections),
                 instance_id=int(gr.dominant_instance),
-                # Cut at the top of its box by a view: nobody saw where it ends above (amodal growth goes up).
-                open_top=bool(gr.cut_top_z >= hi[2] - cfg.top_cut_tolerance_m),
+                # Cut at the top of its box by a view, and no view saw it end there: nobody saw where it ends
+                # above (amodal growth goes up).
+                open_top=bool(gr.cut_top_z >= hi[2] - cfg.top_cut_tolerance_m
+                              and gr.closed_top_z < hi[2] - cfg.top_cut_tolerance_m),
             ))
 
         observations = self._final_observations(cand_to_obj)
@@ -610,7 +615,7 @@ class _Group:
     """A merged set of candidates during finalize (same fields the association uses)."""
 
     __slots__ = ("members", "keys", "sums", "counts", "label_weight", "instance_ids", "keyframes", "score_sum",
-                 "detections", "max_pixels", "voxels", "bbox_min", "bbox_max", "cut_top_z")
+                 "detections", "max_pixels", "voxels", "bbox_min", "bbox_max", "cut_top_z", "closed_top_z")
 
     @classmethod
     def of(cls, c: _Candidate) -> "_Group":
@@ -622,7 +627,7 @@ class _Group:
         g.keyframes = set(c.keyframes)
         g.score_sum, g.detections, g.max_pixels = c.score_sum, c.detections, c.max_pixels
         g.voxels, g.bbox_min, g.bbox_max = c.voxels, c.bbox_min, c.bbox_max
-        g.cut_top_z = c.cut_top_z
+        g.cut_top_z, g.closed_top_z = c.cut_top_z, c.closed_top_z
         return g
 
     def merged(self, other: "_Group", cfg: FuseConfig) -> "_Group":
@@ -636,6 +641,7 @@ class _Group:
         g.detections = self.detections + other.detections
         g.max_pixels = max(self.max_pixels, other.max_pixels)
         g.cut_top_z = max(self.cut_top_z, other.cut_top_z)
+        g.closed_top_z = max(self.closed_top_z, other.closed_top_z)
         cen = g.centroids()
         g.voxels = geo.voxel_keys(cen, cfg.voxel_m)
         g.bbox_min, g.bbox_max = geo.robust_box(cen, 1.0) if len(cen) >= 50 else (cen.min(axis=0), cen.max(axis=0))

@@ -72,7 +72,8 @@ class FuseConfig:
       min_box_surface_cells cells also counts its Gaussians (when at least min_box_splats carry its ID).
     Open tops: a detection whose upper outline the view cut (>= top_cut_share of it at the image's top row, below
       invalid depth or below a nearer surface) says the object may go on above; the object is open_top when such a
-      detection reached within top_cut_tolerance_m of its box's top (amodal completion may then grow it up).
+      detection reached within top_cut_tolerance_m of its box's top and no detection that saw its top end did
+      (amodal completion may then grow it up).
     """
 
     edge_erosion_px: int = 2
@@ -165,8 +166,8 @@ class FusedObject:
     point_count: fused surface points (one per surface_voxel_m cell) the object holds.
     splat_count: Gaussians that carry the id. score: mean detection score.
     instance_id: the most frequent non-zero simulator instance id of its detections (0: none; diagnostics only).
-    open_top: a view cut the object at the top of its box (the image border, no depth, an occluder above): where it
-      ends above was never seen.
+    open_top: a view cut the object at the top of its box (the image border, no depth, an occluder above) and none
+      saw it end there: where it ends above was never seen.
     """
 
     id: int
