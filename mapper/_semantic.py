@@ -78,14 +78,15 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
                   intrinsics: Intrinsics, segmenter, embedder, segmenter_name: str,
                   segmenter_section: dict | None = None, fuse_config=None,
                   base_dir: Path | None = None, map_dir: Path | None = None,
-                  detections: dict | None = None,
+                  detections: dict | None = None, amodal_config=None,
                   warn: Callable[[str], None] = lambda m: None, progress: bool = False) -> SemanticResult:
     """keyframes: objects with .slot, .rgb, .depth_m, .instances, .labels, .world_from_camera (SLAM keyframes).
     base_dir: the config file's folder (relative model paths); map_dir: where the map goes (the recorded model paths
     are relative to it where they can be, `segment.record_model_paths`); detections: {keyframe slot: detections on
     the SLAM frame} made while the build ran (`segment_keyframe_full_resolution`), used instead of segmenting the
-    keyframe's SLAM-resolution image here."""
-    from .fuse import View, complete_boxes, floor_height, fuse_objects, observed_points
+    keyframe's SLAM-resolution image here. amodal_config: the box completion's `fuse.AmodalConfig` (None: its
+    defaults)."""
+    from .fuse import AmodalConfig, View, complete_boxes, floor_height, fuse_objects, observed_points
 
     keyframes = list(keyframes)
     instance_labels: dict[str, str] = {}
@@ -127,7 +128,8 @@ def semantic_pass(keyframes: Iterable, *, keyframe_ids: list[int], splat_means: 
     seen = observed_points(views)
     boxes = complete_boxes([(np.asarray(o.bbox_min), np.asarray(o.bbox_max)) for o in fused],
                            [int(o.id) for o in fused], np.asarray(splat_means, np.float64), ids, views,
-                           floor_z=floor_height(seen), observed=seen, open_top=[o.open_top for o in fused])
+                           amodal_config or AmodalConfig(), floor_z=floor_height(seen), observed=seen,
+                           open_top=[o.open_top for o in fused])
     objects = [MapObject(id=int(o.id), label=o.label, bbox_min=np.asarray(lo, np.float64),
                          bbox_max=np.asarray(hi, np.float64), splat_count=int(np.count_nonzero(ids == o.id)))
                for o, (lo, hi) in zip(fused, boxes)]

@@ -30,12 +30,12 @@ keyframes); each object holds one centroid per 2 cm surface cell; finalize holds
 
 or `fuse_objects(keyframes=[(id, detections, depth_m, world_from_camera), ...], splat_means=, intrinsics=, config=)`.
 """
-from ._amodal import View, complete_boxes, floor_height, observed_points
+from ._amodal import AmodalConfig, View, complete_boxes, floor_height, observed_points
 from ._fuser import ObjectFuser, fuse_objects
 from ._types import FuseConfig, FusedObject, FusedObservation, FuseError, FuseInputError, FusionResult, SplatVotes
 
 __all__ = [
-    "View", "complete_boxes", "floor_height", "observed_points",
+    "AmodalConfig", "View", "complete_boxes", "floor_height", "observed_points",
     "FuseConfig",
     "FuseError",
     "FuseInputError",

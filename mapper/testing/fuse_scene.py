@@ -269,7 +269,8 @@ def world_gt_boxes(scene: Scene, world_from_scene: np.ndarray | None = None) -> 
 
 def build_fused_map(out, scene: Scene, intrinsics, poses, *, embedder, cell_m: float = 0.03, noise: bool = True,
                     fuse_config=None, seed: int = 0, world_from_scene: np.ndarray | None = None,
-                    pose_error: tuple[float, float] = (0.0, 0.0), keyframes: list[SceneKeyframe] | None = None):
+                    pose_error: tuple[float, float] = (0.0, 0.0), keyframes: list[SceneKeyframe] | None = None,
+                    amodal_config=None):
     """A map of a synthetic scene through the build's semantic half (annotations masks -> `semantic_pass`: fusion,
     amodal boxes, classes), with back-projected keyframe pixels (one per cell_m cell) standing in for the SLAM
     Gaussians. keyframes: `render_keyframes` output to use (edited: holes in depth, ...) instead of rendering poses.
@@ -287,7 +288,8 @@ def build_fused_map(out, scene: Scene, intrinsics, poses, *, embedder, cell_m: f
     means, _ = voxel_downsample(np.concatenate(pts), np.concatenate(ids), cell_m)
     seg = make_segmenter("annotations", {}, embedder=embedder)
     sem = semantic_pass(kfs, keyframe_ids=list(range(len(kfs))), splat_means=means, intrinsics=intrinsics,
-                        segmenter=seg, embedder=embedder, segmenter_name="annotations", fuse_config=fuse_config)
+                        segmenter=seg, embedder=embedder, segmenter_name="annotations", fuse_config=fuse_config,
+                        amodal_config=amodal_config)
     n = len(means)
     splats = Splats(means=means, log_scales=np.full((n, 1), np.log(cell_m / 2), np.float32),
                     rotations=np.tile(np.array([1, 0, 0, 0], np.float32), (n, 1)),
