@@ -44,9 +44,10 @@ class AmodalConfig:
     max_grow_side_m: float = 0.10   # sideways: behind an object against a wall, never across the room ...
     max_reach_side_m: float = 0.8   # ... unless the unobserved space goes on and a surface closes it within this
                                     # (a fridge or wardrobe seen from the front, its back on the wall) ...
-    min_reach_height_m: float = 1.2  # ... for furniture at least this tall: what stands against a wall. Shorter
-                                     # things stand free as often (office trash bin IoU 0.85 -> 0.73 with the reach;
-                                     # an apple at the back of a counter grew to the wall)
+    min_reach_height_m: float = 1.2  # ... for furniture at least this tall standing on the floor: what stands
+                                     # against a wall. Shorter things stand free as often (office trash bin IoU
+                                     # 0.85 -> 0.73 with the reach; an apple at the back of a counter grew to the
+                                     # wall), and what hangs (a curtain before its window) is no furniture
     room_percentile: float = 0.05   # the room is the [p, 100 - p] percentile box of the observed points; never grow out
     samples_per_axis: int = 7       # slab samples: a samples x samples grid on the face
     face_shrink: float = 0.15       # shrink the face's extent by this share per side (neighbours touch corners)
@@ -161,6 +162,7 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
     keys = _hash(vox)
     order = np.argsort(keys, kind="stable")
     keys_sorted, ids_sorted = keys[order], ids[order]
+    z_sorted = np.asarray(splat_means, np.float64)[order, 2]
     others_lo = np.array([np.asarray(b[0], np.float64) for b in boxes]).reshape(-1, 3)
     others_hi = np.array([np.asarray(b[1], np.float64) for b in boxes]).reshape(-1, 3)
     out = []
@@ -204,9 +206,13 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                         lo[2] = floor_z
                     return "floor"
                 mid = face + sign * cfg.step_m * 0.5
-                if direction == "-z" and _support_share(lo, hi, mid, oid, keys_sorted, ids_sorted, cfg) >= \
-                        cfg.support_share:
-                    return "support"
+                # (Near the floor, the floor is the support and the rule above rests the box on it.)
+                if direction == "-z" and (floor_z is None or mid - floor_z > 2 * cfg.surface_voxel_m):
+                    share, support_z = _support(lo, hi, mid, oid, keys_sorted, ids_sorted, z_sorted, cfg)
+                    if share >= cfg.support_share:
+                        if np.isfinite(support_z):    # rest on its top
+                            lo[2] = min(lo[2], max(support_z, face - cfg.step_m))
+                        return "support"
                 pts = _slab_samples(lo, hi, axis, mid, cfg)
                 # Sideways, a surface may sit a voxel off the slab (a mirror 1 cm proud of its wall); downwards the
                 # floor is the slab itself, and a dilated test would stop a bag 8 cm above it.
@@ -236,7 +242,8 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
 
             why = grow(lo, hi, limit)
             if why is None and direction[1] != "z" and cfg.max_reach_side_m > limit and \
-                    hi[2] - lo[2] >= cfg.min_reach_height_m:
+                    hi[2] - lo[2] >= cfg.min_reach_height_m and floor_z is not None and \
+                    lo[2] - floor_z <= 2 * cfg.surface_voxel_m:
                 # Still unobserved at the sideways limit: the object goes on where no ray reached, up to the surface
                 # that closes that space (the wall behind a fridge seen from the front), if one does within reach.
                 far_lo, far_hi = lo.copy(), hi.copy()
@@ -246,9 +253,10 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
     return out
 
 
-def _support_share(lo, hi, z, oid, keys_sorted, ids_sorted, cfg: AmodalConfig) -> float:
-    """Share of a ring of points just outside the footprint [lo, hi] (x, y) at height z that lies on a horizontal
-    surface: a foreign Gaussian within a voxel at z, none support_clear_m above (a counter top, not a wall)."""
+def _support(lo, hi, z, oid, keys_sorted, ids_sorted, z_sorted, cfg: AmodalConfig) -> tuple[float, float]:
+    """(share, height): the share of a ring of points just outside the footprint [lo, hi] (x, y) at height z that
+    lies on a horizontal surface (a foreign Gaussian in a voxel beside it at z, none support_clear_m above: a
+    counter top, not a wall), and the median z of those Gaussians (nan when none)."""
     r = cfg.support_ring_m
     n = cfg.samples_per_axis
     xs = np.linspace(lo[0], hi[0], n)
@@ -264,7 +272,16 @@ def _support_share(lo, hi, z, oid, keys_sorted, ids_sorted, cfg: AmodalConfig) -
     for dz in (0.5, 1.0):
         clear &= ~_surface_hits(at + (0.0, 0.0, dz * cfg.support_clear_m), oid, keys_sorted, ids_sorted,
                                 cfg.surface_voxel_m, dilate=False)
-    return float(np.mean(on & clear))
+    hit = on & clear
+    if not hit.any():
+        return 0.0, float("nan")
+    vox = np.floor(at[hit] / cfg.surface_voxel_m).astype(np.int64)
+    offsets = _NEIGHBOURS[_NEIGHBOURS[:, 2] == 0]
+    k = _hash((vox[:, None, :] + offsets[None]).reshape(-1, 3))
+    left, right = np.searchsorted(keys_sorted, k, side="left"), np.searchsorted(keys_sorted, k, side="right")
+    zs = [z_sorted[a:b][ids_sorted[a:b] != oid] for a, b in zip(left, right) if b > a]
+    zs = np.concatenate(zs) if zs else np.zeros(0)
+    return float(hit.mean()), float(np.median(zs)) if len(zs) else float("nan")
 
 
 def _inside_share(pts, los, his) -> float:
