@@ -242,8 +242,8 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
 
             why = grow(lo, hi, limit)
             if why is None and direction[1] != "z" and cfg.max_reach_side_m > limit and \
-                    hi[2] - lo[2] >= cfg.min_reach_height_m and floor_z is not None and \
-                    lo[2] - floor_z <= 2 * cfg.surface_voxel_m:
+                    hi[2] - lo[2] >= cfg.min_reach_height_m and \
+                    lo[2] - (room_lo[2] if floor_z is None else floor_z) <= 2 * cfg.surface_voxel_m:
                 # Still unobserved at the sideways limit: the object goes on where no ray reached, up to the surface
                 # that closes that space (the wall behind a fridge seen from the front), if one does within reach.
                 far_lo, far_hi = lo.copy(), hi.copy()
