@@ -3,10 +3,18 @@
 Subpackages are imported lazily so that `mapper info` does not pay for torch.
 """
 import os as _os
+import sys as _sys
+import warnings as _warnings
 
 # torch and the native rasterizer share one OpenMP runtime; its idle threads spin by default and, on a small
 # machine, eat the cores the next kernel needs (fwd+bwd 36 ms -> 110-170 ms measured, bench/RESULTS.md).
 # Only takes effect when set before torch loads, which `import mapper` normally precedes; a user's value wins.
+if "torch" in _sys.modules and "OMP_WAIT_POLICY" not in _os.environ:
+    # Too late to take effect: say so rather than let a script run at a third of its speed (a `fast` build measured
+    # 0.92 instead of 0.31 s/frame, at three times the CPU).
+    _warnings.warn("torch was imported before mapper, so its OpenMP threads spin while idle and slow the build "
+                   "down about 3x on small machines: import mapper first, or set OMP_WAIT_POLICY=PASSIVE in the "
+                   "environment", RuntimeWarning, stacklevel=2)
 _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 from ._errors import InputError, MapperError  # noqa: E402
