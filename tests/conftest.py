@@ -4,6 +4,9 @@ from __future__ import annotations
 import os
 import sys
 
+# Test modules import torch before mapper: the passive OpenMP wait policy `import mapper` sets would come too late.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 _exit_status = 0
 
 

@@ -223,7 +223,7 @@ def test_separable_ssim_matches_conv2d_reference_value_and_gradient(shape):
     (g_fast,) = torch.autograd.grad(fast, a)
     ref = ssim_conv_reference(a, b)
     (g_ref,) = torch.autograd.grad(ref, a)
-    assert float(fast) == pytest.approx(float(ref), abs=1e-12)
+    assert fast.item() == pytest.approx(ref.item(), abs=1e-12)
     torch.testing.assert_close(g_fast, g_ref, atol=1e-12, rtol=1e-9)
 
 
