@@ -74,6 +74,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--height", type=int, default=120)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--depth-noise", action="store_true", help="Kinect-like depth noise and holes")
+    g = p.add_argument_group("real-sensor traits (each off by default)")
+    g.add_argument("--realistic", choices=["kinect", "realsense"], default=None,
+                   help="every trait below at that sensor's settings (kinect: registered depth, 1/50 s exposure; "
+                        "realsense: unregistered depth, 1/80 s); a trait flag given too overrides its part")
+    g.add_argument("--depth-camera", choices=["registered", "unregistered"], default=None,
+                   help="depth from an offset depth camera (the noise model's rig, else Kinect's), forward-projected "
+                        "into colour with a z-buffer (registered) or written in its own optical frame with its "
+                        "CameraInfo and /tf_static (unregistered)")
+    g.add_argument("--noise-model", choices=["kinect", "realsense"], default=None,
+                   help="Kinect v1 (disparity quantisation, Nguyen 2012 axial / lateral noise, projector shadow) "
+                        "or RealSense D435 (z^2 stereo RMS, second-imager shadow) depth")
+    g.add_argument("--exposure-drift", action="store_true", default=None,
+                   help="exposure-gain and white-balance drift with auto-exposure steps (linear light, clipped)")
+    g.add_argument("--motion-blur", type=float, default=None, metavar="S",
+                   help="colour exposure time in seconds: mean of sub-frame renders along the motion")
+    g.add_argument("--depth-edges", action="store_true", default=None,
+                   help="flying pixels and missing returns at depth edges, grazing angles and dark surfaces")
     p.add_argument("--color-format", default="rgb8", choices=["rgb8", "bgr8", "jpeg", "png"])
     p.add_argument("--json", action="store_true", help="print what was written as JSON, no progress bar")
 
@@ -108,15 +125,28 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _sensor_traits(args: argparse.Namespace):
+    from .sim import SensorTraits
+
+    given = {k: v for k, v in (("depth_camera", args.depth_camera), ("noise_model", args.noise_model),
+                                ("exposure_drift", args.exposure_drift), ("motion_blur_s", args.motion_blur),
+                                ("depth_edges", args.depth_edges)) if v is not None}
+    return SensorTraits.realistic(args.realistic, **given) if args.realistic else SensorTraits(**given)
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from .sim import simulate_log
 
+    traits = _sensor_traits(args)
     out = simulate_log(args.scene, args.out, frames=args.frames, width=args.width, height=args.height,
                        seed=args.seed, depth_noise=args.depth_noise, color_format=args.color_format,
-                       progress=False if args.json else None, path=args.path)
+                       progress=False if args.json else None, path=args.path, traits=traits)
     if args.json:
+        import dataclasses
+
         print(json.dumps({"out": str(out), "scene": args.scene, "frames": args.frames,
-                          "width": args.width, "height": args.height, "seed": args.seed}))
+                          "width": args.width, "height": args.height, "seed": args.seed,
+                          "sensor_traits": dataclasses.asdict(traits)}))
     elif sys.stderr.isatty():
         print(f"wrote {out}", file=sys.stderr)
     return 0

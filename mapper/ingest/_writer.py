@@ -108,11 +108,15 @@ class LogWriter:
         elif self._size != (width, height):
             raise ImageSizeMismatchError(self._size_from, self._size, topic, (width, height))
 
-    def write_camera_info(self, intrinsics: Intrinsics, *, stamp_ns: int) -> None:
+    def write_camera_info(self, intrinsics: Intrinsics, *, stamp_ns: int, topic: str | None = None,
+                          frame_id: str = CAMERA_FRAME) -> None:
+        """CameraInfo of the colour camera, or (topic, frame_id) of another one, e.g. a depth camera whose depth
+        is written in its own optical frame (`write_frame(depth_frame_id=...)`; ingest registers it)."""
         i = intrinsics
-        self._check_size(self.topics.camera_info, int(i.width), int(i.height))
+        topic = self.topics.camera_info if topic is None else topic
+        self._check_size(topic, int(i.width), int(i.height))
         msg = {
-            "header": _header(stamp_ns, CAMERA_FRAME),
+            "header": _header(stamp_ns, frame_id),
             "height": int(i.height), "width": int(i.width),
             "distortion_model": "plumb_bob",
             "d": [0.0] * 5,
@@ -122,11 +126,11 @@ class LogWriter:
             "binning_x": 0, "binning_y": 0,
             "roi": {"x_offset": 0, "y_offset": 0, "height": 0, "width": 0, "do_rectify": False},
         }
-        self._write(self.topics.camera_info, md.CAMERA_INFO, msg, stamp_ns)
+        self._write(topic, md.CAMERA_INFO, msg, stamp_ns)
 
     def _image(self, topic: str, stamp_ns: int, width: int, height: int, encoding: str, step: int,
-               data: bytes) -> None:
-        msg = {"header": _header(stamp_ns, CAMERA_FRAME), "height": height, "width": width, "encoding": encoding,
+               data: bytes, frame_id: str = CAMERA_FRAME) -> None:
+        msg = {"header": _header(stamp_ns, frame_id), "height": height, "width": width, "encoding": encoding,
                "is_bigendian": 0, "step": step, "data": data}
         self._write(topic, md.IMAGE, msg, stamp_ns)
 
@@ -156,8 +160,11 @@ class LogWriter:
     def write_frame(self, *, stamp_ns: int, rgb: np.ndarray | None, depth_m: np.ndarray,
                     world_from_camera: np.ndarray | None = None, instances: np.ndarray | None = None,
                     labels: Mapping[int, str] | None = None, color_format: str = "rgb8",
-                    depth_format: str = "16UC1", color_data: bytes | None = None) -> None:
+                    depth_format: str = "16UC1", color_data: bytes | None = None,
+                    depth_frame_id: str = CAMERA_FRAME) -> None:
         """Write one frame: colour, depth, then /tf, instances and labels when given, all at stamp_ns.
+
+        depth_frame_id: the depth image's optical frame (default: the colour camera's, i.e. registered depth).
 
         color_data: an already encoded JPEG/PNG (color_format 'jpeg'/'png') written as is, so importers pass a
         dataset's files through without re-encoding; `rgb` may then be None.
@@ -197,9 +204,9 @@ class LogWriter:
                              "data": encode_compressed(rgb, color_format)}, stamp_ns)
         self._check_size(t.depth, w, h)
         if depth_format == "16UC1":
-            self._image(t.depth, stamp_ns, w, h, "16UC1", 2 * w, depth_to_16uc1(depth).tobytes())
+            self._image(t.depth, stamp_ns, w, h, "16UC1", 2 * w, depth_to_16uc1(depth).tobytes(), depth_frame_id)
         else:
-            self._image(t.depth, stamp_ns, w, h, "32FC1", 4 * w, depth_to_32fc1(depth).tobytes())
+            self._image(t.depth, stamp_ns, w, h, "32FC1", 4 * w, depth_to_32fc1(depth).tobytes(), depth_frame_id)
         if world_from_camera is not None:
             self.write_transform(WORLD_FRAME, CAMERA_FRAME, world_from_camera, stamp_ns=stamp_ns)
         if instances is not None:

@@ -15,6 +15,8 @@ from ._log import simulate_log
 from ._render import Renderer, SimFrame, intrinsics_for, kinect_noise, render_frames
 from ._scene import (CameraPath, GroundTruthBox, Light, Material, Part, Scene, SceneObject, Stop, WalkPath,
                      ground_truth_objects)
+from ._sensor import (NOISE_MODELS, RIGS, SensorRig, SensorTraits, exposure_gains, forward_register,
+                      forward_register_reference, kinect_v1_noise, realsense_d435_noise)
 from ._trajectory import camera_trajectory
 from ._walk import PATHS, person_trajectory, scene_trajectory
 
@@ -23,4 +25,6 @@ __all__ = [
     "SimFrame", "SimulateOptionError", "UnknownSceneError", "camera_trajectory", "ground_truth_objects",
     "Stop", "WalkPath", "intrinsics_for", "kinect_noise", "make_scene", "person_trajectory", "render_frames",
     "scene_trajectory", "simulate_log",
+    "NOISE_MODELS", "RIGS", "SensorRig", "SensorTraits", "exposure_gains", "forward_register",
+    "forward_register_reference", "kinect_v1_noise", "realsense_d435_noise",
 ]

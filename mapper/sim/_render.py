@@ -17,6 +17,7 @@ import open3d as o3d
 from mapstore import Intrinsics
 
 from ._scene import Scene, SceneMesh, build_mesh
+from ._sensor import SensorTraits, exposure_gains, sensor_frame
 from ._texture import albedo
 from ._trajectory import stamps_ns
 from ._walk import scene_trajectory
@@ -38,7 +39,8 @@ class SimFrame:
 
     rgb: (H, W, 3) uint8; depth_m: (H, W) float32 optical-axis depth in metres, 0 = invalid;
     instances: (H, W) uint16 object ids, 0 = room shell / none; world_from_camera: (4, 4) float64, optical frame;
-    labels: instance id -> label of every object in the scene.
+    labels: instance id -> label of every object in the scene. With an unregistered offset depth camera
+    (SensorTraits), depth_m is in the depth optical frame, whose pinhole is depth_intrinsics.
     """
 
     index: int
@@ -48,6 +50,7 @@ class SimFrame:
     instances: np.ndarray
     world_from_camera: np.ndarray
     labels: Mapping[int, str]
+    depth_intrinsics: Intrinsics | None = None    # None: depth is in the colour optical frame; else its own frame
 
 
 @dataclass(frozen=True)
@@ -107,6 +110,11 @@ class Renderer:
 
     def shade(self, hits: RayHits) -> np.ndarray:
         """(..., 3) uint8 colour of the hits (..., ): textured albedo times (ambient + Lambert of each light)."""
+        rgb = np.clip(self.shade_value(hits), 0.0, 1.0)
+        return np.round(rgb * 255.0).astype(np.uint8)
+
+    def shade_value(self, hits: RayHits) -> np.ndarray:
+        """(..., 3) float64 shaded value before the 8-bit sensor (display-referred, may exceed 1; 0 on misses)."""
         scene = self.scene
         shape = hits.depth_m.shape
         h, w = int(np.prod(shape[:-1])) if len(shape) > 1 else 1, shape[-1]
@@ -130,9 +138,14 @@ class Renderer:
                 d = -np.asarray(lt.direction, dtype=np.float64)
                 d /= np.linalg.norm(d)
                 light += lt.intensity * np.clip(nrm @ d, 0, None)
-        rgb = np.clip(alb * light[:, None], 0.0, 1.0)
+        rgb = alb * light[:, None]
         rgb[mat < 0] = 0.0
-        return np.round(rgb * 255.0).astype(np.uint8).reshape(shape + (3,))
+        return rgb.reshape(shape + (3,))
+
+    def albedo_luminance(self, hits: RayHits) -> np.ndarray:
+        """(...) base-colour luminance of each hit's material (0 on misses): what an IR return scales with."""
+        lum = self._colors @ np.array([0.2126, 0.7152, 0.0722])
+        return np.where(hits.material >= 0, lum[np.maximum(hits.material, 0)], 0.0)
 
 
 def _kind_salt(kind: str) -> int:
@@ -173,19 +186,29 @@ def kinect_noise(depth_m: np.ndarray, view_cos: np.ndarray, rng: np.random.Gener
 
 
 def render_frames(scene: Scene, *, frames: int = 300, width: int = 160, height: int = 120, seed: int = 0,
-                  depth_noise: bool = False, path: str | None = None) -> Iterator[SimFrame]:
+                  depth_noise: bool = False, path: str | None = None,
+                  traits: SensorTraits | None = None) -> Iterator[SimFrame]:
     """Render the scene along its camera path (`path`: "loop", "person", None = the scene's default; _walk)
     sampled at `frames` poses (30 Hz stamps).
 
-    `seed` drives only the depth noise (per-frame generators, so frame k is the same whether or not the
-    earlier frames were rendered); the scene's own seed is fixed by make_scene.
+    `seed` drives only the depth noise and the sensor traits (per-frame generators, so frame k is the same whether
+    or not the earlier frames were rendered); the scene's own seed is fixed by make_scene. `traits`: a
+    `SensorTraits` (None or all off: the clean frames, exactly as without it).
     """
     renderer = Renderer(scene)
     intr = intrinsics_for(width=width, height=height)
     poses = scene_trajectory(scene, frames, path)
     stamps = stamps_ns(frames)
     labels = dict(scene.labels)
+    sensor = traits is not None and traits.enabled
+    gains = exposure_gains(frames, seed) if sensor and traits.exposure_drift else None
     for k in range(frames):
+        if sensor:
+            rgb, depth, inst, dk = sensor_frame(renderer, poses, k, intr, traits, seed=seed, gains=gains,
+                                                legacy_noise=kinect_noise if depth_noise else None)
+            yield SimFrame(index=k, stamp_ns=int(stamps[k]), rgb=rgb, depth_m=depth, instances=inst,
+                           world_from_camera=poses[k].copy(), labels=labels, depth_intrinsics=dk)
+            continue
         pose = poses[k]
         hits = renderer.cast(pose, intr)
         rgb = renderer.shade(hits)
