@@ -346,6 +346,9 @@ def write_results(writer, tracked: _Tracked, sem: _Semantics, splats, opts: Buil
     if sem.splat_object_ids is not None:
         splats = replace(splats, object_ids=sem.splat_object_ids)
     writer.set_splats(splats)
+    if slam.loop_closer is not None:     # loop closure moved keyframes after they were written
+        for slot, kid in enumerate(tracked.keyframe_ids):
+            writer.set_keyframe_pose(kid, slam.keyframes.poses[slot])
     writer.set_frame_poses(np.asarray(slam.stamps_ns, np.int64), np.stack(slam.poses),
                            frame_indices=np.asarray(slam.frame_indices, np.int64))
     n_frames = len(slam.poses)
@@ -368,6 +371,7 @@ def write_results(writer, tracked: _Tracked, sem: _Semantics, splats, opts: Buil
         "tracking": "log" if opts.poses == "log" else config.slam.tracking.align,
         "tracking_fallback_frames": slam.tracking_fallbacks,
         "relocalized_frames": slam.relocalizations,
+        **({} if slam.loop_closer is None else {"loop_closure": slam.loop_closer.record()}),
         "device": opts.device,
         "poses": opts.poses,
         "preset": opts.preset,

@@ -65,9 +65,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="render a procedural indoor scene to a contract log")
     p.add_argument("--scene", required=True, help="office, living, bedroom (14-16 objects); kitchen, openoffice, "
                    "apartment (cluttered, 46-59 objects, rooms turned off the axes)")
-    p.add_argument("--path", default=None, choices=["loop", "person"],
-                   help="camera path: the hand-held loop or a person walking from stop to stop (default: loop for "
-                        "office/living/bedroom, person for the cluttered rooms)")
+    p.add_argument("--path", default=None, choices=["loop", "laps", "figure8", "outback", "person"],
+                   help="camera path: the hand-held loop, a long path revisiting places (a lap / figure-eight / "
+                        "round trip per 300 / 540 / 480 frames) or a person walking from stop to stop (default: loop "
+                        "for office/living/bedroom, person for the cluttered rooms)")
     p.add_argument("--out", required=True, type=Path)
     p.add_argument("--frames", type=int, default=300)
     p.add_argument("--width", type=int, default=160)

@@ -270,6 +270,15 @@ class MapWriter:
         self._keyframe_set.add(kid)
         return kid
 
+    def set_keyframe_pose(self, keyframe_id: int, world_from_camera: np.ndarray) -> None:
+        """Replace the pose of keyframe `keyframe_id` (4, 4) world_from_camera: loop closure moves keyframes after
+        they were written."""
+        self._check_open()
+        if keyframe_id not in self._keyframe_set:
+            raise MapInputError(f"set_keyframe_pose: keyframe {keyframe_id} was never added")
+        pose = _pose_array(world_from_camera, "set_keyframe_pose world_from_camera")
+        self._db["keyframes"].update(int(keyframe_id), dict(zip(_db.POSE_COLUMNS, (float(v) for v in pose.reshape(-1)))))
+
     def add_segmentation_image(self, keyframe_id: int, rgb: np.ndarray, *, intrinsics: Intrinsics,
                                jpeg_quality: int = 90) -> str:
         """Store keyframe `keyframe_id`'s colour at a higher resolution, for query-time re-segmentation; returns

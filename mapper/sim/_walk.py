@@ -16,8 +16,9 @@ from mapstore import look_at
 
 from ._errors import SimulateOptionError
 from ._scene import Scene, WalkPath
+from ._trajectory import LOOP_PATHS
 
-PATHS: tuple[str, ...] = ("loop", "person")
+PATHS: tuple[str, ...] = (*LOOP_PATHS, "person")
 RAMP = 0.25           # fraction of a walk spent speeding up (and the same slowing down)
 STEP_M = 0.65         # one step: one bob of the camera
 BOB_M = 0.012
@@ -132,12 +133,13 @@ def person_trajectory(scene: Scene, frames: int) -> np.ndarray:
 
 
 def scene_trajectory(scene: Scene, frames: int, path: str | None = None) -> np.ndarray:
-    """(frames, 4, 4) poses of the named path ("loop", "person"; None = the scene's default path)."""
+    """(frames, 4, 4) poses of the named path (PATHS: "loop", the long revisiting "laps" / "figure8" / "outback",
+    "person"; None = the scene's default path)."""
     from ._trajectory import camera_trajectory
 
     name = scene.default_path if path is None else path
-    if name == "loop":
-        return camera_trajectory(scene, frames)
+    if name in LOOP_PATHS:
+        return camera_trajectory(scene, frames, name)
     if name == "person":
         return person_trajectory(scene, frames)
     raise SimulateOptionError("path", name, f"choose one of {', '.join(PATHS)}")

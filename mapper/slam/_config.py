@@ -121,9 +121,14 @@ class PruneConfig:
 class KeyframeConfig:
     every_n_frames: int = 5          # every n-th processed frame (the first included) is a keyframe
     cache_in_memory: int = 16        # keyframe images held in RAM; older ones spill to a temporary directory
+    max_scored: int = 60             # view overlap is scored against at most this many keyframes (those that can
+                                     # see the view, best by a coarse score): bounds the per-frame cost of a long log
 
     def __post_init__(self) -> None:
-        check_at_least(self, 1, "every_n_frames", "cache_in_memory")
+        check_at_least(self, 1, "every_n_frames", "cache_in_memory", "max_scored")
+
+
+from ._loop import LoopConfig  # noqa: E402  (the [loop] table; its keys are documented there)
 
 
 @dataclass(frozen=True)
@@ -135,6 +140,7 @@ class SlamConfig:
     densify: DensifyConfig = field(default_factory=DensifyConfig)
     prune: PruneConfig = field(default_factory=PruneConfig)
     keyframes: KeyframeConfig = field(default_factory=KeyframeConfig)
+    loop: LoopConfig = field(default_factory=LoopConfig)
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -153,7 +159,8 @@ class SlamConfig:
 
 
 _SECTION_TYPES = {"init": InitConfig, "tracking": TrackingConfig, "mapping": MappingConfig,
-                  "densify": DensifyConfig, "prune": PruneConfig, "keyframes": KeyframeConfig}
+                  "densify": DensifyConfig, "prune": PruneConfig, "keyframes": KeyframeConfig,
+                  "loop": LoopConfig}
 
 
 # Tables of the same build TOML that belong to later stages (mapper.BuildConfig reads them).

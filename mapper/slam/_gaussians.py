@@ -3,6 +3,8 @@
 Parameters (torch, one device, float32):
     means (N, 3) metres, world; colors (N, 3) RGB (unclamped while optimising, clamped to [0, 1] on export);
     opacity_logits (N,) (opacity = sigmoid); log_scales (N, 1) log metres (isotropic radius).
+Not optimised: keyframe_ids (N,) int64, the keyframe slot each Gaussian is anchored to (the latest keyframe when it
+was added, -1 unanchored); loop closure moves a Gaussian with its keyframe (`move_with_keyframes`).
 """
 from __future__ import annotations
 
@@ -85,6 +87,8 @@ class GaussianMap:
         self.backend = backend
         z = lambda *s: torch.zeros(*s, dtype=dtype, device=self.device)  # noqa: E731
         self.means, self.colors, self.opacity_logits, self.log_scales = z(0, 3), z(0, 3), z(0), z(0, 1)
+        self.keyframe_ids = torch.zeros(0, dtype=torch.int64, device=self.device)
+        self.anchor_keyframe = -1
 
     def __len__(self) -> int:
         return int(self.means.shape[0])
@@ -98,9 +102,13 @@ class GaussianMap:
             setattr(self, k, v.detach())
 
     def add(self, means: torch.Tensor, colors: torch.Tensor, log_scales: torch.Tensor,
-            opacity_logits: torch.Tensor) -> None:
-        """Append Gaussians: means (M, 3), colors (M, 3), log_scales (M, 1), opacity_logits (M,)."""
+            opacity_logits: torch.Tensor, *, keyframe: int | None = None) -> None:
+        """Append Gaussians: means (M, 3), colors (M, 3), log_scales (M, 1), opacity_logits (M,), all anchored to
+        keyframe slot `keyframe` (None: `anchor_keyframe`, which the SLAM sets to the latest keyframe per frame)."""
+        keyframe = self.anchor_keyframe if keyframe is None else keyframe
         cast = lambda t: t.detach().to(dtype=self.dtype, device=self.device)  # noqa: E731
+        self.keyframe_ids = torch.cat([self.keyframe_ids, torch.full((int(means.shape[0]),), int(keyframe),
+                                                                     dtype=torch.int64, device=self.device)])
         self.means = torch.cat([self.means, cast(means)])
         self.colors = torch.cat([self.colors, cast(colors)])
         self.log_scales = torch.cat([self.log_scales, cast(log_scales).reshape(-1, 1)])
@@ -112,7 +120,25 @@ class GaussianMap:
         if removed:
             for k, v in self.parameters().items():
                 setattr(self, k, v[mask].detach())
+            self.keyframe_ids = self.keyframe_ids[mask]
         return removed
+
+    def move_with_keyframes(self, corrections: dict[int, np.ndarray]) -> int:
+        """Apply new_world_from_old_world (4, 4) of keyframe slot k to every Gaussian anchored to k (its mean; the
+        Gaussians are isotropic, so the rotation leaves their shape alone). Returns how many Gaussians moved."""
+        if not corrections or not len(self):
+            return 0
+        with torch.no_grad():
+            top = max(max(corrections), int(self.keyframe_ids.max())) + 1
+            table = np.tile(np.eye(4), (top + 1, 1, 1))          # row `top` (and unlisted slots): identity
+            for slot, corr in corrections.items():
+                table[int(slot)] = corr
+            ids = torch.where(self.keyframe_ids < 0, torch.full_like(self.keyframe_ids, top), self.keyframe_ids)
+            moved = torch.as_tensor(~np.all(np.isclose(table, np.eye(4), rtol=0, atol=0), axis=(1, 2)),
+                                    device=self.device)[ids]
+            t = torch.as_tensor(table, dtype=self.dtype, device=self.device)[ids[moved]]
+            self.means[moved] = torch.einsum("nij,nj->ni", t[:, :3, :3], self.means[moved]) + t[:, :3, 3]
+            return int(moved.sum())
 
     def render(self, camera_from_world: torch.Tensor, intrinsics, *, params: dict | None = None) -> RenderResult:
         """Render with the stored (or the given, possibly grad-carrying) parameters from camera_from_world (4, 4).

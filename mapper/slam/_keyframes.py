@@ -1,7 +1,12 @@
 """Keyframe store with bounded RAM: poses stay in memory, images spill to a temporary directory.
 
-Mapping windows are chosen by overlap among *all* keyframes (poses + a depth sample suffice for that), then only the
+Mapping windows are chosen by overlap among the keyframes (poses + a depth sample suffice for that), then only the
 chosen ones' images are loaded; at most `cache_in_memory` keyframes' images are held in RAM at a time.
+
+Overlap is scored (projection of the sample into each keyframe) only for keyframes whose view cone can hold the
+sample's bounding sphere (an exact test: the others score 0 either way), and of those at most `max_scored`, the
+best by a coarse score on the first 64 sample points: without that cap the scoring grew with the log (1.1 s at 600 keyframes against 0.13 s at
+60, loaded machine) and was what made a frame at 3000 frames dearer than one at 300.
 """
 from __future__ import annotations
 
@@ -29,9 +34,13 @@ class KeyframeData:
     labels: dict = field(default_factory=dict)
 
 
+COARSE_SAMPLES = 64    # points of the coarse score that picks which keyframes to score when too many may see the view
+
+
 class KeyframeStore:
-    def __init__(self, *, cache_in_memory: int = 16) -> None:
+    def __init__(self, *, cache_in_memory: int = 16, max_scored: int = 60) -> None:
         self.cache_in_memory = max(1, int(cache_in_memory))
+        self.max_scored = max(1, int(max_scored))
         self.poses: list[np.ndarray] = []       # world_from_camera of every keyframe
         self.frame_indices: list[int] = []
         self.stamps_ns: list[int] = []
@@ -112,28 +121,67 @@ class KeyframeStore:
         """(K,) float64: the fraction of the current view each keyframe sees.
 
         Back-projects `samples` valid pixels of the current depth (H, W) with its pose into the world, projects them
-        into every keyframe camera and scores the fraction landing inside that image in front of it (occlusion is
-        ignored). Deterministic (seeded pixel sample).
+        into the keyframe cameras and scores the fraction landing inside that image in front of it (occlusion is
+        ignored). Deterministic (seeded pixel sample). Scored: the keyframes passing the view-cone test, at most
+        `max_scored` of them (best coarse scores); the rest score 0. `overlap_scores_reference` scores all.
         """
         if len(self) == 0:
             return np.zeros(0)
-        d = depth_m.detach().cpu().numpy() if isinstance(depth_m, torch.Tensor) else np.asarray(depth_m)
-        v, u = np.nonzero(d > 0)
-        if len(v) == 0:
-            return np.zeros(len(self))
-        rng = np.random.default_rng(seed)
-        pick = rng.choice(len(v), size=min(samples, len(v)), replace=False)
-        v, u = v[pick], u[pick]
-        z = d[v, u].astype(np.float64)
-        pts = np.stack([(u - intrinsics.cx) * z / intrinsics.fx, (v - intrinsics.cy) * z / intrinsics.fy, z], 1)
-        pw = pts @ world_from_camera[:3, :3].T + world_from_camera[:3, 3]
+        pw = _sample_world(depth_m, world_from_camera, intrinsics, samples, seed)
+        out = np.zeros(len(self))
+        if pw is None:
+            return out
         poses = np.stack(self.poses)                                   # (K, 4, 4) world_from_camera
-        r_cw = poses[:, :3, :3].transpose(0, 2, 1)
-        t_cw = -np.einsum("kij,kj->ki", r_cw, poses[:, :3, 3])
-        pc = np.einsum("kij,nj->kni", r_cw, pw) + t_cw[:, None, :]    # (K, n, 3)
-        zc = pc[..., 2]
+        centre = pw.mean(0)
+        radius = float(np.sqrt(((pw - centre) ** 2).sum(1).max()))
+        to_centre = centre - poses[:, :3, 3]
+        dist = np.linalg.norm(to_centre, axis=1)
+        corners = [((u - intrinsics.cx) / intrinsics.fx, (v - intrinsics.cy) / intrinsics.fy)
+                   for u in (-0.5, intrinsics.width - 0.5) for v in (-0.5, intrinsics.height - 0.5)]
+        half_fov = max(np.arctan(np.hypot(x, y)) for x, y in corners)
         with np.errstate(divide="ignore", invalid="ignore"):
-            uc = intrinsics.fx * pc[..., 0] / zc + intrinsics.cx
-            vc = intrinsics.fy * pc[..., 1] / zc + intrinsics.cy
-        inside = (zc > 0) & (uc >= -0.5) & (uc < intrinsics.width - 0.5) & (vc >= -0.5) & (vc < intrinsics.height - 0.5)
-        return inside.mean(1)
+            off_axis = np.arccos(np.clip(np.einsum("ki,ki->k", poses[:, :3, 2], to_centre) / dist, -1.0, 1.0))
+            sphere = np.arcsin(np.clip(radius / dist, 0.0, 1.0))
+        may_see = (dist <= radius) | (off_axis - sphere <= half_fov + 1e-9)
+        idx = np.nonzero(may_see)[0]
+        if len(idx) > self.max_scored:    # rank by a coarse score on the first COARSE_SAMPLES points
+            coarse = _scores(poses[idx], pw[:COARSE_SAMPLES], intrinsics)
+            idx = np.sort(idx[np.argsort(-coarse, kind="stable")[:self.max_scored]])
+        if len(idx):
+            out[idx] = _scores(poses[idx], pw, intrinsics)
+        return out
+
+    def overlap_scores_reference(self, depth_m, world_from_camera: np.ndarray, intrinsics, *, samples: int,
+                                 seed: int = 0) -> np.ndarray:
+        """`overlap_scores` over every keyframe (no cone test, no cap): the twin it is tested against."""
+        if len(self) == 0:
+            return np.zeros(0)
+        pw = _sample_world(depth_m, world_from_camera, intrinsics, samples, seed)
+        return np.zeros(len(self)) if pw is None else _scores(np.stack(self.poses), pw, intrinsics)
+
+
+def _sample_world(depth_m, world_from_camera: np.ndarray, intrinsics, samples: int, seed: int) -> np.ndarray | None:
+    """(n, 3) world points of `samples` seeded valid pixels of depth (H, W), or None when it has none."""
+    d = depth_m.detach().cpu().numpy() if isinstance(depth_m, torch.Tensor) else np.asarray(depth_m)
+    v, u = np.nonzero(d > 0)
+    if len(v) == 0:
+        return None
+    rng = np.random.default_rng(seed)
+    pick = rng.choice(len(v), size=min(samples, len(v)), replace=False)
+    v, u = v[pick], u[pick]
+    z = d[v, u].astype(np.float64)
+    pts = np.stack([(u - intrinsics.cx) * z / intrinsics.fx, (v - intrinsics.cy) * z / intrinsics.fy, z], 1)
+    return pts @ world_from_camera[:3, :3].T + world_from_camera[:3, 3]
+
+
+def _scores(poses: np.ndarray, pw: np.ndarray, intrinsics) -> np.ndarray:
+    """(K,) fraction of world points pw (n, 3) inside each camera world_from_camera (K, 4, 4), in front of it."""
+    r_cw = poses[:, :3, :3].transpose(0, 2, 1)
+    t_cw = -np.einsum("kij,kj->ki", r_cw, poses[:, :3, 3])
+    pc = np.einsum("kij,nj->kni", r_cw, pw) + t_cw[:, None, :]    # (K, n, 3)
+    zc = pc[..., 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        uc = intrinsics.fx * pc[..., 0] / zc + intrinsics.cx
+        vc = intrinsics.fy * pc[..., 1] / zc + intrinsics.cy
+    inside = (zc > 0) & (uc >= -0.5) & (uc < intrinsics.width - 0.5) & (vc >= -0.5) & (vc < intrinsics.height - 0.5)
+    return inside.mean(1)

@@ -38,6 +38,7 @@ from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, photometric_
 from ._config import SlamConfig
 from ._gaussians import GaussianMap
 from ._keyframes import KeyframeData, KeyframeStore
+from ._loop import LoopCloser
 from ._mapping import View, clear_view, densify, frame_tensors, optimise_map, prune
 from ._pipeline import MapWorker
 from ._pose import orthonormalized
@@ -92,7 +93,8 @@ class SplatSlam:
         self.use_log_poses = use_log_poses
         self.on_keyframe = on_keyframe
         self.gaussians = GaussianMap(device=self.device, backend=backend)
-        self.keyframes = KeyframeStore(cache_in_memory=config.keyframes.cache_in_memory)
+        self.keyframes = KeyframeStore(cache_in_memory=config.keyframes.cache_in_memory,
+                                       max_scored=config.keyframes.max_scored)
         self.poses: list[np.ndarray] = []
         self.stamps_ns: list[int] = []
         self.frame_indices: list[int] = []
@@ -106,6 +108,9 @@ class SplatSlam:
         tc = config.tracking
         self._reloc_config = RelocConfig(voxel_m=tc.reloc_voxel_m, tries=tc.reloc_tries,
                                          max_photometric=tc.reloc_max_photometric)
+        # Loop closure (mapper/slam/_loop.py): per keyframe; may move every pose and Gaussian.
+        self.loop_closer = LoopCloser(config.loop, self._align_config, self._reloc_config, config.seed) \
+            if config.loop.enabled and config.tracking.align == "rgbd" and not use_log_poses else None
         torch.manual_seed(config.seed)
         self._worker = MapWorker() if concurrent_mapping else None
         self._last_map: _MapWork | None = None
@@ -188,6 +193,12 @@ class SplatSlam:
         self.poses.append(pose)
         self.stamps_ns.append(int(stamp_ns))
         self.frame_indices.append(int(index))
+        if self.loop_closer is not None and slot is not None:
+            self._wait_for_map()      # the Gaussians it moves must hold every frame up to this one
+            t_loop = time.perf_counter()
+            self.loop_closer.on_keyframe(self, slot, pyramid)
+            pose = self.poses[-1]
+            self.mapping_seconds += time.perf_counter() - t_loop   # loop closure counts as map work
         m = self._last_map
         return FrameStats(index=index, stamp_ns=int(stamp_ns), world_from_camera=pose, tracking_loss=track_loss,
                           align_rms_m=align_rms, tracking_fallback=fallback, relocalized=relocalized,
@@ -221,6 +232,7 @@ class SplatSlam:
         map_loss = float("nan")
         pruned = 0
         cam_from_world = self._t(invert_pose(pose))
+        self.gaussians.anchor_keyframe = n // cfg.keyframes.every_n_frames   # this frame's keyframe or the last
         if n == 0:
             from ._gaussians import seed_gaussians
 

@@ -282,3 +282,33 @@ def test_labels_json_serialisable(rendered):
     scene, frames = rendered["living"]
     payload = json.dumps({str(k): v for k, v in frames[0].labels.items()})
     assert json.loads(payload)["1"] == scene.objects[0].label
+
+
+def test_long_paths_are_smooth_clear_and_revisit_places():
+    from mapper.sim._trajectory import LOOP_PATHS
+
+    assert LOOP_PATHS[0] == "loop"
+    for name in SCENES:
+        scene = make_scene(name, seed=0)
+        for path in LOOP_PATHS[1:]:
+            poses = camera_trajectory(scene, 1200, path)
+            pos, rot = poses[:, :3, 3], poses[:, :3, :3]
+            assert np.allclose(np.einsum("nji,njk->nik", rot, rot), np.eye(3), atol=1e-9)
+            assert np.linalg.norm(np.diff(pos, axis=0), axis=1).max() <= 0.031, (name, path)
+            cos = (np.einsum("nij,nij->n", rot[:-1], rot[1:]) - 1) / 2
+            assert np.degrees(np.arccos(np.clip(cos, -1, 1))).max() <= 2.6, (name, path)
+            assert (pos.min() > 0.3) and np.all(np.array(scene.size) - pos > 0.3), (name, path)
+            for b in ground_truth_objects(scene):
+                gap = np.linalg.norm(np.maximum(0, np.maximum(b.min - pos, pos - b.max)), axis=1)
+                assert gap.min() > 0.3, (name, path, b.label, gap.min())
+            # frames 600+ come back within 35 cm and 25 degrees of a pose of the first 300 (a revisit after >= 300
+            # frames), for most of the second half of the log
+            d = np.linalg.norm(pos[600:, None] - pos[None, :300], axis=2)
+            ang = np.degrees(np.arccos(np.clip(np.einsum("ai,bi->ab", rot[600:, :, 2], rot[:300, :, 2]), -1, 1)))
+            assert ((d < 0.35) & (ang < 25)).any(axis=1).mean() > 0.5, (name, path)
+    assert np.array_equal(camera_trajectory(make_scene("office", seed=0), 300),
+                          camera_trajectory(make_scene("office", seed=0), 300, "loop"))
+    with pytest.raises(SimulateOptionError, match="path"):
+        from mapper.sim import simulate_log
+
+        simulate_log("office", "/nonexistent/never.mcap", frames=2, path="spiral")

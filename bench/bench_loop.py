@@ -1,0 +1,283 @@
+"""Loop closure on long revisiting paths, and the per-frame cost as the log grows.
+
+    python -m bench.bench_loop [--scenes office,living] [--frames 1000] [--path laps] [--cost-frames 3000]
+                               [--preset fast] [--dir DIR] [--jobs 2] [--downscale 1] [--no-short] [--no-write]
+
+Simulates `--path` logs (`mapper simulate --path laps --realistic kinect --motion-blur 0`: the realistic Kinect
+sensor without motion blur, so tracking drifts)
+and runs the SLAM over each twice, without and with `[loop] enabled`, side by side (`--jobs` runs at a time, one
+thread each). office is the scene the loop settings were tuned on; living is held back. Reports ATE (cm, against the
+log's ground truth), mean keyframe PSNR (dB) from the final map, loops closed / refused, and s/frame. `--cost-frames
+N` adds one N-frame run (loop closure on, office) and reports tracking + mapping s/frame and RSS over the 50 frames
+before frame 300, 1000 and N (one run, so the windows share the machine's load as far as it is steady).
+Writes the `bench_loop` section of bench/RESULTS.md.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+WINDOW = 50
+PROGRESS_EVERY = 50   # frames between progress lines (ATE so far, PSNR of 10 keyframes, CPU, RSS)
+
+
+def _rss_mb() -> float:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+# The realistic Kinect sensor (mapper simulate --realistic kinect: registered offset depth camera, Kinect v1 noise,
+# exposure drift, depth-edge artefacts) without its motion blur, whose sub-frame renders made a 1000-frame log cost
+# 20+ minutes on the shared machine.
+SENSOR = ("--realistic", "kinect", "--motion-blur", "0")
+
+
+def simulate(directory: Path, scene: str, frames: int, path: str) -> Path:
+    log = directory / f"{scene}_{path}_{frames}_kinect.mcap"
+    if not log.exists():
+        r = subprocess.run([sys.executable, "-m", "mapper.cli", "simulate", "--scene", scene, "--frames", str(frames),
+                            "--path", path, *SENSOR, "--out", str(log)], capture_output=True, text=True)
+        if r.returncode:
+            raise SystemExit(r.stderr)
+    return log
+
+
+def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[int, ...] = (), progress=None,
+             downscale: int = 1) -> dict:
+    """SLAM over the log's first `frames` frames; figures as a JSON-able dict."""
+    import numpy as np
+    import torch
+
+    from mapper.ingest import LogReader
+    from mapper.slam import SplatSlam, ate_rmse_cm, load_config, psnr_db, resize_nearest, resize_rgb
+
+    torch.set_num_threads(1)
+    reader = LogReader(log)
+    intr = reader.intrinsics if downscale == 1 else reader.intrinsics.scaled(1.0 / downscale)
+    cfg = load_config(preset)
+    cfg = cfg.replace(loop={"enabled": loop})
+    slam = SplatSlam(intr, cfg)
+    gt, per_frame, rss = [], [], {}
+    t_start = time.perf_counter()
+    for frame in reader.frames(max_frames=frames):
+        c0 = time.process_time()
+        rgb, depth = frame.rgb, frame.depth_m
+        if downscale != 1:      # as `mapper build --downscale`
+            rgb, depth = resize_rgb(rgb, intr.width, intr.height), resize_nearest(depth, intr.width, intr.height)
+        st = slam.process(index=frame.index, stamp_ns=frame.stamp_ns, rgb=rgb, depth_m=depth,
+                          world_from_camera=frame.world_from_camera)
+        per_frame.append(time.process_time() - c0)     # CPU seconds: the shared machine's load varies
+        gt.append(frame.world_from_camera)
+        if len(per_frame) in marks:
+            rss[len(per_frame)] = _rss_mb()
+        if progress is not None and len(per_frame) % PROGRESS_EVERY == 0:   # what a run cut short still tells
+            step = max(1, len(slam.keyframes) // 10)
+            psnr = [psnr_db(slam.render_keyframe(kf).color.cpu(), kf.rgb.astype(np.float32) / 255.0)
+                    for kf in (slam.keyframes.get(k) for k in range(0, len(slam.keyframes), step))]
+            progress.write(json.dumps({
+                "frames": len(per_frame), "ate_cm": ate_rmse_cm(np.stack(slam.poses), np.stack(gt)),
+                "psnr_db_sampled": float(np.mean(psnr)), "cpu_s_last": float(np.mean(per_frame[-PROGRESS_EVERY:])),
+                "rss_mb": _rss_mb(), "gaussians": len(slam.gaussians), "keyframes": len(slam.keyframes),
+                "loops": 0 if slam.loop_closer is None else len(slam.loop_closer.loops),
+                "refused": 0 if slam.loop_closer is None else slam.loop_closer.refused}) + "\n")
+            progress.flush()
+    seconds = time.perf_counter() - t_start
+    n = len(per_frame)
+    ate = ate_rmse_cm(np.stack(slam.poses), np.stack(gt))
+    psnrs = []
+    for kf in slam.keyframes:
+        r = slam.render_keyframe(kf)
+        psnrs.append(psnr_db(r.color.cpu(), kf.rgb.astype(np.float32) / 255.0))
+    record = slam.loop_closer.record() if slam.loop_closer is not None else {"loops": [], "refused": 0}
+    windows = {m: float(np.mean(per_frame[max(0, m - WINDOW):m])) for m in marks if m <= n}
+    out = {"log": str(log), "frames": n, "loop": loop, "ate_cm": ate, "psnr_db": float(np.mean(psnrs)),
+           "loops": len(record["loops"]), "refused": record["refused"], "pairs": [(lp["slot"], lp["match"]) for lp in record["loops"]],
+           "s_per_frame": seconds / n, "cpu_s_per_frame": float(np.mean(per_frame)), "window_s": windows,
+           "rss_mb": rss, "gaussians": len(slam.gaussians), "keyframes": len(slam.keyframes)}
+    slam.close()
+    return out
+
+
+def scoring_table(keyframe_counts=(60, 200, 600), repeats: int = 20) -> str:
+    """CPU ms of one keyframe-overlap scoring call (the per-frame term that grew with the log) at K keyframes of a
+    long office laps path: the bounded `overlap_scores` against `overlap_scores_reference` (every keyframe)."""
+    import numpy as np
+
+    from mapper.sim import Renderer, camera_trajectory, intrinsics_for, make_scene
+    from mapper.slam._keyframes import KeyframeStore
+
+    scene = make_scene("office", seed=0)
+    intr = intrinsics_for(width=160, height=120)
+    poses = camera_trajectory(scene, 5 * max(keyframe_counts), "laps")
+    renderer = Renderer(scene)
+    rows = ["| keyframes | bounded ms | reference ms | keyframes scored | keyframes seeing the view |", "|---:|---:|---:|---:|---:|"]
+    for k in keyframe_counts:
+        store = KeyframeStore()
+        store.poses = [poses[5 * i] for i in range(k)]
+        pose = poses[5 * k - 1]
+        depth = renderer.cast(pose, intr).depth_m
+        timed = {}
+        for name, fn in (("bounded", store.overlap_scores), ("reference", store.overlap_scores_reference)):
+            c0 = time.process_time()
+            for _ in range(repeats):
+                out = fn(depth, pose, intr, samples=1024)
+            timed[name] = ((time.process_time() - c0) / repeats * 1000, out)
+        rows.append(f"| {k} | {timed['bounded'][0]:.1f} | {timed['reference'][0]:.1f} | "
+                    f"{int((timed['bounded'][1] > 0).sum())} | {int((timed['reference'][1] > 0).sum())} |")
+    return "\n".join(rows)
+
+
+def _marks(results: dict) -> list[int]:
+    return sorted({int(k) for m in results.values() for k in m["window_s"]})
+
+
+def _child(args) -> int:
+    marks = tuple(int(m) for m in args.marks.split(",") if m)
+    with open(f"{args.log}.{args.loop}.{args.frames}.progress", "w") as progress:
+        print(json.dumps(run_slam(Path(args.log), frames=args.frames, loop=args.loop == "on", preset=args.preset,
+                                  marks=marks, progress=progress, downscale=args.downscale)))
+    return 0
+
+
+def report(results: dict, args, scenes: list[str]) -> str:
+    load = open("/proc/loadavg").read().split()[:3]
+    lines = [f"## Loop closure on long revisiting paths (`python -m bench.bench_loop --scenes {args.scenes} --frames "
+             f"{args.frames} --path {args.path}{f' --cost-frames {args.cost_frames}' if args.cost_frames else ''}"
+             f"{f' --downscale {args.downscale}' if args.downscale != 1 else ''} --jobs {args.jobs}`)",
+             "",
+             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average "
+             f"{' '.join(load)} at the end), Python {platform.python_version()}; `mapper simulate --path {args.path} "
+             f"{' '.join(SENSOR)}`, {args.frames} frames simulated at 160x120, SLAM at "
+             f"{160 // args.downscale}x{120 // args.downscale}, preset `{args.preset}`, SLAM only (no segmentation), "
+             f"{args.jobs} runs at a time, one thread each. office tuned the `[loop]` settings; living is held back.",
+             "", "| scene | loop closure | ATE cm | PSNR dB | loops closed | refused | wall s/frame | Gaussians |",
+             "|---|---|---:|---:|---:|---:|---:|---:|"]
+    for scene in scenes:
+        for loop in ("off", "on"):
+            m = results[(scene, loop)]
+            lines.append(f"| {scene}{' (held back)' if scene != 'office' else ''} | {loop} | {m['ate_cm']:.2f} | "
+                         f"{m['psnr_db']:.2f} | {m['loops']} | {m['refused']} | {m['s_per_frame']:.2f} | "
+                         f"{m['gaussians']} |")
+    if ("short", "on") in results:
+        off, on = results[("short", "off")], results[("short", "on")]
+        lines += ["", "The short loop (`mapper simulate --scene office --frames 300`, clean depth; bench_build_fast "
+                  "has ATE 0.32 cm, PSNR 27.81 dB on it at 160x120 with the whole build), at the SLAM size above, "
+                  "loop closure off / on: ATE "
+                  f"{off['ate_cm']:.2f} / {on['ate_cm']:.2f} cm, PSNR {off['psnr_db']:.2f} / {on['psnr_db']:.2f} dB, "
+                  f"{on['loops']} loops closed, {on['refused']} refused."]
+    lines.append("")
+    for scene in scenes:
+        off, on = results[(scene, "off")], results[(scene, "on")]
+        lines.append(f"{scene}: ATE with / without loop closure {on['ate_cm'] / off['ate_cm']:.2f} (target <= 0.5).")
+    lines += ["", f"Per-frame cost: CPU seconds of `SplatSlam.process` per frame (one thread: the shared machine's "
+              f"load changes wall time, not CPU time) over the {WINDOW} frames before each mark, and the process RSS "
+              "there, within one run each.", "",
+              "| run | frames | " + " | ".join(f"s/frame @{m}" for m in _marks(results)) + " | " +
+              " | ".join(f"RSS MB @{m}" for m in _marks(results)) + " | ratio last / 300 |",
+              "|---|---:|" + "---:|" * (2 * len(_marks(results)) + 1)]
+    for (label, loop), m in results.items():
+        if not m["window_s"]:
+            continue
+        ws = {int(k): v for k, v in m["window_s"].items()}
+        rss = {int(k): v for k, v in m["rss_mb"].items()}
+        lines.append(f"| {label} loop {loop} | {m['frames']} | " + " | ".join(f"{ws.get(k, float('nan')):.3f}"
+                     for k in _marks(results)) + " | " + " | ".join(f"{rss.get(k, float('nan')):.0f}"
+                     for k in _marks(results)) + f" | {ws[max(ws)] / ws[300]:.2f} |")
+    lines += ["", "Target: per-frame cost at 3000 frames within 1.5x of at 300."]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scenes", default="office,living")
+    ap.add_argument("--frames", type=int, default=1000)
+    ap.add_argument("--path", default="laps", choices=["laps", "figure8", "outback"])
+    ap.add_argument("--cost-frames", type=int, default=0, help="0: no per-frame cost run")
+    ap.add_argument("--preset", default="fast", choices=["fast", "accurate"])
+    ap.add_argument("--dir", type=Path, default=Path("/tmp/goslam-bench-loop"))
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--downscale", type=int, default=1, help="SLAM at 1/F of the logs' 160x120 (mapper build "
+                    "--downscale F): 2 when the shared machine is too loaded for 1000-frame runs at full size")
+    ap.add_argument("--no-short", dest="short", action="store_false",
+                    help="skip the 300-frame office loop (clean) with and without loop closure")
+    ap.add_argument("--scoring-only", action="store_true",
+                    help="only the keyframe-overlap scoring cost at 60 / 200 / 600 keyframes (section bench_loop_scoring)")
+    ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--child-log", dest="log", help=argparse.SUPPRESS)
+    ap.add_argument("--child-loop", dest="loop", help=argparse.SUPPRESS)
+    ap.add_argument("--child-marks", dest="marks", default="", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.log:
+        return _child(args)
+    if args.scoring_only:
+        load = open("/proc/loadavg").read().split()[:3]
+        text = ("## Keyframe overlap scoring cost as the log grows (`python -m bench.bench_loop --scoring-only`)\n\n"
+                f"CPU time per call (1024 depth samples, 160x120, office laps path, a keyframe every 5 frames: 60 / "
+                f"200 / 600 keyframes = 300 / 1000 / 3000 frames), load average {' '.join(load)}. Scored twice per "
+                "re-alignment and every 4th frame for the mapping window (fast). The bounded scoring "
+                "projects into at most `[keyframes] max_scored` = 60 keyframes (those whose view cone can hold the "
+                "sample, best by a 64-point coarse score); the reference into all.\n\n" + scoring_table())
+        print(text)
+        if not args.no_write:
+            from bench._results import write_section
+
+            write_section("bench_loop_scoring", text)
+        return 0
+    args.dir.mkdir(parents=True, exist_ok=True)
+    scenes = args.scenes.split(",")
+    runs = []   # (label, log, frames, loop, marks)
+    for scene in scenes:
+        log = simulate(args.dir, scene, args.frames, args.path)
+        marks = ",".join(str(m) for m in (300, args.frames))
+        runs += [(scene, log, args.frames, "off", marks), (scene, log, args.frames, "on", marks)]
+    if args.short:   # bench_build's 300-frame office loop (clean depth): may loop closure be on by default?
+        log = args.dir / "office_loop_300.mcap"
+        if not log.exists():
+            r = subprocess.run([sys.executable, "-m", "mapper.cli", "simulate", "--scene", "office", "--frames", "300",
+                                "--out", str(log)], capture_output=True, text=True)
+            if r.returncode:
+                raise SystemExit(r.stderr)
+        runs += [("short", log, 300, "off", ""), ("short", log, 300, "on", "")]
+    if args.cost_frames:
+        log = simulate(args.dir, "office", args.cost_frames, args.path)
+        marks = ",".join(str(m) for m in (300, 1000, args.cost_frames) if m <= args.cost_frames)
+        runs.insert(0, ("cost", log, args.cost_frames, "on", marks))
+    env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    results: dict[tuple[str, str], dict] = {}
+    pending = list(runs)
+    active: list[tuple[tuple, subprocess.Popen]] = []
+    while pending or active:
+        while pending and len(active) < args.jobs:
+            r = pending.pop(0)
+            cmd = [sys.executable, "-m", "bench.bench_loop", "--child-log", str(r[1]), "--frames", str(r[2]),
+                   "--child-loop", r[3], "--child-marks", r[4], "--preset", args.preset, "--downscale", str(args.downscale)]
+            active.append((r, subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+        time.sleep(2)
+        for item in list(active):
+            r, p = item
+            if p.poll() is None:
+                continue
+            active.remove(item)
+            out, err = p.communicate()
+            if p.returncode:
+                print(err, file=sys.stderr)
+                return 1
+            results[(r[0], r[3])] = json.loads(out.strip().splitlines()[-1])
+            print(r[0], r[3], results[(r[0], r[3])], flush=True)
+    text = report(results, args, scenes)
+    print(text)
+    if not args.no_write:
+        from bench._results import write_section
+
+        write_section("bench_loop", text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

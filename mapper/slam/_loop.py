@@ -1,0 +1,345 @@
+"""Loop closure: revisits among keyframes, verified by the RGB-D alignment, closed by a keyframe pose graph.
+
+Tracking aligns each frame to the previous one and to the oldest keyframe that sees most of the view, refusing a
+keyframe re-alignment that moves the pose more than a few centimetres; so drift only grows while the camera explores,
+but what it gathered over a long lap stays in the keyframes of that lap. Per keyframe (`LoopCloser.on_keyframe`):
+
+1. **Odometry edge**: the keyframe aligned to the previous keyframe (from their tracked relative pose), on its own,
+   so the graph sees the motion the images measure and not the tracker's keyframe snaps.
+2. **Candidates**: older keyframes, at least `min_gap_keyframes` back, whose camera is within `max_distance_m` and
+   `max_angle_deg` of this one at the current (drifted) poses, ranked by a global descriptor (an 8x6 thumbnail of
+   gray and of depth, zero-mean and unit-norm each: cosine similarity, at least `min_similarity`).
+3. **Verification**: `align` from the pose guess (and, when that does not converge, from `_reloc`'s FPFH + RANSAC
+   global guesses); a loop is accepted when the fit converged with `min_inlier_fraction` inliers, an RMS
+   point-to-plane residual <= `max_rms_m`, a median gray residual <= `max_photometric` and a correction of the
+   current poses of at most `max_correction_m` / `max_correction_deg` (drift, not a jump across the room).
+4. **Pose graph** (Open3D `PoseGraph` + `global_optimization`, Levenberg-Marquardt with the line process): keyframe
+   nodes, odometry edges (certain), loop edges (uncertain: the line process prunes loops that disagree with the rest
+   of the graph; pruned loops are recorded as refused). Information matrices from the two keyframes' clouds.
+5. **Correction**: each keyframe's new_world_from_old_world moves the Gaussians anchored to it (`GaussianMap.
+   move_with_keyframes`); a non-keyframe pose takes its two neighbouring keyframes' corrections, interpolated
+   (slerp / lerp by frame index); the frames after the last keyframe take its correction.
+
+Frames: poses are world_from_camera (4, 4); an edge (source s, target t, T) says pose_s = pose_t @ T (T =
+target_from_source, what `align(source, reference=target)` returns). Cost per keyframe: one alignment, a
+vectorised candidate test over the keyframe poses, at most `max_candidates` verifications; an optimisation only after
+an accepted loop, and no new detection for `cooldown_keyframes` after it.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from mapstore import invert_pose
+from schemas.config import check_at_least, check_non_negative
+
+from ._align import AlignConfig, RgbdPyramid, align, photometric_error
+from ._pose import orthonormalized, rotation_angle_deg
+from ._reloc import RelocConfig, motion_hypotheses
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    enabled: bool = False             # detect and close loops (`[loop]` of the build TOML)
+    min_gap_keyframes: int = 30       # a candidate is at least this many keyframes older ...
+    max_gap_keyframes: int = 160      # ... and at most this many (the graph optimised spans the loop: its dense
+                                      # solve is cubic in keyframes, 0.2 s at 120, 15 s at 600)
+    max_distance_m: float = 0.6       # ... with its camera centre this close (current poses)
+    max_angle_deg: float = 35.0       # ... and its optical axis this close
+    min_similarity: float = 0.3       # global descriptor cosine similarity a candidate needs
+    max_candidates: int = 2           # verified per keyframe, most similar first
+    min_inlier_fraction: float = 0.5  # geometric inliers of the verifying alignment
+    max_rms_m: float = 0.012          # its RMS point-to-plane residual
+    max_photometric: float = 0.025    # its median gray residual (0-1)
+    max_correction_m: float = 0.3     # the loop may move the current relative pose this far ...
+    max_correction_deg: float = 15.0  # ... and turn it this much
+    global_guesses: bool = True       # retry a candidate from FPFH + RANSAC guesses when the guess does not converge
+    cooldown_keyframes: int = 10      # no detection for this many keyframes after a closed loop
+    info_distance_m: float = 0.03     # correspondence distance of the information matrices and the line process
+    edge_prune_threshold: float = 0.25  # loop edges whose line-process weight falls below this are pruned
+    preference_loop_closure: float = 1.0  # weight of loop edges against odometry edges in the optimisation
+
+    def __post_init__(self) -> None:
+        check_non_negative(self)
+        check_at_least(self, 1, "min_gap_keyframes", "max_candidates")
+        if self.max_gap_keyframes < self.min_gap_keyframes:
+            raise ValueError("max_gap_keyframes must be >= min_gap_keyframes")
+        if not 0 < self.info_distance_m:
+            raise ValueError("info_distance_m must be > 0")
+
+
+@dataclass(frozen=True)
+class Loop:
+    """A closed loop: keyframe `slot` seen again from keyframe `match` (older), with the verifying fit."""
+
+    slot: int
+    match: int
+    rms_m: float
+    inlier_fraction: float
+    photometric: float
+    correction_m: float               # how far the loop moved slot relative to match, before the optimisation
+    global_guess: bool                # found from an FPFH + RANSAC guess
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass
+class _Edge:
+    source: int
+    target: int
+    target_from_source: np.ndarray    # (4, 4)
+    information: np.ndarray           # (6, 6)
+    loop: Loop | None = None          # None: odometry
+
+
+DESCRIPTOR_SIZE = (8, 6)  # (W, H) thumbnail cells
+
+
+def descriptor(gray: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
+    """(96,) float64 unit vector: an 8x6 block-mean thumbnail of gray (H, W) and of depth (H, W; 0 = invalid
+    counts as the cell's mean), each zero-mean and unit-norm, concatenated and scaled by 1/sqrt(2)."""
+    out = []
+    w, h = DESCRIPTOR_SIZE
+    for img, mask in ((np.asarray(gray, np.float64), None), (np.asarray(depth_m, np.float64), depth_m > 0)):
+        rows = np.array_split(np.arange(img.shape[0]), h)
+        cols = np.array_split(np.arange(img.shape[1]), w)
+        cells = np.zeros((h, w))
+        for i, r in enumerate(rows):
+            for j, c in enumerate(cols):
+                block = img[np.ix_(r, c)]
+                if mask is not None:
+                    m = mask[np.ix_(r, c)]
+                    cells[i, j] = block[m].mean() if m.any() else np.nan
+                else:
+                    cells[i, j] = block.mean()
+        cells = np.where(np.isfinite(cells), cells, np.nanmean(cells) if np.isfinite(cells).any() else 0.0)
+        v = cells.ravel() - cells.mean()
+        n = np.linalg.norm(v)
+        out.append(v / n if n > 0 else v)
+    return np.concatenate(out) / np.sqrt(2.0)
+
+
+def information_matrix(source: RgbdPyramid, target: RgbdPyramid, target_from_source: np.ndarray,
+                       distance_m: float) -> np.ndarray:
+    """(6, 6) Open3D information matrix (rotation, translation) of an edge from the two clouds (stride-2 level)."""
+    import open3d as o3d
+
+    def cloud(p: RgbdPyramid):
+        level = p.levels[sorted(p.levels)[min(1, len(p.levels) - 1)]]
+        return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(level.points, np.float64)))
+
+    return np.asarray(o3d.pipelines.registration.get_information_matrix_from_point_clouds(
+        cloud(source), cloud(target), distance_m, np.asarray(target_from_source, np.float64)), np.float64)
+
+
+def optimise_pose_graph(poses: dict[int, np.ndarray], edges: list[_Edge], cfg: LoopConfig, *,
+                        reference: int) -> tuple[dict[int, np.ndarray], set[int]]:
+    """Keyframe poses {slot: world_from_camera} after Open3D's global optimisation of the `edges` between them
+    (keyframe `reference` fixed; edges reaching a slot not in `poses` are left out), and the indices into `edges`
+    of the loop edges the line process pruned."""
+    import open3d as o3d
+
+    reg = o3d.pipelines.registration
+    slots = sorted(poses)
+    node = {k: i for i, k in enumerate(slots)}
+    graph = reg.PoseGraph()
+    for k in slots:
+        graph.nodes.append(reg.PoseGraphNode(np.asarray(poses[k], np.float64)))
+    used = [i for i, e in enumerate(edges) if e.source in node and e.target in node]
+    for i in used:
+        e = edges[i]
+        graph.edges.append(reg.PoseGraphEdge(node[e.source], node[e.target], e.target_from_source, e.information,
+                                             uncertain=e.loop is not None))
+    option = reg.GlobalOptimizationOption(max_correspondence_distance=cfg.info_distance_m,
+                                          edge_prune_threshold=cfg.edge_prune_threshold,
+                                          preference_loop_closure=cfg.preference_loop_closure,
+                                          reference_node=node[reference])
+    level = o3d.utility.get_verbosity_level()
+    o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
+    try:
+        reg.global_optimization(graph, reg.GlobalOptimizationLevenbergMarquardt(),
+                                reg.GlobalOptimizationConvergenceCriteria(), option)
+    finally:
+        o3d.utility.set_verbosity_level(level)
+    kept = {(slots[e.source_node_id], slots[e.target_node_id]) for e in graph.edges if e.uncertain}
+    pruned = {i for i in used if edges[i].loop is not None and (edges[i].source, edges[i].target) not in kept}
+    return {k: orthonormalized(np.asarray(n.pose, np.float64)) for k, n in zip(slots, graph.nodes)}, pruned
+
+
+def interpolate_corrections(before: np.ndarray, after: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """(M, 4, 4) corrections between keyframe corrections before[i] and after[i] (M, 4, 4) at t[i] in [0, 1]:
+    rotation slerp, translation lerp."""
+    from scipy.spatial.transform import Rotation
+
+    t = np.asarray(t, np.float64)
+    ra, rb = Rotation.from_matrix(before[:, :3, :3]), Rotation.from_matrix(after[:, :3, :3])
+    rel = (ra.inv() * rb).as_rotvec()
+    out = np.tile(np.eye(4), (len(t), 1, 1))
+    out[:, :3, :3] = (ra * Rotation.from_rotvec(rel * t[:, None])).as_matrix()
+    out[:, :3, 3] = (1 - t[:, None]) * before[:, :3, 3] + t[:, None] * after[:, :3, 3]
+    return out
+
+
+@dataclass
+class LoopCloser:
+    """Loop closure state of one SLAM run: descriptors, pose-graph edges, the loops closed and refused."""
+
+    config: LoopConfig
+    align_config: AlignConfig
+    reloc_config: RelocConfig = RelocConfig()
+    seed: int = 0
+    descriptors: list[np.ndarray] = field(default_factory=list)
+    edges: list[_Edge] = field(default_factory=list)
+    loops: list[Loop] = field(default_factory=list)        # closed (kept by the optimisation)
+    refused: int = 0                                       # verified candidates refused, and loops pruned
+    optimisations: int = 0
+    _cooldown_until: int = -1
+
+    # -- the SLAM hook -----------------------------------------------------------------------------------------
+    def on_keyframe(self, slam, slot: int, pyramid: RgbdPyramid) -> Loop | None:
+        """Called by SplatSlam once keyframe `slot` (and its frame's pose) is stored; closes a loop when it finds
+        one, moving keyframes, frame poses and Gaussians. Returns the loop closed, if any."""
+        kf = slam.keyframes.get(slot)
+        from ._align import gray_from_rgb
+
+        poses = slam.keyframes.poses
+        self.add_keyframe(slot, pyramid, gray_from_rgb(kf.rgb), kf.depth_m,
+                          previous=None if slot == 0 else slam._keyframe_pyramid(slot - 1),
+                          previous_from_current=None if slot == 0 else invert_pose(poses[slot - 1]) @ poses[slot])
+        loop = self.detect(slot, poses, slam._keyframe_pyramid, pyramid)
+        if loop is None:
+            return None
+        new_poses, pruned = self.optimise(poses, loop)
+        if loop in pruned:
+            return None
+        apply_corrections(slam, new_poses)
+        return loop
+
+    # -- the parts (tested on their own) -----------------------------------------------------------------------
+    def add_keyframe(self, slot: int, pyramid: RgbdPyramid, gray: np.ndarray, depth_m: np.ndarray, *,
+                     previous: RgbdPyramid | None, previous_from_current: np.ndarray | None,
+                     measure: bool = True) -> None:
+        """Keep keyframe `slot`'s descriptor and its odometry edge to slot - 1: the alignment of the two keyframes
+        from `previous_from_current` (kept as is when the alignment is refused or `measure` is off)."""
+        if slot != len(self.descriptors):
+            raise ValueError(f"keyframe {slot} added out of order (expected {len(self.descriptors)})")
+        self.descriptors.append(descriptor(gray, depth_m))
+        if previous is None or previous_from_current is None:
+            return
+        t = np.asarray(previous_from_current, np.float64)
+        if measure:
+            res = align(pyramid, previous, t, cfg=self.align_config)
+            if res.ok:
+                t = res.ref_from_source
+        self.edges.append(_Edge(slot, slot - 1, t, information_matrix(pyramid, previous, t,
+                                                                      self.config.info_distance_m)))
+
+    def candidates(self, slot: int, poses: list[np.ndarray]) -> list[int]:
+        """Older keyframes that may see what `slot` sees: far enough back, near in space, most similar first."""
+        cfg = self.config
+        last = slot - cfg.min_gap_keyframes
+        if last < 0 or slot < self._cooldown_until:
+            return []
+        first = max(0, slot - cfg.max_gap_keyframes)
+        p = np.stack(poses[first:last + 1])
+        cur = poses[slot]
+        near = np.linalg.norm(p[:, :3, 3] - cur[:3, 3], axis=1) <= cfg.max_distance_m
+        cos = np.clip(p[:, :3, 2] @ cur[:3, 2], -1.0, 1.0)
+        near &= np.degrees(np.arccos(cos)) <= cfg.max_angle_deg
+        idx = np.nonzero(near)[0] + first
+        if not len(idx):
+            return []
+        sim = np.stack([self.descriptors[i] for i in idx]) @ self.descriptors[slot]
+        order = np.argsort(-sim, kind="stable")
+        return [int(idx[i]) for i in order if sim[i] >= cfg.min_similarity][:cfg.max_candidates]
+
+    def verify(self, slot: int, match: int, pyramid: RgbdPyramid, match_pyramid: RgbdPyramid,
+               match_from_slot_guess: np.ndarray) -> tuple[Loop, np.ndarray] | None:
+        """(loop, match_from_slot) when the alignment of `slot` to `match` passes every test, else None."""
+        cfg = self.config
+        acfg = self.align_config
+        fits = [(align(pyramid, match_pyramid, match_from_slot_guess, cfg=acfg), False)]
+        if not fits[0][0].converged and cfg.global_guesses:
+            fits += [(align(pyramid, match_pyramid, h, cfg=acfg), True)
+                     for h in motion_hypotheses(pyramid, match_pyramid, self.reloc_config, seed=self.seed)]
+        best = None
+        for res, global_guess in fits:
+            if not (res.converged and res.inlier_fraction >= cfg.min_inlier_fraction and res.rms_depth_m <= cfg.max_rms_m):
+                continue
+            corr = invert_pose(orthonormalized(match_from_slot_guess)) @ res.ref_from_source
+            moved = float(np.linalg.norm(corr[:3, 3]))
+            if moved > cfg.max_correction_m or rotation_angle_deg(np.eye(3), corr[:3, :3]) > cfg.max_correction_deg:
+                continue
+            photo = photometric_error(pyramid, match_pyramid, res.ref_from_source, cfg=acfg)
+            if photo > cfg.max_photometric or (best is not None and photo >= best[0].photometric):
+                continue
+            best = (Loop(slot=slot, match=match, rms_m=res.rms_depth_m, inlier_fraction=res.inlier_fraction,
+                         photometric=photo, correction_m=moved, global_guess=global_guess), res.ref_from_source)
+        return best
+
+    def detect(self, slot: int, poses: list[np.ndarray], pyramid_of, pyramid: RgbdPyramid) -> Loop | None:
+        """Verify `slot`'s candidates (pyramid_of(k) -> RgbdPyramid); the first that passes becomes a loop edge."""
+        for match in self.candidates(slot, poses):
+            match_pyramid = pyramid_of(match)
+            found = self.verify(slot, match, pyramid, match_pyramid, invert_pose(poses[match]) @ poses[slot])
+            if found is None:
+                self.refused += 1
+                continue
+            loop, t = found
+            self.edges.append(_Edge(slot, match, t, information_matrix(pyramid, match_pyramid, t,
+                                                                       self.config.info_distance_m), loop))
+            self._cooldown_until = slot + self.config.cooldown_keyframes
+            return loop
+        return None
+
+    def optimise(self, poses: list[np.ndarray], loop: Loop) -> tuple[dict[int, np.ndarray], list[Loop]]:
+        """Optimise the keyframes of `loop` (loop.match fixed, up to loop.slot) from `poses`; pruned loop edges are
+        dropped (counted refused). Returns ({slot: new pose}, the loops pruned); `loops` then lists every loop edge
+        still in the graph."""
+        window = {k: poses[k] for k in range(loop.match, loop.slot + 1)}
+        new, pruned = optimise_pose_graph(window, self.edges, self.config, reference=loop.match)
+        self.optimisations += 1
+        gone = [self.edges[i].loop for i in sorted(pruned)]
+        self.edges = [e for i, e in enumerate(self.edges) if i not in pruned]
+        self.refused += len(gone)
+        self.loops = [e.loop for e in self.edges if e.loop is not None]
+        return new, gone
+
+    def record(self) -> dict:
+        """What the map stores (metrics "loop_closure"): loops closed (keyframe pairs, residuals), refused count."""
+        return {"loops": [lp.to_dict() for lp in self.loops], "refused": int(self.refused),
+                "optimisations": int(self.optimisations)}
+
+
+def apply_corrections(slam, new_keyframe_poses: dict[int, np.ndarray]) -> dict[int, np.ndarray]:
+    """Move the SLAM state onto the optimised poses {slot: world_from_camera} of some keyframes (the others keep
+    theirs): keyframe poses (in place, so cached keyframes see it), the frame poses from the first moved keyframe on
+    (interpolated corrections), the previous-frame pose tracking continues from, and the Gaussians anchored to each
+    keyframe. Returns {slot: new_world_from_old_world}."""
+    kfs = slam.keyframes
+    corr = {k: orthonormalized(new @ invert_pose(kfs.poses[k])) for k, new in new_keyframe_poses.items()}
+    first = min(corr)
+    table = np.tile(np.eye(4), (len(kfs) + 1, 1, 1))       # per slot; the last row repeats the last keyframe's
+    for k, c in corr.items():
+        table[k] = c
+    table[len(kfs)] = table[len(kfs) - 1]
+    kf_frames = np.asarray(kfs.frame_indices, np.float64)
+    frames = np.asarray(slam.frame_indices, np.float64)
+    start = int(np.searchsorted(frames, kf_frames[first]))
+    f = frames[start:]
+    k = np.clip(np.searchsorted(kf_frames, f, side="right") - 1, 0, len(kfs) - 1)
+    nxt = np.minimum(k + 1, len(kfs))
+    span = np.where(nxt < len(kfs), kf_frames[np.minimum(nxt, len(kfs) - 1)] - kf_frames[k], 1.0)
+    t = np.where(nxt < len(kfs), (f - kf_frames[k]) / np.maximum(span, 1e-9), 0.0)
+    per_frame = interpolate_corrections(table[k], table[nxt], np.clip(t, 0.0, 1.0))
+    for i, c in zip(range(start, len(frames)), per_frame):
+        slam.poses[i] = orthonormalized(c @ slam.poses[i])
+    for slot, new in new_keyframe_poses.items():
+        kfs.poses[slot][...] = new
+    if slam._previous is not None:
+        slam._previous = (slam.poses[-1], slam._previous[1])
+    slam.gaussians.move_with_keyframes(corr)
+    return corr
