@@ -90,6 +90,19 @@ def singular_candidates(word: str) -> list[str]:
     return [c for c in dict.fromkeys(out) if c and c != w]
 
 
+def surface_variants(phrase: str) -> list[str]:
+    """The forms a normalised phrase is looked up under, in order: itself, the singulars of its last word, then (for
+    several words) the words run together and that word's singulars ("night stands" -> "nightstand")."""
+    words = phrase.split()
+    if not words:
+        return []
+    out = [phrase] + [" ".join(words[:-1] + [s]) for s in singular_candidates(words[-1])]
+    if len(words) > 1:
+        joined = "".join(words)
+        out += [joined] + singular_candidates(joined)
+    return out
+
+
 def split_head(phrase: str) -> tuple[str, str]:
     """(pre-head part, post-modifier part): "cup of coffee" -> ("cup", "of coffee"); no post-modifier -> (phrase, "")."""
     parts = _POST.split(f" {phrase} ", maxsplit=1)

@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 from ._errors import VocabularyFileError
-from ._lexicon import SpellIndex, normalize, singular_candidates
+from ._lexicon import SpellIndex, normalize, singular_candidates, surface_variants
 
 
 @dataclass(frozen=True)
@@ -121,23 +121,12 @@ class Vocabulary:
         """Concept indices whose surface form is the normalised phrase, trying singulars of its last word and the
         phrase with its spaces removed ("night stand" -> "nightstand", "back packs" -> "backpack")."""
         p = normalize(phrase)
-        if not p:
-            return []
-        hit = self.by_form.get(p)
-        if hit:
-            return list(hit)
-        words = p.split()
-        for s in singular_candidates(words[-1]):
-            hit = self.by_form.get(" ".join(words[:-1] + [s]))
+        for cand in surface_variants(p):
+            hit = self.by_form.get(cand)
             if hit:
                 return list(hit)
-        if len(words) > 1:
-            joined = "".join(words)
-            for cand in [joined] + singular_candidates(joined):
-                hit = self.by_form.get(cand)
-                if hit:
-                    return list(hit)
-        for cand in [p.replace(" ", "")] + singular_candidates(p.replace(" ", "")):
+        # A closed compound of a spaced name ("hairdryer" -> "hair dryer"): forms indexed with their spaces removed.
+        for cand in [p.replace(" ", "")] + singular_candidates(p.replace(" ", "")) if p else []:
             hit = self.by_joined.get(cand)
             if hit:
                 return list(hit)
@@ -146,14 +135,7 @@ class Vocabulary:
     def lookup_wordnet(self, phrase: str) -> list[WordNetHit]:
         """What WordNet says the phrase names (same plural and spacing variants as `lookup`), synonyms first, then
         kinds by depth, then general words."""
-        p = normalize(phrase)
-        if not p:
-            return []
-        words = p.split()
-        cands = [p] + [" ".join(words[:-1] + [s]) for s in singular_candidates(words[-1])]
-        if len(words) > 1:
-            cands += ["".join(words)] + singular_candidates("".join(words))
-        for cand in cands:
+        for cand in surface_variants(normalize(phrase)):
             hit = self.by_wordnet.get(cand)
             if hit:
                 order = {"synonym": 0, "kind": 1, "general": 2}

@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 from ._errors import VocabularyFileError
-from ._lexicon import normalize, singular_candidates
+from ._lexicon import normalize, surface_variants
 
 
 class NounHierarchy:
@@ -50,14 +50,7 @@ class NounHierarchy:
     def senses(self, phrase: str) -> list[int]:
         """Noun synsets of the normalised phrase (then of singulars of its last word, then of it with its spaces
         removed), most frequent sense first; [] when WordNet has no such noun."""
-        p = normalize(phrase)
-        if not p:
-            return []
-        words = p.split()
-        cands = [p] + [" ".join(words[:-1] + [s]) for s in singular_candidates(words[-1])]
-        if len(words) > 1:
-            cands += ["".join(words)] + singular_candidates("".join(words))
-        for c in cands:
+        for c in surface_variants(normalize(phrase)):
             hit = self.senses_of.get(c)
             if hit:
                 return list(hit)

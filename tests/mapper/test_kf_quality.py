@@ -16,12 +16,7 @@ from mapper.testing.slam_scene import default_intrinsics, render_frame, trajecto
 from mapstore import invert_pose
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_thread():
-    old = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(old)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def _seeded_map(intr, pose):
@@ -92,16 +87,7 @@ def test_detector_fires_on_a_flat_render():
 
 # -- storage and inspect ----------------------------------------------------------------------------------------
 
-QUICK = """
-[tracking]
-iterations = 30
-[mapping]
-iterations = 10
-first_frame_iterations = 60
-every_n_frames = 2
-[keyframes]
-every_n_frames = 3
-"""
+from .test_build import QUICK  # noqa: E402  (the same quick build settings)
 
 
 @pytest.fixture(scope="module")

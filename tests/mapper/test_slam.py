@@ -20,13 +20,7 @@ from mapper.slam._tracking import constant_velocity_guess, track_frame, tracking
 from mapstore import invert_pose, pose_from_quat_trans
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_thread():
-    # The test machine's cores are shared: one torch thread avoids OpenMP oversubscription (10x slowdowns).
-    old = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(old)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def _perturb(pose: np.ndarray, *, trans_m: float, rot_deg: float) -> np.ndarray:

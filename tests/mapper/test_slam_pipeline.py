@@ -16,12 +16,7 @@ from mapper.slam._slam import SplatSlam
 from mapper.testing.slam_scene import default_intrinsics, render_frame, trajectory
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_thread():
-    old = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(old)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def _run(cfg, *, concurrent: bool, frames: int = 5):
