@@ -13,6 +13,10 @@ but what it gathered over a long lap stays in the keyframes of that lap. Per key
    global guesses); a loop is accepted when the fit converged with `min_inlier_fraction` inliers, an RMS
    point-to-plane residual <= `max_rms_m`, a median gray residual <= `max_photometric` and a correction of the
    current poses of at most `max_correction_m` / `max_correction_deg` (drift, not a jump across the room).
+   Bounded: the FPFH retries (three more alignments and two feature extractions, the costly part) run for at most
+   one candidate per keyframe, and a refused candidate and its neighbours (`refusal_radius_keyframes`) are not
+   verified again for `refusal_cooldown_keyframes` (consecutive keyframes see the same candidates: without this a
+   stretch that sees an old lap but cannot verify against it paid every retry on every keyframe, doubling s/frame).
 4. **Pose graph** (Open3D `PoseGraph` + `global_optimization`, Levenberg-Marquardt with the line process): keyframe
    nodes, odometry edges (certain), loop edges (uncertain: the line process prunes loops that disagree with the rest
    of the graph; pruned loops are recorded as refused). Information matrices from the two keyframes' clouds.
@@ -22,8 +26,8 @@ but what it gathered over a long lap stays in the keyframes of that lap. Per key
 
 Frames: poses are world_from_camera (4, 4); an edge (source s, target t, T) says pose_s = pose_t @ T (T =
 target_from_source, what `align(source, reference=target)` returns). Cost per keyframe: one alignment, a
-vectorised candidate test over the keyframe poses, at most `max_candidates` verifications; an optimisation only after
-an accepted loop, and no new detection for `cooldown_keyframes` after it.
+vectorised candidate test over the keyframe poses, at most `max_candidates` verifications (one of them with the FPFH
+retries); an optimisation only after an accepted loop, and no new detection for `cooldown_keyframes` after it.
 """
 from __future__ import annotations
 
@@ -57,6 +61,8 @@ class LoopConfig:
     max_correction_deg: float = 15.0  # ... and turn it this much
     global_guesses: bool = True       # retry a candidate from FPFH + RANSAC guesses when the guess does not converge
     cooldown_keyframes: int = 10      # no detection for this many keyframes after a closed loop
+    refusal_cooldown_keyframes: int = 10  # a refused candidate is not verified again for this many keyframes ...
+    refusal_radius_keyframes: int = 3     # ... nor the keyframes this close to it (they see the same place)
     info_distance_m: float = 0.03     # correspondence distance of the information matrices and the line process
     edge_prune_threshold: float = 0.25  # loop edges whose line-process weight falls below this are pruned
     preference_loop_closure: float = 1.0  # weight of loop edges against odometry edges in the optimisation
@@ -196,7 +202,10 @@ class LoopCloser:
     loops: list[Loop] = field(default_factory=list)        # closed (kept by the optimisation)
     refused: int = 0                                       # verified candidates refused, and loops pruned
     optimisations: int = 0
+    verifications: int = 0                                 # candidates verified (alignments from the pose guess)
+    global_attempts: int = 0                               # of which retried from FPFH + RANSAC guesses
     _cooldown_until: int = -1
+    _refused_until: dict[int, int] = field(default_factory=dict)   # refused candidate slot -> keyframe it may return
 
     # -- the SLAM hook -----------------------------------------------------------------------------------------
     def on_keyframe(self, slam, slot: int, pyramid: RgbdPyramid) -> Loop | None:
@@ -249,6 +258,11 @@ class LoopCloser:
         near = np.linalg.norm(p[:, :3, 3] - cur[:3, 3], axis=1) <= cfg.max_distance_m
         cos = np.clip(p[:, :3, 2] @ cur[:3, 2], -1.0, 1.0)
         near &= np.degrees(np.arccos(cos)) <= cfg.max_angle_deg
+        self._refused_until = {m: u for m, u in self._refused_until.items() if u > slot}
+        if self._refused_until:   # recently refused places wait out their cooldown
+            refused = np.fromiter(self._refused_until, np.int64)
+            near &= (np.abs(np.arange(first, last + 1)[:, None] - refused[None, :])
+                     > cfg.refusal_radius_keyframes).all(axis=1)
         idx = np.nonzero(near)[0] + first
         if not len(idx):
             return []
@@ -257,12 +271,16 @@ class LoopCloser:
         return [int(idx[i]) for i in order if sim[i] >= cfg.min_similarity][:cfg.max_candidates]
 
     def verify(self, slot: int, match: int, pyramid: RgbdPyramid, match_pyramid: RgbdPyramid,
-               match_from_slot_guess: np.ndarray) -> tuple[Loop, np.ndarray] | None:
-        """(loop, match_from_slot) when the alignment of `slot` to `match` passes every test, else None."""
+               match_from_slot_guess: np.ndarray, *, global_guesses: bool | None = None
+               ) -> tuple[Loop, np.ndarray] | None:
+        """(loop, match_from_slot) when the alignment of `slot` to `match` passes every test, else None; the FPFH
+        retries when the guess does not converge and `global_guesses` (default: the config's) allows them."""
         cfg = self.config
         acfg = self.align_config
+        self.verifications += 1
         fits = [(align(pyramid, match_pyramid, match_from_slot_guess, cfg=acfg), False)]
-        if not fits[0][0].converged and cfg.global_guesses:
+        if not fits[0][0].converged and (cfg.global_guesses if global_guesses is None else global_guesses):
+            self.global_attempts += 1
             fits += [(align(pyramid, match_pyramid, h, cfg=acfg), True)
                      for h in motion_hypotheses(pyramid, match_pyramid, self.reloc_config, seed=self.seed)]
         best = None
@@ -281,12 +299,17 @@ class LoopCloser:
         return best
 
     def detect(self, slot: int, poses: list[np.ndarray], pyramid_of, pyramid: RgbdPyramid) -> Loop | None:
-        """Verify `slot`'s candidates (pyramid_of(k) -> RgbdPyramid); the first that passes becomes a loop edge."""
+        """Verify `slot`'s candidates (pyramid_of(k) -> RgbdPyramid); the first that passes becomes a loop edge.
+        At most one candidate gets the FPFH retries; a refused one starts its refusal cooldown."""
+        attempts = self.global_attempts
         for match in self.candidates(slot, poses):
             match_pyramid = pyramid_of(match)
-            found = self.verify(slot, match, pyramid, match_pyramid, invert_pose(poses[match]) @ poses[slot])
+            found = self.verify(slot, match, pyramid, match_pyramid, invert_pose(poses[match]) @ poses[slot],
+                                global_guesses=self.config.global_guesses and self.global_attempts == attempts)
             if found is None:
                 self.refused += 1
+                if self.config.refusal_cooldown_keyframes:
+                    self._refused_until[match] = slot + self.config.refusal_cooldown_keyframes
                 continue
             loop, t = found
             self.edges.append(_Edge(slot, match, t, information_matrix(pyramid, match_pyramid, t,
@@ -311,7 +334,8 @@ class LoopCloser:
     def record(self) -> dict:
         """What the map stores (metrics "loop_closure"): loops closed (keyframe pairs, residuals), refused count."""
         return {"loops": [lp.to_dict() for lp in self.loops], "refused": int(self.refused),
-                "optimisations": int(self.optimisations)}
+                "optimisations": int(self.optimisations), "verifications": int(self.verifications),
+                "global_attempts": int(self.global_attempts)}
 
 
 def apply_corrections(slam, new_keyframe_poses: dict[int, np.ndarray]) -> dict[int, np.ndarray]:

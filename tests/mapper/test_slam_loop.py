@@ -244,3 +244,22 @@ def test_mapper_build_with_loop_closure_stores_the_loops_and_the_corrected_keyfr
     assert m.metrics["ate_rmse_cm"] < 1.0
     assert verify(out).ok
     assert json.loads(json.dumps(record)) == record
+
+
+def test_a_refused_place_is_not_verified_again_until_its_cooldown_ends(revisit):
+    rv = revisit
+    closer = _closer(refusal_cooldown_keyframes=3, refusal_radius_keyframes=1)
+    _feed(closer, rv, 15)
+    pyr = lambda k: rv.frames[k][2]  # noqa: E731
+    poses = list(rv.drifted[:16])
+    for k in range(10, 16):               # a tracker that wrongly believes it stands where keyframe 0 does
+        poses[k] = poses[0].copy()
+    assert closer.detect(10, poses, pyr, pyr(10)) is None
+    refused, verified, retried = closer.refused, closer.verifications, closer.global_attempts
+    assert refused >= 1 and retried <= 1   # FPFH retries for one candidate of a keyframe at most
+    # keyframes 11 and 12 see the same wrong place: nothing near the refused candidates is verified again
+    assert closer.candidates(11, poses) == [] and closer.candidates(12, poses) == []
+    assert closer.detect(11, poses, pyr, pyr(11)) is None and closer.verifications == verified
+    # once the cooldown is over the place is tried (and refused) again
+    assert closer.detect(13, poses, pyr, pyr(13)) is None
+    assert closer.verifications > verified and closer.refused > refused
