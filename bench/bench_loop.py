@@ -10,7 +10,9 @@ thread each). office is the scene the loop settings were tuned on; living is hel
 log's ground truth), mean keyframe PSNR (dB) from the final map, loops closed / refused, and s/frame. `--cost-frames
 N` adds one N-frame run (loop closure on, office) and reports tracking + mapping s/frame and RSS over the 50 frames
 before frame 300, 1000 and N (one run, so the windows share the machine's load as far as it is steady).
-Writes the `bench_loop` section of bench/RESULTS.md.
+Writes the `bench_loop` section of bench/RESULTS.md. `--cost-only --cost-frames N [--cost-loops on,off]` runs only
+the N-frame office cost runs and writes the `bench_loop_long` section: wall and CPU s/frame and RSS at 300 / 1000 /
+N frames, and the worst 50-frame CPU window (the refused-candidate spikes).
 """
 from __future__ import annotations
 
@@ -63,16 +65,17 @@ def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[in
     cfg = load_config(preset)
     cfg = cfg.replace(loop={"enabled": loop})
     slam = SplatSlam(intr, cfg)
-    gt, per_frame, rss = [], [], {}
+    gt, per_frame, wall, rss = [], [], [], {}
     t_start = time.perf_counter()
     for frame in reader.frames(max_frames=frames):
-        c0 = time.process_time()
+        c0, w0 = time.process_time(), time.perf_counter()
         rgb, depth = frame.rgb, frame.depth_m
         if downscale != 1:      # as `mapper build --downscale`
             rgb, depth = resize_rgb(rgb, intr.width, intr.height), resize_nearest(depth, intr.width, intr.height)
         st = slam.process(index=frame.index, stamp_ns=frame.stamp_ns, rgb=rgb, depth_m=depth,
                           world_from_camera=frame.world_from_camera)
         per_frame.append(time.process_time() - c0)     # CPU seconds: the shared machine's load varies
+        wall.append(time.perf_counter() - w0)
         gt.append(frame.world_from_camera)
         if len(per_frame) in marks:
             rss[len(per_frame)] = _rss_mb()
@@ -83,6 +86,7 @@ def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[in
             progress.write(json.dumps({
                 "frames": len(per_frame), "ate_cm": ate_rmse_cm(np.stack(slam.poses), np.stack(gt)),
                 "psnr_db_sampled": float(np.mean(psnr)), "cpu_s_last": float(np.mean(per_frame[-PROGRESS_EVERY:])),
+                "wall_s_last": float(np.mean(wall[-PROGRESS_EVERY:])),
                 "rss_mb": _rss_mb(), "gaussians": len(slam.gaussians), "keyframes": len(slam.keyframes),
                 "loops": 0 if slam.loop_closer is None else len(slam.loop_closer.loops),
                 "refused": 0 if slam.loop_closer is None else slam.loop_closer.refused}) + "\n")
@@ -96,9 +100,14 @@ def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[in
         psnrs.append(psnr_db(r.color.cpu(), kf.rgb.astype(np.float32) / 255.0))
     record = slam.loop_closer.record() if slam.loop_closer is not None else {"loops": [], "refused": 0}
     windows = {m: float(np.mean(per_frame[max(0, m - WINDOW):m])) for m in marks if m <= n}
+    wall_windows = {m: float(np.mean(wall[max(0, m - WINDOW):m])) for m in marks if m <= n}
+    # every 50-frame window's CPU s/frame: the spikes the marks alone miss
+    all_windows = [float(np.mean(per_frame[i:i + WINDOW])) for i in range(0, n - WINDOW + 1, WINDOW)]
     out = {"log": str(log), "frames": n, "loop": loop, "ate_cm": ate, "psnr_db": float(np.mean(psnrs)),
            "loops": len(record["loops"]), "refused": record["refused"], "pairs": [(lp["slot"], lp["match"]) for lp in record["loops"]],
            "s_per_frame": seconds / n, "cpu_s_per_frame": float(np.mean(per_frame)), "window_s": windows,
+           "wall_window_s": wall_windows, "all_windows_s": all_windows,
+           "verifications": record.get("verifications", 0), "global_attempts": record.get("global_attempts", 0),
            "rss_mb": rss, "gaussians": len(slam.gaussians), "keyframes": len(slam.keyframes)}
     slam.close()
     return out
@@ -193,6 +202,43 @@ def report(results: dict, args, scenes: list[str]) -> str:
     return "\n".join(lines)
 
 
+def long_report(results: dict, args) -> str:
+    """The bench_loop_long section: per-frame cost and RSS at 300 / 1000 / N frames of one run each."""
+    load = open("/proc/loadavg").read().split()[:3]
+    marks = _marks(results)
+    lines = [f"## Per-frame cost as the log grows (`python -m bench.bench_loop --cost-only --cost-frames "
+             f"{args.cost_frames} --cost-loops {args.cost_loops}"
+             f"{f' --downscale {args.downscale}' if args.downscale != 1 else ''} --jobs {args.jobs}`)",
+             "",
+             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average "
+             f"{' '.join(load)} at the end), Python {platform.python_version()}; `mapper simulate --scene office "
+             f"--path {args.path} --frames {args.cost_frames} {' '.join(SENSOR)}` at 160x120, SLAM at "
+             f"{160 // args.downscale}x{120 // args.downscale}, preset `{args.preset}`, SLAM only, {args.jobs} runs "
+             f"at a time, one thread each. Each figure is the mean over the {WINDOW} frames before the mark, within "
+             "one run: CPU = process CPU seconds of `SplatSlam.process` (what the load does not change), wall = its "
+             "wall seconds (what the load does change); RSS of the process at the mark.", "",
+             "| loop closure | " + " | ".join(f"CPU s/frame @{m}" for m in marks) + " | " +
+             " | ".join(f"wall s/frame @{m}" for m in marks) + " | " + " | ".join(f"RSS MB @{m}" for m in marks) +
+             f" | CPU @{marks[-1]} / @300 | wall @{marks[-1]} / @300 | worst {WINDOW}-frame CPU window (frames) |",
+             "|---|" + "---:|" * (3 * len(marks) + 3)]
+    for (_, loop), m in results.items():
+        ws = {int(k): v for k, v in m["window_s"].items()}
+        ww = {int(k): v for k, v in m["wall_window_s"].items()}
+        rss = {int(k): v for k, v in m["rss_mb"].items()}
+        worst = int(max(range(len(m["all_windows_s"])), key=m["all_windows_s"].__getitem__))
+        lines.append(f"| {loop} | " + " | ".join(f"{ws[k]:.3f}" for k in marks) + " | " +
+                     " | ".join(f"{ww[k]:.3f}" for k in marks) + " | " + " | ".join(f"{rss[k]:.0f}" for k in marks) +
+                     f" | {ws[marks[-1]] / ws[300]:.2f} | {ww[marks[-1]] / ww[300]:.2f} | "
+                     f"{m['all_windows_s'][worst]:.3f} ({worst * WINDOW}-{(worst + 1) * WINDOW}) |")
+    lines += ["", "| loop closure | ATE cm | PSNR dB | loops closed | refused | candidates verified | FPFH retries | "
+              "keyframes | Gaussians |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for (_, loop), m in results.items():
+        lines.append(f"| {loop} | {m['ate_cm']:.2f} | {m['psnr_db']:.2f} | {m['loops']} | {m['refused']} | "
+                     f"{m['verifications']} | {m['global_attempts']} | {m['keyframes']} | {m['gaussians']} |")
+    lines += ["", f"Target: per-frame cost at {marks[-1]} frames within 1.5x of at 300."]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenes", default="office,living")
@@ -208,6 +254,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="skip the 300-frame office loop (clean) with and without loop closure")
     ap.add_argument("--scoring-only", action="store_true",
                     help="only the keyframe-overlap scoring cost at 60 / 200 / 600 keyframes (section bench_loop_scoring)")
+    ap.add_argument("--cost-only", action="store_true",
+                    help="only the --cost-frames office runs (section bench_loop_long)")
+    ap.add_argument("--cost-loops", default="on", help="loop closure settings of the cost runs: on, off or on,off")
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--child-log", dest="log", help=argparse.SUPPRESS)
     ap.add_argument("--child-loop", dest="loop", help=argparse.SUPPRESS)
@@ -232,11 +281,11 @@ def main(argv: list[str] | None = None) -> int:
     args.dir.mkdir(parents=True, exist_ok=True)
     scenes = args.scenes.split(",")
     runs = []   # (label, log, frames, loop, marks)
-    for scene in scenes:
+    for scene in ([] if args.cost_only else scenes):
         log = simulate(args.dir, scene, args.frames, args.path)
         marks = ",".join(str(m) for m in (300, args.frames))
         runs += [(scene, log, args.frames, "off", marks), (scene, log, args.frames, "on", marks)]
-    if args.short:   # bench_build's 300-frame office loop (clean depth): may loop closure be on by default?
+    if args.short and not args.cost_only:   # bench_build's 300-frame office loop (clean depth): may loop closure be on by default?
         log = args.dir / "office_loop_300.mcap"
         if not log.exists():
             r = subprocess.run([sys.executable, "-m", "mapper.cli", "simulate", "--scene", "office", "--frames", "300",
@@ -247,7 +296,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.cost_frames:
         log = simulate(args.dir, "office", args.cost_frames, args.path)
         marks = ",".join(str(m) for m in (300, 1000, args.cost_frames) if m <= args.cost_frames)
-        runs.insert(0, ("cost", log, args.cost_frames, "on", marks))
+        runs[:0] = [("cost", log, args.cost_frames, loop, marks) for loop in args.cost_loops.split(",")]
+    elif args.cost_only:
+        raise SystemExit("--cost-only needs --cost-frames N")
     env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
     results: dict[tuple[str, str], dict] = {}
     pending = list(runs)
@@ -270,12 +321,12 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             results[(r[0], r[3])] = json.loads(out.strip().splitlines()[-1])
             print(r[0], r[3], results[(r[0], r[3])], flush=True)
-    text = report(results, args, scenes)
+    text = long_report(results, args) if args.cost_only else report(results, args, scenes)
     print(text)
     if not args.no_write:
         from bench._results import write_section
 
-        write_section("bench_loop", text)
+        write_section("bench_loop_long" if args.cost_only else "bench_loop", text)
     return 0
 
 
