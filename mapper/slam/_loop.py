@@ -14,9 +14,9 @@ but what it gathered over a long lap stays in the keyframes of that lap. Per key
    point-to-plane residual <= `max_rms_m`, a median gray residual <= `max_photometric` and a correction of the
    current poses of at most `max_correction_m` / `max_correction_deg` (drift, not a jump across the room).
    Bounded: the FPFH retries (three more alignments and two feature extractions, the costly part) run for at most
-   one candidate per keyframe, and a refused candidate and its neighbours (`refusal_radius_keyframes`) are not
-   verified again for `refusal_cooldown_keyframes` (consecutive keyframes see the same candidates: without this a
-   stretch that sees an old lap but cannot verify against it paid every retry on every keyframe, doubling s/frame).
+   one candidate per keyframe, and not for a candidate within `refusal_radius_keyframes` of one refused in the last
+   `refusal_cooldown_keyframes` (consecutive keyframes see the same candidates: without this a stretch that sees an
+   old lap but cannot verify against it paid every retry on every keyframe, doubling s/frame).
 4. **Pose graph** (Open3D `PoseGraph` + `global_optimization`, Levenberg-Marquardt with the line process): keyframe
    nodes, odometry edges (certain), loop edges (uncertain: the line process prunes loops that disagree with the rest
    of the graph; pruned loops are recorded as refused). Information matrices from the two keyframes' clouds.
@@ -61,8 +61,8 @@ class LoopConfig:
     max_correction_deg: float = 15.0  # ... and turn it this much
     global_guesses: bool = True       # retry a candidate from FPFH + RANSAC guesses when the guess does not converge
     cooldown_keyframes: int = 10      # no detection for this many keyframes after a closed loop
-    refusal_cooldown_keyframes: int = 10  # a refused candidate is not verified again for this many keyframes ...
-    refusal_radius_keyframes: int = 3     # ... nor the keyframes this close to it (they see the same place)
+    refusal_cooldown_keyframes: int = 10  # no FPFH retries for a refused candidate for this many keyframes ...
+    refusal_radius_keyframes: int = 3     # ... nor for the keyframes this close to it (they see the same place)
     info_distance_m: float = 0.03     # correspondence distance of the information matrices and the line process
     edge_prune_threshold: float = 0.25  # loop edges whose line-process weight falls below this are pruned
     preference_loop_closure: float = 1.0  # weight of loop edges against odometry edges in the optimisation
@@ -258,11 +258,6 @@ class LoopCloser:
         near = np.linalg.norm(p[:, :3, 3] - cur[:3, 3], axis=1) <= cfg.max_distance_m
         cos = np.clip(p[:, :3, 2] @ cur[:3, 2], -1.0, 1.0)
         near &= np.degrees(np.arccos(cos)) <= cfg.max_angle_deg
-        self._refused_until = {m: u for m, u in self._refused_until.items() if u > slot}
-        if self._refused_until:   # recently refused places wait out their cooldown
-            refused = np.fromiter(self._refused_until, np.int64)
-            near &= (np.abs(np.arange(first, last + 1)[:, None] - refused[None, :])
-                     > cfg.refusal_radius_keyframes).all(axis=1)
         idx = np.nonzero(near)[0] + first
         if not len(idx):
             return []
@@ -300,16 +295,22 @@ class LoopCloser:
 
     def detect(self, slot: int, poses: list[np.ndarray], pyramid_of, pyramid: RgbdPyramid) -> Loop | None:
         """Verify `slot`'s candidates (pyramid_of(k) -> RgbdPyramid); the first that passes becomes a loop edge.
-        At most one candidate gets the FPFH retries; a refused one starts its refusal cooldown."""
+        At most one candidate gets the FPFH retries, and none near a candidate refused within the refusal cooldown
+        (the alignment from the pose guess, one per candidate, still runs: it is what closes most loops)."""
+        cfg = self.config
         attempts = self.global_attempts
+        self._refused_until = {m: u for m, u in self._refused_until.items() if u > slot}
+        cooling = np.fromiter(self._refused_until, np.int64)
         for match in self.candidates(slot, poses):
             match_pyramid = pyramid_of(match)
+            retry = (cfg.global_guesses and self.global_attempts == attempts
+                     and not (np.abs(cooling - match) <= cfg.refusal_radius_keyframes).any())
             found = self.verify(slot, match, pyramid, match_pyramid, invert_pose(poses[match]) @ poses[slot],
-                                global_guesses=self.config.global_guesses and self.global_attempts == attempts)
+                                global_guesses=retry)
             if found is None:
                 self.refused += 1
-                if self.config.refusal_cooldown_keyframes:
-                    self._refused_until[match] = slot + self.config.refusal_cooldown_keyframes
+                if cfg.refusal_cooldown_keyframes:
+                    self._refused_until[match] = slot + cfg.refusal_cooldown_keyframes
                 continue
             loop, t = found
             self.edges.append(_Edge(slot, match, t, information_matrix(pyramid, match_pyramid, t,

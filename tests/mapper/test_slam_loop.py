@@ -246,20 +246,25 @@ def test_mapper_build_with_loop_closure_stores_the_loops_and_the_corrected_keyfr
     assert json.loads(json.dumps(record)) == record
 
 
-def test_a_refused_place_is_not_verified_again_until_its_cooldown_ends(revisit):
+def test_a_refused_place_gets_no_fpfh_retries_until_its_cooldown_ends(revisit, monkeypatch):
+    import mapper.slam._loop as loop_module
+
     rv = revisit
-    closer = _closer(refusal_cooldown_keyframes=3, refusal_radius_keyframes=1)
+    closer = _closer(min_gap_keyframes=1, refusal_cooldown_keyframes=3, refusal_radius_keyframes=1)
     _feed(closer, rv, 15)
     pyr = lambda k: rv.frames[k][2]  # noqa: E731
-    poses = list(rv.drifted[:16])
-    for k in range(10, 16):               # a tracker that wrongly believes it stands where keyframe 0 does
-        poses[k] = poses[0].copy()
-    assert closer.detect(10, poses, pyr, pyr(10)) is None
-    refused, verified, retried = closer.refused, closer.verifications, closer.global_attempts
-    assert refused >= 1 and retried <= 1   # FPFH retries for one candidate of a keyframe at most
-    # keyframes 11 and 12 see the same wrong place: nothing near the refused candidates is verified again
-    assert closer.candidates(11, poses) == [] and closer.candidates(12, poses) == []
-    assert closer.detect(11, poses, pyr, pyr(11)) is None and closer.verifications == verified
-    # once the cooldown is over the place is tried (and refused) again
-    assert closer.detect(13, poses, pyr, pyr(13)) is None
-    assert closer.verifications > verified and closer.refused > refused
+    retried = []                          # (slot, match) given FPFH + RANSAC guesses
+    never = SimpleNamespace(converged=False, ok=False)
+    monkeypatch.setattr(loop_module, "align", lambda source, ref, guess, cfg: never)   # no guess converges
+    monkeypatch.setattr(loop_module, "motion_hypotheses",
+                        lambda source, ref, cfg, seed: retried.append((slot, ref)) or [])
+    poses = [rv.drifted[0].copy() for _ in range(16)]   # the tracker believes every keyframe stands at keyframe 0
+    by_slot = {}
+    for slot in range(4, 9):
+        before = (closer.verifications, len(retried))
+        assert closer.detect(slot, poses, pyr, pyr(slot)) is None
+        by_slot[slot] = (closer.verifications - before[0], len(retried) - before[1])
+    assert all(v == closer.config.max_candidates for v, _ in by_slot.values())   # every candidate still verified
+    assert all(r <= 1 for _, r in by_slot.values())      # FPFH retries: one candidate per keyframe at most
+    assert by_slot[4][1] == 1 and by_slot[5][1] == 0     # the next keyframe sees the refused place: no retries
+    assert closer.refused == 2 * 5
