@@ -39,7 +39,7 @@ import numpy as np
 from mapstore import invert_pose
 from schemas.config import check_at_least, check_non_negative
 
-from ._align import AlignConfig, RgbdPyramid, align, photometric_error
+from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, photometric_error
 from ._pose import orthonormalized, rotation_angle_deg
 from ._reloc import RelocConfig, motion_hypotheses
 
@@ -212,8 +212,6 @@ class LoopCloser:
         """Called by SplatSlam once keyframe `slot` (and its frame's pose) is stored; closes a loop when it finds
         one, moving keyframes, frame poses and Gaussians. Returns the loop closed, if any."""
         kf = slam.keyframes.get(slot)
-        from ._align import gray_from_rgb
-
         poses = slam.keyframes.poses
         self.add_keyframe(slot, pyramid, gray_from_rgb(kf.rgb), kf.depth_m,
                           previous=None if slot == 0 else slam._keyframe_pyramid(slot - 1),
