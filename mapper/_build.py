@@ -277,8 +277,11 @@ def log_span_s(stamps_ns: list[int]) -> float:
 
 def real_time_factor(stamps_ns: list[int], wall_s: float) -> float | None:
     """Log seconds processed per wall-clock second (>= 1: the build keeps up with the log); None when unknown."""
-    span = log_span_s(stamps_ns)
-    return span / wall_s if span > 0 and wall_s > 0 else None
+    return _per_wall_s(log_span_s(stamps_ns), wall_s)
+
+
+def _per_wall_s(log_s: float, wall_s: float) -> float | None:
+    return log_s / wall_s if log_s > 0 and wall_s > 0 else None
 
 
 def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_means: np.ndarray, writer, *,
@@ -363,8 +366,7 @@ def write_results(writer, tracked: _Tracked, sem: _Semantics, splats, opts: Buil
         "seconds_per_frame": tracked.seconds / n_frames,
         "log_seconds": tracked.log_seconds,
         # log seconds per second of tracking and mapping (the semantic pass after it is not counted)
-        "real_time_factor": tracked.log_seconds / tracked.seconds if tracked.log_seconds > 0 and tracked.seconds > 0
-        else None,
+        "real_time_factor": _per_wall_s(tracked.log_seconds, tracked.seconds),
         "tracking_s_per_frame": tracked.tracking_s / n_frames,
         "mapping_s_per_frame": tracked.mapping_s / n_frames,
         "raster_backend": backend,
