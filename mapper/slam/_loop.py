@@ -311,9 +311,9 @@ class LoopCloser:
                     self._refused_until[match] = slot + cfg.refusal_cooldown_keyframes
                 continue
             loop, t = found
-            self.edges.append(_Edge(slot, match, t, information_matrix(pyramid, match_pyramid, t,
-                                                                       self.config.info_distance_m), loop))
-            self._cooldown_until = slot + self.config.cooldown_keyframes
+            self.edges.append(_Edge(slot, match, t, information_matrix(pyramid, match_pyramid, t, cfg.info_distance_m),
+                                    loop))
+            self._cooldown_until = slot + cfg.cooldown_keyframes
             return loop
         return None
 
