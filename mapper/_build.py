@@ -18,7 +18,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from mapstore import Intrinsics, keyframe_quality_summary
+from mapstore import Intrinsics, invert_pose, keyframe_quality_summary
 
 from ._config import BuildConfig, load_build_config
 from ._errors import InputError
@@ -303,11 +303,7 @@ def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_mea
 
 def keyframe_quality(slam, keyframe_ids: list[int]) -> list:
     """mapstore.KeyframeQuality of every keyframe: the final map rendered from its pose vs the stored keyframe."""
-    import dataclasses
-
     import torch
-
-    from mapstore import invert_pose
 
     from .slam import view_quality
 
@@ -318,7 +314,7 @@ def keyframe_quality(slam, keyframe_ids: list[int]) -> list:
         _, fractions = slam.gaussians.footprints(cam, slam.intrinsics)
         q = view_quality(r.color.cpu(), r.depth.cpu(), kf.rgb.astype(np.float32) / 255.0, kf.depth_m,
                          max_coverage=float(fractions.max()) if fractions.numel() else 0.0)
-        rows.append(dataclasses.replace(q, keyframe_id=int(kid)))
+        rows.append(replace(q, keyframe_id=int(kid)))
     return rows
 
 
