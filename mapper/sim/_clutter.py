@@ -20,7 +20,6 @@ from . import _furniture as F
 from ._scene import CameraPath, Light, Material, Scene, SceneObject, Stop, WalkPath, rotation_rpy
 
 P = math.pi
-HELD_BACK = ("apartment",)
 
 
 def _fabric(rgb) -> Material:
