@@ -17,7 +17,7 @@ import open3d as o3d
 from mapstore import Intrinsics
 
 from ._scene import Scene, SceneMesh, build_mesh
-from ._sensor import SensorTraits, exposure_gains, sensor_frame
+from ._sensor import SensorTraits, _view_cos, exposure_gains, sensor_frame
 from ._texture import albedo
 from ._trajectory import stamps_ns
 from ._walk import scene_trajectory
@@ -214,9 +214,7 @@ def render_frames(scene: Scene, *, frames: int = 300, width: int = 160, height: 
         rgb = renderer.shade(hits)
         depth = hits.depth_m
         if depth_noise:
-            view = hits.points - pose[:3, 3]
-            view /= np.maximum(np.linalg.norm(view, axis=-1, keepdims=True), 1e-12)
-            cos = -np.sum(view * hits.normals, axis=-1)
-            depth = kinect_noise(depth, cos, np.random.default_rng([int(seed) & 0xFFFFFFFF, k, 7]))
+            depth = kinect_noise(depth, _view_cos(hits, pose[:3, 3]),
+                                 np.random.default_rng([int(seed) & 0xFFFFFFFF, k, 7]))
         yield SimFrame(index=k, stamp_ns=int(stamps[k]), rgb=rgb, depth_m=depth, instances=hits.instances,
                        world_from_camera=pose.copy(), labels=labels)
