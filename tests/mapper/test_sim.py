@@ -14,6 +14,8 @@ from mapper.sim._texture import value_noise, value_noise_reference
 from mapstore import look_at
 from mapstore import backproject
 
+from ._sim_views import best_pixel_counts
+
 SPECIAL = {"guitar", "backpack", "whiteboard", "water bottle", "sports bag", "desktop monitor", "tablet",
            "office chair"}
 W, H, N = 64, 48, 12
@@ -216,14 +218,7 @@ def test_every_object_is_seen_big_enough_along_the_loop():
     # 60 of the 300 loop poses at 80x60: 50 px here is 200 px at 160x120
     for name in SCENES:
         scene = make_scene(name, seed=0)
-        renderer = Renderer(scene)
-        intr = intrinsics_for(width=80, height=60)
-        best = {o.id: 0 for o in scene.objects}
-        for pose in camera_trajectory(scene, 300)[::5]:
-            ids, counts = np.unique(renderer.cast(pose, intr).instances, return_counts=True)
-            for i, c in zip(ids, counts):
-                if i:
-                    best[int(i)] = max(best[int(i)], int(c))
+        best = best_pixel_counts(scene, camera_trajectory(scene, 300)[::5], intrinsics_for(width=80, height=60))
         small = {scene.labels[i]: c for i, c in best.items() if c < 50}
         assert not small, (name, small)
 

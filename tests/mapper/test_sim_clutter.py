@@ -8,10 +8,12 @@ import numpy as np
 import pytest
 
 from mapper import InputError
-from mapper.sim import (ALL_SCENES, CLUTTERED_SCENES, SCENES, Renderer, SimulateOptionError, camera_trajectory,
+from mapper.sim import (ALL_SCENES, CLUTTERED_SCENES, SCENES, SimulateOptionError, camera_trajectory,
                         ground_truth_objects, intrinsics_for, make_scene, person_trajectory, render_frames,
                         scene_trajectory)
 from mapper.sim._scene import part_vertices, rotation_rpy, world_from_object
+
+from ._sim_views import best_pixel_counts
 
 SMALL_M = 0.15
 THIN_OR_DRAPED = {"towel", "curtain", "rug"}
@@ -158,14 +160,7 @@ def test_person_path_walks_inside_the_room_above_the_floor_pausing_and_looking_d
 @pytest.mark.parametrize("name", CLUTTERED_SCENES)
 def test_most_objects_are_seen_along_the_walk_and_small_ones_need_pixels(name):
     scene = make_scene(name, seed=0)
-    renderer = Renderer(scene)
-    intr = intrinsics_for(width=80, height=60)
-    best = {o.id: 0 for o in scene.objects}
-    for pose in person_trajectory(scene, 300)[::6]:
-        ids, counts = np.unique(renderer.cast(pose, intr).instances, return_counts=True)
-        for i, c in zip(ids, counts):
-            if i:
-                best[int(i)] = max(best[int(i)], int(c))
+    best = best_pixel_counts(scene, person_trajectory(scene, 300)[::6], intrinsics_for(width=80, height=60))
     seen = [i for i, c in best.items() if c >= 50]         # 50 px at 80x60 = 200 px at 160x120
     assert len(seen) >= 25, (name, len(seen))
     extent = {g.id: float(np.max(g.max - g.min)) for g in ground_truth_objects(scene)}
