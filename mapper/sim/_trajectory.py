@@ -61,10 +61,7 @@ def camera_positions_targets(scene: Scene, frames: int, path: str = "loop") -> t
     ], axis=1)
     yaw = th + path.lead_rad + path.swing_rad * np.sin(th + path.swing_phase_rad)
     pitch = path.pitch_rad + 0.1 * np.sin(3 * th + 1.0)
-    view = np.stack([np.cos(yaw) * np.cos(pitch), np.sin(yaw) * np.cos(pitch), np.sin(pitch)], axis=1)
-    tgt = pos + view
-    roll = 0.04 * np.sin(5 * th + 0.2)
-    return pos, tgt, roll
+    return pos, _targets(pos, yaw, pitch), 0.04 * np.sin(5 * th + 0.2)
 
 
 def _shaken(th: np.ndarray, pos: np.ndarray) -> np.ndarray:
