@@ -16,7 +16,7 @@ from mapstore import look_at
 
 from ._errors import SimulateOptionError
 from ._scene import Scene, WalkPath
-from ._trajectory import LOOP_PATHS
+from ._trajectory import LOOP_PATHS, camera_trajectory
 
 PATHS: tuple[str, ...] = (*LOOP_PATHS, "person")
 RAMP = 0.25           # fraction of a walk spent speeding up (and the same slowing down)
@@ -135,8 +135,6 @@ def person_trajectory(scene: Scene, frames: int) -> np.ndarray:
 def scene_trajectory(scene: Scene, frames: int, path: str | None = None) -> np.ndarray:
     """(frames, 4, 4) poses of the named path (PATHS: "loop", the long revisiting "laps" / "figure8" / "outback",
     "person"; None = the scene's default path)."""
-    from ._trajectory import camera_trajectory
-
     name = scene.default_path if path is None else path
     if name in LOOP_PATHS:
         return camera_trajectory(scene, frames, name)
