@@ -165,7 +165,7 @@ def _builders() -> dict:
     from . import _clutter
 
     return {"office": _office, "living": _living, "bedroom": _bedroom, **{
-        name: getattr(_clutter, f"_{name}") for name in CLUTTERED_SCENES if hasattr(_clutter, f"_{name}")}}
+        name: getattr(_clutter, f"_{name}") for name in CLUTTERED_SCENES}}
 
 
 def _jitter(scene: Scene, rng: np.random.Generator, *, slide_m: float = 0.03) -> Scene:

@@ -307,3 +307,13 @@ def test_long_paths_are_smooth_clear_and_revisit_places():
         from mapper.sim import simulate_log
 
         simulate_log("office", "/nonexistent/never.mcap", frames=2, path="spiral")
+
+
+def test_simulate_cli_offers_exactly_the_simulators_paths():
+    # The CLI lists them by hand (importing mapper.sim there would load open3d for every command).
+    from mapper.cli import build_parser
+    from mapper.sim import PATHS
+
+    simulate = build_parser()._subparsers._group_actions[0].choices["simulate"]
+    [path] = [a for a in simulate._actions if "--path" in a.option_strings]
+    assert sorted(path.choices) == sorted(PATHS)
