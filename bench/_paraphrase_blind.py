@@ -21,17 +21,7 @@ from __future__ import annotations
 import hashlib
 from typing import NamedTuple
 
-from mapper.segment import COCO_CLASSES
-
-SCENE_LABELS: dict[str, tuple[str, ...]] = {
-    "office": ("desk", "desktop monitor", "office chair", "whiteboard", "bookshelf", "backpack", "water bottle",
-               "tablet", "plant", "lamp", "table", "trash bin", "cabinet", "printer"),
-    "living": ("sofa", "cushion", "coffee table", "tv stand", "tv", "guitar", "lamp", "plant", "bookshelf",
-               "armchair", "side table", "vase", "picture"),
-    "bedroom": ("bed", "pillow", "nightstand", "lamp", "wardrobe", "desk", "chair", "backpack", "sports bag",
-                "water bottle", "laptop", "plant", "mirror", "laundry basket"),
-    "coco": tuple(COCO_CLASSES),
-}
+from ._paraphrase_pairs import SCENE_LABELS  # the same rooms and COCO classes as the earlier sets
 
 PAIR_KINDS = ("synonym", "regional", "hypernym", "hyponym", "brand", "modifier", "description", "misspelling",
               "variant", "loanword")
