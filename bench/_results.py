@@ -1,6 +1,7 @@
 """Shared helper: each benchmark owns one section of bench/RESULTS.md, replaced atomically."""
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -17,3 +18,20 @@ def write_section(name: str, markdown: str) -> None:
     pattern = re.compile(rf"<!-- {re.escape(name)} -->.*?<!-- /{re.escape(name)} -->", re.S)
     text = pattern.sub(lambda _: block, text) if pattern.search(text) else text.rstrip() + "\n\n" + block + "\n"
     write_bytes_atomic(RESULTS, text.encode())
+
+
+def load_average() -> str:
+    """The 1/5/15-minute load average as "a/b/c" (printed beside every timing), or "n/a" where the OS has none."""
+    try:
+        return "/".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "n/a"
+
+
+def emit_section(name: str, lines: list[str], write: bool) -> str:
+    """Print the section `name` made of `lines` (under a `## name` heading) and, if `write`, store it; returns it."""
+    md = f"## {name}\n\n" + "\n".join(lines) + "\n"
+    print(md)
+    if write:
+        write_section(name, md)
+    return md

@@ -26,16 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-from bench._results import write_section
+from bench._results import emit_section
+from bench._results import load_average as _load
 
 TARGET_TRACKING_MS = 20.0
-
-
-def _load() -> str:
-    try:
-        return "/".join(f"{x:.2f}" for x in os.getloadavg())
-    except OSError:
-        return "n/a"
 
 
 def _tracking_run(frames, intr, backend: str) -> dict:
@@ -189,10 +183,7 @@ def main(argv=None) -> int:
         lines += ["", f"ATE native / numpy: {n / max(a, 1e-12):.3f} (bound: within 10 %: "
                       f"{'met' if abs(n - a) <= 0.1 * a else 'NOT met'})."]
     lines += ["", f"Load average at the end: {_load()}."]
-    md = "## bench_align\n\n" + "\n".join(lines) + "\n"
-    print(md)
-    if not args.no_write:
-        write_section("bench_align", md)
+    emit_section("bench_align", lines, write=not args.no_write)
     return 0
 
 

@@ -33,15 +33,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench._results import write_section
+from bench._results import emit_section
+from bench._results import load_average as _load
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBE = Path(__file__).resolve().parent / "_speed_probe.py"
 TARGETS = {"tracking_ms": 20.0, "fast_rtf_160": 1.0, "accurate_s": 0.2, "fast_320_s": 0.1}
-
-
-def _load() -> str:
-    return "/".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def _probe(code: Path, *args) -> dict:
@@ -191,10 +188,7 @@ def main(argv=None) -> int:
         lines.append(f"| {split} | {room} | {seed} | {a:.3f} | {b:.3f} | {b / a:.3f} | "
                      f"{'yes' if b <= 1.1 * a else 'NO'} | {r['new']['load']} |")
     lines += ["", f"Load average at the end: {_load()}; the run took {(time.perf_counter() - t_start) / 60:.1f} min."]
-    md = "## bench_speed\n\n" + "\n".join(lines) + "\n"
-    print(md)
-    if not args.no_write:
-        write_section("bench_speed", md)
+    emit_section("bench_speed", lines, write=not args.no_write)
     return 0
 
 
