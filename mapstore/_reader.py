@@ -84,15 +84,18 @@ class Map:
                                 segmentation_intrinsics=intr))
         return out
 
+    def _has_table(self, name: str) -> bool:
+        """Whether the map's database has table `name` (tables added after the first format are optional)."""
+        with self._lock:
+            try:
+                return _db.has_table(self._conn, name)
+            except sqlite3.DatabaseError as e:
+                raise CorruptMapError(mf.SQLITE, f"query failed ({e})") from None
+
     @cached_property
     def _segmentation_rows(self) -> dict[int, tuple[str, Intrinsics]]:
         """{keyframe id: (file, intrinsics)} of the segmentation images; empty for maps written before them."""
-        with self._lock:
-            try:
-                present = _db.has_table(self._conn, "segmentation_images")
-            except sqlite3.DatabaseError as e:
-                raise CorruptMapError(mf.SQLITE, f"query failed ({e})") from None
-        if not present:
+        if not self._has_table("segmentation_images"):
             return {}
         rows = self._rows("SELECT keyframe_id, file, width, height, fx, fy, cx, cy FROM segmentation_images")
         out = {}
@@ -143,12 +146,7 @@ class Map:
     @cached_property
     def keyframe_quality(self) -> list[KeyframeQuality]:
         """Per-keyframe render quality of the final map, by keyframe id; empty for maps written before it."""
-        with self._lock:
-            try:
-                present = _db.has_table(self._conn, "keyframe_quality")
-            except sqlite3.DatabaseError as e:
-                raise CorruptMapError(mf.SQLITE, f"query failed ({e})") from None
-        if not present:
+        if not self._has_table("keyframe_quality"):
             return []
         rows = self._rows("SELECT keyframe_id, psnr_db, depth_l1_cm, render_std, max_coverage, degenerate "
                           "FROM keyframe_quality ORDER BY keyframe_id")
