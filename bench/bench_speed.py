@@ -107,7 +107,9 @@ def main(argv=None) -> int:
         r = subprocess.run(["git", "-C", str(code), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
         return r.stdout.strip() or "?"
 
-    lines = [f"Machine: {os.cpu_count()} cores shared with other jobs; load average (1/5/15 min) at the start "
+    cmd = " ".join(["python -m bench.bench_speed", *(sys.argv[1:] if argv is None else map(str, argv))])
+    lines = [f"Command: `{cmd}`.", "",
+             f"Machine: {os.cpu_count()} cores shared with other jobs; load average (1/5/15 min) at the start "
              f"{_load()}. Baseline: `{base}` at {commit(base)} (the code before this change); new: this checkout at "
              f"{commit(new)} (plus uncommitted edits, if any). Each figure measured in "
              "its own process, baseline and new alternating; `load` is the load average after that pair. Scene "
