@@ -17,8 +17,8 @@ import platform
 import time
 from collections import Counter
 
-from ._paraphrase_blind import SCENE_LABELS, blind_pairs, blind_probes, half_of
-from .bench_paraphrase import DEFAULT_CACHE, TARGET_ABSENT, TARGET_TOP1, _rate, engine_step
+from ._paraphrase_blind import blind_pairs, blind_probes, half_of
+from .bench_paraphrase import DEFAULT_CACHE, TARGET_ABSENT, TARGET_TOP1, _rate, engine_step, text_step
 
 HALVES = ("blind-A", "blind-B")
 SCENES = ("office", "living", "bedroom", "coco")
@@ -31,21 +31,6 @@ def blind_queries() -> list[dict]:
     for r in rows:
         r["half"] = half_of(r["scene"], r["query"])
     return rows
-
-
-def text_step(queries: list[dict], embedder) -> None:
-    """Adds verdict, classes and ok to each row: one ClassMatcher per scene over that scene's labels."""
-    from mapper.vocab import ClassMatcher
-
-    matchers = {s: ClassMatcher(list(labels), embedder=embedder) for s, labels in SCENE_LABELS.items()}
-    for r in queries:
-        m = matchers[r["scene"]].match(r["query"])
-        r["verdict"] = m.verdict
-        r["classes"] = list(m.classes)
-        if r["label"] is None:
-            r["ok"] = m.verdict != "matched"
-        else:
-            r["ok"] = m.verdict == "matched" and bool(m.classes) and m.classes[0] == r["label"]
 
 
 def mark_seen(queries: list[dict]) -> int:
