@@ -214,6 +214,29 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def run_set(argv: list[str] | None, *, section: str, doc: str, queries, render) -> int:
+    """The command line of a separately reported set (bench_paraphrase_fresh, bench_paraphrase_blind): its rows
+    from `queries()` through this benchmark's text and engine steps, then `render(rows, elapsed_s)` printed and
+    written to RESULTS.md section `section` unless --no-results."""
+    ap = argparse.ArgumentParser(prog=f"python -m bench.{section}", description=doc.splitlines()[0])
+    ap.add_argument("--no-results", action="store_true", help="do not write bench/RESULTS.md")
+    args = ap.parse_args(argv)
+    from mapper.embed import make_embedder
+
+    t0 = time.perf_counter()
+    embedder = make_embedder("minilm")
+    rows = queries()
+    text_step(rows, embedder)
+    engine_step(rows, DEFAULT_CACHE, embedder=embedder)
+    text = render(rows, time.perf_counter() - t0)
+    print(text)
+    if not args.no_results:
+        from ._results import write_section
+
+        write_section(section, text)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     t_start = time.perf_counter()

@@ -11,14 +11,12 @@ appear (same scene, same lower-cased text) in an earlier set are counted, and th
 """
 from __future__ import annotations
 
-import argparse
 import os
 import platform
-import time
 from collections import Counter
 
 from ._paraphrase_blind import blind_pairs, blind_probes, half_of
-from .bench_paraphrase import DEFAULT_CACHE, TARGET_ABSENT, TARGET_TOP1, _rate, engine_step, text_step
+from .bench_paraphrase import TARGET_ABSENT, TARGET_TOP1, _rate, run_set
 
 HALVES = ("blind-A", "blind-B")
 SCENES = ("office", "living", "bedroom", "coco")
@@ -98,25 +96,14 @@ def markdown(queries: list[dict], seconds: float) -> str:
     return "\n".join(md)
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m bench.bench_paraphrase_blind", description=__doc__.splitlines()[0])
-    ap.add_argument("--no-results", action="store_true", help="do not write bench/RESULTS.md")
-    args = ap.parse_args(argv)
-    from mapper.embed import make_embedder
-
-    t0 = time.perf_counter()
-    embedder = make_embedder("minilm")
+def _marked_queries() -> list[dict]:
     queries = blind_queries()
     mark_seen(queries)
-    text_step(queries, embedder)
-    engine_step(queries, DEFAULT_CACHE, embedder=embedder)
-    text = markdown(queries, time.perf_counter() - t0)
-    print(text)
-    if not args.no_results:
-        from ._results import write_section
+    return queries
 
-        write_section("bench_paraphrase_blind", text)
-    return 0
+
+def main(argv: list[str] | None = None) -> int:
+    return run_set(argv, section="bench_paraphrase_blind", doc=__doc__, queries=_marked_queries, render=markdown)
 
 
 if __name__ == "__main__":

@@ -12,15 +12,13 @@ tuning data once its misses were published).
 """
 from __future__ import annotations
 
-import argparse
 import os
 import platform
-import time
 from collections import Counter
 
 
 from ._paraphrase_fresh import fresh_absent, fresh_pairs
-from .bench_paraphrase import DEFAULT_CACHE, TARGET_ABSENT, TARGET_TOP1, _rate, engine_step, text_step
+from .bench_paraphrase import TARGET_ABSENT, TARGET_TOP1, _rate, run_set
 
 
 def fresh_queries() -> list[dict]:
@@ -30,17 +28,7 @@ def fresh_queries() -> list[dict]:
     return rows
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m bench.bench_paraphrase_fresh", description=__doc__.splitlines()[0])
-    ap.add_argument("--no-results", action="store_true", help="do not write bench/RESULTS.md")
-    args = ap.parse_args(argv)
-    from mapper.embed import make_embedder
-
-    t0 = time.perf_counter()
-    embedder = make_embedder("minilm")
-    queries = fresh_queries()
-    text_step(queries, embedder)
-    engine_step(queries, DEFAULT_CACHE, embedder=embedder)
+def markdown(queries: list[dict], elapsed_s: float) -> str:
     pairs = [r for r in queries if r["label"] is not None]
     absent = [r for r in queries if r["label"] is None]
     top1, n1 = _rate(pairs)
@@ -56,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
               f" (wanted {r['label'] or 'nothing'})" for r in queries if not r["ok"]]
     md = ["## bench_paraphrase_fresh: the second set (issue 16; held back in round 2, TUNING DATA since round 3)", "",
           f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other work, Python "
-          f"{platform.python_version()}, embedder all-MiniLM-L6-v2; {time.perf_counter() - t0:.0f} s. "
+          f"{platform.python_version()}, embedder all-MiniLM-L6-v2; {elapsed_s:.0f} s. "
           "`python -m bench.bench_paraphrase_fresh`.", "",
           f"{n1} (query, intended class) pairs and {n2} absent-object probes written by hand by an engineer who saw "
           "neither the matcher nor the first set (overlap with it removed mechanically). Round 2 did not tune on them "
@@ -72,13 +60,11 @@ def main(argv: list[str] | None = None) -> int:
           f"| top-1 by kind | {kinds} | |",
           f"| top-1 by scene | {by_scene} | |", "",
           f"Misses ({len(misses)}): " + "; ".join(misses) + "."]
-    text = "\n".join(md)
-    print(text)
-    if not args.no_results:
-        from ._results import write_section
+    return "\n".join(md)
 
-        write_section("bench_paraphrase_fresh", text)
-    return 0
+
+def main(argv: list[str] | None = None) -> int:
+    return run_set(argv, section="bench_paraphrase_fresh", doc=__doc__, queries=fresh_queries, render=markdown)
 
 
 if __name__ == "__main__":
