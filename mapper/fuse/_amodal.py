@@ -276,7 +276,7 @@ def _support(lo, hi, z, oid, keys_sorted, ids_sorted, z_sorted, cfg: AmodalConfi
     if not hit.any():
         return 0.0, float("nan")
     vox = np.floor(at[hit] / cfg.surface_voxel_m).astype(np.int64)
-    offsets = _NEIGHBOURS[_NEIGHBOURS[:, 2] == 0]
+    offsets = _NEIGHBOURS_XY
     k = _hash((vox[:, None, :] + offsets[None]).reshape(-1, 3))
     left, right = np.searchsorted(keys_sorted, k, side="left"), np.searchsorted(keys_sorted, k, side="right")
     zs = [z_sorted[a:b][ids_sorted[a:b] != oid] for a, b in zip(left, right) if b > a]
@@ -311,6 +311,8 @@ def _slab_samples(lo, hi, axis, mid, cfg: AmodalConfig) -> np.ndarray:
 
 
 _NEIGHBOURS = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)], np.int64)
+_NEIGHBOURS_XY = _NEIGHBOURS[_NEIGHBOURS[:, 2] == 0]   # the 9 at the same height
+_DILATION = {True: _NEIGHBOURS, "xy": _NEIGHBOURS_XY, False: np.zeros((1, 3), np.int64)}
 
 
 def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool = True) -> float:
@@ -323,7 +325,7 @@ def _surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool | 
     """(M,) bool: the sample point has a foreign Gaussian in its voxel (or, dilate, a neighbouring one; "xy": a
     neighbour at the same height)."""
     vox = np.floor(pts / voxel_m).astype(np.int64)
-    offsets = {True: _NEIGHBOURS, "xy": _NEIGHBOURS[_NEIGHBOURS[:, 2] == 0], False: np.zeros((1, 3), np.int64)}[dilate]
+    offsets = _DILATION[dilate]
     k = _hash((vox[:, None, :] + offsets[None]).reshape(-1, 3))
     left = np.searchsorted(keys_sorted, k, side="left")
     right = np.searchsorted(keys_sorted, k, side="right")
