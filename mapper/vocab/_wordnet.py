@@ -16,6 +16,9 @@ from pathlib import Path
 from ._errors import VocabularyFileError
 from ._lexicon import normalize, surface_variants
 
+# How many levels of hypernyms ancestors() walks up, and caches, per synset (its default depth).
+MAX_DEPTH = 12
+
 
 class NounHierarchy:
     """names: (S,) first lemma per synset; hyper: (S,) hypernym lists; senses: lemma -> synsets in sense order;
@@ -56,13 +59,13 @@ class NounHierarchy:
                 return list(hit)
         return []
 
-    def ancestors(self, synset: int, *, depth: int = 12) -> dict[int, int]:
+    def ancestors(self, synset: int, *, depth: int = MAX_DEPTH) -> dict[int, int]:
         """synset -> levels up (1 = a direct hypernym) of every hypernym within `depth` levels (shortest path)."""
         hit = self._anc.get(synset)
         if hit is None:
             hit = {}
             frontier = [synset]
-            for d in range(1, 13):
+            for d in range(1, MAX_DEPTH + 1):
                 nxt = []
                 for o in frontier:
                     for h in self.hyper[o]:
@@ -73,9 +76,9 @@ class NounHierarchy:
                 if not frontier:
                     break
             self._anc[synset] = hit
-        return {s: d for s, d in hit.items() if d <= depth} if depth < 12 else hit
+        return {s: d for s, d in hit.items() if d <= depth} if depth < MAX_DEPTH else hit
 
-    def ancestors_reference(self, synset: int, *, depth: int = 12) -> dict[int, int]:
+    def ancestors_reference(self, synset: int, *, depth: int = MAX_DEPTH) -> dict[int, int]:
         """The same by trying every synset's upward paths one at a time (slow; for tests)."""
         out: dict[int, int] = {}
 
