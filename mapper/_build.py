@@ -223,6 +223,7 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, writer, *, p
                unit="frame", desc="build", disable=not progress, dynamic_ncols=True)
     seg_intr = out.segmentation_intrinsics
     stamps: list[int] = []
+    bar_rtf = ProgressRealTime()
     for frame in bar:
         t0 = time.perf_counter()
         keyframes_before = len(out.keyframe_ids)
@@ -245,6 +246,7 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, writer, *, p
         out.mapping_s += stats.mapping_s
         stamps.append(int(frame.stamp_ns))
         if progress:
+            bar_rtf.add(int(frame.stamp_ns))
             # align_mm: RMS point-to-plane residual of the RGB-D alignment; relocalized: frames it tracked
             # only from a global guess; fallbacks: frames it refused;
             # loss: the splat loss of tracking (fallback frames) or of the mapping round, when one ran
@@ -254,7 +256,7 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, writer, *, p
                 if math.isfinite(loss):
                     post["loss"] = f"{loss:.3g}"
                     break
-            rtf = real_time_factor(stamps, time.perf_counter() - t_start)
+            rtf = bar_rtf.factor(time.perf_counter() - t_start)
             bar.set_postfix(**post, gaussians=stats.gaussians, s_per_frame=f"{time.perf_counter() - t0:.2f}",
                             rtf="-" if rtf is None else f"{rtf:.2f}")
     out.mapping_s += slam.finish_mapping()     # the last frame's map work, still in flight
@@ -271,13 +273,43 @@ def log_span_s(stamps_ns: list[int]) -> float:
     if len(stamps_ns) < 2:
         return 0.0
     s = np.asarray(stamps_ns, np.float64)
-    span = float(s.max() - s.min())
-    return (span + float(np.median(np.abs(np.diff(s))))) / 1e9
+    return (float(s.max() - s.min()) + _median_period_ns(s)) / 1e9
+
+
+def _median_period_ns(stamps_ns) -> float:
+    return float(np.median(np.abs(np.diff(np.asarray(stamps_ns, np.float64)))))
 
 
 def real_time_factor(stamps_ns: list[int], wall_s: float) -> float | None:
     """Log seconds processed per wall-clock second (>= 1: the build keeps up with the log); None when unknown."""
     return _per_wall_s(log_span_s(stamps_ns), wall_s)
+
+
+class ProgressRealTime:
+    """The progress bar's real-time factor in O(1) per frame: like `real_time_factor`, but the frame period is the
+    median over the first `period_frames` frames only (over every stamp on every frame it is O(N) per frame; the
+    build's metric still takes it over all of them, once, at the end)."""
+
+    def __init__(self, period_frames: int = 30) -> None:
+        self._first: list[int] = []         # stamps (ns) until the period is fixed
+        self._period_frames = period_frames
+        self._period_ns: float | None = None
+        self._lo: int | None = None
+        self._hi: int | None = None
+
+    def add(self, stamp_ns: int) -> None:
+        self._lo = stamp_ns if self._lo is None else min(self._lo, stamp_ns)
+        self._hi = stamp_ns if self._hi is None else max(self._hi, stamp_ns)
+        if self._period_ns is None:
+            self._first.append(stamp_ns)
+            if len(self._first) >= self._period_frames:
+                self._period_ns = _median_period_ns(self._first)
+
+    def factor(self, wall_s: float) -> float | None:
+        """Log seconds seen so far per wall second; None when unknown (fewer than two frames)."""
+        if self._period_ns is None:
+            return real_time_factor(self._first, wall_s)
+        return _per_wall_s((self._hi - self._lo + self._period_ns) / 1e9, wall_s)
 
 
 def _per_wall_s(log_s: float, wall_s: float) -> float | None:

@@ -149,3 +149,16 @@ def test_poses_log_without_tf_is_bad_input(logs, tmp_path, capsys):
 def test_cuda_without_device_is_bad_input(logs, tmp_path, capsys):
     assert _build(logs, tmp_path / "m", "--device", "cuda") == 2
     assert "cuda" in capsys.readouterr().err
+
+
+def test_progress_real_time_factor_agrees_with_the_metric_and_fixes_its_period_early():
+    from mapper._build import ProgressRealTime, real_time_factor
+
+    bar = ProgressRealTime(period_frames=5)
+    stamps = [i * 33_333_333 for i in range(40)]
+    for k, s in enumerate(stamps):
+        bar.add(s)
+        assert bar.factor(2.0) == (None if k == 0 else pytest.approx(real_time_factor(stamps[:k + 1], 2.0)))
+    bar.add(stamps[-1] + 10 * 33_333_333)     # a gap of ten frames: the span grows, the period stays one frame
+    assert bar.factor(1.0) == pytest.approx((50 * 33_333_333) / 1e9)
+
