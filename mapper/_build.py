@@ -108,6 +108,7 @@ class _Tracked:
     slam: Any                   # mapper.slam.SplatSlam (closed by build_map)
     keyframe_ids: list[int]
     log_poses: list             # (4, 4) world_from_camera from /tf per frame, or None
+    written_poses: list = field(default_factory=list)   # (4, 4) world_from_camera per keyframe, as first written
     tracking_s: float = 0.0
     mapping_s: float = 0.0
     seconds: float = 0.0
@@ -190,6 +191,7 @@ def track_and_map(source: _Source, opts: BuildOptions, config: BuildConfig, writ
 
     intr = source.intrinsics
     keyframe_ids: list[int] = []
+    written_poses: list[np.ndarray] = []
 
     detections: dict | None = {} if getattr(segmenter, "full_resolution", False) else None
 
@@ -197,10 +199,12 @@ def track_and_map(source: _Source, opts: BuildOptions, config: BuildConfig, writ
         keyframe_ids.append(writer.add_keyframe(frame_index=kf.frame_index, stamp_ns=kf.stamp_ns,
                                                 world_from_camera=kf.world_from_camera, rgb=kf.rgb,
                                                 depth_m=kf.depth_m, instances=kf.instances))
+        written_poses.append(np.array(kf.world_from_camera, copy=True))
 
     slam = SplatSlam(intr, config.slam, device=opts.device, use_log_poses=opts.poses == "log", on_keyframe=on_keyframe,
                      concurrent_mapping=opts.concurrent_mapping)
-    out = _Tracked(slam=slam, keyframe_ids=keyframe_ids, log_poses=[], detections=detections,
+    out = _Tracked(slam=slam, keyframe_ids=keyframe_ids, log_poses=[], written_poses=written_poses,
+                   detections=detections,
                    segmentation_intrinsics=segmentation_image_intrinsics(source, config),
                    jpeg_quality=config.keyframe_images.keyframe_jpeg_quality)
     try:
@@ -350,6 +354,14 @@ def keyframe_quality(slam, keyframe_ids: list[int]) -> list:
     return rows
 
 
+def moved_keyframe_poses(tracked: _Tracked) -> list[tuple[int, np.ndarray]]:
+    """(keyframe id, (4, 4) world_from_camera) of the keyframes whose pose changed after it was written (loop
+    closure moves some); the others are stored as they are."""
+    poses = tracked.slam.keyframes.poses
+    return [(kid, poses[slot]) for slot, (kid, written) in enumerate(zip(tracked.keyframe_ids, tracked.written_poses))
+            if not np.array_equal(poses[slot], written)]
+
+
 def _quality(slam, log_poses: list, rows: list) -> dict:
     """ATE (cm) against the log poses when every frame has one; PSNR / depth L1 of keyframes from the final map
     (the means of `rows`, `keyframe_quality`), its lowest PSNR and how many keyframes are degenerate."""
@@ -377,9 +389,8 @@ def write_results(writer, tracked: _Tracked, sem: _Semantics, splats, opts: Buil
     if sem.splat_object_ids is not None:
         splats = replace(splats, object_ids=sem.splat_object_ids)
     writer.set_splats(splats)
-    if slam.loop_closer is not None:     # loop closure moved keyframes after they were written
-        for slot, kid in enumerate(tracked.keyframe_ids):
-            writer.set_keyframe_pose(kid, slam.keyframes.poses[slot])
+    for kid, pose in moved_keyframe_poses(tracked):
+        writer.set_keyframe_pose(kid, pose)
     writer.set_frame_poses(np.asarray(slam.stamps_ns, np.int64), np.stack(slam.poses),
                            frame_indices=np.asarray(slam.frame_indices, np.int64))
     n_frames = len(slam.poses)

@@ -162,3 +162,16 @@ def test_progress_real_time_factor_agrees_with_the_metric_and_fixes_its_period_e
     bar.add(stamps[-1] + 10 * 33_333_333)     # a gap of ten frames: the span grows, the period stays one frame
     assert bar.factor(1.0) == pytest.approx((50 * 33_333_333) / 1e9)
 
+
+def test_only_keyframes_moved_after_they_were_written_are_rewritten():
+    from types import SimpleNamespace
+
+    from mapper._build import moved_keyframe_poses
+
+    written = [np.eye(4) for _ in range(3)]
+    moved = np.eye(4)
+    moved[0, 3] = 0.01
+    slam = SimpleNamespace(keyframes=SimpleNamespace(poses=[np.eye(4), moved, np.eye(4)]))
+    tracked = SimpleNamespace(slam=slam, keyframe_ids=[7, 8, 9], written_poses=written)
+    out = moved_keyframe_poses(tracked)
+    assert [kid for kid, _ in out] == [8] and np.array_equal(out[0][1], moved)
