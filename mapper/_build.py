@@ -18,7 +18,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from mapstore import Intrinsics, invert_pose, keyframe_quality_summary
+from mapstore import Intrinsics, keyframe_quality_summary
 
 from ._config import BuildConfig, load_build_config
 from ._errors import InputError
@@ -339,15 +339,12 @@ def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_mea
 
 def keyframe_quality(slam, keyframe_ids: list[int]) -> list:
     """mapstore.KeyframeQuality of every keyframe: the final map rendered from its pose vs the stored keyframe."""
-    import torch
-
     from .slam import view_quality
 
     rows = []
     for kf, kid in zip(slam.keyframes, keyframe_ids):
         r = slam.render_keyframe(kf)
-        cam = torch.as_tensor(invert_pose(kf.world_from_camera), dtype=slam.gaussians.dtype, device=slam.device)
-        _, fractions = slam.gaussians.footprints(cam, slam.intrinsics)
+        _, fractions = slam.keyframe_footprints(kf)
         q = view_quality(r.color.cpu(), r.depth.cpu(), kf.rgb.astype(np.float32) / 255.0, kf.depth_m,
                          max_coverage=float(fractions.max()) if fractions.numel() else 0.0)
         rows.append(replace(q, keyframe_id=int(kid)))

@@ -340,6 +340,11 @@ class SplatSlam:
         with torch.no_grad():
             return self.gaussians.render(self._t(invert_pose(kf.world_from_camera)), self.intrinsics)
 
+    def keyframe_footprints(self, kf: KeyframeData) -> tuple[torch.Tensor, torch.Tensor]:
+        """`GaussianMap.footprints` of the current map from a keyframe's pose: (indices, fractions of the image)."""
+        self._wait_for_map()
+        return self.gaussians.footprints(self._t(invert_pose(kf.world_from_camera)), self.intrinsics)
+
     def close(self) -> None:
         if self._worker is not None:
             self._worker.close()
