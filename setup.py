@@ -22,8 +22,8 @@ align = Pybind11Extension(
     ["native/align.cpp"],
     cxx_std=17,
     # -ffp-contract=off: no fused multiply-adds, so each pixel's float64 arithmetic is the numpy reference's.
-    extra_compile_args=["-O3", "-fopenmp", "-fno-math-errno", "-ffp-contract=off"],
-    extra_link_args=["-fopenmp"],
+    # -fopenmp-simd: the `omp simd` sums only; the kernels run on one thread, no OpenMP runtime is linked.
+    extra_compile_args=["-O3", "-fopenmp-simd", "-fno-math-errno", "-ffp-contract=off"],
 )
 align.optional = True
 

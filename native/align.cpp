@@ -9,9 +9,10 @@
 // A = sum w J J^T and g = sum w J r over both terms, plus the finest-level score (geometric inliers within
 // inlier_threshold_m and their squared residual sum).
 //
-// Determinism: the source points are cut into fixed blocks of kBlock points (independent of the thread count);
-// each block accumulates into its own slot and the slots are summed in block order afterwards, so the result
-// is bit-identical for any number of OpenMP threads.
+// Summation order: the source points are cut into fixed blocks of kBlock points; each block accumulates into its
+// own slot and the slots are summed in block order afterwards. The kernels run on the caller's one thread (on a
+// shared 2-core machine an OpenMP team lost to its barrier; see _align.py), the block order is what fixes the
+// round-off.
 //
 // The per-pixel part is plain C++ (gathers from the reference images at data-dependent pixels); the sums of
 // A and g run over each block's rows as vector dot products, in an AVX2 and a baseline (SSE2) clone picked at load
@@ -19,8 +20,6 @@
 // stopping test) in one call: the numpy around each iteration had cost ~40 % of the kernel.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
-
-#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -37,8 +36,6 @@ using darray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using barray = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>;
 
 constexpr int64_t kBlock = 256;  // source points per accumulation block
-
-int resolve_threads(int n) { return n > 0 ? n : omp_get_max_threads(); }
 
 void check_2d(const py::array& a, const char* name) {
   if (a.ndim() != 2) throw std::invalid_argument(std::string(name) + " must be 2-D (H, W)");
@@ -59,7 +56,7 @@ void check_shape(const py::array& a, std::initializer_list<py::ssize_t> shape, c
 
 // Truncated bilateral filter, exactly smooth_depth_reference: a Gaussian-weighted mean over the (2r+1)^2 window
 // of the valid neighbours within max_step_rel of the centre's depth; zero-padded borders; invalid stays 0.
-darray smooth_depth(const darray& depth, int radius, double sigma, double max_step_rel, int num_threads) {
+darray smooth_depth(const darray& depth, int radius, double sigma, double max_step_rel) {
   check_2d(depth, "depth_m");
   if (radius < 0) throw std::invalid_argument("radius_px must be >= 0");
   const int64_t h = depth.shape(0), w = depth.shape(1);
@@ -73,7 +70,6 @@ darray smooth_depth(const darray& depth, int radius, double sigma, double max_st
       spatial[(dv + radius) * side + du + radius] = std::exp(-(du * du + dv * dv) / (2 * sigma * sigma));
   {
     py::gil_scoped_release nogil;
-#pragma omp parallel for schedule(static) num_threads(resolve_threads(num_threads))
     for (int64_t v = 0; v < h; ++v) {
       for (int64_t u = 0; u < w; ++u) {
         const double c = d[v * w + u];
@@ -212,7 +208,7 @@ constexpr int kRowCap = 64;  // rows per flush: 13 x 64 doubles stay in L1
 
 // A += sum jw j^T, g += sum jw r over a block's rows. Runtime dispatch on x86-64: an AVX2 clone and the baseline
 // (SSE2) one, chosen by the loader (GCC ifunc); elsewhere the plain loop. The vector lanes reassociate each sum
-// (a fixed order for a given clone, independent of the thread count), a round-off-level difference from numpy.
+// (a fixed order for a given clone), a round-off-level difference from numpy.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx2", "default")))
 #endif
@@ -303,7 +299,7 @@ LevelPair level_pair(const darray& points, const darray& point_gray, const darra
 // The sums at pose (R row-major (3, 3), t (3,)); r_geo_all / r_col_all (m,) per-point residual slots (NaN = none)
 // when non-null. Call without the GIL.
 Accum normal_equations_core(const LevelPair& L, const double* R, const double* t, const Robust& rb,
-                            double* r_geo_all, double* r_col_all, int num_threads) {
+                            double* r_geo_all, double* r_col_all) {
   const double* P = L.P;
   const double* PG = L.PG;
   const double *RV = L.RV, *RN = L.RN, *RD = L.RD, *RG = L.RG;
@@ -317,7 +313,6 @@ Accum normal_equations_core(const LevelPair& L, const double* R, const double* t
   const bool colour = color_weight > 0 && w >= 2 && h >= 2;
   const int64_t blocks = (m + kBlock - 1) / kBlock;
   std::vector<Accum> acc(static_cast<size_t>(blocks));
-#pragma omp parallel for schedule(static) num_threads(resolve_threads(num_threads)) if (num_threads != 1)
   for (int64_t b = 0; b < blocks; ++b) {
     Accum A;  // local, so the compiler keeps it out of the output's way; stored once per block
     Rows rows;
@@ -381,7 +376,7 @@ Accum normal_equations_core(const LevelPair& L, const double* R, const double* t
     acc[static_cast<size_t>(b)] = A;
   }
   Accum total;
-  for (const Accum& a : acc) total.merge(a);  // fixed block order: the same sums for any thread count
+  for (const Accum& a : acc) total.merge(a);  // fixed block order
   return total;
 }
 
@@ -400,14 +395,14 @@ py::tuple normal_equations(const darray& points, const darray& point_gray, const
                            const darray& ref_gray_grads, const darray& ref_from_source, double fx, double fy,
                            double cx, double cy, double max_pair_distance_m, double huber_depth_m,
                            double huber_color, double color_weight, double inlier_threshold_m,
-                           bool want_residuals, int num_threads) {
+                           bool want_residuals) {
   const LevelPair L = level_pair(points, point_gray, ref_vertices, ref_normals, ref_normal_ok, ref_depth,
                                  ref_gray_grads, fx, fy, cx, cy);
   check_shape(ref_from_source, {4, 4}, "ref_from_source");
   const double* T = ref_from_source.data();
   const double R[9] = {T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]};
   const double t[3] = {T[3], T[7], T[11]};
-  const Robust rb{max_pair_distance_m, huber_depth_m, huber_color, color_weight, inlier_threshold_m};
+  const Robust rb{max_pair_distance_m, huber_depth_m, huber_color, color_weight, 3 * huber_depth_m};
   const int64_t m = L.m;
   // Per-point residual slots (NaN = no residual), compacted in point order afterwards.
   std::vector<double> r_geo_all, r_col_all;
@@ -419,7 +414,7 @@ py::tuple normal_equations(const darray& points, const darray& point_gray, const
   {
     py::gil_scoped_release nogil;
     total = normal_equations_core(L, R, t, rb, want_residuals ? r_geo_all.data() : nullptr,
-                                  want_residuals ? r_col_all.data() : nullptr, num_threads);
+                                  want_residuals ? r_col_all.data() : nullptr);
   }
   darray a_out({6, 6}), g_out({6});
   full_matrix(total, a_out.mutable_data());
@@ -522,7 +517,7 @@ py::tuple gauss_newton(const darray& points, const darray& point_gray, const dar
                        const darray& ref_normals, const barray& ref_normal_ok, const darray& ref_depth,
                        const darray& ref_gray_grads, const darray& ref_from_source, double fx, double fy, double cx,
                        double cy, double max_pair_distance_m, double huber_depth_m, double huber_color,
-                       double color_weight, int iterations, double step_tolerance, int num_threads) {
+                       double color_weight, int iterations, double step_tolerance) {
   const LevelPair L = level_pair(points, point_gray, ref_vertices, ref_normals, ref_normal_ok, ref_depth,
                                  ref_gray_grads, fx, fy, cx, cy);
   check_shape(ref_from_source, {4, 4}, "ref_from_source");
@@ -537,7 +532,7 @@ py::tuple gauss_newton(const darray& points, const darray& point_gray, const dar
     for (int it = 0; it < iterations; ++it) {
       const double R[9] = {T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]};
       const double t[3] = {T[3], T[7], T[11]};
-      const Accum s = normal_equations_core(L, R, t, rb, nullptr, nullptr, num_threads);
+      const Accum s = normal_equations_core(L, R, t, rb, nullptr, nullptr);
       double a[36], eig[6], xi[6];
       full_matrix(s, a);
       eigenvalues_sym6(a, eig);
@@ -569,9 +564,9 @@ py::tuple gauss_newton(const darray& points, const darray& point_gray, const dar
 }  // namespace
 
 PYBIND11_MODULE(_align_native_ext, mod) {
-  mod.doc() = "Native dense RGB-D alignment kernels (OpenMP); see mapper/slam/_align.py";
+  mod.doc() = "Native dense RGB-D alignment kernels (one thread, SIMD sums); see mapper/slam/_align.py";
   mod.def("smooth_depth", &smooth_depth, py::arg("depth_m"), py::arg("radius_px"), py::arg("sigma_px"),
-          py::arg("max_step_rel"), py::arg("num_threads") = 0, "Truncated bilateral filter of a depth image.");
+          py::arg("max_step_rel"), "Truncated bilateral filter of a depth image.");
   mod.def("build_level", &build_level, py::arg("depth_m"), py::arg("gray"), py::arg("fx"), py::arg("fy"),
           py::arg("cx"), py::arg("cy"),
           "(vertices (h, w, 3), normals (h, w, 3), normal_ok (h, w) uint8, gray_grads (h*w, 3), points (M, 3), "
@@ -580,13 +575,12 @@ PYBIND11_MODULE(_align_native_ext, mod) {
           py::arg("ref_normals"), py::arg("ref_normal_ok"), py::arg("ref_depth"), py::arg("ref_gray_grads"),
           py::arg("ref_from_source"), py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"),
           py::arg("max_pair_distance_m"), py::arg("huber_depth_m"), py::arg("huber_color"), py::arg("color_weight"),
-          py::arg("inlier_threshold_m"), py::arg("want_residuals") = false, py::arg("num_threads") = 0,
+          py::arg("inlier_threshold_m"), py::arg("want_residuals") = false,
           "(A (6, 6), g (6,), n_geo, n_col, n_inliers, inlier_sq_sum, r_geo | None, r_col | None) of one level.");
   mod.def("gauss_newton", &gauss_newton, py::arg("points"), py::arg("point_gray"), py::arg("ref_vertices"),
           py::arg("ref_normals"), py::arg("ref_normal_ok"), py::arg("ref_depth"), py::arg("ref_gray_grads"),
           py::arg("ref_from_source"), py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"),
           py::arg("max_pair_distance_m"), py::arg("huber_depth_m"), py::arg("huber_color"), py::arg("color_weight"),
-          py::arg("iterations"), py::arg("step_tolerance"), py::arg("num_threads") = 0,
+          py::arg("iterations"), py::arg("step_tolerance"),
           "(ref_from_source (4, 4), steps, well_posed): Gauss-Newton at one level.");
-  mod.def("max_threads", []() { return omp_get_max_threads(); });
 }

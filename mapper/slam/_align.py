@@ -77,11 +77,10 @@ def _use_native(backend: str | None) -> bool:
     return (backend or align_backend()) == "native"
 
 
-# One thread per kernel call. On a shared 2-core machine an OpenMP team of two waits at its barrier for whichever
-# thread the scheduler parked (the finest level took 5.6 ms with 2 threads, 3.6 ms with 1, at load 7), and its idle
-# workers spin against torch's intra-op threads; the build runs mapping concurrently on the other core instead
-# (mapper/slam/_pipeline.py). The kernels take a thread count and give the same sums for any (tested).
-_THREADS = 1
+# The native kernels run on the caller's one thread, with no OpenMP team: on a shared 2-core machine a team of two
+# waited at its barrier for whichever thread the scheduler parked (the finest level took 5.6 ms with 2 threads,
+# 3.6 ms with 1, at load 7), and its idle workers spun against torch's intra-op threads; the build runs mapping
+# concurrently on the other core instead (mapper/slam/_pipeline.py).
 
 
 @dataclass(frozen=True)
@@ -186,7 +185,7 @@ def smooth_depth(depth_m: np.ndarray, *, radius_px: int = 2, sigma_px: float = 1
     filter). Invalid pixels stay invalid. Returns (H, W) float64 metres."""
     if _use_native(backend):
         return _ext.smooth_depth(np.asarray(depth_m, dtype=np.float64), int(radius_px), float(sigma_px),
-                                 float(max_step_rel), _THREADS)
+                                 float(max_step_rel))
     return smooth_depth_reference(depth_m, radius_px=radius_px, sigma_px=sigma_px, max_step_rel=max_step_rel)
 
 
@@ -350,7 +349,7 @@ def normal_equations(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg:
         src.points, src.point_gray, ref.vertices, ref.normals, np.asarray(ref.normal_ok).view(np.uint8), ref.depth,
         ref.gray_grads, np.asarray(ref_from_source, np.float64), ref.fx, ref.fy, ref.cx, ref.cy,
         cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, 3 * cfg.huber_depth_m,
-        want_residuals, _THREADS)
+        want_residuals)
     return NormalEquations(a, g, int(n_geo), int(n_col), int(n_in), float(sq), r_geo, r_col)
 
 
@@ -395,7 +394,7 @@ def _gauss_newton_native(src: _Level, ref: _Level, pose: np.ndarray, cfg: AlignC
         src.points, src.point_gray, ref.vertices, ref.normals, np.asarray(ref.normal_ok).view(np.uint8), ref.depth,
         ref.gray_grads, np.ascontiguousarray(pose, np.float64), ref.fx, ref.fy, ref.cx, ref.cy,
         cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, int(n_iter),
-        float(step_tolerance), _THREADS)
+        float(step_tolerance))
     return orthonormalized(pose), int(steps), bool(well_posed)
 
 

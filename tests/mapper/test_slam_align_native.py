@@ -1,6 +1,6 @@
 """Native dense RGB-D alignment kernels (native/align.cpp) against their numpy reference twins (mapper/slam/_align.py):
-smoothing, pyramid levels, normal equations to float64 round-off, whole alignments to 1e-6 m / 1e-6 rad, thread-count
-determinism, the GOSLAM_ALIGN switch and the numpy fallback without the extension."""
+smoothing, pyramid levels, normal equations to float64 round-off, whole alignments to 1e-6 m / 1e-6 rad, the
+GOSLAM_ALIGN switch and the numpy fallback without the extension."""
 from __future__ import annotations
 
 import dataclasses
@@ -109,19 +109,6 @@ def test_normal_equations_native_match_the_reference(noisy, color_weight):
     # and without residuals asked for, the same sums
     c = normal_equations(src.levels[1], ref.levels[1], pose, cfg, backend="native")
     assert c.r_geo is None and np.array_equal(c.jtj, a.jtj) and np.array_equal(c.jtr, a.jtr)
-
-
-def test_normal_equations_are_identical_for_any_thread_count():
-    poses, frames = _frames(2, noisy=True)
-    src, ref = _pyr(frames[1], "native").levels[1], _pyr(frames[0], "native").levels[1]
-    pose = invert_pose(poses[0]) @ poses[1]
-    args = (src.points, src.point_gray, ref.vertices, ref.normals, ref.normal_ok.view(np.uint8), ref.depth,
-            ref.gray_grads, pose, ref.fx, ref.fy, ref.cx, ref.cy, 0.1, 0.01, 0.05, 0.01, 0.03, True)
-    outs = [_align._ext.normal_equations(*args, n) for n in (1, 2, 3, 7)]
-    for o in outs[1:]:
-        assert np.array_equal(o[0], outs[0][0]) and np.array_equal(o[1], outs[0][1])
-        assert o[2:6] == outs[0][2:6]
-        assert np.array_equal(o[6], outs[0][6]) and np.array_equal(o[7], outs[0][7])
 
 
 @pytest.mark.parametrize("noisy,step_m", [(False, 0.02), (True, 0.02), (True, 0.04)])
