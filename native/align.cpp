@@ -402,7 +402,7 @@ py::tuple normal_equations(const darray& points, const darray& point_gray, const
   const double* T = ref_from_source.data();
   const double R[9] = {T[0], T[1], T[2], T[4], T[5], T[6], T[8], T[9], T[10]};
   const double t[3] = {T[3], T[7], T[11]};
-  const Robust rb{max_pair_distance_m, huber_depth_m, huber_color, color_weight, 3 * huber_depth_m};
+  const Robust rb{max_pair_distance_m, huber_depth_m, huber_color, color_weight, inlier_threshold_m};
   const int64_t m = L.m;
   // Per-point residual slots (NaN = no residual), compacted in point order afterwards.
   std::vector<double> r_geo_all, r_col_all;
@@ -517,11 +517,11 @@ py::tuple gauss_newton(const darray& points, const darray& point_gray, const dar
                        const darray& ref_normals, const barray& ref_normal_ok, const darray& ref_depth,
                        const darray& ref_gray_grads, const darray& ref_from_source, double fx, double fy, double cx,
                        double cy, double max_pair_distance_m, double huber_depth_m, double huber_color,
-                       double color_weight, int iterations, double step_tolerance) {
+                       double color_weight, double inlier_threshold_m, int iterations, double step_tolerance) {
   const LevelPair L = level_pair(points, point_gray, ref_vertices, ref_normals, ref_normal_ok, ref_depth,
                                  ref_gray_grads, fx, fy, cx, cy);
   check_shape(ref_from_source, {4, 4}, "ref_from_source");
-  const Robust rb{max_pair_distance_m, huber_depth_m, huber_color, color_weight, 3 * huber_depth_m};
+  const Robust rb{max_pair_distance_m, huber_depth_m, huber_color, color_weight, inlier_threshold_m};
   darray pose_out({4, 4});
   double* T = pose_out.mutable_data();
   std::copy(ref_from_source.data(), ref_from_source.data() + 16, T);
@@ -581,6 +581,6 @@ PYBIND11_MODULE(_align_native_ext, mod) {
           py::arg("ref_normals"), py::arg("ref_normal_ok"), py::arg("ref_depth"), py::arg("ref_gray_grads"),
           py::arg("ref_from_source"), py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"),
           py::arg("max_pair_distance_m"), py::arg("huber_depth_m"), py::arg("huber_color"), py::arg("color_weight"),
-          py::arg("iterations"), py::arg("step_tolerance"),
+          py::arg("inlier_threshold_m"), py::arg("iterations"), py::arg("step_tolerance"),
           "(ref_from_source (4, 4), steps, well_posed): Gauss-Newton at one level.");
 }

@@ -98,6 +98,12 @@ class AlignConfig:
     coarse_step_tolerance: float = 1e-4          # ... a coarser one (the next level refines it anyway)
 
 
+def inlier_threshold_m(cfg: AlignConfig) -> float:
+    """A point-to-plane residual within this (metres) is a geometric inlier: 3 Huber thresholds, past which the
+    Huber weight has fallen to a third. The one rule for the native kernels and the numpy reference."""
+    return 3 * cfg.huber_depth_m
+
+
 def pyramid_strides(width: int, height: int, *, max_points: int = 19_200, levels: int = 3) -> tuple[int, ...]:
     """Strides coarse to fine whose finest level holds at most about max_points pixels: (4, 2, 1) at 160x120,
     (16, 8, 4) at 640x480. The Gauss-Newton cost is linear in points, and a 160x120 grid already aligns to a
@@ -334,7 +340,7 @@ class NormalEquations:
     jtr: np.ndarray             # (6,) float64, sum w J^T r
     geo_count: int              # point-to-plane residuals (associated pairs)
     color_count: int            # photometric residuals
-    inliers: int                # point-to-plane residuals with |r| <= 3 huber_depth_m
+    inliers: int                # point-to-plane residuals with |r| <= inlier_threshold_m(cfg)
     inlier_sq_sum_m2: float     # sum of their r^2, m^2
     r_geo: np.ndarray | None    # (geo_count,) metres, in source-point order; only when asked for
     r_col: np.ndarray | None    # (color_count,) gray; only when asked for
@@ -348,7 +354,7 @@ def normal_equations(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg:
     a, g, n_geo, n_col, n_in, sq, r_geo, r_col = _ext.normal_equations(
         src.points, src.point_gray, ref.vertices, ref.normals, np.asarray(ref.normal_ok).view(np.uint8), ref.depth,
         ref.gray_grads, np.asarray(ref_from_source, np.float64), ref.fx, ref.fy, ref.cx, ref.cy,
-        cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, 3 * cfg.huber_depth_m,
+        cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, inlier_threshold_m(cfg),
         want_residuals)
     return NormalEquations(a, g, int(n_geo), int(n_col), int(n_in), float(sq), r_geo, r_col)
 
@@ -359,7 +365,7 @@ def normal_equations_reference(src: _Level, ref: _Level, ref_from_source: np.nda
     r_geo, j_geo, w_geo, r_col, j_col, w_col = residuals(src, ref, ref_from_source, cfg)
     a = (j_geo * w_geo[:, None]).T @ j_geo + (j_col * w_col[:, None]).T @ j_col
     g = (j_geo * w_geo[:, None]).T @ r_geo + (j_col * w_col[:, None]).T @ r_col
-    inliers = np.abs(r_geo) <= 3 * cfg.huber_depth_m
+    inliers = np.abs(r_geo) <= inlier_threshold_m(cfg)
     return NormalEquations(a, g, len(r_geo), len(r_col), int(inliers.sum()), float(np.sum(r_geo[inliers] ** 2)),
                            r_geo, r_col)
 
@@ -393,8 +399,8 @@ def _gauss_newton_native(src: _Level, ref: _Level, pose: np.ndarray, cfg: AlignC
     pose, steps, well_posed = _ext.gauss_newton(
         src.points, src.point_gray, ref.vertices, ref.normals, np.asarray(ref.normal_ok).view(np.uint8), ref.depth,
         ref.gray_grads, np.ascontiguousarray(pose, np.float64), ref.fx, ref.fy, ref.cx, ref.cy,
-        cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, int(n_iter),
-        float(step_tolerance))
+        cfg.max_pair_distance_m, cfg.huber_depth_m, cfg.huber_color, cfg.color_weight, inlier_threshold_m(cfg),
+        int(n_iter), float(step_tolerance))
     return orthonormalized(pose), int(steps), bool(well_posed)
 
 
