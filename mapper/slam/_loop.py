@@ -97,7 +97,7 @@ class _Edge:
     source: int
     target: int
     target_from_source: np.ndarray    # (4, 4)
-    information: np.ndarray           # (6, 6)
+    information: np.ndarray | None    # (6, 6); None until an optimisation needs it (odometry edges: most never do)
     loop: Loop | None = None          # None: odometry
 
 
@@ -219,7 +219,7 @@ class LoopCloser:
         loop = self.detect(slot, poses, slam._keyframe_pyramid, pyramid)
         if loop is None:
             return None
-        new_poses, pruned = self.optimise(poses, loop)
+        new_poses, pruned = self.optimise(poses, loop, slam._keyframe_pyramid)
         if loop in pruned:
             return None
         apply_corrections(slam, new_poses)
@@ -230,7 +230,8 @@ class LoopCloser:
                      previous: RgbdPyramid | None, previous_from_current: np.ndarray | None,
                      measure: bool = True) -> None:
         """Keep keyframe `slot`'s descriptor and its odometry edge to slot - 1: the alignment of the two keyframes
-        from `previous_from_current` (kept as is when the alignment is refused or `measure` is off)."""
+        from `previous_from_current` (kept as is when the alignment is refused or `measure` is off). Its
+        information matrix waits for the first optimisation whose window holds it (`optimise`)."""
         if slot != len(self.descriptors):
             raise ValueError(f"keyframe {slot} added out of order (expected {len(self.descriptors)})")
         self.descriptors.append(descriptor(gray, depth_m))
@@ -241,8 +242,7 @@ class LoopCloser:
             res = align(pyramid, previous, t, cfg=self.align_config)
             if res.ok:
                 t = res.ref_from_source
-        self.edges.append(_Edge(slot, slot - 1, t, information_matrix(pyramid, previous, t,
-                                                                      self.config.info_distance_m)))
+        self.edges.append(_Edge(slot, slot - 1, t, None))
 
     def candidates(self, slot: int, poses: list[np.ndarray]) -> list[int]:
         """Older keyframes that may see what `slot` sees: far enough back, near in space, most similar first."""
@@ -317,11 +317,16 @@ class LoopCloser:
             return loop
         return None
 
-    def optimise(self, poses: list[np.ndarray], loop: Loop) -> tuple[dict[int, np.ndarray], list[Loop]]:
+    def optimise(self, poses: list[np.ndarray], loop: Loop, pyramid_of) -> tuple[dict[int, np.ndarray], list[Loop]]:
         """Optimise the keyframes of `loop` (loop.match fixed, up to loop.slot) from `poses`; pruned loop edges are
         dropped (counted refused). Returns ({slot: new pose}, the loops pruned); `loops` then lists every loop edge
-        still in the graph."""
+        still in the graph. pyramid_of(k) -> RgbdPyramid of keyframe k, for the information matrices of the
+        window's edges that have none yet."""
         window = {k: poses[k] for k in range(loop.match, loop.slot + 1)}
+        for e in self.edges:
+            if e.information is None and e.source in window and e.target in window:
+                e.information = information_matrix(pyramid_of(e.source), pyramid_of(e.target), e.target_from_source,
+                                                   self.config.info_distance_m)
         new, pruned = optimise_pose_graph(window, self.edges, self.config, reference=loop.match)
         self.optimisations += 1
         gone = [self.edges[i].loop for i in sorted(pruned)]

@@ -72,7 +72,7 @@ def test_a_drifted_revisit_is_closed_and_the_trajectory_gets_more_accurate(revis
     loop = closer.detect(last, rv.drifted, lambda k: rv.frames[k][2], rv.frames[last][2])
     assert loop is not None and loop.match <= last - 10
     assert loop.rms_m <= closer.config.max_rms_m and loop.photometric <= closer.config.max_photometric
-    new, pruned = closer.optimise(rv.drifted, loop)
+    new, pruned = closer.optimise(rv.drifted, loop, lambda k: rv.frames[k][2])
     assert not pruned and closer.loops == [loop]
     corrected = [new.get(k, rv.drifted[k]) for k in range(last + 1)]
     before = ate_rmse_cm(np.stack(rv.drifted), rv.gt)
@@ -86,6 +86,29 @@ def test_a_drifted_revisit_is_closed_and_the_trajectory_gets_more_accurate(revis
     assert np.linalg.norm(rel[:3, 3] - rel_true[:3, 3]) < 0.2 * np.linalg.norm(rel_drifted[:3, 3] - rel_true[:3, 3])
     err = lambda p: np.linalg.norm(p[:3, 3] - rv.gt[last][:3, 3])  # noqa: E731
     assert err(corrected[last]) < 0.2 * err(rv.drifted[last])
+
+
+def test_odometry_information_waits_for_an_optimisation_whose_window_holds_the_edge(revisit):
+    """No Open3D information matrix per odometry edge while no loop closes; the optimisation computes those of its
+    window's edges, the same matrix as computed up front, and leaves the rest alone."""
+    from mapper.slam._loop import information_matrix
+
+    rv = revisit
+    last = len(rv.gt) - 1
+    closer = _closer()
+    _feed(closer, rv, last)
+    assert closer.edges and all(e.information is None for e in closer.edges)
+    loop = closer.detect(last, rv.drifted, lambda k: rv.frames[k][2], rv.frames[last][2])
+    assert loop is not None and loop.match > 0      # some odometry edges lie outside the window
+    asked = []
+    closer.optimise(rv.drifted, loop, lambda k: asked.append(k) or rv.frames[k][2])
+    for e in closer.edges:
+        inside = loop.match <= e.target and e.source <= loop.slot
+        assert (e.information is not None) == inside, (e.source, e.target)
+        if inside and e.loop is None:
+            np.testing.assert_array_equal(e.information, information_matrix(
+                rv.frames[e.source][2], rv.frames[e.target][2], e.target_from_source, closer.config.info_distance_m))
+    assert min(asked) == loop.match
 
 
 def test_a_false_loop_candidate_is_refused(revisit):
