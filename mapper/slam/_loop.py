@@ -106,25 +106,63 @@ DESCRIPTOR_SIZE = (8, 6)  # (W, H) thumbnail cells
 
 def descriptor(gray: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
     """(96,) float64 unit vector: an 8x6 block-mean thumbnail of gray (H, W) and of depth (H, W; 0 = invalid
-    counts as the cell's mean), each zero-mean and unit-norm, concatenated and scaled by 1/sqrt(2)."""
+    counts as the cell's mean), each zero-mean and unit-norm, concatenated and scaled by 1/sqrt(2). The blocks are
+    np.array_split's; `descriptor_reference` is the loop-per-cell twin."""
+    w, h = DESCRIPTOR_SIZE
+    depth = np.asarray(depth_m, np.float64)
+    valid = depth > 0
+    gray_sum, n = _block_sums(np.asarray(gray, np.float64), h, w)
+    depth_sum, n_valid = _block_sums(np.where(valid, depth, 0.0), h, w, valid)
+    out = []
+    for total, count in ((gray_sum, n), (depth_sum, n_valid)):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cells = np.where(count > 0, total / count, np.nan)
+        out.append(_unit_thumbnail(cells))
+    return np.concatenate(out) / np.sqrt(2.0)
+
+
+def _block_sums(img: np.ndarray, h: int, w: int, mask: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(h, w) sums of img (H, W) over np.array_split's blocks, and (h, w) how many pixels (of `mask`) each holds."""
+    rows, cols = _split_starts(img.shape[0], h), _split_starts(img.shape[1], w)
+    sums = np.add.reduceat(np.add.reduceat(img, rows[0], axis=0), cols[0], axis=1)
+    sizes = np.outer(rows[1], cols[1])
+    if mask is None:
+        return sums, sizes
+    counts = np.add.reduceat(np.add.reduceat(mask.astype(np.int64), rows[0], axis=0), cols[0], axis=1)
+    return sums, np.where(sizes > 0, counts, 0)   # reduceat gives a[i], not 0, for an empty block
+
+
+def _split_starts(n: int, parts: int) -> tuple[np.ndarray, np.ndarray]:
+    """(start index clipped to the last valid one, size) of np.array_split(range(n), parts)'s blocks."""
+    sizes = np.full(parts, n // parts) + (np.arange(parts) < n % parts)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    return np.minimum(starts, max(n - 1, 0)), sizes
+
+
+def _unit_thumbnail(cells: np.ndarray) -> np.ndarray:
+    """(h * w,) zero-mean unit-norm cells; empty cells (NaN) count as the mean of the others."""
+    cells = np.where(np.isfinite(cells), cells, np.nanmean(cells) if np.isfinite(cells).any() else 0.0)
+    v = cells.ravel() - cells.mean()
+    n = np.linalg.norm(v)
+    return v / n if n > 0 else v
+
+
+def descriptor_reference(gray: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
+    """`descriptor` one block at a time (np.array_split blocks, a mean per cell)."""
     out = []
     w, h = DESCRIPTOR_SIZE
     for img, mask in ((np.asarray(gray, np.float64), None), (np.asarray(depth_m, np.float64), depth_m > 0)):
         rows = np.array_split(np.arange(img.shape[0]), h)
         cols = np.array_split(np.arange(img.shape[1]), w)
-        cells = np.zeros((h, w))
+        cells = np.full((h, w), np.nan)
         for i, r in enumerate(rows):
             for j, c in enumerate(cols):
                 block = img[np.ix_(r, c)]
                 if mask is not None:
-                    m = mask[np.ix_(r, c)]
-                    cells[i, j] = block[m].mean() if m.any() else np.nan
-                else:
+                    block = block[mask[np.ix_(r, c)]]
+                if block.size:
                     cells[i, j] = block.mean()
-        cells = np.where(np.isfinite(cells), cells, np.nanmean(cells) if np.isfinite(cells).any() else 0.0)
-        v = cells.ravel() - cells.mean()
-        n = np.linalg.norm(v)
-        out.append(v / n if n > 0 else v)
+        out.append(_unit_thumbnail(cells))
     return np.concatenate(out) / np.sqrt(2.0)
 
 

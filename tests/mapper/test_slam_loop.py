@@ -13,7 +13,7 @@ from mapper.sim import Renderer, camera_trajectory, intrinsics_for, make_scene
 from mapper.slam._align import AlignConfig, RgbdPyramid, gray_from_rgb, pyramid_strides
 from mapper.slam._gaussians import GaussianMap
 from mapper.slam._keyframes import KeyframeStore
-from mapper.slam._loop import LoopCloser, LoopConfig, apply_corrections, descriptor
+from mapper.slam._loop import LoopCloser, LoopConfig, apply_corrections, descriptor, descriptor_reference
 from mapper.slam._metrics import ate_rmse_cm
 from mapstore import MapWriter, invert_pose, open_map, pose_from_quat_trans, verify
 
@@ -128,6 +128,20 @@ def test_descriptor_tells_a_revisit_from_another_view(revisit):
     d = [descriptor(g, dep) for g, dep, _ in revisit.frames]
     assert np.isclose(np.linalg.norm(d[0]), 1.0)
     assert d[0] @ d[20] > d[0] @ d[10]
+
+
+@pytest.mark.parametrize("shape", [(60, 80), (61, 83), (5, 7), (3, 4)])
+def test_descriptor_block_means_agree_with_the_per_cell_reference(revisit, shape):
+    """Fewer pixels than cells, uneven blocks, cells with no valid depth, NaN depth: the summed blocks give the
+    per-cell means to round-off."""
+    rng = np.random.default_rng(shape[0])
+    gray, depth = rng.random(shape), rng.uniform(0.3, 4.0, shape)
+    depth[rng.random(shape) < 0.3] = 0.0
+    depth[: shape[0] // 5] = 0.0
+    depth[-1, -1] = np.nan
+    frames = [(gray, depth)] + ([f[:2] for f in revisit.frames[:5]] if shape == (H, W) else [])
+    for g, d in frames:
+        np.testing.assert_allclose(descriptor(g, d), descriptor_reference(g, d), rtol=0, atol=1e-13)
 
 
 def test_a_gaussian_moves_with_its_keyframe_and_keeps_its_anchor_through_pruning():
