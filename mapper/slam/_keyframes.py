@@ -10,6 +10,7 @@ best by a coarse score on the first 64 sample points: without that cap the scori
 """
 from __future__ import annotations
 
+import functools
 import shutil
 import tempfile
 from collections import OrderedDict
@@ -136,9 +137,8 @@ class KeyframeStore:
         radius = float(np.sqrt(((pw - centre) ** 2).sum(1).max()))
         to_centre = centre - poses[:, :3, 3]
         dist = np.linalg.norm(to_centre, axis=1)
-        corners = [((u - intrinsics.cx) / intrinsics.fx, (v - intrinsics.cy) / intrinsics.fy)
-                   for u in (-0.5, intrinsics.width - 0.5) for v in (-0.5, intrinsics.height - 0.5)]
-        half_fov = max(np.arctan(np.hypot(x, y)) for x, y in corners)
+        half_fov = _half_fov_rad(intrinsics.width, intrinsics.height, intrinsics.fx, intrinsics.fy, intrinsics.cx,
+                                 intrinsics.cy)
         with np.errstate(divide="ignore", invalid="ignore"):
             off_axis = np.arccos(np.clip(np.einsum("ki,ki->k", poses[:, :3, 2], to_centre) / dist, -1.0, 1.0))
             sphere = np.arcsin(np.clip(radius / dist, 0.0, 1.0))
@@ -158,6 +158,14 @@ class KeyframeStore:
             return np.zeros(0)
         pw = _sample_world(depth_m, world_from_camera, intrinsics, samples, seed)
         return np.zeros(len(self)) if pw is None else _scores(np.stack(self.poses), pw, intrinsics)
+
+
+@functools.lru_cache(maxsize=16)
+def _half_fov_rad(width: int, height: int, fx: float, fy: float, cx: float, cy: float) -> float:
+    """Half the field of view (rad) of a camera, to its farthest image corner: one per intrinsics (a SLAM run
+    has one), so it is cached rather than recomputed per `overlap_scores` call."""
+    corners = [((u - cx) / fx, (v - cy) / fy) for u in (-0.5, width - 0.5) for v in (-0.5, height - 0.5)]
+    return max(np.arctan(np.hypot(x, y)) for x, y in corners)
 
 
 def _sample_world(depth_m, world_from_camera: np.ndarray, intrinsics, samples: int, seed: int) -> np.ndarray | None:
