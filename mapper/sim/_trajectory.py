@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._errors import SimulateOptionError
 from ._scene import Scene
 from mapstore import look_at
 
@@ -46,7 +47,7 @@ def camera_positions_targets(scene: Scene, frames: int, path: str = "loop") -> t
     if path == "outback":
         return _along_travel(scene, frames, eight=False)
     if path != "loop":
-        raise ValueError(f"unknown camera path {path!r}; choose one of {', '.join(LOOP_PATHS)}")
+        raise SimulateOptionError("path", path, f"choose one of {', '.join(LOOP_PATHS)}")
     path = scene.path
     s = np.arange(frames) / max(frames, 1)
     th = 2 * np.pi * s

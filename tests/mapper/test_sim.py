@@ -59,6 +59,15 @@ def test_unknown_scene_is_an_input_error_listing_the_valid_ones():
     assert "garage" in str(err.value) and "kitchen" in str(err.value)
 
 
+def test_unknown_camera_path_is_a_simulate_option_error_listing_the_paths():
+    from mapper.sim._trajectory import LOOP_PATHS
+
+    with pytest.raises(SimulateOptionError) as err:
+        camera_trajectory(make_scene("office", seed=0), 10, "spiral")
+    assert isinstance(err.value, InputError) and "spiral" in str(err.value)
+    assert all(p in str(err.value) for p in LOOP_PATHS)
+
+
 def test_cli_rejects_bad_scene_and_bad_sizes_with_exit_2(tmp_path, capsys):
     from mapper.cli import main
 
