@@ -275,10 +275,7 @@ def _support(lo, hi, z, oid, keys_sorted, ids_sorted, z_sorted, cfg: AmodalConfi
     hit = on & clear
     if not hit.any():
         return 0.0, float("nan")
-    vox = np.floor(at[hit] / cfg.surface_voxel_m).astype(np.int64)
-    offsets = _NEIGHBOURS_XY
-    k = _hash((vox[:, None, :] + offsets[None]).reshape(-1, 3))
-    left, right = np.searchsorted(keys_sorted, k, side="left"), np.searchsorted(keys_sorted, k, side="right")
+    left, right = _voxel_ranges(at[hit], keys_sorted, cfg.surface_voxel_m, "xy")
     zs = [z_sorted[a:b][ids_sorted[a:b] != oid] for a, b in zip(left, right) if b > a]
     zs = np.concatenate(zs) if zs else np.zeros(0)
     return float(hit.mean()), float(np.median(zs)) if len(zs) else float("nan")
@@ -321,15 +318,19 @@ def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool =
     return float(_surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, dilate=dilate).mean())
 
 
+def _voxel_ranges(pts, keys_sorted, voxel_m, dilate: bool | str) -> tuple[np.ndarray, np.ndarray]:
+    """(M * D,) [left, right) ranges into keys_sorted of the D voxels of `_DILATION[dilate]` around each point
+    pts (M, 3), point-major."""
+    vox = np.floor(pts / voxel_m).astype(np.int64)
+    k = _hash((vox[:, None, :] + _DILATION[dilate][None]).reshape(-1, 3))
+    return np.searchsorted(keys_sorted, k, side="left"), np.searchsorted(keys_sorted, k, side="right")
+
+
 def _surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool | str = True) -> np.ndarray:
     """(M,) bool: the sample point has a foreign Gaussian in its voxel (or, dilate, a neighbouring one; "xy": a
     neighbour at the same height)."""
-    vox = np.floor(pts / voxel_m).astype(np.int64)
-    offsets = _DILATION[dilate]
-    k = _hash((vox[:, None, :] + offsets[None]).reshape(-1, 3))
-    left = np.searchsorted(keys_sorted, k, side="left")
-    right = np.searchsorted(keys_sorted, k, side="right")
-    hit = np.zeros(len(k), bool)
+    left, right = _voxel_ranges(pts, keys_sorted, voxel_m, dilate)
+    hit = np.zeros(len(left), bool)
     for i in np.flatnonzero(right > left):
         hit[i] = np.any(ids_sorted[left[i]:right[i]] != oid)
     return hit.reshape(len(pts), -1).any(axis=1)
