@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from bench._results import load_average
+
 HELD_BACK = ("apartment",)
 SMALL_M, LARGE_M = 0.15, 1.0
 ABSENT = {
@@ -230,7 +232,7 @@ def main(argv: list[str] | None = None) -> int:
     runs = [(s, tuple(int(v) for v in r.split("x"))) for r in args.res.split(",") for s in args.scenes.split(",")]
     env = dict(os.environ, **({"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"} if args.jobs > 1 else {}))
     stem = lambda s, wh: args.dir / f"{s}_{wh[0]}x{wh[1]}"
-    load0 = os.getloadavg()
+    load0 = load_average()
     for s, wh in runs:
         log = stem(s, wh).with_suffix(".mcap")
         if not (args.reuse and log.exists()):
@@ -282,7 +284,7 @@ def main(argv: list[str] | None = None) -> int:
         results.append(res)
         q = res["queries"]
         print(s, res["res"], f"seen {res['seen']}/{res['objects']}", "P/R/IoU", _prf(q), flush=True)
-    text = report(results, args=args, load=(load0, os.getloadavg()), seen_rows=seen_rows)
+    text = report(results, args=args, load=(load0, load_average()), seen_rows=seen_rows)
     print(text)
     if not args.no_write:
         from bench._results import write_section
@@ -308,7 +310,7 @@ def report(results: list[dict], *, args, load, seen_rows=()) -> str:
     lines = [f"## Queries on the cluttered rooms (`python -m bench.bench_clutter --res {args.res}"
              f"{' --jobs ' + str(args.jobs) if args.jobs > 1 else ''}`)", "",
              f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared; load average "
-             f"{load[0][0]:.1f} at the start, {load[1][0]:.1f} at the end), Python {platform.python_version()}. "
+             f"{load[0]} at the start, {load[1]} at the end), Python {platform.python_version()}. "
              f"Simulated cluttered rooms (`mapper simulate --scene S`, the person's walk), {args.frames} frames, "
              "`mapper build --preset accurate --poses slam --segmenter annotations`, the go-slam query "
              "(`QueryEngine.localize`, up to 20 boxes). Seen: an object covering >= "

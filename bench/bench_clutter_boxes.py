@@ -22,6 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from bench._results import load_average
+
 VARIANTS = {"now": {}, "no reach": {"max_reach_side_m": 0.0}, "no growth up": {"max_grow_up_m": 0.0},
             "no support": {"support_share": 2.0}}
 
@@ -48,7 +50,7 @@ def main(argv=None) -> int:
     from mapper.testing.fuse_scene import build_fused_map
 
     embedder = make_embedder("minilm")
-    t0, load0 = time.perf_counter(), os.getloadavg()[0]
+    t0, load0 = time.perf_counter(), load_average()
     rows = []
     with tempfile.TemporaryDirectory(prefix="goslam-clutter-boxes-") as tmp:
         for scene in args.scenes.split(","):
@@ -68,7 +70,7 @@ def main(argv=None) -> int:
                 rows.append((scene, name, q, sum(a["returned"] == 0 for a in res["absent"]), len(res["absent"])))
                 print(scene, name, _prf(q), f"({time.perf_counter() - t0:.0f} s)", flush=True)
     lines = ["## cluttered rooms, box fixes side by side (`python -m bench.bench_clutter_boxes`)", "",
-             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared; load {load0:.1f} at the start), Python "
+             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared; load average {load0} at the start), Python "
              f"{platform.python_version()}; {time.perf_counter() - t0:.0f} s. bench_clutter's 160x120 logs, keyframes "
              "every 5th frame with the log's poses, back-projected pixels as Gaussians, the build's semantic half, "
              "bench_clutter's scoring (P / R / IoU, mean over queries, count in brackets). Each variant switches "

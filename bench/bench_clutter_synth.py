@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from bench._results import load_average
+
 TUNE, HELD_BACK = (0, 1, 2), (10, 11)
 SMALL = [("mug", 0.09, 0.09, 0.10), ("apple", 0.08, 0.08, 0.08), ("salt shaker", 0.04, 0.04, 0.09),
          ("remote control", 0.15, 0.05, 0.03), ("cup", 0.07, 0.07, 0.09), ("bowl", 0.14, 0.14, 0.06),
@@ -131,7 +133,7 @@ def main(argv=None) -> int:
               ("medium", lambda r: r["size"] == "medium"), ("large > 1 m", lambda r: r["size"] == "large"),
               ("same-class groups", lambda r: r["group"])]
     lines = ["## synthetic cluttered counters (`python -m bench.bench_clutter_synth`)", "",
-             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), load {os.getloadavg()[0]:.1f}, Python "
+             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), load average {load_average()}, Python "
              f"{platform.python_version()}; {time.perf_counter() - t0:.0f} s. Rooms of bench/bench_clutter_synth.py "
              "(docstring): perfect instance masks, back-projected Gaussians, pose error 1 cm / 0.3 deg, rooms turned "
              "off the axes. P / R / IoU pooled over the queries of each kind (queries, in brackets); rooms 0-2 tune, "

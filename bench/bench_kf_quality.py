@@ -24,6 +24,7 @@ import sys
 import time
 from pathlib import Path
 
+from bench._results import load_average
 from mapper.slam import DEGENERATE_COVERAGE
 
 SCENES, HELD_BACK = ("office",), ("bedroom",)
@@ -180,7 +181,7 @@ def main(argv: list[str] | None = None) -> int:
         "## Per-keyframe quality and degenerate views (`python -m bench.bench_kf_quality`)",
         "",
         f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), Python {platform.python_version()}; "
-        f"load average at the end {open('/proc/loadavg').read().split()[0]}. 160x120, `mapper build --preset fast "
+        f"load average at the end {load_average()}. 160x120, `mapper build --preset fast "
         f"--poses slam --segmenter none`, builds {args.jobs} at a time single-threaded. `loop300`: the default simulated "
         "300-frame loop; `hard`: 600 frames with Kinect noise + edge holes, flying pixels (70% of far-side jump "
         "pixels blended), two near-camera passes (to ~5 cm from what the camera faces) and a +-15% exposure drift "

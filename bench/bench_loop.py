@@ -25,6 +25,8 @@ import sys
 import time
 from pathlib import Path
 
+from bench._results import load_average
+
 WINDOW = 50
 PROGRESS_EVERY = 50   # frames between progress lines (ATE so far, PSNR of 10 keyframes, CPU, RSS)
 
@@ -155,13 +157,13 @@ def _child(args) -> int:
 
 
 def report(results: dict, args, scenes: list[str]) -> str:
-    load = open("/proc/loadavg").read().split()[:3]
+    load = load_average()
     lines = [f"## Loop closure on long revisiting paths (`python -m bench.bench_loop --scenes {args.scenes} --frames "
              f"{args.frames} --path {args.path}{f' --cost-frames {args.cost_frames}' if args.cost_frames else ''}"
              f"{f' --downscale {args.downscale}' if args.downscale != 1 else ''} --jobs {args.jobs}`)",
              "",
              f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average "
-             f"{' '.join(load)} at the end), Python {platform.python_version()}; `mapper simulate --path {args.path} "
+             f"{load} at the end), Python {platform.python_version()}; `mapper simulate --path {args.path} "
              f"{' '.join(SENSOR)}`, {args.frames} frames simulated at 160x120, SLAM at "
              f"{160 // args.downscale}x{120 // args.downscale}, preset `{args.preset}`, SLAM only (no segmentation), "
              f"{args.jobs} runs at a time, one thread each. office tuned the `[loop]` settings; living is held back.",
@@ -204,14 +206,14 @@ def report(results: dict, args, scenes: list[str]) -> str:
 
 def long_report(results: dict, args) -> str:
     """The bench_loop_long section: per-frame cost and RSS at 300 / 1000 / N frames of one run each."""
-    load = open("/proc/loadavg").read().split()[:3]
+    load = load_average()
     marks = _marks(results)
     lines = [f"## Per-frame cost as the log grows (`python -m bench.bench_loop --cost-only --cost-frames "
              f"{args.cost_frames} --cost-loops {args.cost_loops}"
              f"{f' --downscale {args.downscale}' if args.downscale != 1 else ''} --jobs {args.jobs}`)",
              "",
              f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average "
-             f"{' '.join(load)} at the end), Python {platform.python_version()}; `mapper simulate --scene office "
+             f"{load} at the end), Python {platform.python_version()}; `mapper simulate --scene office "
              f"--path {args.path} --frames {args.cost_frames} {' '.join(SENSOR)}` at 160x120, SLAM at "
              f"{160 // args.downscale}x{120 // args.downscale}, preset `{args.preset}`, SLAM only, {args.jobs} runs "
              f"at a time, one thread each. Each figure is the mean over the {WINDOW} frames before the mark, within "
@@ -265,7 +267,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.log:
         return _child(args)
     if args.scoring_only:
-        load = open("/proc/loadavg").read().split()[:3]
+        load = load_average()
         text = ("## Keyframe overlap scoring cost as the log grows (`python -m bench.bench_loop --scoring-only`)\n\n"
                 f"CPU time per call (1024 depth samples, 160x120, office laps path, a keyframe every 5 frames: 60 / "
                 f"200 / 600 keyframes = 300 / 1000 / 3000 frames), load average {' '.join(load)}. Scored twice per "

@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._results import load_average
 from ._paraphrase_pairs import SCENE_LABELS, absent_probes, generated_pairs, hand_pairs
 
 SIM_SCENES = ("office", "living", "bedroom")
@@ -159,7 +160,7 @@ def markdown(queries: list[dict], summ: dict, daemon: dict | None, engine_info: 
     n_hand = sum(r["source"] == "hand" and r["label"] is not None for r in queries)
     lines = ["## bench_paraphrase: query words -> the map's classes (issue 16)", "",
              f"Machine: {machine['arch']}, {machine['nproc']} CPU cores shared with other work (load "
-             f"{machine['load']:.1f} at start), Python {machine['python']}, embedder all-MiniLM-L6-v2; "
+             f"{machine['load']} at start), Python {machine['python']}, embedder all-MiniLM-L6-v2; "
              f"{elapsed_s:.0f} s in all. `python -m bench.bench_paraphrase`.", "",
              f"{n_pos} (query, intended class) pairs ({n_hand} written by hand, {n_pos - n_hand} generated: a typo "
              f"and a plural of every label) over the office / living / bedroom labels and the 80 COCO labels, and "
@@ -245,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
     except AttributeError:  # pragma: no cover
         nproc = os.cpu_count()
     machine = {"arch": platform.machine(), "nproc": nproc, "python": platform.python_version(),
-               "load": os.getloadavg()[0]}
+               "load": load_average()}
     from mapper.embed import make_embedder
 
     embedder = make_embedder("minilm")

@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._results import load_average
 from ._queryd_maps import (DEFAULT_CACHE, BenchInputError, BenchMap, build_oracle_map_cached,
                            cached_oracle_map, given_maps, query_texts)
 
@@ -73,7 +74,7 @@ def _machine() -> dict:
     except Exception:  # noqa: BLE001
         zenoh_v = "?"
     return {"arch": platform.machine(), "nproc": nproc, "python": platform.python_version(), "zenoh": zenoh_v,
-            "load_start": os.getloadavg()[0]}
+            "load_start": load_average()}
 
 
 def _log(msg: str) -> None:
@@ -127,7 +128,7 @@ def bench_daemons(bm: BenchMap, args, variants: list[tuple[str, dict | None]]) -
         for i, (variant, env) in enumerate(variants):
             key = base if i == 0 else f"{base}-v{i}"
             res: dict = {"scene": scene, "variant": variant, "key": key, "map": str(bm.map_dir), "source": bm.source,
-                         "queries": len(texts), "load_at_start": os.getloadavg()[0]}
+                         "queries": len(texts), "load_at_start": load_average()}
             _log(f"[{scene}] starting daemon ({variant}) ...")
             d = Daemon(bm.map_dir, key, env=env)
             daemons.append(d)
@@ -335,8 +336,8 @@ def markdown(results: dict) -> str:
         + "".join(f" {a}" for a in sys.argv[1:]) + "`)",
         "",
         f"Machine: {mach['arch']}, `nproc` {mach['nproc']}, Python {mach['python']}, eclipse-zenoh {mach['zenoh']}; "
-        f"**shared and noisy** (up to 8 engineers on these cores; 1-min load average {mach['load_start']:.1f} at the "
-        f"start, {mach['load_end']:.1f} at the end): figures are one run's wall clock, not best-of. Run: {mode}, "
+        f"**shared and noisy** (up to 8 engineers on these cores; load average {mach['load_start']} at the "
+        f"start, {mach['load_end']} at the end): figures are one run's wall clock, not best-of. Run: {mode}, "
         f"{results['date']}, {results['wall_s']:.0f} s in all.",
         "",
         f"Maps: {', '.join(srcs) or '-'}"
@@ -519,7 +520,7 @@ def main(argv: list[str] | None = None) -> int:
         from queryd._eval import format_table
 
         _log("\n" + format_table(results["eval"]))
-    results["machine"]["load_end"] = os.getloadavg()[0]
+    results["machine"]["load_end"] = load_average()
     results["wall_s"] = time.perf_counter() - t_start
     md = markdown(results)
     _log("\n" + md)

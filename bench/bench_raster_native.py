@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from bench._results import write_section
+from bench._results import load_average, write_section
 from splatraster import _native as _raster_native
 
 SECTION = "bench_raster_native"
@@ -195,10 +195,10 @@ def main(argv: list[str] | None = None) -> int:
     native = _raster_native.rasterize_camera_native
     twin = _torch_twin()
     threads = _raster_native.default_num_threads()
-    load = os.getloadavg()[0]
+    load = load_average()
     flags = (" --quick" if args.quick else "") + (" --omp-passive" if args.omp_passive else "")
     lines = [f"## Native CPU rasterizer (`python -m bench.bench_raster_native{flags}`)", "",
-             f"Machine: {platform.machine()}, {os.cpu_count()} logical CPUs (1-min load average {load:.1f} at start: "
+             f"Machine: {platform.machine()}, {os.cpu_count()} logical CPUs (load average {load} at start: "
              f"the cores are shared, so wall times carry contention), native kernel on {threads} OpenMP threads, "
              f"torch {torch.__version__} ({torch.get_num_threads()} intra-op threads), "
              f"OMP_WAIT_POLICY={_OMP_POLICY}, native kernels {_raster_native._ext.isa()}. Room scene seeded from a depth "

@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from bench._results import load_average
+
 VARIANTS = {
     "none": {},
     "offset-unregistered": {"depth_camera": "unregistered"},
@@ -190,7 +192,7 @@ def main(argv=None) -> int:
                  if (args.workdir / f"{s}_{v}_{args.frames}_{args.width}x{args.height}.{_code_hash()}.json").exists()]
     import multiprocessing as mp
 
-    md = render_section(rows, args, pending, open("/proc/loadavg").read().split()[0])
+    md = render_section(rows, args, pending, load_average())
     with ProcessPoolExecutor(max_workers=args.jobs, mp_context=mp.get_context("spawn")) as ex:
         futs = {ex.submit(run_one, s, v, args.frames, args.width, args.height, str(args.workdir)): (s, v)
                 for s, v in tasks}
@@ -202,7 +204,7 @@ def main(argv=None) -> int:
             print(f"{s:8s} {v:20s} frames {r['frames']} ATE {_fmt(r['ate_rmse_cm'])} cm  PSNR {_fmt(r['psnr_db'])} dB  "
                   f"depth L1 {_fmt(r['depth_l1_cm'])} cm  gaussians {r['gaussians']}  sim {r['sim_s']:.0f} s  "
                   f"build {r['build_s']:.0f} s  cpu {r['cpu_s_per_frame']:.2f} s/f", flush=True)
-            load = open("/proc/loadavg").read().split()[0]
+            load = load_average()
             md = render_section(rows, args, pending, load)
             if not args.no_write:
                 from bench._results import write_section
