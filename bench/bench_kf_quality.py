@@ -127,6 +127,16 @@ def _row(map_dir: Path, seconds: float) -> dict:
         m.close()
 
 
+def _flags(args) -> str:
+    """The command line's non-default choices of what was built, for the section heading."""
+    out = ""
+    if args.scenes != ",".join(SCENES + HELD_BACK):
+        out += f" --scenes {args.scenes}"
+    if args.settings != ",".join(SETTINGS):
+        out += f" --settings {args.settings}"
+    return out + (" --ablation" if args.ablation else "")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--dir", type=Path, default=Path("/tmp/goslam-bench-kfq"))
@@ -178,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
         return ", ".join(f"{k} {p:.1f}" if p is not None else f"{k} inf" for k, p in r["worst"])
 
     lines = [
-        "## Per-keyframe quality and degenerate views (`python -m bench.bench_kf_quality`)",
+        f"## Per-keyframe quality and degenerate views (`python -m bench.bench_kf_quality{_flags(args)}`)",
         "",
         f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared), Python {platform.python_version()}; "
         f"load average at the end {load_average()}. 160x120, `mapper build --preset fast "

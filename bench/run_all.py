@@ -27,7 +27,16 @@ BENCHES = [
     ("bench.bench_damaged_logs", []),
     ("bench.bench_segment", []),
     ("bench.bench_kf_resolution", []),
+    # The 300-frame loop of both rooms (office tuned the rules, bedroom held back), before/after the rules: four
+    # builds, two at a time (about 15 min at the s/frame RESULTS.md records); the 600-frame `hard` setting is the
+    # full run's (--settings loop300,hard, about an hour).
+    ("bench.bench_kf_quality", ["--settings", "loop300"]),
 ]
+# Not here, on purpose:
+# - bench.bench_loop: what it measures needs long revisiting logs (1000-frame laps in two rooms, with and without
+#   loop closure: hours on this machine); a log short enough for `make bench` is one lap, which has no loop to close.
+# - bench.bench_speed: a side-by-side comparison against a second, built checkout (`--baseline DIR`, required);
+#   `make bench` has no baseline to compare with.
 
 
 def main() -> int:
