@@ -143,12 +143,14 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                    splat_means: np.ndarray, splat_ids: np.ndarray, views: Sequence[View],
                    config: AmodalConfig = AmodalConfig(), *, floor_z: float | None = None,
                    observed: np.ndarray | None = None,
-                   open_top: Sequence[bool] | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
+                   open_top: Sequence[bool] | None = None,
+                   explain: list | None = None) -> list[tuple[np.ndarray, np.ndarray]]:
     """Grown boxes, one per input box. splat_means (N, 3) world; splat_ids (N,) object id per Gaussian (0 = room).
 
     floor_z: the floor's world z (`floor_height`); boxes never reach below it. None: no floor known.
     observed: `observed_points(views)` if the caller has them already.
-    open_top: per box, whether a view cut it at its top (`FusedObject.open_top`); only those grow up. None: none."""
+    open_top: per box, whether a view cut it at its top (`FusedObject.open_top`); only those grow up. None: none.
+    explain: a list to append, per box, {direction: why its growth stopped} to (diagnostics; None: not kept)."""
     cfg = config
     # The room: what the cameras measured, when there are views (Gaussians of a wall seen at a slant sit behind it,
     # and a mirror on that wall would grow into it), else the Gaussians.
@@ -175,6 +177,8 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
         centre = (lo + hi) / 2
         holds = np.all((others_lo <= centre) & (centre <= others_hi), axis=1)
         holds[j] = True    # (and never its own box)
+        stopped: dict[str, str | None] = {}
+        depth_axis = int(np.argmin(hi[:2] - lo[:2]))     # the seen part's thinner horizontal axis (as fused)
         for direction in cfg.directions:
             if direction == "-z" and thin:
                 continue
@@ -196,15 +200,19 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                 """Why the next slab in this direction is not the object's (None: it is); may set lo[2] to the
                 floor when the slab reaches it through unobserved space."""
                 face = hi[axis] if sign > 0 else lo[axis]
-                if (sign > 0 and face + cfg.step_m > room_hi[axis]) or (sign < 0 and face - cfg.step_m < room_lo[axis]):
-                    return "room"
+                # The floor before the room's bottom: the room's percentile bottom sits at the floor too, and a rug
+                # 1 cm above it would keep its zero-height top face as its box.
                 if direction == "-z" and floor_z is not None and face - cfg.step_m < floor_z:
                     # the next slab reaches the floor: rest on it if the gap is unobserved, else stop here
-                    if face > floor_z and np.mean(_observed_free(
+                    # (A gap the free-space test cannot resolve is no gap: a rug 1 cm above the floor lies on it,
+                    # and points under it seen at a slant fall within the tolerance of the floor around it.)
+                    if face > floor_z and (face - floor_z <= 2 * cfg.free_tolerance_m or np.mean(_observed_free(
                             _slab_samples(lo, hi, axis, (face + floor_z) / 2, cfg), views,
-                            cfg.free_tolerance_m)) <= cfg.max_free_share:
+                            cfg.free_tolerance_m)) <= cfg.max_free_share):
                         lo[2] = floor_z
                     return "floor"
+                if (sign > 0 and face + cfg.step_m > room_hi[axis]) or (sign < 0 and face - cfg.step_m < room_lo[axis]):
+                    return "room"
                 mid = face + sign * cfg.step_m * 0.5
                 # (Near the floor, the floor is the support and the rule above rests the box on it.)
                 if direction == "-z" and (floor_z is None or mid - floor_z > 2 * cfg.surface_voxel_m):
@@ -227,12 +235,14 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                     return "free"
                 return None
 
-            def grow(lo, hi, limit) -> str | None:
+            def grow(lo, hi, limit, covered: bool = False) -> str | None:
                 grown = 0.0
                 while grown + cfg.step_m <= limit + 1e-9:
                     why = stop(lo, hi)
                     if why is not None:
                         return why
+                    if covered and not _covered(lo, hi, axis, sign, oid, keys_sorted, ids_sorted, cfg):
+                        return "uncovered"
                     if sign > 0:
                         hi[axis] += cfg.step_m
                     else:
@@ -241,15 +251,33 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                 return None
 
             why = grow(lo, hi, limit)
-            if why is None and direction[1] != "z" and cfg.max_reach_side_m > limit and \
-                    hi[2] - lo[2] >= cfg.min_reach_height_m and \
-                    lo[2] - (room_lo[2] if floor_z is None else floor_z) <= 2 * cfg.surface_voxel_m:
+            stopped[direction] = why
+            if why is None and direction[1] != "z" and cfg.max_reach_side_m > limit:
                 # Still unobserved at the sideways limit: the object goes on where no ray reached, up to the surface
                 # that closes that space (the wall behind a fridge seen from the front), if one does within reach.
+                # Tall furniture standing on the floor does (what stands against a wall), and so does whatever a
+                # seen surface covers right above its top all the way (a cabinet row under its countertop, seen
+                # only from the front): the cover says the space behind the front is furniture, not room, and the
+                # cover's end is the object's end when no wall comes first. Covered, only along the axis the seen
+                # part is thinner in (its missing depth): along the row, the cover goes on over the neighbours.
+                tall = hi[2] - lo[2] >= cfg.min_reach_height_m and \
+                    lo[2] - (room_lo[2] if floor_z is None else floor_z) <= 2 * cfg.surface_voxel_m
                 far_lo, far_hi = lo.copy(), hi.copy()
-                if grow(far_lo, far_hi, cfg.max_reach_side_m - limit) in ("surface", "inside", "room"):
+                if tall:
+                    far = grow(far_lo, far_hi, cfg.max_reach_side_m - limit)
+                    ok = far in ("surface", "inside", "room")
+                elif axis == depth_axis:
+                    far = grow(far_lo, far_hi, cfg.max_reach_side_m - limit, covered=True)
+                    ok = far in ("surface", "inside", "room", "uncovered") and \
+                        far_hi[axis] - far_lo[axis] > hi[axis] - lo[axis]
+                else:
+                    ok = False
+                if ok:
                     lo, hi = far_lo, far_hi
+                    stopped[direction] = f"reach: {far}"
         out.append((lo, hi))
+        if explain is not None:
+            explain.append(stopped)
     return out
 
 
@@ -279,6 +307,19 @@ def _support(lo, hi, z, oid, keys_sorted, ids_sorted, z_sorted, cfg: AmodalConfi
     zs = [z_sorted[a:b][ids_sorted[a:b] != oid] for a, b in zip(left, right) if b > a]
     zs = np.concatenate(zs) if zs else np.zeros(0)
     return float(hit.mean()), float(np.median(zs)) if len(zs) else float("nan")
+
+
+def _covered(lo, hi, axis, sign, oid, keys_sorted, ids_sorted, cfg: AmodalConfig) -> bool:
+    """Whether the next sideways slab of box [lo, hi] (along axis, sign) has a foreign surface right above the box's
+    top (within support_clear_m) over at least support_share of it: the countertop over a cabinet."""
+    face = hi[axis] if sign > 0 else lo[axis]
+    pts = _slab_samples(lo, hi, axis, face + sign * cfg.step_m * 0.5, cfg)
+    at = pts.copy()
+    hit = np.zeros(len(at), bool)
+    for dz in (0.25, 0.75):
+        at[:, 2] = hi[2] + dz * cfg.support_clear_m
+        hit |= _surface_hits(at, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m, dilate="xy")
+    return bool(hit.mean() >= cfg.support_share)
 
 
 def _inside_share(pts, los, his) -> float:

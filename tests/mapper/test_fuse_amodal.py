@@ -127,3 +127,46 @@ def test_an_open_top_grows_up_to_seen_free_space_and_a_closed_one_does_not():
     assert hi[2] == pytest.approx(2.0, abs=0.06)
     [(lo, hi)] = complete_boxes([box], [1], means, ids, [view], floor_z=0.0, open_top=[False])
     assert hi[2] == pytest.approx(1.5)
+
+
+def _floor_and_wall(rng, n: int = 1500):
+    """Room Gaussians: a floor at z = 0 over [-1, 3] x [0, 3] and a wall at y = 0."""
+    floor = np.column_stack([rng.uniform(-1, 3, n), rng.uniform(0, 3, n), np.zeros(n)])
+    wall = np.column_stack([rng.uniform(-1, 3, n), np.zeros(n), rng.uniform(0, 2.5, n)])
+    return np.concatenate([floor, wall])
+
+
+def test_a_rug_on_the_floor_keeps_a_box_from_the_floor_to_its_top():
+    # A 1 cm rug: its fused surface is one level, 1 cm over the floor; the room's percentile bottom is the floor.
+    rng = np.random.default_rng(2)
+    rug = np.column_stack([rng.uniform(1.0, 2.2, 800), rng.uniform(1.0, 2.4, 800), np.full(800, 0.0098)])
+    means = np.concatenate([_floor_and_wall(rng), rug])
+    ids = np.concatenate([np.zeros(3000, np.int64), np.ones(800, np.int64)])
+    box = (np.array([1.0, 1.0, 0.0096]), np.array([2.2, 2.4, 0.0104]))
+    [(lo, hi)] = complete_boxes([box], [1], means, ids, [], floor_z=0.0)
+    assert lo[2] == pytest.approx(0.0) and hi[2] == pytest.approx(0.0104)
+    from queryd._eval import box_iou
+
+    assert box_iou(lo, hi, np.array([1.0, 1.0, 0.0]), np.array([2.2, 2.4, 0.01])) > 0.8
+
+
+def test_a_cabinet_seen_from_the_front_under_its_countertop_reaches_the_wall_and_a_bin_does_not():
+    rng = np.random.default_rng(3)
+    room = _floor_and_wall(rng)
+    top = np.column_stack([rng.uniform(0.0, 1.2, 800), rng.uniform(0.0, 0.64, 800), np.full(800, 0.88)])
+    front = np.column_stack([rng.uniform(0.1, 0.7, 500), np.full(500, 0.6), rng.uniform(0.0, 0.84, 500)])
+    means = np.concatenate([room, top, front])
+    ids = np.concatenate([np.zeros(len(room), np.int64), np.full(800, 2), np.ones(500, np.int64)])
+    cabinet = (np.array([0.1, 0.58, 0.0]), np.array([0.7, 0.6, 0.84]))    # its front face only
+    [(lo, hi)] = complete_boxes([cabinet], [1], means, ids, [], floor_z=0.0)
+    assert lo[1] <= 0.1                     # the depth behind the front, to the wall (was 0.48: the side limit)
+    assert lo[0] == pytest.approx(0.0) and hi[0] == pytest.approx(0.8)    # along the row: the side limit only
+    assert hi[2] == pytest.approx(0.84) and lo[2] == pytest.approx(0.0)
+    # A trash bin 0.6 m in front of the same wall with nothing over it stays a near-front box: short things stand
+    # free as often as against a wall.
+    bin_front = np.column_stack([rng.uniform(2.0, 2.3, 300), np.full(300, 0.6), rng.uniform(0.0, 0.4, 300)])
+    means = np.concatenate([room, bin_front])
+    ids = np.concatenate([np.zeros(len(room), np.int64), np.ones(300, np.int64)])
+    trash = (np.array([2.0, 0.58, 0.0]), np.array([2.3, 0.6, 0.4]))
+    [(lo, hi)] = complete_boxes([trash], [1], means, ids, [], floor_z=0.0)
+    assert lo[1] >= 0.58 - 0.10 - 1e-6
