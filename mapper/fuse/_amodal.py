@@ -179,6 +179,11 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
         holds[j] = True    # (and never its own box)
         stopped: dict[str, str | None] = {}
         depth_axis = int(np.argmin(hi[:2] - lo[:2]))     # the seen part's thinner horizontal axis (as fused)
+        up_columns = None
+        if open_top is not None and open_top[j] and hi[2] - lo[2] > cfg.step_m:
+            inside = ~_observed_free(_slab_samples(lo, hi, 2, hi[2] - cfg.step_m * 0.5, cfg), views,
+                                     cfg.free_tolerance_m)
+            up_columns = inside if inside.sum() >= cfg.samples_per_axis else None
         for direction in cfg.directions:
             if direction == "-z" and thin:
                 continue
@@ -222,10 +227,14 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                             lo[2] = min(lo[2], max(support_z, face - cfg.step_m))
                         return "support"
                 pts = _slab_samples(lo, hi, axis, mid, cfg)
+                if direction == "+z" and up_columns is not None:
+                    # Up, only the columns the object fills at its seen top: in a room turned off the axes a wall
+                    # cabinet's box holds room in front of it, which the rays to its front crossed (seen free).
+                    pts = pts[up_columns]
                 # Sideways, a surface may sit a voxel off the slab (a mirror 1 cm proud of its wall); downwards the
                 # floor is the slab itself, and a dilated test would stop a bag 8 cm above it.
                 if _surface_share(pts, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m,
-                                  dilate=direction != "-z") > cfg.max_surface_share:
+                                  dilate=direction[1] != "z") > cfg.max_surface_share:
                     return "surface"
                 # The unseen underside of a laptop is the desk it stands on, not more laptop. A box that holds this
                 # one (the bed around its pillows) is no neighbour: inside it is where the object lies.

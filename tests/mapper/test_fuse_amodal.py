@@ -170,3 +170,29 @@ def test_a_cabinet_seen_from_the_front_under_its_countertop_reaches_the_wall_and
     trash = (np.array([2.0, 0.58, 0.0]), np.array([2.3, 0.6, 0.4]))
     [(lo, hi)] = complete_boxes([trash], [1], means, ids, [], floor_z=0.0)
     assert lo[1] >= 0.58 - 0.10 - 1e-6
+
+
+def test_an_open_top_in_a_turned_room_grows_up_over_what_it_fills_not_over_its_box():
+    """A wall cabinet turned 45 deg off the axes: it fills the half of its axis-aligned box behind the diagonal
+    x + y = 0.6; the other half is room in front of it, which a camera saw through (free) at every height. Only
+    the filled columns decide how far its cut top goes up: to the ceiling over it at 2.2 m."""
+    rng = np.random.default_rng(4)
+    ceiling = np.column_stack([rng.uniform(-1, 2, 3000), rng.uniform(-1, 2, 3000), np.full(3000, 2.2)])
+    floor = np.column_stack([rng.uniform(-1, 2, 1000), rng.uniform(-1, 2, 1000), np.zeros(1000)])
+    u = rng.uniform(0, 0.6, 400)
+    face = np.column_stack([u, 0.6 - u, rng.uniform(1.45, 1.8, 400)])       # its seen front, on the diagonal
+    means = np.concatenate([ceiling, floor, face])
+    ids = np.concatenate([np.zeros(4000, np.int64), np.ones(400, np.int64)])
+    n, f, h = 20, 10.0, 3.0
+    pose = np.eye(4)
+    pose[:3, :3] = np.array([[1.0, 0, 0], [0, -1.0, 0], [0, 0, -1.0]])         # looking straight down
+    pose[:3, 3] = (0.3, 0.3, h)
+    px = (np.arange(n) - (n - 1) / 2) / f * h
+    x, y = 0.3 + px[None, :], 0.3 - px[:, None]
+    depth = np.where(x + y < 0.6, h, 0.0).astype(np.float32)                   # the floor in front; none behind
+    view = View(depth, f, f, (n - 1) / 2, (n - 1) / 2, invert_pose(pose))
+    box = (np.array([0.0, 0.0, 1.45]), np.array([0.6, 0.6, 1.8]))
+    [(lo, hi)] = complete_boxes([box], [1], means, ids, [view], floor_z=0.0, open_top=[True])
+    assert hi[2] == pytest.approx(2.2, abs=0.07)     # was 1.8: the seen-free half of its box stopped it
+    [(lo, hi)] = complete_boxes([box], [1], means, ids, [view], floor_z=0.0, open_top=[False])
+    assert hi[2] == pytest.approx(1.8)
