@@ -195,10 +195,11 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
             # Vertically, only boxes below (above) the object's middle can stop the growth: the desk under a
             # laptop (whose points may reach a few cm into it), the shelf over a wardrobe. A neighbour beside it
             # (whose axis-aligned box, in a room turned off the axes, overlaps this one's footprint) is not what it
-            # stands on.
+            # stands on; nor is a box whose top is well above the object's seen bottom: the desk an office chair's
+            # seat is pushed under (whose box the slabs under the seat fall in) is not what the chair stands on.
             blocking = ~holds
             if direction == "-z":
-                blocking = blocking & (others_hi[:, 2] <= centre[2])
+                blocking = blocking & (others_hi[:, 2] <= min(centre[2], lo[2] + 2 * cfg.surface_voxel_m))
             elif direction == "+z":
                 blocking = blocking & (others_lo[:, 2] >= centre[2])
             def stop(lo, hi) -> str | None:

@@ -196,3 +196,13 @@ def test_an_open_top_in_a_turned_room_grows_up_over_what_it_fills_not_over_its_b
     assert hi[2] == pytest.approx(2.2, abs=0.07)     # was 1.8: the seen-free half of its box stopped it
     [(lo, hi)] = complete_boxes([box], [1], means, ids, [view], floor_z=0.0, open_top=[False])
     assert hi[2] == pytest.approx(1.8)
+
+
+def test_a_chair_pushed_under_a_desk_grows_down_to_the_floor_past_the_desk_box():
+    """An office chair seen from above: its seat and back (the base in the seat's shadow). Its seat is pushed
+    under the desk, whose box the slabs under the seat fall in; the desk is beside it, not what it stands on."""
+    means, ids = _room_splats(0.0)
+    desk = (np.array([0.0, 0.0, 0.0]), np.array([0.6, 0.6, 0.75]))
+    chair = (np.array([0.3, 0.2, 0.45]), np.array([0.8, 0.5, 1.1]))
+    [_, (lo, hi)] = complete_boxes([desk, chair], [2, 1], means, ids, [], floor_z=0.0)
+    assert lo[2] == pytest.approx(0.0)      # was 0.45: stopped "inside" the desk's box
