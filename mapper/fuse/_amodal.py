@@ -61,7 +61,9 @@ class AmodalConfig:
     surface_voxel_m: float = 0.04
     directions: tuple[str, ...] = ("-z", "+x", "-x", "+y", "-y", "+z")   # up last (footprint known), open tops only
     min_footprint_m: float = 0.08   # thinner than this in x or y: hangs on a wall, does not grow down
-    floor_bin_m: float = 0.01       # histogram bin of the floor search
+    floor_bin_m: float = 0.01       # histogram bin of the floor search ...
+    floor_window_m: float = 0.04    # ... and the slab whose point count it maximises. 1 cm (one bin): the SLAM
+                                    # kitchen's floor at its rug's top (1.6 cm), the drifting open office none
     floor_min_share: float = 0.05   # the floor level must hold this share of the observed points
     support_ring_m: float = 0.04    # a support is looked for this far outside the footprint ...
     support_share: float = 0.5      # ... and found when this share of the ring holds a horizontal surface (foreign
@@ -121,8 +123,9 @@ def observed_points(views: Sequence[View], *, max_points: int = 200_000) -> np.n
 
 
 def floor_height(observed: np.ndarray, config: AmodalConfig = AmodalConfig()) -> float | None:
-    """World z (m) of the floor: the densest `floor_bin_m` level among the lowest fifth of the keyframes' observed
-    points (`observed_points`, (M, 3)), if it holds `floor_min_share` of them; None when no floor was seen."""
+    """World z (m) of the floor: the median of the densest `floor_window_m` slab among the lowest fifth of the
+    keyframes' observed points (`observed_points`, (M, 3)), if it holds `floor_min_share` of them; None when no floor
+    was seen."""
     cfg = config
     z = np.asarray(observed, np.float64).reshape(-1, 3)[:, 2]
     if len(z) == 0:
@@ -130,12 +133,16 @@ def floor_height(observed: np.ndarray, config: AmodalConfig = AmodalConfig()) ->
     low = z[z <= np.percentile(z, 20)]
     if len(low) == 0:
         return None
-    edges = np.arange(low.min(), low.max() + 2 * cfg.floor_bin_m, cfg.floor_bin_m)
+    # The densest floor_window_m slab (a sliding sum of floor_bin_m bins): in a SLAM map the floor's drift
+    # spreads it over a few cm, and a 1 cm level would pick a rug's top, or nothing.
+    k = max(1, int(round(cfg.floor_window_m / cfg.floor_bin_m)))
+    edges = np.arange(low.min(), low.max() + (k + 1) * cfg.floor_bin_m, cfg.floor_bin_m)
     counts, edges = np.histogram(low, bins=edges)
-    i = int(np.argmax(counts))
-    if counts[i] < cfg.floor_min_share * len(z):
+    window = np.convolve(counts, np.ones(k, np.int64), mode="valid")
+    i = int(np.argmax(window))
+    if window[i] < cfg.floor_min_share * len(z):
         return None
-    level = low[(low >= edges[i]) & (low <= edges[i + 1])]
+    level = low[(low >= edges[i]) & (low <= edges[i + k])]
     return float(np.median(level))
 
 

@@ -206,3 +206,12 @@ def test_a_chair_pushed_under_a_desk_grows_down_to_the_floor_past_the_desk_box()
     chair = (np.array([0.3, 0.2, 0.45]), np.array([0.8, 0.5, 1.1]))
     [_, (lo, hi)] = complete_boxes([desk, chair], [2, 1], means, ids, [], floor_z=0.0)
     assert lo[2] == pytest.approx(0.0)      # was 0.45: stopped "inside" the desk's box
+
+
+def test_the_floor_of_a_drifting_map_is_its_floor_and_not_a_rug_on_it():
+    """SLAM drift spreads the floor's points over 4 cm; a large rug's top is one dense level 1.6 cm up."""
+    rng = np.random.default_rng(5)
+    floor = np.column_stack([rng.uniform(0, 6, (30000, 2)), rng.uniform(-0.02, 0.02, 30000)])
+    rug = np.column_stack([rng.uniform(1, 3, (8000, 2)), rng.normal(0.016, 0.001, 8000)])
+    rest = np.column_stack([rng.uniform(0, 6, (200000, 2)), rng.uniform(0.3, 2.5, 200000)])
+    assert floor_height(np.concatenate([floor, rug, rest])) == pytest.approx(0.0, abs=0.009)   # was 0.016
