@@ -186,6 +186,10 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
         holds[j] = True    # (and never its own box)
         stopped: dict[str, str | None] = {}
         depth_axis = int(np.argmin(hi[:2] - lo[:2]))     # the seen part's thinner horizontal axis (as fused)
+        # The object's skin: voxels next to its own Gaussians. Unlabelled Gaussians there are its own surface's
+        # (a SLAM map's splats settle a few cm behind a surface, and not all of them carry the id), not a wall.
+        own_vox = vox[ids == oid]
+        skin = np.unique(_hash((own_vox[:, None, :] + _NEIGHBOURS[None]).reshape(-1, 3))) if len(own_vox) else None
         up_columns = None
         if open_top is not None and open_top[j] and hi[2] - lo[2] > cfg.step_m:
             inside = ~_observed_free(_slab_samples(lo, hi, 2, hi[2] - cfg.step_m * 0.5, cfg), views,
@@ -242,7 +246,8 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
                 # Sideways, a surface may sit a voxel off the slab (a mirror 1 cm proud of its wall); downwards the
                 # floor is the slab itself, and a dilated test would stop a bag 8 cm above it.
                 if _surface_share(pts, oid, keys_sorted, ids_sorted, cfg.surface_voxel_m,
-                                  dilate=direction[1] != "z") > cfg.max_surface_share:
+                                  dilate=direction[1] != "z",
+                                  skin=skin if direction[1] != "z" else None) > cfg.max_surface_share:
                     return "surface"
                 # The unseen underside of a laptop is the desk it stands on, not more laptop. A box that holds this
                 # one (the bed around its pillows) is no neighbour: inside it is where the object lies.
@@ -370,25 +375,33 @@ _NEIGHBOURS_XY = _NEIGHBOURS[_NEIGHBOURS[:, 2] == 0]   # the 9 at the same heigh
 _DILATION = {True: _NEIGHBOURS, "xy": _NEIGHBOURS_XY, False: np.zeros((1, 3), np.int64)}
 
 
-def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool = True) -> float:
+def _surface_share(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool = True, skin=None) -> float:
     """Share of sample points with a foreign Gaussian in their voxel or a neighbouring one (surfaces are sampled
     sparsely, and a mirror 1 cm in front of its wall must still see the wall)."""
-    return float(_surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, dilate=dilate).mean())
+    return float(_surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, dilate=dilate, skin=skin).mean())
+
+
+def _voxel_keys(pts, voxel_m, dilate: bool | str) -> np.ndarray:
+    """(M * D,) hashed keys of the D voxels of `_DILATION[dilate]` around each point pts (M, 3), point-major."""
+    vox = np.floor(pts / voxel_m).astype(np.int64)
+    return _hash((vox[:, None, :] + _DILATION[dilate][None]).reshape(-1, 3))
 
 
 def _voxel_ranges(pts, keys_sorted, voxel_m, dilate: bool | str) -> tuple[np.ndarray, np.ndarray]:
     """(M * D,) [left, right) ranges into keys_sorted of the D voxels of `_DILATION[dilate]` around each point
     pts (M, 3), point-major."""
-    vox = np.floor(pts / voxel_m).astype(np.int64)
-    k = _hash((vox[:, None, :] + _DILATION[dilate][None]).reshape(-1, 3))
+    k = _voxel_keys(pts, voxel_m, dilate)
     return np.searchsorted(keys_sorted, k, side="left"), np.searchsorted(keys_sorted, k, side="right")
 
 
-def _surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool | str = True) -> np.ndarray:
+def _surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool | str = True,
+                  skin: np.ndarray | None = None) -> np.ndarray:
     """(M,) bool: the sample point has a foreign Gaussian in its voxel (or, dilate, a neighbouring one; "xy": a
-    neighbour at the same height)."""
+    neighbour at the same height). skin: sorted voxel keys where unlabelled (id 0) Gaussians do not count."""
     left, right = _voxel_ranges(pts, keys_sorted, voxel_m, dilate)
+    in_skin = np.isin(_voxel_keys(pts, voxel_m, dilate), skin) if skin is not None else np.zeros(len(left), bool)
     hit = np.zeros(len(left), bool)
     for i in np.flatnonzero(right > left):
-        hit[i] = np.any(ids_sorted[left[i]:right[i]] != oid)
+        there = ids_sorted[left[i]:right[i]]
+        hit[i] = np.any((there != oid) & (there != 0)) if in_skin[i] else np.any(there != oid)
     return hit.reshape(len(pts), -1).any(axis=1)

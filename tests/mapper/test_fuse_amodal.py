@@ -215,3 +215,19 @@ def test_the_floor_of_a_drifting_map_is_its_floor_and_not_a_rug_on_it():
     rug = np.column_stack([rng.uniform(1, 3, (8000, 2)), rng.normal(0.016, 0.001, 8000)])
     rest = np.column_stack([rng.uniform(0, 6, (200000, 2)), rng.uniform(0.3, 2.5, 200000)])
     assert floor_height(np.concatenate([floor, rug, rest])) == pytest.approx(0.0, abs=0.009)   # was 0.016
+
+
+def test_unlabelled_splats_just_behind_a_front_are_its_own_surface_not_a_wall():
+    """A SLAM map's Gaussians settle a few cm behind the surface they show, and some carry no id: the cabinet
+    front's unlabelled splats 3 cm behind it do not stop its depth there; the wall 60 cm behind does."""
+    rng = np.random.default_rng(6)
+    room = _floor_and_wall(rng)
+    top = np.column_stack([rng.uniform(0.0, 1.2, 800), rng.uniform(0.0, 0.64, 800), np.full(800, 0.88)])
+    front = np.column_stack([rng.uniform(0.1, 0.7, 500), np.full(500, 0.6), rng.uniform(0.0, 0.84, 500)])
+    behind = np.column_stack([rng.uniform(0.1, 0.7, 150), np.full(150, 0.57), rng.uniform(0.0, 0.84, 150)])
+    means = np.concatenate([room, top, front, behind])
+    ids = np.concatenate([np.zeros(len(room), np.int64), np.full(800, 2), np.ones(500, np.int64),
+                          np.zeros(150, np.int64)])
+    cabinet = (np.array([0.1, 0.58, 0.0]), np.array([0.7, 0.6, 0.84]))
+    [(lo, hi)] = complete_boxes([cabinet], [1], means, ids, [], floor_z=0.0)
+    assert lo[1] <= 0.1                     # was 0.58: stopped at once by the splats behind its face
