@@ -185,7 +185,9 @@ bool project_one(const Camera& cam, const float* m, const float* cv, const float
     // 3-sigma test. The exact bounding box of {q <= Q} has half-widths sqrt(Q a), sqrt(Q c) (cov2d entries),
     // tighter than the max-eigenvalue radius and still exact. A small margin absorbs float rounding.
     if (!(op >= kMinAlpha)) return false;
-    double qmax = std::min(static_cast<double>(kMaxQ), 2.0 * std::log(255.0 * static_cast<double>(op)));
+    // 2 ln(255 o) >= 9 from o >= e^4.5 / 255 = 0.353 on (most of a map): the log only below, with a margin.
+    const double o255 = 255.0 * static_cast<double>(op);
+    double qmax = o255 >= 90.1 ? static_cast<double>(kMaxQ) : std::min(static_cast<double>(kMaxQ), 2.0 * std::log(o255));
     qmax = qmax * (1.0 + 1e-3) + 1e-3;
     const double ex = std::sqrt(qmax * a), ey = std::sqrt(qmax * c);
     u0 = std::ceil(mx - ex);

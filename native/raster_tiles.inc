@@ -21,11 +21,19 @@ VINLINE float hsum8(v8f v) {  // shuffle tree: 3 adds instead of 8 lane extracti
   v += __builtin_shuffle(v, v8i{1, 0, 3, 2, 5, 4, 7, 6});
   return v[0];
 }
+// a where m, else +0: one AND instead of a blend (two micro-ops on most x86 cores).
+VINLINE v8f keep8(v8i m, v8f a) { return (v8f)((v8i)a & m); }
 #ifdef GOSLAM_AVX2
 VINLINE v8f fma8(v8f a, v8f b, v8f c) { return (v8f)_mm256_fmadd_ps((__m256)a, (__m256)b, (__m256)c); }
 VINLINE bool any8(v8i m) { return !_mm256_testz_si256((__m256i)m, (__m256i)m); }
+// One vmaxps / vminps where the comparison-and-select spelling becomes compare + blend. They differ only for a NaN
+// x (which then gives c, not NaN); no lane the kernels keep is NaN.
+VINLINE v8f max8(v8f x, v8f c) { return (v8f)_mm256_max_ps((__m256)x, (__m256)c); }
+VINLINE v8f min8(v8f x, v8f c) { return (v8f)_mm256_min_ps((__m256)x, (__m256)c); }
 #else
 VINLINE v8f fma8(v8f a, v8f b, v8f c) { return a * b + c; }
+VINLINE v8f max8(v8f x, v8f c) { return x < c ? c : x; }
+VINLINE v8f min8(v8f x, v8f c) { return x > c ? c : x; }
 VINLINE bool any8(v8i m) {
   const v4l x = (v4l)m;
   return (x[0] | x[1] | x[2] | x[3]) != 0;
@@ -36,8 +44,7 @@ VINLINE bool any8(v8i m) {
 // evaluated by Estrin's scheme (half the dependent steps of Horner's; the loops are latency bound). Our own so
 // forward and backward agree bit for bit; glibc's may vectorise differently.
 VINLINE v8f exp8(v8f x) {
-  x = x < splat8(-87.3f) ? splat8(-87.3f) : x;
-  x = x > splat8(88.3f) ? splat8(88.3f) : x;
+  x = min8(max8(x, splat8(-87.3f)), splat8(88.3f));
   const v8f magic = splat8(12582912.0f);  // 1.5 * 2^23: adding it rounds to an integer in the low mantissa bits
   const v8f t = fma8(x, splat8(1.44269504088896341f), magic);
   const v8f n = t - magic;
@@ -73,7 +80,7 @@ VINLINE Alpha8 eval_alpha8(const SplatV& s, v8f u, float dy) {
   a.q = fma8(a.dx, fma8(s.ca, a.dx, s.cb2 * splat8(dy)), splat8(s.cc * dy * dy));
   a.gauss = exp8(splat8(-0.5f) * a.q);
   const v8f raw = s.op * a.gauss;
-  a.alpha = raw < splat8(kMaxAlpha) ? raw : splat8(kMaxAlpha);
+  a.alpha = min8(raw, splat8(kMaxAlpha));
   a.ok = (a.q <= splat8(kMaxQ)) & (a.alpha >= splat8(kMinAlpha));
   return a;
 }
@@ -126,7 +133,7 @@ void forward_tile(ForwardState& st, int t, float* out_color, float* out_depth, f
           for (int l = 0; l < 8; ++l) active += stop[l];  // stop lanes are -1
           draw &= ~stop;
         }
-        const v8f w = select8(draw, a.alpha * vt, splat8(0.0f));
+        const v8f w = keep8(draw, a.alpha * vt);
         v8f& vr = *reinterpret_cast<v8f*>(cr + p);
         v8f& vg = *reinterpret_cast<v8f*>(cg + p);
         v8f& vb = *reinterpret_cast<v8f*>(cb + p);
@@ -228,17 +235,17 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
         const v8f pgs = *reinterpret_cast<const v8f*>(gs + p);
         const v8f inv_oma = one / (one - a.alpha);  // alpha <= 0.99, so at most 100
         const v8f t_before = vt * inv_oma;
-        const v8f w = select8(m, a.alpha * t_before, zero);
+        const v8f w = keep8(m, a.alpha * t_before);
         const v8f f = fma8(c_r, pgr, fma8(c_g, pgg, fma8(c_b, pgb, fma8(c_z, pgd, pgs))));
         const v8f d_alpha = t_before * f - va * inv_oma;
-        va = select8(m, fma8(w, f, va), va);
+        va = fma8(w, f, va);  // w = +0 off m, so va is unchanged there (f is finite)
         vt = select8(m, t_before, vt);
         g_r = fma8(w, pgr, g_r);
         g_g = fma8(w, pgg, g_g);
         g_bl = fma8(w, pgb, g_bl);
         g_z = fma8(w, pgd, g_z);
         // A clamped alpha carries no gradient (torch.clamp).
-        const v8f e = select8(m & (sv.op * a.gauss < splat8(kMaxAlpha)), d_alpha * a.gauss, zero);
+        const v8f e = keep8(m & (sv.op * a.gauss < splat8(kMaxAlpha)), d_alpha * a.gauss);
         const v8f vdy = splat8(dy);
         const v8f ex = e * a.dx, ey = e * vdy;
         e0 += e;
