@@ -63,6 +63,14 @@ struct Splat {
   float r, g, b;
   int32_t u0, u1, v0, v1;  // inclusive pixel box (clipped to the image) outside which alpha < 1/255 or q > 9
   int32_t id;            // original Gaussian index
+  // Positive definite: q <= qcut = min(9, 2 ln(255 o)) is exactly the reference's (q <= 9 and alpha >= 1/255),
+  // decided on q alone. Otherwise qcut = 9 and alpha is tested as the reference does.
+  float qcut;
+  int32_t pd;
+  // walk: exp(-q/2) may be stepped down the rows by a product (raster_tiles.inc, RowWalk): positive definite with
+  // correlation^2 = B^2 / (A C) <= 3/4, so over the box (and the 7 masked lanes past it) exp(-q/2) and the row
+  // ratios stay far inside float's range (q below ~140, ratio exponents below ~45).
+  int32_t walk;
 };
 
 struct Camera {
@@ -189,12 +197,21 @@ bool project_one(const Camera& cam, const float* m, const float* cv, const float
     const double o255 = 255.0 * static_cast<double>(op);
     double qmax = o255 >= 90.1 ? static_cast<double>(kMaxQ) : std::min(static_cast<double>(kMaxQ), 2.0 * std::log(o255));
     qmax = qmax * (1.0 + 1e-3) + 1e-3;
+    s.qcut = o255 >= 90.1 ? kMaxQ : static_cast<float>(std::min(static_cast<double>(kMaxQ), 2.0 * std::log(o255)));
+    s.pd = 1;
+    {
+      const double fa = s.ca, fb = s.cb, fc = s.cc;  // the float conic the kernels evaluate
+      s.walk = fa > 0.0 && fc > 0.0 && 4.0 * fb * fb <= 3.0 * fa * fc;
+    }
     const double ex = std::sqrt(qmax * a), ey = std::sqrt(qmax * c);
     u0 = std::ceil(mx - ex);
     u1 = std::floor(mx + ex);
     v0 = std::ceil(my - ey);
     v1 = std::floor(my + ey);
   } else {
+    s.qcut = kMaxQ;
+    s.pd = 0;
+    s.walk = 0;
     // det > 0 with a < 0: negative definite (only from a non-PSD cov_cam). q <= 0 everywhere, so the
     // reference lets it touch every pixel; do the same rather than guess.
     u0 = 0;

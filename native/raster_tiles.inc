@@ -67,21 +67,51 @@ struct Alpha8 {
 // A splat's fields broadcast once per (tile, splat), in locals: the tile buffers are written through may_alias
 // vector pointers, so fields read from the Splat itself would be reloaded (and re-broadcast) on every row.
 struct SplatV {
-  v8f mx, ca, cb2, op;
+  v8f mx, ca, cb2, op, qcut;
+  v8i npd;    // all ones when not positive definite: alpha is then tested against 1/255 too
+  v8f ratio;  // exp(-C): the second difference of -q/2 down the rows is -C
   float my, cc;
+  bool walk;
 };
 VINLINE SplatV broadcast(const Splat& s) {
-  return SplatV{splat8(s.mx), splat8(s.ca), splat8(2.0f * s.cb), splat8(s.opacity), s.my, s.cc};
+  SplatV v{splat8(s.mx), splat8(s.ca), splat8(2.0f * s.cb), splat8(s.opacity), splat8(s.qcut),
+           splat8i(s.pd ? 0 : -1), splat8(1.0f), s.my, s.cc, s.walk != 0};
+  if (v.walk) v.ratio = exp8(splat8(-s.cc));
+  return v;
 }
-VINLINE Alpha8 eval_alpha8(const SplatV& s, v8f u, float dy) {
+// q = A dx^2 + 2 B dx dy + C dy^2 = dx (A dx + 2 B dy) + C dy^2
+VINLINE v8f q8(const SplatV& s, v8f dx, float dy) {
+  return fma8(dx, fma8(s.ca, dx, s.cb2 * splat8(dy)), splat8(s.cc * dy * dy));
+}
+// exp(-q/2) down one column of 8 pixels, row after row: with dq(v) = q(v + 1) - q(v) = 2 B dx + C (2 dy + 1),
+// g(v + 1) = g(v) r(v) and r(v + 1) = r(v) exp(-C), so each row costs two products instead of an exp (about a
+// fifth of a row's instructions). Relative error after n rows ~ n^2 / 2 float roundings (< 1e-5 over a 16-row
+// tile); the draw decisions do not use it (q <= qcut, q computed directly). Forward and backward step the same
+// columns through the same rows in the same order, so they see the same values bit for bit.
+struct RowWalk {
+  v8f g, r;
+};
+VINLINE RowWalk walk_start(const SplatV& s, v8f dx, float dy0) {
+  return RowWalk{exp8(splat8(-0.5f) * q8(s, dx, dy0)),
+                 exp8(splat8(-0.5f) * fma8(s.cb2, dx, splat8(s.cc * (2.0f * dy0 + 1.0f))))};
+}
+// This row's exp(-q/2) from the walk, which moves on to the next row; called on every row, skipped or not.
+VINLINE v8f walk_step(const SplatV& s, RowWalk& w) {
+  const v8f g = w.g;
+  if (s.walk) {
+    w.g = g * w.r;
+    w.r = w.r * s.ratio;
+  }
+  return g;
+}
+VINLINE v8f row_gauss(const SplatV& s, v8f walked, v8f q) { return s.walk ? walked : exp8(splat8(-0.5f) * q); }
+VINLINE Alpha8 eval_alpha8(const SplatV& s, v8f dx, v8f q, v8f gauss) {
   Alpha8 a;
-  a.dx = u - s.mx;
-  // q = A dx^2 + 2 B dx dy + C dy^2 = dx (A dx + 2 B dy) + C dy^2
-  a.q = fma8(a.dx, fma8(s.ca, a.dx, s.cb2 * splat8(dy)), splat8(s.cc * dy * dy));
-  a.gauss = exp8(splat8(-0.5f) * a.q);
-  const v8f raw = s.op * a.gauss;
-  a.alpha = min8(raw, splat8(kMaxAlpha));
-  a.ok = (a.q <= splat8(kMaxQ)) & (a.alpha >= splat8(kMinAlpha));
+  a.dx = dx;
+  a.q = q;
+  a.gauss = gauss;
+  a.alpha = min8(s.op * gauss, splat8(kMaxAlpha));
+  a.ok = (q <= s.qcut) & ((a.alpha >= splat8(kMinAlpha)) | ~s.npd);
   return a;
 }
 
@@ -118,12 +148,18 @@ void forward_tile(ForwardState& st, int t, float* out_color, float* out_depth, f
     for (int c0 = u0 - px0; c0 <= u1 - px0; c0 += 8) {
       const v8f u = splat8(static_cast<float>(px0 + c0)) + lanes;
       const v8i inspan = (u >= splat8(static_cast<float>(u0))) & (u <= splat8(static_cast<float>(u1)));
+      const v8f dx = u - sv.mx;
+      RowWalk walk{};
+      if (sv.walk) walk = walk_start(sv, dx, static_cast<float>(v0) - s.my);
       for (int v = v0; v <= v1; ++v) {
         const int p = (v - py0) * kTileW + c0;
+        const v8f walked = walk_step(sv, walk);  // steps the walk even when the row is skipped
         v8i& dn = *reinterpret_cast<v8i*>(done + p);
         const v8i live = inspan & ~dn;
         if (!any8(live)) continue;
-        const Alpha8 a = eval_alpha8(sv, u, static_cast<float>(v) - s.my);
+        const float dy = static_cast<float>(v) - s.my;
+        const v8f q = q8(sv, dx, dy);
+        const Alpha8 a = eval_alpha8(sv, dx, q, row_gauss(sv, walked, q));
         v8f& vt = *reinterpret_cast<v8f*>(T + p);
         const v8f tn = vt * (splat8(1.0f) - a.alpha);
         v8i draw = live & a.ok;
@@ -218,14 +254,19 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
     for (int c0 = u0 - px0; c0 <= u1 - px0; c0 += 8) {
       const v8f u = splat8(static_cast<float>(px0 + c0)) + lanes;
       const v8i inspan = (u >= splat8(static_cast<float>(u0))) & (u <= splat8(static_cast<float>(u1)));
+      const v8f dx = u - sv.mx;
+      RowWalk walk{};
+      if (sv.walk) walk = walk_start(sv, dx, static_cast<float>(v0) - s.my);
       for (int v = v0; v <= v1; ++v) {
         const int p = (v - py0) * kTileW + c0;
+        const v8f walked = walk_step(sv, walk);  // the forward's value: same walk, same steps
         const v8i& vl = *reinterpret_cast<const v8i*>(last + p);
         // Contributed in the forward: before (or at) this pixel's last contribution and drawn.
         const v8i cand = inspan & (vpos <= vl);
         if (!any8(cand)) continue;
         const float dy = static_cast<float>(v) - s.my;
-        const Alpha8 a = eval_alpha8(sv, u, dy);
+        const v8f q = q8(sv, dx, dy);
+        const Alpha8 a = eval_alpha8(sv, dx, q, row_gauss(sv, walked, q));
         const v8i m = cand & a.ok;
         any |= m;
         v8f& vt = *reinterpret_cast<v8f*>(T + p);
