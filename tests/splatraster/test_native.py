@@ -143,6 +143,53 @@ def test_transmittance_stop_matches_reference_exactly():
     _compare_to_ref([means, cov.contiguous(), colors, opac], _intrinsics(20, 18, f=10.0))
 
 
+def _correlated_splats(ratios, *, z=2.0, f=30.0, sigma_px=2.5, seed=0):
+    """Splats whose 2D footprint is an ellipse at 45 degrees with eigenvalue ratio ~`ratio` (correlation^2 about
+    ((r - 1) / (r + 1))^2), scattered over the image, sized to span one or more 16-row tiles."""
+    g = torch.Generator().manual_seed(seed)
+    rows = []
+    for r in ratios:
+        s_small = sigma_px * z / f
+        scales = torch.tensor([s_small * math.sqrt(r), s_small, s_small])
+        c, s = math.cos(math.pi / 4), math.sin(math.pi / 4)
+        rot = torch.tensor([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        rows.append(rot @ torch.diag(scales**2) @ rot.T)
+    n = len(ratios)
+    cov = torch.stack(rows)
+    means = torch.cat([(torch.rand(n, 2, generator=g) - 0.5) * 1.6, torch.full((n, 1), z)], 1)
+    means[:, 2] += torch.linspace(0, 0.5, n)  # distinct depths
+    colors = torch.rand(n, 3, generator=g)
+    opac = torch.empty(n).uniform_(0.2, 0.8, generator=g)
+    return [means, cov, colors, opac]
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_row_walk_and_exp_paths_match_reference(seed):
+    # exp(-q/2) is stepped down the rows by products for splats with correlation^2 <= 3/4 and evaluated by exp
+    # for the others: ratios on both sides of the switch (ratio ~13.9), tall enough to walk whole 16-row tiles,
+    # plus splats centred just outside the image edges (the walk starts at the clipped first row).
+    ratios = [1.0, 4.0, 10.0, 12.0, 16.0, 30.0, 100.0] * 3
+    scene = _correlated_splats(ratios, seed=seed)
+    scene[0][-4:, 0] = torch.tensor([-0.75, 0.75, 0.0, 0.0]) * 2.5  # past the left / right edges
+    scene[0][-2:, 1] = torch.tensor([-0.62, 0.62]) * 2.5            # past the top / bottom edges
+    intr = dict(fx=30.0, fy=30.0, cx=31.7, cy=23.4, width=64, height=48)
+    out, grads = _compare_to_ref(scene, intr, seed)
+    assert out[2].max() > 0.5
+    assert all(g.abs().sum() > 0 for g in grads)
+
+
+def test_opacity_aware_cutoff_matches_reference():
+    # Below opacity e^4.5 / 255 = 0.353 the cut-off is q <= 2 ln(255 o) < 9 (decided on q, not on alpha);
+    # above it q <= 9. Opacities straddling both switches (1/255 and 0.353), on isotropic and anisotropic splats.
+    iso = _random_scene(200, seed=31, iso=True, scale=(0.05, 0.2), opacity=(0.5 * MIN_ALPHA, 0.45))
+    aniso = _random_scene(200, seed=32, scale=(0.02, 0.3), opacity=(0.3, 0.4))
+    scene = [torch.cat(ts) for ts in zip(iso, aniso)]
+    out, grads = _compare_to_ref(scene, _intrinsics(48, 40), 31)
+    assert out[2].max() > 0.3
+    below = scene[3] < MIN_ALPHA
+    assert torch.all(grads[3][below] == 0)  # never drawn, no gradient
+
+
 def test_depth_ties_go_by_index():
     # Two identical splats at the same depth, red first by index: red is in front, as in the reference.
     means = torch.tensor([[0.0, 0.0, 2.0], [0.0, 0.0, 2.0]])
