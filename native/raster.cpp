@@ -9,7 +9,8 @@
 // then per-tile compositing, parallel over tiles. Inside a tile the loop is Gaussian-outer, pixel-inner over
 // (Gaussian box intersect tile): every pixel still sees the Gaussians front to back, and the backward sums a
 // Gaussian's gradient over its pixels in registers before one write to that (tile, Gaussian) pair's own row
-// (no races, no atomics); the chain rule then adds each Gaussian's rows in tile order, so results do not
+// (no races, no atomics; rows in pair order, so a tile writes one block); the chain rule then gathers and adds
+// each Gaussian's rows in tile order, so results do not
 // depend on the thread count. The tile kernels are compiled for AVX2 + FMA and for plain SSE2
 // (raster_tiles.inc), picked at load.
 //
@@ -118,16 +119,18 @@ struct ForwardState {
   Uninit<Splat> splats;               // visible Gaussians, depth order
   std::vector<int64_t> tile_offsets;  // (tiles + 1), into pairs
   Uninit<int32_t> pairs;              // splat ranks, per tile, front to back
-  // The backward writes one row of 2D gradients per pair; rows are laid out by Gaussian index (Gaussian i owns
-  // rows gauss_offsets[i] .. gauss_offsets[i + 1], one per tile it touches, none when culled) so that the chain
-  // rule reads them, and its inputs and outputs, sequentially.
+  // The backward writes one row of 2D gradients per pair, in pair order: each tile's rows are one contiguous
+  // block, written as the tile is walked (the rows laid out by Gaussian index instead scattered ~1 MB of writes
+  // over the cache: 60% of the backward at 160x120 / 20k). Gaussian i's pairs are row_pair[gauss_offsets[i] ..
+  // gauss_offsets[i + 1]], in tile order (none when culled), which the chain rule gathers.
   std::vector<int64_t> gauss_offsets;  // (n + 1)
-  Uninit<int32_t> pair_rows;          // (pairs) row of each pair
+  Uninit<int32_t> row_pair;           // (pairs) pair slot of each Gaussian's rows
   Uninit<float> t_final;              // (H W) transmittance after the last contribution
   Uninit<int32_t> last;               // (H W) position in the tile list of the last contribution, -1 = none
   int num_threads = 1;
   Isa isa = Isa::kGeneric;  // the backward runs the same kernels as the forward did
   double ms_project = 0, ms_sort_bin = 0, ms_composite = 0;  // forward phase timings, for the benchmark
+  mutable double ms_backward_tiles = 0, ms_chain = 0;         // the last backward's, likewise
   int64_t num_pairs() const { return static_cast<int64_t>(pairs.size()); }
 };
 
@@ -374,7 +377,7 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
       too_many = total > std::numeric_limits<int32_t>::max();
       if (!too_many && !error) try {
         S.pairs.resize(static_cast<size_t>(total));
-        S.pair_rows.resize(static_cast<size_t>(total));
+        S.row_pair.resize(static_cast<size_t>(total));
       } catch (...) {
         error = std::current_exception();
       }
@@ -389,7 +392,7 @@ std::shared_ptr<ForwardState> preprocess_and_bin(const Camera& cam, int64_t n, c
           for (int x = s.u0 / kTileW; x <= s.u1 / kTileW; ++x) {
             const int64_t slot = cursor[y * tx + x]++;
             S.pairs[slot] = static_cast<int32_t>(k);
-            S.pair_rows[slot] = static_cast<int32_t>(row++);
+            S.row_pair[row++] = static_cast<int32_t>(slot);
           }
       }
     }
@@ -434,8 +437,9 @@ void composite_forward(ForwardState& st, float* out_color, float* out_depth, flo
 }
 
 // Chain the 2D gradients through conic -> cov2d -> (J, cov_cam) and mean2d -> means_cam, in double. Walks the
-// Gaussians in index order, so every read and write is sequential (culled ones get zeros); a Gaussian's 2D
-// gradient is the sum of its tiles' rows, added in tile order whatever the thread count.
+// Gaussians in index order, so its inputs and outputs are read and written sequentially (culled ones get zeros);
+// a Gaussian's 2D gradient is the sum of its tiles' rows (gathered: loads, unlike scattered stores, overlap),
+// added in tile order whatever the thread count.
 void chain_projection(const ForwardState& st, const float* pair_grad, const float* means, const float* cov,
                       float* g_means, float* g_cov, float* g_colors, float* g_opac) {
   const Camera& cam = st.cam;
@@ -452,8 +456,10 @@ void chain_projection(const ForwardState& st, const float* pair_grad, const floa
       continue;
     }
     double g[kG2D] = {};
-    for (const float* pg = pair_grad + row0 * kG2D; pg < pair_grad + row1 * kG2D; pg += kG2D)
+    for (int64_t r = row0; r < row1; ++r) {
+      const float* pg = pair_grad + static_cast<int64_t>(st.row_pair[r]) * kG2D;
       for (int c = 0; c < kG2D; ++c) g[c] += pg[c];
+    }
     const float* m = means + 3 * i;
     const float* cv = cov + 9 * i;
     g_colors[3 * i] = static_cast<float>(g[kGR]);
@@ -463,17 +469,21 @@ void chain_projection(const ForwardState& st, const float* pair_grad, const floa
 
     const double x = m[0], y = m[1], z = m[2];
     const double iz = 1.0 / z;
-    double J[2][3] = {{cam.fx * iz, 0.0, -cam.fx * x * iz * iz}, {0.0, cam.fy * iz, -cam.fy * y * iz * iz}};
+    // J = [[j00, 0, j02], [0, j11, j12]]; its zeros written out (the 2x3 products below skip them).
+    const double j00 = cam.fx * iz, j02 = -cam.fx * x * iz * iz, j11 = cam.fy * iz, j12 = -cam.fy * y * iz * iz;
     double S[3][3];
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) S[r][c] = cv[3 * r + c];
-    double JS[2][3] = {};
-    for (int r = 0; r < 2; ++r)
-      for (int c = 0; c < 3; ++c)
-        for (int l = 0; l < 3; ++l) JS[r][c] += J[r][l] * S[l][c];
-    const double a = JS[0][0] * J[0][0] + JS[0][1] * J[0][1] + JS[0][2] * J[0][2] + kLowpass;
-    const double b = JS[0][0] * J[1][0] + JS[0][1] * J[1][1] + JS[0][2] * J[1][2];
-    const double c = JS[1][0] * J[1][0] + JS[1][1] * J[1][1] + JS[1][2] * J[1][2] + kLowpass;
+    double JS[2][3], JSt[2][3];  // J S and J S^T
+    for (int c = 0; c < 3; ++c) {
+      JS[0][c] = j00 * S[0][c] + j02 * S[2][c];
+      JS[1][c] = j11 * S[1][c] + j12 * S[2][c];
+      JSt[0][c] = j00 * S[c][0] + j02 * S[c][2];
+      JSt[1][c] = j11 * S[c][1] + j12 * S[c][2];
+    }
+    const double a = JS[0][0] * j00 + JS[0][2] * j02 + kLowpass;
+    const double b = JS[0][1] * j11 + JS[0][2] * j12;
+    const double c = JS[1][1] * j11 + JS[1][2] * j12 + kLowpass;
     const double det = a * c - b * b;
     const double id2 = 1.0 / (det * det);
     // conic (A, B, C) = (c, -b, a) / det; reverse mode through the inverse.
@@ -481,39 +491,29 @@ void chain_projection(const ForwardState& st, const float* pair_grad, const floa
     const double ga = (-c * c * gA + b * c * gB - b * b * gC) * id2;
     const double gb = (2.0 * b * c * gA - (a * c + b * b) * gB + 2.0 * a * b * gC) * id2;
     const double gc = (-b * b * gA + a * b * gB - a * a * gC) * id2;
-    // dL/dcov2d as autograd sees it: only [0,0], [0,1] and [1,1] are read, so G is not symmetric.
-    const double G[2][2] = {{ga, gb}, {0.0, gc}};
-    // dL/dcov_cam = J^T G J (each of the 9 entries independent, like autograd of the reference).
-    double GJ[2][3] = {};
-    for (int r = 0; r < 2; ++r)
-      for (int cc = 0; cc < 3; ++cc)
-        for (int l = 0; l < 2; ++l) GJ[r][cc] += G[r][l] * J[l][cc];
+    // dL/dcov2d as autograd sees it: only [0,0], [0,1] and [1,1] are read, so G = [[ga, gb], [0, gc]] is not
+    // symmetric. dL/dcov_cam = J^T G J (each of the 9 entries independent, like autograd of the reference).
+    const double J0[3] = {j00, 0.0, j02}, J1[3] = {0.0, j11, j12};
+    double GJ0[3], GJ1[3];
+    for (int k = 0; k < 3; ++k) {
+      GJ0[k] = ga * J0[k] + gb * J1[k];
+      GJ1[k] = gc * J1[k];
+    }
     for (int r = 0; r < 3; ++r)
-      for (int cc = 0; cc < 3; ++cc) {
-        double acc = 0.0;
-        for (int l = 0; l < 2; ++l) acc += J[l][r] * GJ[l][cc];
-        g_cov[9 * i + 3 * r + cc] = static_cast<float>(acc);
-      }
-    // dL/dJ = G J S^T + G^T J S.
-    double gJ[2][3] = {};
-    for (int r = 0; r < 2; ++r)
-      for (int cc = 0; cc < 3; ++cc) {
-        double acc = 0.0;
-        for (int l = 0; l < 2; ++l) {
-          double jst = 0.0, js = 0.0;  // (J S^T)[l][cc], (J S)[l][cc]
-          for (int mm = 0; mm < 3; ++mm) jst += J[l][mm] * S[cc][mm];
-          js = JS[l][cc];
-          acc += G[r][l] * jst + G[l][r] * js;
-        }
-        gJ[r][cc] = acc;
-      }
+      for (int k = 0; k < 3; ++k) g_cov[9 * i + 3 * r + k] = static_cast<float>(J0[r] * GJ0[k] + J1[r] * GJ1[k]);
+    // dL/dJ = G J S^T + G^T J S; only the entries of J that depend on the mean are needed:
+    // (0, 0) = fx / z, (0, 2) = -fx x / z^2, (1, 1) = fy / z, (1, 2) = -fy y / z^2.
+    const double gJ00 = ga * JSt[0][0] + gb * JSt[1][0] + ga * JS[0][0];
+    const double gJ02 = ga * JSt[0][2] + gb * JSt[1][2] + ga * JS[0][2];
+    const double gJ11 = gc * JSt[1][1] + gb * JS[0][1] + gc * JS[1][1];
+    const double gJ12 = gc * JSt[1][2] + gb * JS[0][2] + gc * JS[1][2];
     const double fx = cam.fx, fy = cam.fy;
     const double gu = g[kGMx], gv = g[kGMy];
-    const double gx = gu * fx * iz - gJ[0][2] * fx * iz * iz;
-    const double gy = gv * fy * iz - gJ[1][2] * fy * iz * iz;
-    const double gz = g[kGZ] - gu * fx * x * iz * iz - gv * fy * y * iz * iz - gJ[0][0] * fx * iz * iz +
-                      gJ[0][2] * 2.0 * fx * x * iz * iz * iz - gJ[1][1] * fy * iz * iz +
-                      gJ[1][2] * 2.0 * fy * y * iz * iz * iz;
+    const double gx = gu * fx * iz - gJ02 * fx * iz * iz;
+    const double gy = gv * fy * iz - gJ12 * fy * iz * iz;
+    const double gz = g[kGZ] - gu * fx * x * iz * iz - gv * fy * y * iz * iz - gJ00 * fx * iz * iz +
+                      gJ02 * 2.0 * fx * x * iz * iz * iz - gJ11 * fy * iz * iz +
+                      gJ12 * 2.0 * fy * y * iz * iz * iz;
     g_means[3 * i] = static_cast<float>(gx);
     g_means[3 * i + 1] = static_cast<float>(gy);
     g_means[3 * i + 2] = static_cast<float>(gz);
@@ -528,13 +528,19 @@ void composite_backward(const ForwardState& st, const float* g_color, const floa
   // per-thread copies to zero and reduce, and the same memory whatever the thread count.
   std::unique_ptr<float[]> pair_grad(new float[static_cast<size_t>(st.num_pairs()) * kG2D]);
   const BackwardTileFn tile = backward_tile_fn(st.isa);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point t1;
 #pragma omp parallel num_threads(st.num_threads)
   {
 #pragma omp for schedule(dynamic, 1)
     for (int t = 0; t < ntiles; ++t) tile(st, t, g_color, g_depth, g_sil, pair_grad.get());
     // Implicit barrier of omp for: every slot is written.
+#pragma omp master
+    t1 = std::chrono::steady_clock::now();
     chain_projection(st, pair_grad.get(), means, cov, g_means, g_cov, g_colors, g_opac);
   }
+  st.ms_backward_tiles = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  st.ms_chain = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
 }
 
 Camera make_camera(double fx, double fy, double cx, double cy, int width, int height) {
@@ -605,6 +611,8 @@ PYBIND11_MODULE(_native_ext, mod) {
         d["project"] = s.ms_project;
         d["sort_bin"] = s.ms_sort_bin;
         d["composite"] = s.ms_composite;
+        d["backward_tiles"] = s.ms_backward_tiles;  // 0 until a backward ran
+        d["chain"] = s.ms_chain;
         return d;
       });
   mod.def("forward", &forward, py::arg("means_cam"), py::arg("cov_cam"), py::arg("colors"), py::arg("opacities"),

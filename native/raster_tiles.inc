@@ -235,9 +235,8 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
       max_last = std::max(max_last, last[p]);
     }
   const int64_t begin = st.tile_offsets[t], end = st.tile_offsets[t + 1];
-  const int32_t* rows = st.pair_rows.data();
   // Every row of the tile is written: behind every pixel's last contribution a splat has no gradient here.
-  for (int64_t k = begin + max_last + 1; k < end; ++k) std::fill_n(pair_grad + rows[k] * kG2D, kG2D, 0.0f);
+  for (int64_t k = begin + max_last + 1; k < end; ++k) std::fill_n(pair_grad + k * kG2D, kG2D, 0.0f);
   const v8f zero = splat8(0.0f), one = splat8(1.0f), lanes = lane_index();
   for (int pos = max_last; pos >= 0; --pos) {
     const Splat s = splats[pairs[begin + pos]];
@@ -297,7 +296,7 @@ void backward_tile(const ForwardState& st, int t, const float* g_color, const fl
         e_yy = fma8(ey, vdy, e_yy);
       }
     }
-    float* g = pair_grad + static_cast<int64_t>(rows[begin + pos]) * kG2D;
+    float* g = pair_grad + (begin + pos) * kG2D;
     if (!any8(any)) {
       std::fill(g, g + kG2D, 0.0f);
       continue;
