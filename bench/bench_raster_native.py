@@ -7,6 +7,14 @@ offset a little from the seeding pose, as in tracking. Both rasterizers run side
 
     python -m bench.bench_raster_native            # default: 160x120, 20k Gaussians, plus the scaling grid
     python -m bench.bench_raster_native --quick    # fewer repeats, smaller scaling grid
+    python -m bench.bench_raster_native --baseline /tmp/goslam-baseline   # + kernel before/after, side by side
+
+With --baseline (a checkout of the code to compare against, its extension built:
+`git worktree add --detach /tmp/goslam-baseline main && (cd /tmp/goslam-baseline && python setup.py build_ext
+--inplace)`), the kernel alone (forward + backward, no autograd) is timed on the mapping sizes (160x120 and
+320x240, 5k / 20k / 60k Gaussians) in child processes whose PYTHONPATH is the baseline or this checkout,
+alternating, on the same inputs; outputs and gradients of the two are compared too. Scene seed 0 is the scene the
+kernel changes were measured on; seed 1 (other pixels, colours, opacities) is the held-back split.
 """
 from __future__ import annotations
 
@@ -172,6 +180,86 @@ def time_kernel(tensors, intr, *, threads: int, repeats: int) -> tuple[float, fl
     return statistics.median(wall), statistics.median(cpu)
 
 
+SIDE_CASES = ((160, 120, 5_000), (160, 120, 20_000), (160, 120, 60_000), (320, 240, 5_000), (320, 240, 20_000),
+              (320, 240, 60_000))
+
+
+def probe_kernel(seed: int, repeats: int, dump: str | None) -> dict:
+    """Kernel-alone timings of whichever extension this process imports (child of --baseline): for each case and
+    1 / 2 threads, median (wall ms, process CPU ms) over `repeats`; with `dump`, the 1-thread outputs and gradients
+    go to DUMP_<w>_<n>.npz for the comparison."""
+    ext = _raster_native._ext
+    out = {}
+    for w, h, n in SIDE_CASES:
+        tensors, intr = room_scene(n, seed=seed)
+        intr = scaled_intrinsics(intr, w, h)
+        for th in (1, 2):
+            out[f"{w}x{h} {n // 1000}k {th}t"] = time_kernel(tensors, intr, threads=th, repeats=repeats)
+        if dump:
+            arrays = [t.numpy() for t in tensors]
+            rng = np.random.default_rng(0)
+            grads = [rng.random((h, w, 3), dtype=np.float32), rng.random((h, w), dtype=np.float32),
+                     rng.random((h, w), dtype=np.float32)]
+            *res, state = ext.forward(*arrays, intr["fx"], intr["fy"], intr["cx"], intr["cy"], w, h, 1)
+            res += list(ext.backward(state, *grads, arrays[0], arrays[1]))
+            np.savez(f"{dump}_{w}_{n}.npz", *res)
+    return out
+
+
+def side_by_side(baseline: str, *, rounds: int, repeats: int) -> list[str]:
+    """Baseline vs this checkout, kernel alone, alternating child processes; markdown lines."""
+    import json
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parents[1]
+    load0 = load_average()
+    lines = []
+    with tempfile.TemporaryDirectory() as tmp:
+        res = {("baseline", 0): [], ("new", 0): [], ("baseline", 1): [], ("new", 1): []}
+        for r in range(rounds):
+            for seed in (0, 1):
+                for name, code in (("baseline", baseline), ("new", str(here))):
+                    env = {**os.environ, "PYTHONPATH": code, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+                           "OMP_WAIT_POLICY": "PASSIVE"}
+                    dump = f"{tmp}/{name}_s{seed}" if r == 0 else ""
+                    cmd = [sys.executable, str(Path(__file__).resolve()), "--probe-kernel", str(seed), str(repeats),
+                           dump or "-"]
+                    proc = subprocess.run(cmd, env=env, cwd=code, capture_output=True, text=True, timeout=1800)
+                    if proc.returncode:
+                        raise RuntimeError(f"kernel probe in {code} failed:\n{proc.stderr[-3000:]}")
+                    res[(name, seed)].append(json.loads(proc.stdout.strip().splitlines()[-1]))
+                    print(f"  round {r} seed {seed} {name} done (load {load_average()})", flush=True)
+        load1 = load_average()
+        lines += [f"### Kernel before / after (`--baseline {baseline}`)", "",
+                  f"Kernel alone (forward + backward, no autograd), median of {repeats} runs per process, median over "
+                  f"{rounds} alternating processes per side; CPU = process CPU time (all threads), the figure least "
+                  f"hurt by the shared machine. Load average {load0} at the start, {load1} at the end (2 cores).", "",
+                  "| split | case | threads | baseline wall ms | new wall ms | baseline CPU ms | new CPU ms | "
+                  "new / baseline (CPU) |", "|---|---|---|---|---|---|---|---|"]
+        for seed in (0, 1):
+            split = "measured on (seed 0)" if seed == 0 else "held back (seed 1)"
+            for key in res[("baseline", seed)][0]:
+                b = np.median([x[key] for x in res[("baseline", seed)]], axis=0)
+                n = np.median([x[key] for x in res[("new", seed)]], axis=0)
+                case, th = key.rsplit(" ", 1)
+                lines.append(f"| {split} | {case} | {th[:-1]} | {b[0]:.2f} | {n[0]:.2f} | {b[1]:.2f} | {n[1]:.2f} | "
+                             f"**{n[1] / b[1]:.2f}** |")
+        worst = {}
+        for seed in (0, 1):
+            for w, h, n in SIDE_CASES:
+                a = np.load(f"{tmp}/baseline_s{seed}_{w}_{n}.npz")
+                b = np.load(f"{tmp}/new_s{seed}_{w}_{n}.npz")
+                for k, name in zip(a.files, ("color", "depth", "silhouette", "grad means", "grad cov", "grad colors",
+                                             "grad opacities")):
+                    rel = float(np.abs(a[k] - b[k]).max() / max(1e-30, float(np.abs(a[k]).max())))
+                    worst[name] = max(worst.get(name, 0.0), rel)
+        lines += ["", "Largest difference new vs baseline over all cases, relative to the largest magnitude: " +
+                  ", ".join(f"{k} {v:.1e}" for k, v in worst.items()) + "."]
+    return lines
+
+
 def _torch_twin():
     try:
         from splatraster._torch import rasterize_camera_torch
@@ -187,7 +275,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-write", action="store_true", help="print only, leave bench/RESULTS.md alone")
     ap.add_argument("--omp-passive", action="store_true",
                     help="run with OMP_WAIT_POLICY=PASSIVE (idle OpenMP threads sleep instead of spinning)")
+    ap.add_argument("--baseline", default=None,
+                    help="a checkout (extension built) to compare the kernel against, side by side")
+    ap.add_argument("--probe-kernel", nargs=3, metavar=("SEED", "REPEATS", "DUMP"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    if args.probe_kernel:
+        import json
+
+        seed, reps, dump = args.probe_kernel
+        print(json.dumps(probe_kernel(int(seed), int(reps), None if dump == "-" else dump)))
+        return 0
     if not _raster_native.available():
         print("native extension not built: pip install --no-build-isolation -e .", file=sys.stderr)
         return 1
@@ -196,7 +293,8 @@ def main(argv: list[str] | None = None) -> int:
     twin = _torch_twin()
     threads = _raster_native.default_num_threads()
     load = load_average()
-    flags = (" --quick" if args.quick else "") + (" --omp-passive" if args.omp_passive else "")
+    flags = ((" --quick" if args.quick else "") + (" --omp-passive" if args.omp_passive else "") +
+             (f" --baseline {args.baseline}" if args.baseline else ""))
     lines = [f"## Native CPU rasterizer (`python -m bench.bench_raster_native{flags}`)", "",
              f"Machine: {platform.machine()}, {os.cpu_count()} logical CPUs (load average {load} at start: "
              f"the cores are shared, so wall times carry contention), native kernel on {threads} OpenMP threads, "
@@ -257,6 +355,9 @@ def main(argv: list[str] | None = None) -> int:
             print(f"native {w}x{h} {n // 1000}k: forward {t.fwd_ms:.1f} ms, forward+backward {t.total_ms:.1f} ms")
             row.append(f"{t.total_ms:.1f} ({t.fwd_ms:.1f})")
         lines.append(f"| {n // 1000}k | " + " | ".join(row) + " |")
+    if args.baseline:
+        lines += [""] + side_by_side(args.baseline, rounds=2 if args.quick else 3, repeats=repeats)
+        print("\n".join(lines[-20:]))
     if not args.no_write:
         section = SECTION + ("_omp_passive" if args.omp_passive else "")
         write_section(section, "\n".join(lines))
