@@ -8,6 +8,7 @@ offset a little from the seeding pose, as in tracking. Both rasterizers run side
     python -m bench.bench_raster_native            # default: 160x120, 20k Gaussians, plus the scaling grid
     python -m bench.bench_raster_native --quick    # fewer repeats, smaller scaling grid
     python -m bench.bench_raster_native --baseline /tmp/goslam-baseline   # + kernel before/after, side by side
+    python -m bench.bench_raster_native --baseline /tmp/goslam-baseline --builds   # + whole fast office builds
 
 With --baseline (a checkout of the code to compare against, its extension built:
 `git worktree add --detach /tmp/goslam-baseline main && (cd /tmp/goslam-baseline && python setup.py build_ext
@@ -33,6 +34,7 @@ import argparse
 import math
 import platform
 import statistics
+import tempfile
 import time
 from dataclasses import dataclass
 
@@ -260,6 +262,42 @@ def side_by_side(baseline: str, *, rounds: int, repeats: int) -> list[str]:
     return lines
 
 
+def builds_side_by_side(baseline: str, *, workdir: str, frames_160: int = 100, frames_320: int = 60) -> list[str]:
+    """Whole `fast` office builds (bench_speed's probe: `mapper build`'s code path, --poses slam, no segmentation),
+    baseline then this checkout, at 160x120 and 320x240; markdown lines."""
+    import json
+    import subprocess
+    from pathlib import Path
+
+    from bench.bench_speed import _log
+
+    here = Path(__file__).resolve().parents[1]
+    probe = here / "bench" / "_speed_probe.py"
+    lines = ["", "### Whole `fast` office builds (`--builds`), baseline then new, one process each", "",
+             "bench/_speed_probe.py build (the `mapper build` code path, `--poses slam`, no segmentation, mapping "
+             "concurrent with tracking), 300-frame office log with Kinect-like depth noise, first N frames. CPU = "
+             "process CPU time (both threads) per frame; mapping = the stage's own wall s/frame.", "",
+             "| size | frames | code | s/frame | CPU s/frame | tracking s/frame | mapping s/frame | ATE cm | PSNR dB | "
+             "load after |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for (w, h), nf in (((160, 120), frames_160), ((320, 240), frames_320)):
+        log = _log(Path(workdir), "office", w, h)
+        for name, code in (("baseline", baseline), ("new", str(here))):
+            out = Path(workdir) / f"raster_build_{name}_{w}"
+            subprocess.run(["rm", "-rf", str(out)], check=True)
+            env = {**os.environ, "PYTHONPATH": code, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+            proc = subprocess.run([sys.executable, str(probe), "build", str(log), str(out), "fast", str(nf)], env=env,
+                                  cwd=code, capture_output=True, text=True, timeout=3600)
+            if proc.returncode:
+                raise RuntimeError(f"build probe in {code} failed:\n{proc.stderr[-3000:]}")
+            x = json.loads(proc.stdout.strip().splitlines()[-1])
+            load = "/".join(f"{v:.1f}" for v in os.getloadavg())
+            print(f"  build {w}x{h} {name}: {json.dumps(x)} load {load}", flush=True)
+            lines.append(f"| {w}x{h} | {x['frames']} | {name} | {x['s_per_frame']:.3f} | {x['cpu_s_per_frame']:.3f} | "
+                         f"{x['tracking_s_per_frame']:.3f} | {x['mapping_s_per_frame']:.3f} | {x['ate_cm']:.3f} | "
+                         f"{x['psnr_db']:.2f} | {load} |")
+    return lines
+
+
 def _torch_twin():
     try:
         from splatraster._torch import rasterize_camera_torch
@@ -277,6 +315,10 @@ def main(argv: list[str] | None = None) -> int:
                     help="run with OMP_WAIT_POLICY=PASSIVE (idle OpenMP threads sleep instead of spinning)")
     ap.add_argument("--baseline", default=None,
                     help="a checkout (extension built) to compare the kernel against, side by side")
+    ap.add_argument("--builds", action="store_true",
+                    help="with --baseline: also whole `fast` office builds at 160x120 and 320x240, baseline then new")
+    ap.add_argument("--workdir", default=os.path.join(tempfile.gettempdir(), "goslam-bench-speed"),
+                    help="where --builds keeps its simulated logs (shared with bench_speed)")
     ap.add_argument("--probe-kernel", nargs=3, metavar=("SEED", "REPEATS", "DUMP"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.probe_kernel:
@@ -294,7 +336,7 @@ def main(argv: list[str] | None = None) -> int:
     threads = _raster_native.default_num_threads()
     load = load_average()
     flags = ((" --quick" if args.quick else "") + (" --omp-passive" if args.omp_passive else "") +
-             (f" --baseline {args.baseline}" if args.baseline else ""))
+             (f" --baseline {args.baseline}" if args.baseline else "") + (" --builds" if args.builds else ""))
     lines = [f"## Native CPU rasterizer (`python -m bench.bench_raster_native{flags}`)", "",
              f"Machine: {platform.machine()}, {os.cpu_count()} logical CPUs (load average {load} at start: "
              f"the cores are shared, so wall times carry contention), native kernel on {threads} OpenMP threads, "
@@ -357,7 +399,9 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"| {n // 1000}k | " + " | ".join(row) + " |")
     if args.baseline:
         lines += [""] + side_by_side(args.baseline, rounds=2 if args.quick else 3, repeats=repeats)
-        print("\n".join(lines[-20:]))
+        if args.builds:
+            lines += builds_side_by_side(args.baseline, workdir=args.workdir)
+        print("\n".join(lines[-34:]))
     if not args.no_write:
         section = SECTION + ("_omp_passive" if args.omp_passive else "")
         write_section(section, "\n".join(lines))

@@ -198,9 +198,10 @@ bool project_one(const Camera& cam, const float* m, const float* cv, const float
     if (!(op >= kMinAlpha)) return false;
     // 2 ln(255 o) >= 9 from o >= e^4.5 / 255 = 0.353 on (most of a map): the log only below, with a margin.
     const double o255 = 255.0 * static_cast<double>(op);
-    double qmax = o255 >= 90.1 ? static_cast<double>(kMaxQ) : std::min(static_cast<double>(kMaxQ), 2.0 * std::log(o255));
-    qmax = qmax * (1.0 + 1e-3) + 1e-3;
-    s.qcut = o255 >= 90.1 ? kMaxQ : static_cast<float>(std::min(static_cast<double>(kMaxQ), 2.0 * std::log(o255)));
+    const double qcut = o255 >= 90.1 ? static_cast<double>(kMaxQ)
+                                     : std::min(static_cast<double>(kMaxQ), 2.0 * std::log(o255));
+    const double qmax = qcut * (1.0 + 1e-3) + 1e-3;  // the box's margin; draws are decided on qcut itself
+    s.qcut = static_cast<float>(qcut);
     s.pd = 1;
     {
       const double fa = s.ca, fb = s.cb, fc = s.cc;  // the float conic the kernels evaluate
