@@ -290,7 +290,7 @@ def builds_side_by_side(baseline: str, *, workdir: str, frames_160: int = 100, f
             if proc.returncode:
                 raise RuntimeError(f"build probe in {code} failed:\n{proc.stderr[-3000:]}")
             x = json.loads(proc.stdout.strip().splitlines()[-1])
-            load = "/".join(f"{v:.1f}" for v in os.getloadavg())
+            load = load_average()
             print(f"  build {w}x{h} {name}: {json.dumps(x)} load {load}", flush=True)
             lines.append(f"| {w}x{h} | {x['frames']} | {name} | {x['s_per_frame']:.3f} | {x['cpu_s_per_frame']:.3f} | "
                          f"{x['tracking_s_per_frame']:.3f} | {x['mapping_s_per_frame']:.3f} | {x['ate_cm']:.3f} | "

@@ -120,9 +120,10 @@ struct ForwardState {
   std::vector<int64_t> tile_offsets;  // (tiles + 1), into pairs
   Uninit<int32_t> pairs;              // splat ranks, per tile, front to back
   // The backward writes one row of 2D gradients per pair, in pair order: each tile's rows are one contiguous
-  // block, written as the tile is walked (the rows laid out by Gaussian index instead scattered ~1 MB of writes
-  // over the cache: 60% of the backward at 160x120 / 20k). Gaussian i's pairs are row_pair[gauss_offsets[i] ..
-  // gauss_offsets[i + 1]], in tile order (none when culled), which the chain rule gathers.
+  // block, written as the tile is walked (rows laid out by Gaussian index scattered ~1 MB of writes over the
+  // cache; at 160x120 / 20k the tile phase went 7.4 -> 2.9 ms, best wall of 25 on a loaded machine, and the whole
+  // backward's CPU time 6.7 -> 5.4 ms). Gaussian i's pairs are row_pair[gauss_offsets[i] .. gauss_offsets[i + 1]],
+  // in tile order (none when culled), which the chain rule gathers.
   std::vector<int64_t> gauss_offsets;  // (n + 1)
   Uninit<int32_t> row_pair;           // (pairs) pair slot of each Gaussian's rows
   Uninit<float> t_final;              // (H W) transmittance after the last contribution
