@@ -5,6 +5,7 @@ Everything here is pure string work (no embedder), shared by the build (class na
 from __future__ import annotations
 
 import re
+import unicodedata
 from collections.abc import Iterable, Sequence
 
 _PAREN = re.compile(r"\([^)]*\)")
@@ -38,10 +39,14 @@ left right front back far near nearest closest other second first main single do
 
 
 def normalize(text: str) -> str:
-    """Canonical phrase: lower case, '_' '-' '/' as spaces, no punctuation, no leading article or request words,
-    single spaces. "Where is the Office-Chair?" -> "office chair"."""
+    """Canonical phrase: lower case, accents folded, '_' '-' '/' as spaces, no punctuation, no leading article or
+    request words, single spaces. "Where is the Office-Chair?" -> "office chair"; "el sofá" keeps "el sofa"."""
     t = text.lower().replace("_", " ").replace("-", " ").replace("/", " ")
     t = t.replace("\u2019", "'")
+    if not t.isascii():
+        # Accents off, not the letters with them ("sofá" is "sofa", not "sof"); ß is ss.
+        t = "".join(ch for ch in unicodedata.normalize("NFKD", t.replace("\u00df", "ss"))
+                    if not unicodedata.combining(ch))
     t = _NON_WORD.sub(" ", t)
     t = re.sub(r"'s\b", "", t).replace("'", "")
     t = re.sub(r"\s+", " ", t).strip()

@@ -44,6 +44,7 @@ import numpy as np
 
 from schemas.config import check_at_least, check_non_negative
 
+from ._bilingual import Bilingual, installed_bilingual
 from ._lexicon import ATTRIBUTES, edit_distance_reference, normalize, split_head
 from ._vectors import KIND_DEF, text_rows, vocabulary_vectors
 from ._vocab import Vocabulary, packaged_vocabulary
@@ -63,6 +64,7 @@ WN_SIBLING_DEPTH = 2       # two synsets under one parent this close are two kin
 # Nouns that say nothing of what a thing is: "a place to sleep", "something to sit on" are described by the rest.
 LIGHT_NOUNS = frozenset("place thing something stuff object item one device piece unit spot".split())
 HYPONYM_WEIGHT = 0.75
+TRANSLATION_WEIGHT = 0.95  # a dictionary translation is the word's meaning at one remove
 SIBLING_WEIGHT = 0.70
 
 
@@ -297,8 +299,10 @@ class ClassMatcher:
     def __init__(self, labels: Sequence[str], *, embedder, vocab: Vocabulary | None = None,
                  config: MatchConfig = MatchConfig(), class_concepts: dict[str, list[str]] | None = None,
                  vectors: np.ndarray | None = None, class_vectors: np.ndarray | None = None,
-                 hierarchy: NounHierarchy | None = None) -> None:
+                 hierarchy: NounHierarchy | None = None, bilingual: Bilingual | None = None) -> None:
         base = vocab or packaged_vocabulary()
+        # None: the machine's FreeDict dictionaries, read at the first foreign word (not at build).
+        self._bilingual = bilingual
         self.wordnet = hierarchy or packaged_hierarchy()
         self.labels = list(dict.fromkeys(labels))
         self.vocab = base.with_map_classes(self.labels)
@@ -583,7 +587,46 @@ class ClassMatcher:
         winners = [i for i, d in hits.items() if d == best]
         return (self.entries[winners[0]].label, best) if len(winners) == 1 else None
 
+    @property
+    def bilingual(self) -> Bilingual:
+        if self._bilingual is None:
+            self._bilingual = installed_bilingual()
+        return self._bilingual
+
+    def _is_english(self, phrase: str) -> bool:
+        """The phrase is a word or name the English lexicons know (a vocabulary form, a WordNet noun, a real word)."""
+        return bool(self.vocab.lookup(phrase) or self.wordnet.senses(phrase)
+                    or all(w in self.vocab.real_words for w in phrase.split()))
+
     def match(self, text: str, *, vec: np.ndarray | None = None) -> ClassMatch:
+        """The query's classes (module doc); a word of another language that English does not know ("silla",
+        "Fernseher", "handy") is matched through its dictionary translations (`_bilingual`), most likely first:
+        the first translation that matches a class answers, rule "translation"."""
+        m = self._match(text, vec=vec)
+        q = m.resolution.normalized
+        if not q or len(q.split()) > 3 or self._is_english(q) or (
+                m.verdict == "matched" and m.concept is not None and m.concept.rule in ("exact", "head", "modifiers")):
+            return m
+        translations = self.bilingual.translate(q)
+        if not translations:
+            return m
+        absent = None
+        for t in translations:
+            tm = self._match(t)
+            if tm.verdict == "matched":
+                c = tm.concept
+                concept = ConceptHit(c.concept_id, c.name, c.score * TRANSLATION_WEIGHT, "translation") if c else None
+                return ClassMatch(text, "matched", tm.classes, (tm.score or 0.0) * TRANSLATION_WEIGHT, concept,
+                                  m.resolution, tm.ranked)
+            if tm.verdict == "absent" and absent is None:
+                absent = tm
+        if m.verdict == "matched" or absent is None:
+            return m       # a respelt word that is also some language's headword keeps its English reading
+        c = absent.concept
+        concept = ConceptHit(c.concept_id, c.name, c.score * TRANSLATION_WEIGHT, "translation") if c else None
+        return ClassMatch(text, "absent", (), m.score, concept, m.resolution, m.ranked)
+
+    def _match(self, text: str, *, vec: np.ndarray | None = None) -> ClassMatch:
         cfg = self.config
         if vec is None:
             vec = np.asarray(self.embedder.embed([normalize(text) or text])[0], np.float32)
