@@ -45,7 +45,8 @@ import numpy as np
 from schemas.config import check_at_least, check_non_negative
 
 from ._bilingual import Bilingual, installed_bilingual
-from ._lexicon import ATTRIBUTES, edit_distance_reference, normalize, split_head
+from ._brands import Brands, packaged_brands
+from ._lexicon import ATTRIBUTES, edit_distance_reference, normalize, singular_candidates, split_head
 from ._vectors import KIND_DEF, text_rows, vocabulary_vectors
 from ._vocab import Vocabulary, packaged_vocabulary
 from ._wordnet import NounHierarchy, packaged_hierarchy
@@ -539,6 +540,47 @@ class ClassMatcher:
                 best = max(best, (WN_BROAD - WN_BROAD_STEP * (e.ancestors[sy] - 1), "hypernym"))
         return best
 
+    def _heads_related(self, a: str, b: str) -> bool:
+        """Two head nouns name the same or nearly the same thing: equal (up to a plural), or one of the first two
+        senses of one is within two hypernym levels of one of the other's ("flask" / "bottle", "cabinet" / "stand"
+        under furniture)."""
+        if a == b or b in singular_candidates(a) or a in singular_candidates(b):
+            return True
+        wn = self.wordnet
+        sa, sb = wn.senses(a)[:2], wn.senses(b)[:2]
+        for x in sa:
+            up_x = set(wn.ancestors(x, depth=2)) | {x}
+            for y in sb:
+                if up_x & (set(wn.ancestors(y, depth=2)) | {y}):
+                    return True
+        return False
+
+    def _modifier_guard(self, e: _ClassEntry, best: tuple, t: float, q_mods: list[str], q_head: str,
+                        res: Resolution) -> tuple:
+        """A query "M H" (modifier M, head H) names a kind of H, not what M names, nor another H:
+        - the class is M's own object ("printer paper" / printer, "ski poles" / skis, "bird cage" / bird): no match;
+        - the class shares M but its head is unrelated to H ("sports shoes" / sports bag, "wine rack" / wine glass):
+          only wording closer than strict_text_score.
+        `best` is the class's (score, via, concept) so far; returns it or the guarded one."""
+        if best[1] == "concept" and self._concept_rule(res, best[2] or "").split("+")[0] in ("exact", "head",
+                                                                                           "spelling"):
+            return best    # the whole phrase is a name of the class's own concept ("remote control", "tv set")
+        if any(e.ancestors.get(sy, 99) <= WN_BROAD_DEPTH for sy in self.wordnet.senses(q_head)[:2]):
+            return best    # the class is a kind of the head ("tablet computer": a tablet is a computer)
+        label_words = normalize(e.label).split()
+        label = " ".join(label_words)
+        mod = " ".join(q_mods)
+        strict = self.config.strict_text_score
+        text_only = (t, "text", None) if t >= strict else (0.0, "none", None)
+        forms = {label, label + "s", label + "es"} | set(singular_candidates(label))
+        if mod in forms or (len(label_words) == 1 and q_mods[-1] in forms) or any(
+                self.vocab.concepts[j].id in e.concepts for j in self.vocab.lookup(mod)):
+            return (0.0, "none", None)
+        if len(label_words) > 1 and set(label_words[:-1]) & set(q_mods) and \
+                not self._heads_related(q_head, label_words[-1]):
+            return best if best[0] >= strict and best[1] == "text" else text_only
+        return best
+
     def _is_description(self, res: Resolution) -> bool:
         """A text that describes a thing rather than naming it: a clause after the head ("place to sleep",
         "cabinet for clothes") or a head that says nothing of what it is ("something", "a thing"); a name with
@@ -588,6 +630,10 @@ class ClassMatcher:
         return (self.entries[winners[0]].label, best) if len(winners) == 1 else None
 
     @property
+    def brands(self) -> Brands:
+        return packaged_brands()
+
+    @property
     def bilingual(self) -> Bilingual:
         if self._bilingual is None:
             self._bilingual = installed_bilingual()
@@ -604,6 +650,15 @@ class ClassMatcher:
         the first translation that matches a class answers, rule "translation"."""
         m = self._match(text, vec=vec)
         q = m.resolution.normalized
+        branded = self.brands.rewrite(q) if q else None
+        if branded is not None and branded[0] and (m.verdict != "matched" or not self._is_english(q)):
+            # A brand names its kind of thing, or only narrows the noun after it (`_brands`): the rewritten
+            # phrase answers when it matches, an English reading the vocabulary knows otherwise.
+            bm = self._match(branded[0])
+            if bm.verdict == "matched" or not self._is_english(q):
+                c = bm.concept
+                concept = ConceptHit(c.concept_id, c.name, c.score, f"brand+{c.rule}") if c else None
+                return ClassMatch(text, bm.verdict, bm.classes, bm.score, concept, m.resolution, bm.ranked)
         if not q or len(q.split()) > 3 or self._is_english(q) or (
                 m.verdict == "matched" and m.concept is not None and m.concept.rule in ("exact", "head", "modifiers")):
             return m
@@ -649,9 +704,18 @@ class ClassMatcher:
         # A compound known as a whole name ("desk phone", "ink cartridge") is no more its first word's object than
         # an unknown compound is: a class its modifier names is not it.
         whole_words = split_head(res.normalized)[0].split()
+        # So is a compound the vocabulary itself names ("toilet paper" is toilet tissue, "mouse pad" a mousepad,
+        # "bird cage" a birdcage): a thing of its own, not the thing its first word names.
         compound_mod_ids: set[str] = set()
-        if wn_named and len(whole_words) > 1 and not self.vocab.lookup(" ".join(whole_words)):
+        whole_known = bool(self.vocab.lookup(" ".join(whole_words))) and any(
+            h.rule == "exact" and h.score >= 1.0 for h in res.lexical)
+        if (wn_named or whole_known) and len(whole_words) > 1:
             compound_mod_ids = {self.vocab.concepts[j].id for j in self.vocab.lookup(" ".join(whole_words[:-1]))}
+        elif (wn_named or whole_known) and len(whole_words) == 1:
+            split = self.vocab.split_closed_compound(whole_words[0])
+            if split is not None:
+                compound_mod_ids = {self.vocab.concepts[j].id for j in self.vocab.lookup(split[0])}
+        compound_mod_ids -= {h.concept_id for h in res.lexical}
         # An LVIS category (disjoint from the others by construction) takes another category's class only when
         # the embedding puts them this close; a word only WordNet knows ("foliage") leans on the embedding more.
         q_named_category = any(self.vocab.concept(h.concept_id).definition for h in res.lexical if h.score >= 0.9)
@@ -692,6 +756,9 @@ class ClassMatcher:
                                           if h.concept_id in wn.concept and h.concept_id.startswith("lvis:")))
             kind_of_head = False
         placed = bool(q_senses)
+        # The query as modifier(s) + head noun ("toilet brush", "sports shoes"), plain attributes left out.
+        q_mods = [w for w in whole_words[:-1] if w not in ATTRIBUTES and not w.isdigit()]
+        q_head = whole_words[-1] if whole_words else ""
         ranked = []
         for i, e in enumerate(self.entries):
             t = float(text_sim[i])
@@ -755,6 +822,8 @@ class ClassMatcher:
             if compound_mod_ids & e.concepts and best[1] != "concept" or (
                     compound_mod_ids & e.concepts and self._concept_rule(res, best[2] or "") == "embedding"):
                 best = (0.0, "none", None) if t < cfg.strict_text_score else (t, "text", None)
+            if q_mods and best[0] > 0 and not below:
+                best = self._modifier_guard(e, best, t, q_mods, q_head, res)
             ranked.append(ClassScore(e.label, float(best[0]), best[1], best[2], t))
         # Ties (two classes sharing a concept) go to the closer wording.
         ranked.sort(key=lambda c: (-(c.score + 0.05 * max(c.text_score, 0.0)), c.label))
