@@ -572,8 +572,11 @@ class ClassMatcher:
         mod = " ".join(q_mods)
         strict = self.config.strict_text_score
         text_only = (t, "text", None) if t >= strict else (0.0, "none", None)
-        forms = {label, label + "s", label + "es"} | set(singular_candidates(label))
-        if mod in forms or (len(label_words) == 1 and q_mods[-1] in forms) or any(
+        forms = {label} | set(singular_candidates(label))
+
+        def plural_of(w: str) -> set[str]:
+            return {w, w + "s", w + "es"}
+        if plural_of(mod) & forms or (len(label_words) == 1 and plural_of(q_mods[-1]) & forms) or any(
                 self.vocab.concepts[j].id in e.concepts for j in self.vocab.lookup(mod)):
             return (0.0, "none", None)
         if len(label_words) > 1 and set(label_words[:-1]) & set(q_mods) and \
