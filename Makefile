@@ -4,7 +4,11 @@ SHELL := /bin/bash
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 PY := $(VENV)/bin/python
-DEB_PACKAGES := libusb-1.0-0 libgomp1
+# dict-freedict-*: the FreeDict X->English dictionaries the query matcher translates foreign words with (GPL data,
+# read at run time, never shipped; mapper/vocab/_bilingual.py). The matcher works without them.
+FREEDICT := dict-freedict-spa-eng dict-freedict-fra-eng dict-freedict-deu-eng dict-freedict-ita-eng \
+	dict-freedict-por-eng dict-freedict-nld-eng
+DEB_PACKAGES := libusb-1.0-0 libgomp1 $(FREEDICT)
 DEMO_DIR ?= demo_out
 
 .PHONY: install demo test bench clean
@@ -29,6 +33,8 @@ $(PY):
 	$(PY) -m pip install -q torch==2.13.0
 	$(PY) -m pip install -q pybind11 setuptools wheel
 	$(PY) -m pip install -q --no-build-isolation -e '.[dev]'
+	@# Read the dictionaries into the vocabulary cache now (~30 s once), not at a daemon's first foreign word.
+	$(PY) -c "from mapper.vocab._bilingual import installed_bilingual as b; print('FreeDict translations:', len(b().table))"
 	@touch $@
 
 demo: install
