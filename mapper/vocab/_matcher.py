@@ -64,6 +64,8 @@ WN_BROAD_DEPTH = 3
 WN_SIBLING_DEPTH = 2       # two synsets under one parent this close are two kinds of one thing
 # Nouns that say nothing of what a thing is: "a place to sleep", "something to sit on" are described by the rest.
 LIGHT_NOUNS = frozenset("place thing something stuff object item one device piece unit spot".split())
+# Words that open a free relative clause, a description of a thing by what it does or where it is.
+FREE_RELATIVES = frozenset("where what whatever which".split())
 HYPONYM_WEIGHT = 0.75
 TRANSLATION_WEIGHT = 0.95  # a dictionary translation is the word's meaning at one remove
 SIBLING_WEIGHT = 0.70
@@ -84,7 +86,7 @@ class MatchConfig:
     weak_modifier_score: float = 0.75 # confidence of a head noun behind a modifier that is not a plain attribute
     embedding_top: int = 5            # embedding concepts kept per text
     sibling_text_score: float = 0.55  # two kinds of one thing match when their wording is at least this close
-    description_score: float = 0.55   # a described thing ("tall cabinet for clothes") is the class whose definition
+    description_score: float = 0.50   # a described thing ("tall cabinet for clothes") is the class whose definition
     description_margin: float = 0.10  # is this close to the whole text, and this much closer than any other's
     named_embedding_score: float = 0.68  # a query naming an LVIS category takes an embedding neighbour's class
                                          # only this close ("mug" ~ cup 0.71; "faucet" ~ sink 0.65 is another thing)
@@ -590,6 +592,8 @@ class ClassMatcher:
         a clause in it ("chest of drawers") is a name."""
         if self.vocab.lookup(res.normalized) or self.wordnet.senses(res.normalized):
             return False
+        if res.normalized.split()[0] in FREE_RELATIVES:
+            return True    # a free relative clause: "where I hang my clothes", "what I sit on"
         pre, post = split_head(res.normalized)
         return bool(post) or bool(pre) and pre.split()[-1] in LIGHT_NOUNS
 
