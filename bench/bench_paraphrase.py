@@ -172,8 +172,10 @@ def markdown(queries: list[dict], summ: dict, daemon: dict | None, engine_info: 
              "WordNet noun hierarchy, head nouns, near-but-absent siblings, class-name typos, descriptions) with "
              "both halves and the fresh set (bench_paraphrase_fresh, now tuning data too) in view. Round 2's figures "
              "here were: tuning half top-1 91.9% (284), absent 100.0% (70); old held-back half top-1 94.6% (312), "
-             "absent 98.8% (82). The held-back figure is a blind set written apart from the matcher "
-             "(bench/_paraphrase_blind.py), evaluated by the lead.", "",
+             "absent 98.8% (82). Round 4 (FreeDict translations, a brand table, compounds that name their own "
+             "thing, free relative clauses as descriptions) was tuned, by kind, with these, the fresh set and round "
+             "3's blind set (bench_paraphrase_blind, now tuning data too) in view. The held-back figure is a new "
+             "blind set written apart from the matcher, evaluated by the lead.", "",
              "| | tuning half | old held-back half (tuning data) | target (on a blind held-back set) |",
              "|---|---|---|---|"]
     rows = [("top-1 class, all pairs", "top1", f">= {TARGET_TOP1:.0%}"),

@@ -59,13 +59,16 @@ def markdown(queries: list[dict], seconds: float) -> str:
     unseen_pairs = [r for r in pairs if not r["seen"]]
     unseen_absent = [r for r in absent if not r["seen"]]
     n_seen = sum(r["seen"] for r in queries)
-    md = ["## bench_paraphrase_blind: the blind held-back set (issue 16, round 3)", "",
+    md = ["## bench_paraphrase_blind: round 3's blind set (issue 16; TUNING DATA since round 4)", "",
           f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other work, Python "
           f"{platform.python_version()}, embedder all-MiniLM-L6-v2; {seconds:.0f} s. "
           "`python -m bench.bench_paraphrase_blind`.", "",
           f"{len(pairs)} (query, intended class) pairs and {len(absent)} absent-object probes "
           "(bench/_paraphrase_blind.py), written by hand and committed before any run by an engineer who saw neither "
-          "the matcher nor the earlier sets; both halves are held back. Text step: `mapper.vocab.ClassMatcher` over "
+          "the matcher nor the earlier sets. Both halves were held back in round 3 (its figures then: top-1 85.5%, "
+          "absent probes empty 85.6%); round 4 tuned with its misses in view, by kind (loan words, brands, "
+          "descriptions, shares-word probes), through general data and rules, never per query, so **these figures "
+          "are tuning data**; a new blind set is evaluated by the lead. Text step: `mapper.vocab.ClassMatcher` over "
           "each scene's labels (office, living, bedroom; coco = all 80 COCO classes). Engine step: QueryEngine on "
           "the 60-frame oracle maps of the three rooms (coco has no map).", "",
           "| | blind-A | blind-B | both | target |", "|---|---|---|---|---|",
