@@ -562,7 +562,8 @@ class ClassMatcher:
         """A query "M H" (modifier M, head H) names a kind of H, not what M names, nor another H:
         - the class is M's own object ("printer paper" / printer, "ski poles" / skis, "bird cage" / bird): no match;
         - the class shares M but its head is unrelated to H ("sports shoes" / sports bag, "wine rack" / wine glass):
-          only wording closer than strict_text_score.
+          only wording closer than strict_text_score;
+        - the class is M' H with M' a sibling of M (`_contrast`: "baseball bat" for "cricket bat"): no match.
         `best` is the class's (score, via, concept) so far; returns it or the guarded one."""
         if best[1] == "concept" and self._concept_rule(res, best[2] or "").split("+")[0] in ("exact", "head",
                                                                                            "spelling"):
@@ -584,7 +585,20 @@ class ClassMatcher:
         if len(label_words) > 1 and set(label_words[:-1]) & set(q_mods) and \
                 not self._heads_related(q_head, label_words[-1]):
             return best if best[0] >= strict and best[1] == "text" else text_only
+        if len(q_mods) == 1 and len(label_words) == 2 and label_words[0] != q_mods[0] and \
+                self._heads_related(q_head, label_words[1]) and self._contrast(q_mods[0], label_words[0]):
+            return (0.0, "none", None)
         return best
+
+    def _contrast(self, a: str, b: str) -> bool:
+        """Two modifiers that are kinds of one thing (WordNet's first senses under one parent, at most two levels
+        up from each: "cricket" / "baseball", "badminton" / "tennis") make two contrasting kinds of the head: a
+        cricket bat is not a baseball bat."""
+        wn = self.wordnet
+        sa, sb = wn.senses(a)[:1], wn.senses(b)[:1]
+        if not sa or not sb or sa == sb:
+            return False
+        return bool(set(wn.ancestors(sa[0], depth=WN_SIBLING_DEPTH)) & set(wn.ancestors(sb[0], depth=WN_SIBLING_DEPTH)))
 
     def _is_description(self, res: Resolution) -> bool:
         """A text that describes a thing rather than naming it: a clause after the head ("place to sleep",

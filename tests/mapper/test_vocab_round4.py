@@ -197,3 +197,9 @@ def test_the_modifier_s_object_and_a_class_sharing_only_the_modifier_are_no_matc
 def test_compounds_that_name_the_class_itself_still_match(coco):
     for text, label in (("remote control", "remote"), ("microwave oven", "microwave"), ("tv set", "tv")):
         assert coco.match(text).classes[:1] == (label,), text
+
+
+def test_a_sibling_modifier_makes_a_contrasting_kind(coco, embedder):
+    # badminton and tennis are two games under one parent: a badminton racket is not the tennis racket.
+    assert "tennis racket" not in coco.match("badminton racket").classes
+    assert coco.match("tennis racquet").classes[:1] == ("tennis racket",)
