@@ -672,7 +672,10 @@ class ClassMatcher:
         m = self._match(text, vec=vec)
         q = m.resolution.normalized
         branded = self.brands.rewrite(q) if q else None
-        if branded is not None and branded[0] and (m.verdict != "matched" or not self._is_english(q)):
+        # A common noun of English (a WordNet noun: "thermos", "chesterfield") keeps its own reading first; a brand
+        # only a tag list knows ("iphone") is the brand.
+        common = bool(self.wordnet.senses(q))
+        if branded is not None and branded[0] and (m.verdict != "matched" or not common):
             # A brand names its kind of thing, or only narrows the noun after it (`_brands`): the rewritten
             # phrase answers when it matches, an English reading the vocabulary knows otherwise.
             bm = self._match(branded[0])

@@ -174,6 +174,7 @@ def test_a_brand_names_its_kind_and_an_english_word_keeps_its_meaning(embedder, 
     assert coco.match("MacBook").classes[:1] == ("laptop",)                 # not the book its last letters spell
     assert coco.match("Samsonite").classes[:1] == ("suitcase",)
     assert coco.match("apple").classes[:1] == ("apple",)                    # the fruit: no brand table entry
+    assert coco.match("iPhone").classes[:1] == ("cell phone",)              # a tag-list word, not a common noun
 
 
 # -- compounds that name their own thing ------------------------------------------------------------------------
