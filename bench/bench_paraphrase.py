@@ -59,13 +59,13 @@ def _log(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
 
 
-def text_step(queries: list[dict], embedder) -> None:
+def text_step(queries: list[dict], embedder, *, scene_labels: dict[str, tuple[str, ...]] = SCENE_LABELS) -> None:
     """Adds to each row: verdict, classes, top1/empty correctness, concept, in_lexicon (the query is a vocabulary
-    name or synonym as a whole)."""
+    name or synonym as a whole). `scene_labels`: each scene's classes (a set with more rooms passes its own)."""
     from mapper.vocab import ClassMatcher, packaged_vocabulary
 
     vocab = packaged_vocabulary()
-    matchers = {s: ClassMatcher(list(labels), embedder=embedder) for s, labels in SCENE_LABELS.items()}
+    matchers = {s: ClassMatcher(list(labels), embedder=embedder) for s, labels in scene_labels.items()}
     for r in queries:
         t0 = time.perf_counter()
         m = matchers[r["scene"]].match(r["query"])
@@ -214,10 +214,12 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
-def run_set(argv: list[str] | None, *, section: str, doc: str, queries, render) -> int:
-    """The command line of a separately reported set (bench_paraphrase_fresh, bench_paraphrase_blind): its rows
-    from `queries()` through this benchmark's text and engine steps, then `render(rows, elapsed_s)` printed and
-    written to RESULTS.md section `section` unless --no-results."""
+def run_set(argv: list[str] | None, *, section: str, doc: str, queries, render,
+            scene_labels: dict[str, tuple[str, ...]] = SCENE_LABELS) -> int:
+    """The command line of a separately reported set (bench_paraphrase_fresh, bench_paraphrase_blind[4]): its rows
+    from `queries()` through this benchmark's text step (over `scene_labels`) and engine step (the three small
+    rooms' oracle maps), then `render(rows, elapsed_s)` printed and written to RESULTS.md section `section` unless
+    --no-results."""
     ap = argparse.ArgumentParser(prog=f"python -m bench.{section}", description=doc.splitlines()[0])
     ap.add_argument("--no-results", action="store_true", help="do not write bench/RESULTS.md")
     args = ap.parse_args(argv)
@@ -226,7 +228,7 @@ def run_set(argv: list[str] | None, *, section: str, doc: str, queries, render) 
     t0 = time.perf_counter()
     embedder = make_embedder("minilm")
     rows = queries()
-    text_step(rows, embedder)
+    text_step(rows, embedder, scene_labels=scene_labels)
     engine_step(rows, DEFAULT_CACHE, embedder=embedder)
     text = render(rows, time.perf_counter() - t0)
     print(text)

@@ -23,6 +23,7 @@ BENCHES = [
     ("bench.bench_queryd", ["--quick"]),
     ("bench.bench_paraphrase", []),
     ("bench.bench_paraphrase_blind", []),
+    ("bench.bench_paraphrase_blind4", []),
     ("bench.bench_hardening", []),
     ("bench.bench_damaged_logs", []),
     ("bench.bench_segment", []),
