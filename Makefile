@@ -5,10 +5,11 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 PY := $(VENV)/bin/python
 # dict-freedict-*: the FreeDict X->English dictionaries the query matcher translates foreign words with (GPL data,
-# read at run time, never shipped; mapper/vocab/_bilingual.py). The matcher works without them.
+# read at run time, never shipped; mapper/vocab/_bilingual.py). The matcher works without them, so a machine that
+# cannot install them (no apt, no sudo) still installs and tests.
 FREEDICT := dict-freedict-spa-eng dict-freedict-fra-eng dict-freedict-deu-eng dict-freedict-ita-eng \
 	dict-freedict-por-eng dict-freedict-nld-eng
-DEB_PACKAGES := libusb-1.0-0 libgomp1 $(FREEDICT)
+DEB_PACKAGES := libusb-1.0-0 libgomp1
 DEMO_DIR ?= demo_out
 
 .PHONY: install demo test bench clean
@@ -22,6 +23,13 @@ install: .stamp-install
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
 	  $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing; \
 	fi
+	@missing=""; for p in $(FREEDICT); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing the optional FreeDict dictionaries:$$missing"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  ( $$SUDO apt-get update -qq && $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $$missing ) \
+	    || echo "FreeDict dictionaries not installed: queries in other languages will not be translated"; \
+	fi
 	@touch $@
 
 $(PY):
@@ -34,7 +42,8 @@ $(PY):
 	$(PY) -m pip install -q pybind11 setuptools wheel
 	$(PY) -m pip install -q --no-build-isolation -e '.[dev]'
 	@# Read the dictionaries into the vocabulary cache now (~30 s once), not at a daemon's first foreign word.
-	$(PY) -c "from mapper.vocab._bilingual import installed_bilingual as b; print('FreeDict translations:', len(b().table))"
+	$(PY) -c "from mapper.vocab._bilingual import installed_bilingual as b; print('FreeDict translations:', len(b().table))" \
+	  || echo "FreeDict cache not built: the first foreign query word will build it"
 	@touch $@
 
 demo: install
