@@ -604,9 +604,10 @@ class ClassMatcher:
         """A text that describes a thing rather than naming it: a clause after the head ("place to sleep",
         "cabinet for clothes") or a head that says nothing of what it is ("something", "a thing"); a name with
         a clause in it ("chest of drawers") is a name."""
-        if self.vocab.lookup(res.normalized) or self.wordnet.senses(res.normalized):
-            return False
-        if res.normalized.split()[0] in FREE_RELATIVES:
+        words = res.normalized.split()
+        if not words or self.vocab.lookup(res.normalized) or self.wordnet.senses(res.normalized):
+            return False   # punctuation only ("%") normalises to nothing: nothing to describe
+        if words[0] in FREE_RELATIVES:
             return True    # a free relative clause: "where I hang my clothes", "what I sit on"
         pre, post = split_head(res.normalized)
         return bool(post) or bool(pre) and pre.split()[-1] in LIGHT_NOUNS

@@ -204,3 +204,10 @@ def test_a_sibling_modifier_makes_a_contrasting_kind(coco, embedder):
     # badminton and tennis are two games under one parent: a badminton racket is not the tennis racket.
     assert "tennis racket" not in coco.match("badminton racket").classes
     assert coco.match("tennis racquet").classes[:1] == ("tennis racket",)
+
+
+@pytest.mark.parametrize("text", ["%", "?!", "---", "  "])
+def test_a_text_of_punctuation_only_matches_nothing_and_does_not_raise(bedroom, text):
+    """The query daemon's fuzz found `text=%` raising IndexError in the description check."""
+    m = bedroom.match(text)
+    assert m.verdict != "matched" and m.classes == ()
