@@ -79,12 +79,16 @@ class MappingConfig:
     color_weight: float = 0.5        # loss = depth L1 (m) + color_weight * ((1 - ssim_weight) L1 + ssim_weight (1 - SSIM))
     ssim_weight: float = 0.2
     first_frame_iterations: int = 60  # mapping steps on the first frame (the map starts there)
+    densify_between_rounds: bool = True  # False: a frame between mapping rounds does no map work (densify, clearing)
+    half_res_fraction: float = 0.0   # the first this fraction of a round's steps render at half resolution
 
     def __post_init__(self) -> None:
         check_non_negative(self)
         check_at_least(self, 1, "every_n_frames", "window_size")
         if not 0 <= self.ssim_weight <= 1:
             raise ValueError(f"ssim_weight must be in [0, 1], got {self.ssim_weight}")
+        if not self.half_res_fraction <= 1:
+            raise ValueError(f"half_res_fraction must be in [0, 1], got {self.half_res_fraction}")
 
 
 @dataclass(frozen=True)

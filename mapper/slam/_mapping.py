@@ -12,7 +12,7 @@ import torch
 
 from ._config import DensifyConfig, InitConfig, MappingConfig, PruneConfig
 from ._gaussians import GaussianMap, _valid_neighbourhood, seed_gaussians, view_mask
-from ._metrics import ssim
+from ._metrics import ssim, ssim_target
 
 
 @dataclass(frozen=True)
@@ -24,27 +24,56 @@ class View:
     camera_from_world: torch.Tensor
 
 
-def mapping_loss(gmap: GaussianMap, params: dict, view: View, intrinsics, cfg: MappingConfig,
-                 valid: torch.Tensor | None = None) -> torch.Tensor:
-    """Loss of one view; `valid` (H, W) bool = view.depth_m > 0 may be passed in (constant over a round)."""
-    r = gmap.render(view.camera_from_world, intrinsics, params=params)
-    if valid is None:
-        valid = view.depth_m > 0
-    n_valid = int(valid.sum())
+@dataclass(frozen=True)
+class _Target:
+    """A view as the loss compares with it, prepared once per round: rgb (H, W, 3), depth_m (H, W), valid (H, W) bool,
+    n_valid, the SSIM moments of rgb (`ssim_target`), camera_from_world (4, 4), at `intrinsics`' size."""
+
+    rgb: torch.Tensor
+    depth_m: torch.Tensor
+    valid: torch.Tensor
+    n_valid: int
+    moments: tuple[torch.Tensor, torch.Tensor]
+    camera_from_world: torch.Tensor
+    intrinsics: object
+
+    @classmethod
+    def of(cls, rgb: torch.Tensor, depth_m: torch.Tensor, camera_from_world: torch.Tensor, intrinsics) -> "_Target":
+        valid = depth_m > 0
+        return cls(rgb, depth_m, valid, int(valid.sum()), ssim_target(rgb), camera_from_world, intrinsics)
+
+    def half(self) -> "_Target":
+        """The view at half resolution (`Intrinsics.scaled(0.5)`, even sizes): colour 2x2 box averaged, depth sampled
+        at the bottom-right pixel of each 2x2 block (never blended across a depth edge), as `resize_nearest`."""
+        intr = self.intrinsics.scaled(0.5)
+        h, w = intr.height, intr.width
+        rgb = self.rgb[:2 * h, :2 * w].reshape(h, 2, w, 2, 3).mean(dim=(1, 3))
+        return _Target.of(rgb, self.depth_m[1:2 * h:2, 1:2 * w:2].contiguous(), self.camera_from_world, intr)
+
+
+def _target_loss(gmap: GaussianMap, params: dict, t: _Target, cfg: MappingConfig) -> torch.Tensor:
+    r = gmap.render(t.camera_from_world, t.intrinsics, params=params)
     # mean over valid pixels as a masked sum: no boolean gather (and its scatter in backward) per step.
     # SplaTAM's plain sum w z. Tried: the silhouette-normalised depth plus a (1 - silhouette) term; floor Gaussians
     # sat 1 cm higher (they sit 3-5 cm under a slanted floor either way) and depth L1 fell 1.47 -> 1.34 cm on the
     # bedroom log, but PSNR fell 0.1 dB: not worth a second mode. Boxes take the floor from raw depth instead.
-    depth_l1 = ((r.depth - view.depth_m).abs() * valid).sum() / n_valid if n_valid else r.depth.sum() * 0
-    l1 = (r.color - view.rgb).abs().mean()
-    color = (1 - cfg.ssim_weight) * l1 + cfg.ssim_weight * (1 - ssim(r.color, view.rgb))
+    depth_l1 = ((r.depth - t.depth_m).abs() * t.valid).sum() / t.n_valid if t.n_valid else r.depth.sum() * 0
+    l1 = (r.color - t.rgb).abs().mean()
+    color = (1 - cfg.ssim_weight) * l1 + cfg.ssim_weight * (1 - ssim(r.color, t.rgb, target=t.moments))
     return depth_l1 + cfg.color_weight * color
+
+
+def mapping_loss(gmap: GaussianMap, params: dict, view: View, intrinsics, cfg: MappingConfig) -> torch.Tensor:
+    """Loss of one view (the module docstring's formula) at the view's resolution."""
+    return _target_loss(gmap, params, _Target.of(view.rgb, view.depth_m, view.camera_from_world, intrinsics), cfg)
 
 
 def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingConfig, *, iterations: int) -> float:
     """Adam over all Gaussian parameters, cycling through `views` (current view first). Returns the mean loss.
 
     A fresh optimiser each round, as SplaTAM does: the Gaussian set changes between rounds (densify / prune).
+    The first `half_res_fraction` of the steps render at half resolution (a quarter of the pixels: the coarse
+    shape and colour), the rest at full resolution (the detail); each view's targets are prepared once per round.
     """
     if iterations <= 0 or len(gmap) == 0 or not views:
         return float("nan")
@@ -53,10 +82,13 @@ def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingC
            "log_scales": cfg.lr_log_scales}
     opt = torch.optim.Adam([{"params": [params[k]], "lr": lrs[k]} for k in params])
     total = 0.0
-    valid = [v.depth_m > 0 for v in views]     # constant over the round
+    with torch.no_grad():
+        full = [_Target.of(v.rgb, v.depth_m, v.camera_from_world, intrinsics) for v in views]
+        coarse = int(cfg.half_res_fraction * iterations)
+        half = [t.half() for t in full] if coarse else []
     for it in range(iterations):
-        view = views[it % len(views)]
-        loss = mapping_loss(gmap, params, view, intrinsics, cfg, valid[it % len(views)])
+        t = (half if it < coarse else full)[it % len(views)]
+        loss = _target_loss(gmap, params, t, cfg)
         total += float(loss.detach())
         if not loss.requires_grad:   # no Gaussian in this view
             continue

@@ -127,21 +127,36 @@ def _ssim_map(mu_x, mu_y, sxx, syy, sxy):
     return ((2 * mu_x * mu_y + c1) * (2 * sxy + c2)) / ((mu_x ** 2 + mu_y ** 2 + c1) * (sxx + syy + c2))
 
 
-def ssim(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+def ssim_target(b: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """The target image's half of `ssim`: its blurred mean and second moment (3, H, W) each. A mapping round
+    compares many renders with the same frame, so it blurs the frame once (`ssim(a, b, target=ssim_target(b))`)."""
+    h, w = b.shape[0], b.shape[1]
+    y = b.permute(2, 0, 1)
+    blurred = _band(h, b.dtype, b.device) @ torch.cat([y, y * y]) @ _band(w, b.dtype, b.device).T
+    mu_y, eyy = blurred.split(3)
+    return mu_y, eyy
+
+
+def ssim(a: torch.Tensor, b: torch.Tensor, *, target: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
     """Mean SSIM of two (H, W, 3) images in [0, 1] (zero padding at the borders, like 3DGS); differentiable.
 
     The 11 x 11 Gaussian window is separable, so the blur is two banded matrix products (B_h X B_w^T) over the five
     stacked moment images at once: the same sums as the 2D convolution (`ssim_conv_reference`), but ~20x cheaper
     forward + backward on the CPU than conv2d's backward with one thread (which dominated a mapping step).
+    `target`: `ssim_target(b)`, precomputed (9 of the 15 moment images then need blurring, a third less work).
     """
     h, w = a.shape[0], a.shape[1]
     x = a.permute(2, 0, 1)                # (3, H, W)
     y = b.permute(2, 0, 1)
     bh = _band(h, a.dtype, a.device)
     bw = _band(w, a.dtype, a.device)
-    stack = torch.cat([x, y, x * x, y * y, x * y])          # (15, H, W)
-    blurred = bh @ stack @ bw.T                             # zero-padded separable blur of every moment image
-    mu_x, mu_y, exx, eyy, exy = blurred.split(3)
+    if target is None:
+        stack = torch.cat([x, y, x * x, y * y, x * y])      # (15, H, W)
+        blurred = bh @ stack @ bw.T                         # zero-padded separable blur of every moment image
+        mu_x, mu_y, exx, eyy, exy = blurred.split(3)
+    else:                                                   # the target's moments blurred once, given
+        mu_y, eyy = target
+        mu_x, exx, exy = (bh @ torch.cat([x, x * x, x * y]) @ bw.T).split(3)
     return _ssim_map(mu_x, mu_y, exx - mu_x ** 2, eyy - mu_y ** 2, exy - mu_x * mu_y).mean()
 
 

@@ -11,7 +11,8 @@ Per frame (after the first): constant-velocity guess -> tracking (dense RGB-D al
 the oldest keyframe that sees most of the view, with SplaTAM's splat-loss gradient descent where that fails; or the
 log pose with use_log_poses) ->
 densification at that pose -> every `mapping.every_n_frames` a mapping round over the current frame, the last
-keyframe and the best-overlap keyframes -> pruning. Every `keyframes.every_n_frames`-th frame becomes a keyframe;
+keyframe and the best-overlap keyframes -> pruning (with `mapping.densify_between_rounds = false` the frames between
+rounds do no map work at all: densification and clearing happen at the round's frames only). Every `keyframes.every_n_frames`-th frame becomes a keyframe;
 `on_keyframe(KeyframeData)` is called once per keyframe (the build streams it to the map writer).
 
 With concurrent_mapping=True a frame's map work (densify, mapping round, pruning) runs on a worker thread
@@ -81,6 +82,7 @@ class _MapWork:
     added: int
     pruned: int
     seconds: float
+    cpu_seconds: float                # the CPU time of the thread that did it (less sensitive to a shared machine)
 
 
 class SplatSlam:
@@ -115,6 +117,7 @@ class SplatSlam:
         self._worker = MapWorker() if concurrent_mapping else None
         self._last_map: _MapWork | None = None
         self.mapping_seconds = 0.0        # map work finished so far, seconds (worker thread time with concurrency)
+        self.mapping_cpu_seconds = 0.0    # ... its CPU seconds (thread CPU time of whichever thread did it)
 
     def _t(self, pose: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(pose, dtype=self.gaussians.dtype, device=self.device)
@@ -172,12 +175,17 @@ class SplatSlam:
         if self.use_log_poses and world_from_camera is None:
             raise MissingPoseError(index)
 
-        t_views = time.perf_counter()
+        t_views, c_views = time.perf_counter(), time.thread_time()
         # The keyframe images of the mapping round are read here, on the caller's thread: the store is not shared.
         views = self._mapping_views(n, t_depth, pose) if n and n % cfg.mapping.every_n_frames == 0 else []
         self.mapping_seconds += time.perf_counter() - t_views
-        work = functools.partial(self._map_frame, n, int(index), pose, t_rgb, t_depth, views)
-        self._finished(work() if self._worker is None else self._worker.submit(work))
+        self.mapping_cpu_seconds += time.thread_time() - c_views
+        if n == 0 or n % cfg.mapping.every_n_frames == 0 or cfg.mapping.densify_between_rounds:
+            # A frame with no map work submits nothing, so it does not wait for the round in flight either: the
+            # round overlaps the tracking of every frame up to the next mapping frame (the map trails tracking by
+            # fewer than every_n_frames frames), and the map goes through the same states in the same order.
+            work = functools.partial(self._map_frame, n, int(index), pose, t_rgb, t_depth, views)
+            self._finished(work() if self._worker is None else self._worker.submit(work))
 
         slot = None
         if n % cfg.keyframes.every_n_frames == 0:
@@ -195,10 +203,11 @@ class SplatSlam:
         self.frame_indices.append(int(index))
         if self.loop_closer is not None and slot is not None:
             self._wait_for_map()      # the Gaussians it moves must hold every frame up to this one
-            t_loop = time.perf_counter()
+            t_loop, c_loop = time.perf_counter(), time.thread_time()
             self.loop_closer.on_keyframe(self, slot, pyramid)
             pose = self.poses[-1]
             self.mapping_seconds += time.perf_counter() - t_loop   # loop closure counts as map work
+            self.mapping_cpu_seconds += time.thread_time() - c_loop
         m = self._last_map
         return FrameStats(index=index, stamp_ns=int(stamp_ns), world_from_camera=pose, tracking_loss=track_loss,
                           align_rms_m=align_rms, tracking_fallback=fallback, relocalized=relocalized,
@@ -228,7 +237,7 @@ class SplatSlam:
         and `keyframe_views` when n is a mapping frame, pruning. May run on the worker thread: touches only the
         Gaussians and its arguments."""
         cfg = self.config
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.thread_time()
         map_loss = float("nan")
         pruned = 0
         cam_from_world = self._t(invert_pose(pose))
@@ -257,12 +266,13 @@ class SplatSlam:
                                         iterations=cfg.mapping.iterations)
                 pruned += prune(self.gaussians, cfg.prune, scene_radius_m=self.scene_radius_m)
         return _MapWork(index=index, mapping_loss=map_loss, gaussians=len(self.gaussians), added=added,
-                        pruned=pruned, seconds=time.perf_counter() - t0)
+                        pruned=pruned, seconds=time.perf_counter() - t0, cpu_seconds=time.thread_time() - c0)
 
     def _finished(self, work: _MapWork | None) -> None:
         if work is not None:
             self._last_map = work
             self.mapping_seconds += work.seconds
+            self.mapping_cpu_seconds += work.cpu_seconds
 
     def _wait_for_map(self) -> None:
         if self._worker is not None:

@@ -12,7 +12,7 @@ from mapper.slam._config import ConfigError, load_config
 from mapper.slam._gaussians import GaussianMap, seed_gaussians
 from mapper.slam._keyframes import KeyframeStore
 from mapper.slam._mapping import frame_tensors
-from mapper.slam._metrics import align_rigid, ate_rmse_cm, depth_l1_cm, psnr_db, ssim, ssim_conv_reference
+from mapper.slam._metrics import align_rigid, ate_rmse_cm, depth_l1_cm, psnr_db, ssim, ssim_conv_reference, ssim_target
 from mapper.slam._pose import rotation_angle_deg
 from mapper.slam._slam import SplatSlam
 from mapper.testing.slam_scene import default_intrinsics, render_frame, trajectory
@@ -219,6 +219,11 @@ def test_separable_ssim_matches_conv2d_reference_value_and_gradient(shape):
     (g_ref,) = torch.autograd.grad(ref, a)
     assert fast.item() == pytest.approx(ref.item(), abs=1e-12)
     torch.testing.assert_close(g_fast, g_ref, atol=1e-12, rtol=1e-9)
+    # the mapping round's form: the target's moments blurred once, beforehand
+    pre = ssim(a, b, target=ssim_target(b))
+    (g_pre,) = torch.autograd.grad(pre, a)
+    assert pre.item() == pytest.approx(ref.item(), abs=1e-12)
+    torch.testing.assert_close(g_pre, g_ref, atol=1e-12, rtol=1e-9)
 
 
 def test_tracking_early_stop_on_plateau_uses_fewer_steps_and_stays_accurate():
