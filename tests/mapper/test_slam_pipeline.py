@@ -37,7 +37,8 @@ def _run(cfg, *, concurrent: bool, frames: int = 5):
 
 def _cfg(**tracking):
     return load_config("fast").replace(
-        tracking=tracking, mapping={"iterations": 3, "first_frame_iterations": 8, "every_n_frames": 2},
+        tracking=tracking, mapping={"iterations": 3, "first_frame_iterations": 8, "every_n_frames": 2,
+                                    "densify_between_rounds": True},     # map work every frame
         keyframes={"every_n_frames": 2, "cache_in_memory": 2})
 
 
