@@ -97,3 +97,10 @@ def test_half_resolution_steps_render_a_quarter_of_the_pixels_and_the_round_stil
     assert sizes[1:] == [(24, 18)] * 6 + [(48, 36)] * 2
     assert float(mapping_loss(gmap, gmap.parameters(), view, intr, cfg)) < before
     slam.close()
+
+
+def test_half_res_fraction_out_of_range_is_refused():
+    from mapper.slam._config import MappingConfig
+
+    with pytest.raises(ValueError, match="half_res_fraction"):
+        MappingConfig(half_res_fraction=1.5)
