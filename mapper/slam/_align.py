@@ -96,6 +96,9 @@ class AlignConfig:
     max_correction_deg: float = 10.0             # ... constant-velocity guess is within a few cm and degrees)
     step_tolerance: float = 1e-5                 # stop the finest level when |xi| falls below this (rad / m)
     coarse_step_tolerance: float = 1e-4          # ... a coarser one (the next level refines it anyway)
+    affine_brightness: bool = False              # compare a * source + b with the reference intensity, (a, b) fitted
+                                                 # per level at the current pose (`brightness_affine`): auto exposure
+                                                 # and white balance change a scene's gray between two views
 
 
 def inlier_threshold_m(cfg: AlignConfig) -> float:
@@ -260,6 +263,62 @@ def build_level_reference(depth_m: np.ndarray, gray: np.ndarray, stride: int, fx
                   np.stack([g, gu, gv], -1).reshape(-1, 3))
 
 
+_MIN_BRIGHTNESS_PAIRS = 50          # fewer associated pixels than this: no fit, identity
+_BRIGHTNESS_GAIN_RANGE = (0.5, 2.0)  # exposure steps are +-0.6 stops at most (a gain of 1.5); beyond is a bad fit
+
+
+def brightness_affine(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg: AlignConfig,
+                      iterations: int = 4) -> tuple[float, float]:
+    """(a, b) such that a * source gray + b best matches the reference gray at this pose (the affine brightness
+    model of direct odometry, DSO's exposure compensation in its simplest form).
+
+    Pairs: source points that project (nearest pixel) onto valid reference depth within max_pair_distance_m of
+    their own depth (the same surface). Fitted by iteratively reweighted least squares with the Huber weights of
+    the photometric term (occlusions and specular spots are outliers). (1, 0) when too few pairs or the fit leaves
+    the plausible gain range. Pure numpy: shared by both backends, which then see the same source intensities."""
+    rot, t = ref_from_source[:3, :3], ref_from_source[:3, 3]
+    y = src.points @ rot.T + t
+    h, w = ref.depth.shape
+    z = y[:, 2]
+    front = z > 1e-3
+    zs = np.where(front, z, 1.0)
+    ui = np.rint(ref.fx * y[:, 0] / zs + ref.cx).astype(np.int64)
+    vi = np.rint(ref.fy * y[:, 1] / zs + ref.cy).astype(np.int64)
+    inside = front & (ui >= 0) & (ui < w) & (vi >= 0) & (vi < h)
+    idx = np.nonzero(inside)[0]
+    flat = vi[idx] * w + ui[idx]
+    ref_z = ref.depth.reshape(-1)[flat]
+    same = (ref_z > 0) & (np.abs(ref_z - z[idx]) < cfg.max_pair_distance_m)
+    x = src.point_gray[idx[same]]
+    g = ref.gray_grads[flat[same], 0]
+    if len(x) < _MIN_BRIGHTNESS_PAIRS:
+        return 1.0, 0.0
+    a, b = 1.0, 0.0
+    wt = np.ones_like(x)
+    for _ in range(iterations):
+        sw, sx, sg = wt.sum(), (wt * x).sum(), (wt * g).sum()
+        sxx, sxg = (wt * x * x).sum(), (wt * x * g).sum()
+        det = sw * sxx - sx * sx
+        if det <= 1e-12 * max(sw * sxx, 1e-30):   # one intensity only: a gain and an offset are not separable
+            return 1.0, 0.0
+        a = (sw * sxg - sx * sg) / det
+        b = (sg - a * sx) / sw
+        wt = _huber_weights(g - (a * x + b), cfg.huber_color)
+    if not (_BRIGHTNESS_GAIN_RANGE[0] <= a <= _BRIGHTNESS_GAIN_RANGE[1]) or not np.isfinite(b):
+        return 1.0, 0.0
+    return float(a), float(b)
+
+
+def _relit(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg: AlignConfig) -> _Level:
+    """The source level with its intensities mapped into the reference's brightness (cfg.affine_brightness)."""
+    if not cfg.affine_brightness or cfg.color_weight <= 0:
+        return src
+    a, b = brightness_affine(src, ref, ref_from_source, cfg)
+    if a == 1.0 and b == 0.0:
+        return src
+    return dataclasses.replace(src, point_gray=a * src.point_gray + b)
+
+
 def _huber_weights(r: np.ndarray, delta: float) -> np.ndarray:
     a = np.abs(r)
     return np.where(a <= delta, 1.0, delta / np.maximum(a, 1e-12))
@@ -415,7 +474,8 @@ def align(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np
     well_posed = True
     for k, (s, n_iter) in enumerate(zip(cfg.levels, cfg.iterations)):
         tol = cfg.step_tolerance if k == len(cfg.levels) - 1 else cfg.coarse_step_tolerance
-        pose, n, well_posed = level_fit(source.levels[s], reference.levels[s], pose, cfg, n_iter, tol)
+        src = _relit(source.levels[s], reference.levels[s], pose, cfg)   # brightness re-fitted per level
+        pose, n, well_posed = level_fit(src, reference.levels[s], pose, cfg, n_iter, tol)
         steps += n
         if not well_posed:
             break
@@ -446,11 +506,14 @@ def align_reference(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source
 def photometric_error(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source: np.ndarray, *,
                       cfg: AlignConfig = AlignConfig(), backend: str | None = None) -> float:
     """Median |reference intensity - source intensity| (gray in [0, 1]) over the source pixels that land on valid
-    reference depth at the finest level, at this pose; inf when none do. Geometry alone cannot tell poses slid
+    reference depth at the finest level, at this pose; inf when none do. With cfg.affine_brightness the source
+    intensity is first mapped into the reference's brightness (`brightness_affine` at this pose). Geometry alone cannot tell poses slid
     along a flat wall apart, texture can."""
     s = cfg.levels[-1]
+    src = _relit(source.levels[s], reference.levels[s], ref_from_source,
+                 dataclasses.replace(cfg, color_weight=max(cfg.color_weight, 1e-6)))
     # The colour term is skipped at weight 0; the residual returned is unweighted either way.
-    r_col = normal_equations(source.levels[s], reference.levels[s], ref_from_source,
+    r_col = normal_equations(src, reference.levels[s], ref_from_source,
                              dataclasses.replace(cfg, color_weight=max(cfg.color_weight, 1e-6)),
                              want_residuals=True, backend=backend).r_col
     return float(np.median(np.abs(r_col))) if len(r_col) else float("inf")

@@ -37,6 +37,9 @@ class TrackingConfig:
                                      # gradient descent below runs only where it fails (or with refine_after_align).
                                      # "none": SplaTAM's splat-loss gradient descent alone.
     align_color_weight: float = 0.01  # photometric residual weight relative to point-to-plane (m^2)
+    align_affine_brightness: bool = False  # the photometric term compares a * source + b with the reference gray,
+                                     # (a, b) fitted per pyramid level (auto exposure / white balance drift); the
+                                     # relocalisation and loop-closure photometric tests then compare relit too
     align_smooth_px: int = 0         # > 0: edge-preserving depth smoothing of this radius before aligning (noisy depth)
     keyframe_overlap: float = 0.7    # 0 off: re-align to the oldest keyframe that sees this fraction of the frame
     max_keyframe_correction_m: float = 0.05  # a keyframe re-alignment moving the pose further is refused

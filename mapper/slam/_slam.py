@@ -104,7 +104,8 @@ class SplatSlam:
         self._previous: tuple[np.ndarray, RgbdPyramid] | None = None   # last frame's pose and pyramid
         self._keyframe_pyramids: OrderedDict[int, RgbdPyramid] = OrderedDict()
         self._align_config = AlignConfig(levels=pyramid_strides(intrinsics.width, intrinsics.height),
-                                         color_weight=config.tracking.align_color_weight)
+                                         color_weight=config.tracking.align_color_weight,
+                                         affine_brightness=config.tracking.align_affine_brightness)
         tc = config.tracking
         self._reloc_config = RelocConfig(voxel_m=tc.reloc_voxel_m, tries=tc.reloc_tries,
                                          max_photometric=tc.reloc_max_photometric)
