@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from mapper.slam import load_config
-from mapper.slam._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, residuals, rotation_from_vector
+from mapper.slam._align import (AlignConfig, RgbdPyramid, align, brightness_affine, gray_from_rgb, photometric_error,
+                                residuals, rotation_from_vector)
 from mapper.slam._metrics import ate_rmse_cm
 from mapper.slam._pose import orthonormalized, rotation_angle_deg
 from mapper.slam._slam import SplatSlam
@@ -95,6 +96,46 @@ def test_a_flat_textured_wall_is_pinned_by_the_photometric_term():
     assert _errors(both.ref_from_source, truth)[0] < 1.0
     # Without colour the slide is not observable: either refused as ill-posed or left (mostly) unrecovered.
     assert (not geo_only.ok) or _errors(geo_only.ref_from_source, truth)[0] > 5.0
+
+
+def _wall_pair(gain: float, offset: float):
+    """(source, reference, ref_from_source truth): one textured wall, the source slid 2 cm along it and 1 cm up and
+    seen under another exposure (gray x gain + offset, clipped)."""
+    eye = np.array([0.0, 0.0, 1.2])
+    a = look_at(eye, eye + np.array([0.0, -1.0, 0.0]))
+    b = a.copy()
+    b[:3, 3] += np.array([0.02, 0.0, 0.01])
+    rgb, depth = render_frame(b, INTR)
+    src = RgbdPyramid.build(depth, np.clip(gain * gray_from_rgb(rgb) + offset, 0.0, 1.0), INTR)
+    return src, _pyramid(a), invert_pose(a) @ b
+
+
+@pytest.mark.parametrize("gain, offset", [(1.35, 0.0), (0.7, 0.03)])
+def test_an_exposure_step_on_a_flat_wall_is_tracked_with_affine_brightness(gain, offset):
+    """An auto-exposure step between two views of one wall, where only the texture pins the slide along it. The
+    presets' alignment fits the brightness change and recovers the slide to a millimetre, and the photometric test of
+    relocalisation and loop closure accepts the true pose. Comparing raw intensities (the old alignment) drags the
+    fit 20-30 cm off, and that test refuses the true pose."""
+    src, ref, truth = _wall_pair(gain, offset)
+    cfg = SplatSlam(INTR, load_config("fast"))._align_config
+    assert cfg.affine_brightness
+    fit = align(src, ref, np.eye(4), cfg=cfg)
+    assert fit.ok and _errors(fit.ref_from_source, truth)[0] < 1.5
+    max_photometric = load_config("fast").tracking.reloc_max_photometric
+    assert photometric_error(src, ref, truth, cfg=cfg) < max_photometric
+    raw = dataclasses.replace(cfg, affine_brightness=False)
+    raw_fit = align(src, ref, np.eye(4), cfg=raw)
+    assert not raw_fit.ok or _errors(raw_fit.ref_from_source, truth)[0] > 5.0
+    assert photometric_error(src, ref, truth, cfg=raw) > max_photometric
+
+
+def test_brightness_affine_inverts_a_known_exposure_change_and_ignores_a_bad_fit():
+    src, ref, truth = _wall_pair(1.4, -0.05)
+    a, b = brightness_affine(src.levels[1], ref.levels[1], truth, AlignConfig())
+    assert a == pytest.approx(1 / 1.4, rel=0.03) and b == pytest.approx(0.05 / 1.4, abs=0.01)
+    # far past any exposure step (a gain of 4): not trusted, the identity is returned
+    dark = dataclasses.replace(src.levels[1], point_gray=0.25 * src.levels[1].point_gray)
+    assert brightness_affine(dark, ref.levels[1], truth, AlignConfig()) == (1.0, 0.0)
 
 
 def test_a_fit_far_from_the_guess_is_refused():

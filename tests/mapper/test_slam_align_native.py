@@ -200,3 +200,24 @@ def test_cfg_replace_keeps_levels():   # the keyframe re-alignment drops the coa
     ref = align_reference(_pyr(frames[1], "numpy"), _pyr(frames[0], "numpy"), invert_pose(poses[0]) @ poses[1],
                           cfg=c2)
     assert np.abs(nat.ref_from_source - ref.ref_from_source).max() < 1e-9
+
+
+def test_affine_brightness_alignment_native_matches_the_reference():
+    """The brightness fit runs in numpy for both backends: with it on, native and numpy still give the same pose
+    and photometric error on a pair whose exposure differs."""
+    intr = default_intrinsics(160, 120)
+    a, b = trajectory(2, step_m=0.03)
+    cfg = AlignConfig(affine_brightness=True)
+    out = {}
+    for backend in ("native", "numpy"):
+        (rgb_a, d_a), (rgb_b, d_b) = render_frame(a, intr), render_frame(b, intr)
+        ref = RgbdPyramid.build(d_a, gray_from_rgb(rgb_a), intr, backend=backend)
+        src = RgbdPyramid.build(d_b, np.clip(1.3 * gray_from_rgb(rgb_b) + 0.02, 0, 1), intr, backend=backend)
+        res = align(src, ref, np.eye(4), cfg=cfg, backend=backend)
+        out[backend] = (res, photometric_error(src, ref, res.ref_from_source, cfg=cfg, backend=backend))
+    (nat, nat_err), (num, num_err) = out["native"], out["numpy"]
+    assert nat.ok and num.ok
+    assert np.abs(nat.ref_from_source - num.ref_from_source).max() < 1e-6
+    assert nat_err == pytest.approx(num_err, abs=1e-9)
+    e = invert_pose(invert_pose(a) @ b) @ nat.ref_from_source
+    assert np.linalg.norm(e[:3, 3]) < 0.001
