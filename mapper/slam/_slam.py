@@ -331,9 +331,27 @@ class SplatSlam:
                              cfg=dataclasses.replace(acfg, levels=acfg.levels[-1:], iterations=acfg.iterations[-1:]))
                 if kres.ok:
                     kpose = orthonormalized(kf_pose @ kres.ref_from_source)
-                    if np.linalg.norm(kpose[:3, 3] - pose[:3, 3]) <= tc.max_keyframe_correction_m:
+                    moved_m = float(np.linalg.norm(kpose[:3, 3] - pose[:3, 3]))
+                    if moved_m <= tc.max_keyframe_correction_m and (
+                            moved_m <= self._TRUSTED_KEYFRAME_CORRECTION_M
+                            or self._texture_confirms(pyramid, slot, kf_pose, kres.ref_from_source, pose)):
                         pose, rms = kpose, kres.rms_depth_m
         return pose, True, rms, relocalized
+
+    # Keyframe corrections up to this are taken as fitted; a larger one (a revisit taking back a lap's drift) must
+    # also match the keyframe's texture, as relocalisation's fits must: without brightness compensation an old
+    # keyframe under another exposure pulled a revisit 7 cm the wrong way (office laps, frame 805), and this test
+    # refused it (median gray residual 0.171 at the corrected pose, 0.185 at the uncorrected one, limit 0.025).
+    _TRUSTED_KEYFRAME_CORRECTION_M = 0.05
+
+    def _texture_confirms(self, pyramid: RgbdPyramid, slot: int, kf_pose: np.ndarray, kf_from_frame: np.ndarray,
+                          pose: np.ndarray) -> bool:
+        """The keyframe fit kf_from_frame matches the keyframe's texture (photometric error at most
+        reloc_max_photometric) better than the frame-to-frame pose (world_from_camera) does."""
+        ref = self._keyframe_pyramid(slot)
+        fitted = photometric_error(pyramid, ref, kf_from_frame, cfg=self._align_config)
+        unfitted = photometric_error(pyramid, ref, invert_pose(kf_pose) @ pose, cfg=self._align_config)
+        return fitted <= self.config.tracking.reloc_max_photometric and fitted < unfitted
 
     def render_keyframe(self, kf: KeyframeData):
         """Render the current map from a keyframe's pose (no grad); returns RenderResult."""
