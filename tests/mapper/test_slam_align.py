@@ -279,3 +279,22 @@ def test_pyramid_strides_cap_the_finest_level_and_still_align_at_higher_resoluti
 def _pyramid_at(pose, intr, strides):
     rgb, depth = render_frame(pose, intr)
     return RgbdPyramid.build(depth, gray_from_rgb(rgb), intr, strides)
+
+
+def test_a_large_keyframe_correction_must_match_the_keyframes_texture():
+    """A re-alignment to a keyframe that moves the pose more than 5 cm (a revisit taking back a lap's drift) is kept
+    only if it matches the keyframe's texture better than the uncorrected pose: the right correction passes, one
+    slid 6 cm along the wall the wrong way does not."""
+    eye = np.array([0.0, 0.0, 1.2])
+    a = look_at(eye, eye + np.array([0.0, -1.0, 0.0]))
+    b = a.copy()
+    b[:3, 3] += np.array([0.02, 0.0, 0.01])
+    slam = SplatSlam(INTR, load_config("fast").replace(mapping={"first_frame_iterations": 1}))
+    rgb, depth = render_frame(a, INTR)
+    slam.process(index=0, stamp_ns=0, rgb=rgb, depth_m=depth, world_from_camera=a)
+    frame = _pyramid(b)
+    drifted = b.copy()
+    drifted[:3, 3] += np.array([0.06, 0.0, 0.0])
+    assert slam._texture_confirms(frame, 0, a, invert_pose(a) @ b, drifted)
+    assert not slam._texture_confirms(frame, 0, a, invert_pose(a) @ drifted, b)
+    slam.close()
