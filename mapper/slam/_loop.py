@@ -40,6 +40,7 @@ from mapstore import invert_pose
 from schemas.config import check_at_least, check_non_negative
 
 from ._align import AlignConfig, RgbdPyramid, align, gray_from_rgb, photometric_error
+from ._open3d import serial_open3d
 from ._pose import orthonormalized, rotation_angle_deg
 from ._reloc import RelocConfig, motion_hypotheses
 
@@ -175,8 +176,9 @@ def information_matrix(source: RgbdPyramid, target: RgbdPyramid, target_from_sou
         level = p.levels[sorted(p.levels)[min(1, len(p.levels) - 1)]]
         return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(level.points, np.float64)))
 
-    return np.asarray(o3d.pipelines.registration.get_information_matrix_from_point_clouds(
-        cloud(source), cloud(target), distance_m, np.asarray(target_from_source, np.float64)), np.float64)
+    with serial_open3d():    # reproducible: its threads' partial sums are added in the order they finish
+        return np.asarray(o3d.pipelines.registration.get_information_matrix_from_point_clouds(
+            cloud(source), cloud(target), distance_m, np.asarray(target_from_source, np.float64)), np.float64)
 
 
 def optimise_pose_graph(poses: dict[int, np.ndarray], edges: list[_Edge], cfg: LoopConfig, *,
@@ -204,8 +206,9 @@ def optimise_pose_graph(poses: dict[int, np.ndarray], edges: list[_Edge], cfg: L
     level = o3d.utility.get_verbosity_level()
     o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
     try:
-        reg.global_optimization(graph, reg.GlobalOptimizationLevenbergMarquardt(),
-                                reg.GlobalOptimizationConvergenceCriteria(), option)
+        with serial_open3d():   # reproducible, whatever of it runs in parallel
+            reg.global_optimization(graph, reg.GlobalOptimizationLevenbergMarquardt(),
+                                    reg.GlobalOptimizationConvergenceCriteria(), option)
     finally:
         o3d.utility.set_verbosity_level(level)
     kept = {(slots[e.source_node_id], slots[e.target_node_id]) for e in graph.edges if e.uncertain}

@@ -18,6 +18,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ._align import AlignResult, RgbdPyramid
+from ._open3d import serial_open3d
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,11 @@ def _cloud(pyramid: RgbdPyramid, voxel_m: float):
 def motion_hypotheses(source: RgbdPyramid, reference: RgbdPyramid, config: RelocConfig = RelocConfig(), *,
                       seed: int = 0) -> list[np.ndarray]:
     """reference_from_source (4, 4) candidates, one per RANSAC try (fewer when a cloud is too small to match)."""
+    with serial_open3d():    # reproducible: RANSAC's threads share one generator
+        return _motion_hypotheses(source, reference, config, seed)
+
+
+def _motion_hypotheses(source: RgbdPyramid, reference: RgbdPyramid, config: RelocConfig, seed: int) -> list[np.ndarray]:
     import open3d as o3d
 
     reg = o3d.pipelines.registration
