@@ -98,6 +98,48 @@ def test_a_flat_textured_wall_is_pinned_by_the_photometric_term():
     assert (not geo_only.ok) or _errors(geo_only.ref_from_source, truth)[0] > 5.0
 
 
+def _far_wall_pair(seed: int, intr):
+    """(source, reference, ref_from_source truth): a fronto-parallel wall 2.5 m away filling an 80x60 view, the
+    source camera slid 3 cm along it; Kinect-like depth noise (3 mm), lens vignetting (the corners 25 % darker,
+    fixed in the image, so it pulls the photometric fit towards no motion) and sensor noise on the gray."""
+    h, w, z = intr.height, intr.width, 2.5
+    v, u = np.mgrid[0:h, 0:w].astype(np.float64)
+    vignetting = 1 - 0.25 * (((u - intr.cx) / (w / 2)) ** 2 + ((v - intr.cy) / (h / 2)) ** 2)
+    rng = np.random.default_rng(seed)
+
+    def view(x_m):
+        x, y = (u - intr.cx) / intr.fx * z + x_m, (v - intr.cy) / intr.fy * z
+        texture = 0.5 + 0.1 * np.sin(7 * x + 1) * np.cos(9 * y) + 0.1 * np.sin(3 * x + 5 * y)
+        depth = z + 0.003 * rng.standard_normal((h, w))
+        return RgbdPyramid.build(depth, texture * vignetting + 0.005 * rng.standard_normal((h, w)), intr)
+
+    truth = np.eye(4)
+    truth[0, 3] = 0.03
+    return view(0.03), view(0.0), truth
+
+
+def test_a_far_wall_does_not_slide_the_fit_along_it():
+    """One plane constrains only 3 of the 6 directions by geometry; along the wall only the texture pins the fit.
+    With the presets' photometric weight the fit stays within 3 mm of the truth along the wall (measured 1.9-2.6 mm,
+    from a guess that has the slide right and the distance 1 cm off); at the old weight (0.01) vignetting and noise
+    dragged it 6-21 mm along the wall (the office figure8 far-wall frames 195-203 jumped 1-8 cm the same way)."""
+    intr = default_intrinsics(80, 60)
+    cfg = SplatSlam(intr, load_config("fast"))._align_config
+    old = dataclasses.replace(cfg, color_weight=0.01)
+    slides, old_slides = [], []
+    for seed in range(3):
+        src, ref, truth = _far_wall_pair(seed, intr)
+        guess = truth.copy()
+        guess[2, 3] += 0.01
+        fit, old_fit = align(src, ref, guess, cfg=cfg), align(src, ref, guess, cfg=old)
+        assert fit.ok
+        assert abs(fit.ref_from_source[2, 3] - truth[2, 3]) < 1e-3      # the distance is fitted, not held
+        slides.append(np.linalg.norm(fit.ref_from_source[:2, 3] - truth[:2, 3]) * 1000)
+        old_slides.append(np.linalg.norm(old_fit.ref_from_source[:2, 3] - truth[:2, 3]) * 1000)
+    assert max(slides) < 3.0, slides
+    assert max(old_slides) > 5.0, old_slides
+
+
 def _wall_pair(gain: float, offset: float):
     """(source, reference, ref_from_source truth): one textured wall, the source slid 2 cm along it and 1 cm up and
     seen under another exposure (gray x gain + offset, clipped)."""
