@@ -80,7 +80,9 @@ def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingC
     params = {k: v.detach().clone().requires_grad_(True) for k, v in gmap.parameters().items()}
     lrs = {"means": cfg.lr_means, "colors": cfg.lr_colors, "opacity_logits": cfg.lr_opacity_logits,
            "log_scales": cfg.lr_log_scales}
-    opt = torch.optim.Adam([{"params": [params[k]], "lr": lrs[k]} for k in params])
+    # fused: one kernel per parameter instead of ~10 elementwise passes; Adam runs over the whole map every step
+    # (not only the Gaussians in view), so it grows with the map. Same update up to float rounding (bench_map_step).
+    opt = torch.optim.Adam([{"params": [params[k]], "lr": lrs[k]} for k in params], fused=True)
     total = 0.0
     with torch.no_grad():
         full = [_Target.of(v.rgb, v.depth_m, v.camera_from_world, intrinsics) for v in views]

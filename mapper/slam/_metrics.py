@@ -127,36 +127,93 @@ def _ssim_map(mu_x, mu_y, sxx, syy, sxy):
     return ((2 * mu_x * mu_y + c1) * (2 * sxy + c2)) / ((mu_x ** 2 + mu_y ** 2 + c1) * (sxx + syy + c2))
 
 
+_BLOCK = 32   # output rows / columns per banded-product block (an 11-tap band: 32 outputs read 42 inputs)
+
+
+def _band_blocks(n: int, dtype, device) -> list[tuple[int, int, torch.Tensor]]:
+    """`_band(n)` cut into row blocks: (lo, hi, B[j0:j1, lo:hi]) with lo:hi the inputs rows j0:j1 read."""
+    key = ("blocks", n, dtype, str(device))
+    if key not in _BANDS:
+        b, half, out = _band(n, dtype, device), _SSIM_SIZE // 2, []
+        for j0 in range(0, n, _BLOCK):
+            j1 = min(n, j0 + _BLOCK)
+            lo, hi = max(0, j0 - half), min(n, j1 + half)
+            out.append((lo, hi, b[j0:j1, lo:hi].contiguous()))
+        _BANDS[key] = out
+    return _BANDS[key]
+
+
+def _blur(x: torch.Tensor) -> torch.Tensor:
+    """(C, H, W) -> B_h X B_w^T, the zero-padded separable Gaussian blur, as blocks of the banded products: the
+    band's zeros outside +-5 of the diagonal are skipped (a quarter of the multiplies at 160x120, fewer still larger).
+    B is symmetric (the window is), so the blur is its own adjoint: `_SsimToTarget.backward` blurs with it too."""
+    c, h, w = x.shape
+    x2 = x.reshape(c * h, w)
+    y = torch.cat([x2[:, lo:hi] @ s.T for lo, hi, s in _band_blocks(w, x.dtype, x.device)], dim=1).reshape(c, h, w)
+    return torch.cat([s @ y[:, lo:hi] for lo, hi, s in _band_blocks(h, x.dtype, x.device)], dim=1)
+
+
 def ssim_target(b: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """The target image's half of `ssim`: its blurred mean and second moment (3, H, W) each. A mapping round
     compares many renders with the same frame, so it blurs the frame once (`ssim(a, b, target=ssim_target(b))`)."""
-    h, w = b.shape[0], b.shape[1]
-    y = b.permute(2, 0, 1)
-    blurred = _band(h, b.dtype, b.device) @ torch.cat([y, y * y]) @ _band(w, b.dtype, b.device).T
-    mu_y, eyy = blurred.split(3)
+    y = b.detach().permute(2, 0, 1)
+    mu_y, eyy = _blur(torch.cat([y, y * y])).split(3)
     return mu_y, eyy
+
+
+class _SsimToTarget(torch.autograd.Function):
+    """Mean SSIM of x (3, H, W) against a fixed target (y, its blurred mean and second moment), with the gradient
+    w.r.t. x written out: one blur of three stacked images each way and no autograd graph of the ~30 elementwise
+    temporaries (`ssim_band_reference` is the same function through autograd)."""
+
+    @staticmethod
+    def forward(ctx, x, y, mu_y, eyy):
+        c1, c2 = 0.01 ** 2, 0.03 ** 2
+        mu_x, exx, exy = _blur(torch.cat([x, x * x, x * y])).split(3)
+        mxy = mu_x * mu_y
+        a1, a2 = 2 * mxy + c1, 2 * (exy - mxy) + c2
+        d1 = mu_x * mu_x + mu_y * mu_y + c1
+        d2 = (exx - mu_x * mu_x) + (eyy - mu_y * mu_y) + c2
+        inv = 1.0 / (d1 * d2)
+        s = a1 * a2 * inv
+        ctx.save_for_backward(x, y, mu_x, mu_y, a1, a2, d1, d2, inv, s)
+        return s.mean()
+
+    @staticmethod
+    @torch.autograd.function.once_differentiable
+    def backward(ctx, g):
+        x, y, mu_x, mu_y, a1, a2, d1, d2, inv, s = ctx.saved_tensors
+        k = g / s.numel()
+        d_sxy = (2 * k) * a1 * inv                       # ds/d sigma_xy
+        d_sxx = -k * s / d2                              # ds/d sigma_xx
+        # ds/d mu_x through a1 and d1, then through sigma_xx = exx - mu_x^2 and sigma_xy = exy - mu_x mu_y
+        d_mu = (2 * k) * mu_y * a2 * inv - (2 * k) * s * mu_x / d1 - 2 * mu_x * d_sxx - mu_y * d_sxy
+        b_mu, b_xx, b_xy = _blur(torch.cat([d_mu, d_sxx, d_sxy])).split(3)
+        return b_mu + 2 * x * b_xx + y * b_xy, None, None, None
 
 
 def ssim(a: torch.Tensor, b: torch.Tensor, *, target: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
     """Mean SSIM of two (H, W, 3) images in [0, 1] (zero padding at the borders, like 3DGS); differentiable.
 
-    The 11 x 11 Gaussian window is separable, so the blur is two banded matrix products (B_h X B_w^T) over the five
-    stacked moment images at once: the same sums as the 2D convolution (`ssim_conv_reference`), but ~20x cheaper
-    forward + backward on the CPU than conv2d's backward with one thread (which dominated a mapping step).
-    `target`: `ssim_target(b)`, precomputed (9 of the 15 moment images then need blurring, a third less work).
+    The 11 x 11 Gaussian window is separable, so the blur is two banded matrix products (B_h X B_w^T, `_blur`):
+    the same sums as the 2D convolution (`ssim_conv_reference`), but ~20x cheaper forward + backward on the CPU
+    than conv2d's backward with one thread (which dominated a mapping step).
+    `target`: `ssim_target(b)`, precomputed: b is then a constant (no gradient w.r.t. it) and the gradient w.r.t. a
+    is hand-written (`_SsimToTarget`); without it, autograd through both images (`ssim_band_reference`).
     """
-    h, w = a.shape[0], a.shape[1]
+    if target is None:
+        return ssim_band_reference(a, b)
+    return _SsimToTarget.apply(a.permute(2, 0, 1), b.detach().permute(2, 0, 1), *target)
+
+
+def ssim_band_reference(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Reference twin of `ssim` with a target: full (unblocked) banded products, autograd through every
+    elementwise step, gradients w.r.t. both images."""
     x = a.permute(2, 0, 1)                # (3, H, W)
     y = b.permute(2, 0, 1)
-    bh = _band(h, a.dtype, a.device)
-    bw = _band(w, a.dtype, a.device)
-    if target is None:
-        stack = torch.cat([x, y, x * x, y * y, x * y])      # (15, H, W)
-        blurred = bh @ stack @ bw.T                         # zero-padded separable blur of every moment image
-        mu_x, mu_y, exx, eyy, exy = blurred.split(3)
-    else:                                                   # the target's moments blurred once, given
-        mu_y, eyy = target
-        mu_x, exx, exy = (bh @ torch.cat([x, x * x, x * y]) @ bw.T).split(3)
+    bh = _band(a.shape[0], a.dtype, a.device)
+    bw = _band(a.shape[1], a.dtype, a.device)
+    mu_x, mu_y, exx, eyy, exy = (bh @ torch.cat([x, y, x * x, y * y, x * y]) @ bw.T).split(3)
     return _ssim_map(mu_x, mu_y, exx - mu_x ** 2, eyy - mu_y ** 2, exy - mu_x * mu_y).mean()
 
 

@@ -12,7 +12,8 @@ from mapper.slam._config import ConfigError, load_config
 from mapper.slam._gaussians import GaussianMap, seed_gaussians
 from mapper.slam._keyframes import KeyframeStore
 from mapper.slam._mapping import frame_tensors
-from mapper.slam._metrics import align_rigid, ate_rmse_cm, depth_l1_cm, psnr_db, ssim, ssim_conv_reference, ssim_target
+from mapper.slam._metrics import (align_rigid, ate_rmse_cm, depth_l1_cm, psnr_db, ssim, ssim_band_reference,
+                                  ssim_conv_reference, ssim_target)
 from mapper.slam._pose import rotation_angle_deg
 from mapper.slam._slam import SplatSlam
 from mapper.testing.slam_scene import default_intrinsics, render_frame, trajectory
@@ -206,7 +207,7 @@ def test_tracking_with_nothing_in_view_keeps_the_guess():
     assert res.used_pixels == 0 and math.isnan(res.loss)
 
 
-@pytest.mark.parametrize("shape", [(24, 32, 3), (7, 5, 3), (13, 40, 3)])
+@pytest.mark.parametrize("shape", [(24, 32, 3), (7, 5, 3), (13, 40, 3), (70, 100, 3)])
 def test_separable_ssim_matches_conv2d_reference_value_and_gradient(shape):
     # The fast SSIM (banded-matrix separable blur) must be the same function as the 2D-conv reference, borders
     # (zero padding) included, and give the same gradients the mapping step follows.
@@ -224,6 +225,25 @@ def test_separable_ssim_matches_conv2d_reference_value_and_gradient(shape):
     (g_pre,) = torch.autograd.grad(pre, a)
     assert pre.item() == pytest.approx(ref.item(), abs=1e-12)
     torch.testing.assert_close(g_pre, g_ref, atol=1e-12, rtol=1e-9)
+    # the blocked blur + hand-written gradient against the unblocked band products through autograd
+    band = ssim_band_reference(a, b)
+    (g_band,) = torch.autograd.grad(band, a)
+    assert pre.item() == pytest.approx(band.item(), abs=1e-12)
+    torch.testing.assert_close(g_pre, g_band, atol=1e-12, rtol=1e-9)
+
+
+def test_ssim_to_target_float32_at_mapping_size_matches_band_reference():
+    # The mapping step's case: float32 renders at 160x120 (several blur blocks per axis), a target unlike the render.
+    g = torch.Generator().manual_seed(2)
+    a = torch.rand(120, 160, 3, generator=g, requires_grad=True)
+    b = torch.rand(120, 160, 3, generator=g)
+    fast = ssim(a, b, target=ssim_target(b))
+    (g_fast,) = torch.autograd.grad(fast * 3.0, a)
+    ref = ssim_band_reference(a.double(), b.double())
+    (g_ref,) = torch.autograd.grad(ref * 3.0, a)
+    assert fast.item() == pytest.approx(ref.item(), abs=1e-6)
+    torch.testing.assert_close(g_fast.double(), g_ref.double(), atol=1e-9, rtol=1e-4)
+    assert float(g_fast.abs().max()) > 1e-7          # a real gradient, not zeros
 
 
 def test_tracking_early_stop_on_plateau_uses_fewer_steps_and_stays_accurate():
