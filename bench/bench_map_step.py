@@ -3,10 +3,11 @@
     git worktree add /tmp/goslam-baseline main && (cd /tmp/goslam-baseline && python setup.py build_ext --inplace)
     python -m bench.bench_map_step --baseline /tmp/goslam-baseline [--frames 100] [--no-write]
 
-1. Per step: `bench/_map_step_probe.py` (this checkout's file, run with PYTHONPATH = the code under test) times
-   `optimise_map` steps with `fast`'s mapping config on a ~18k-Gaussian map seeded from frame 0 and three views, and
-   the SSIM term's forward + backward alone; CPU ms, median over rounds, then median over processes (baseline and
-   new alternating). The final loss shows the two compute the same thing.
+1. Per step: `bench/_map_step_probe.py` times `optimise_map` steps with `fast`'s mapping config on a ~18k-Gaussian
+   map seeded from frame 0 and three views, and the SSIM term's forward + backward alone, CPU ms, `before` (main's
+   SSIM and Adam swapped back in) and `after` alternating round by round in one process (between processes the
+   shared machine's load moves CPU ms/step by +-30 %, more than the change). The final losses show the two compute
+   the same thing (`before`'s equals the baseline checkout's).
 2. Whole builds: the first FRAMES frames with `fast`, SLAM inline (bench_map_schedule's child: CPU s/frame, the map
    work's CPU s/frame, ATE, PSNR, depth L1), and `mapper build`'s threaded code path (bench_speed's probe: wall
    s/frame, real-time factor) on the office log.
@@ -53,8 +54,8 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--baseline", type=Path, required=True, help="a checkout of the code to compare against (built)")
     p.add_argument("--frames", type=int, default=100, help="frames of each whole build")
-    p.add_argument("--processes", type=int, default=2, help="per-step probe processes per side and scene")
-    p.add_argument("--rounds", type=int, default=5, help="optimise_map rounds per probe process")
+    p.add_argument("--processes", type=int, default=2, help="per-step probe processes per scene")
+    p.add_argument("--rounds", type=int, default=8, help="optimise_map rounds per probe process")
     p.add_argument("--workdir", type=Path, default=Path(tempfile.gettempdir()) / "goslam-bench-speed")
     p.add_argument("--no-write", action="store_true")
     args = p.parse_args(argv)
@@ -72,12 +73,9 @@ def main(argv=None) -> int:
 
     steps: dict = {}
     for room in SCENES:
-        runs: dict = {"baseline": [], "new": []}
-        for _ in range(args.processes):
-            for name, code in sides:
-                runs[name].append(_json_child([str(PROBE), str(frames(room)), str(args.rounds), "8"], code))
-                print(f"  step {room:7s} {name:8s} {json.dumps(runs[name][-1])}", flush=True)
-        steps[room] = runs
+        steps[room] = [_json_child([str(PROBE), str(frames(room)), str(args.rounds), "8"], new)
+                       for _ in range(args.processes)]
+        print(f"  step {room:7s} {json.dumps(steps[room])}", flush=True)
     builds: dict = {}
     for room in SCENES:
         for name, code in sides:
@@ -101,17 +99,19 @@ def main(argv=None) -> int:
              f"new: this checkout at {commit(new)} (plus uncommitted edits, if any). One thread, native rasterizer, "
              "CPU time (the figure the shared machine hurts least); baseline and new alternate.", "",
              "### One mapping step (`fast` config, 160x120, a map seeded from frame 0's pixels, three views)", "",
-             f"Median over {args.processes} processes per side of each process's median over {args.rounds} rounds "
-             "of 8 steps. `SSIM` = the SSIM term's forward + backward alone. `loss`: the round's mean loss, "
-             "same start on both sides.", "",
-             "| split | scene | Gaussians | baseline CPU ms/step | new CPU ms/step | new / baseline | baseline SSIM ms "
-             "| new SSIM ms | loss baseline | loss new | load |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"{args.processes} process(es) per scene, each alternating `before` / `after` over {args.rounds} rounds of 8 "
+             "steps (median per process, then median over processes). `SSIM` = the SSIM term's forward + backward "
+             "alone. `loss`: the round's mean loss from the same start.", "",
+             "| split | scene | Gaussians | before CPU ms/step | after CPU ms/step | after / before | before SSIM ms "
+             "| after SSIM ms | SSIM after / before | loss before | loss after | load |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for room, runs in steps.items():
-        a, b = runs["baseline"], runs["new"]
-        lines.append(f"| {SCENES[room]} | {room} | {b[0]['gaussians']} | {med(a, 'step_cpu_ms'):.1f} | "
+        a, b = [r["before"] for r in runs], [r["after"] for r in runs]
+        lines.append(f"| {SCENES[room]} | {room} | {runs[0]['gaussians']} | {med(a, 'step_cpu_ms'):.1f} | "
                      f"{med(b, 'step_cpu_ms'):.1f} | {_ratio(med(a, 'step_cpu_ms'), med(b, 'step_cpu_ms'))} | "
-                     f"{med(a, 'ssim_cpu_ms'):.2f} | {med(b, 'ssim_cpu_ms'):.2f} | {a[0]['loss']:.7f} | "
-                     f"{b[0]['loss']:.7f} | {b[-1]['load']} |")
+                     f"{med(a, 'ssim_cpu_ms'):.2f} | {med(b, 'ssim_cpu_ms'):.2f} | "
+                     f"{_ratio(med(a, 'ssim_cpu_ms'), med(b, 'ssim_cpu_ms'))} | {a[0]['loss']:.7f} | "
+                     f"{b[0]['loss']:.7f} | {runs[-1]['load']} |")
     lines += ["", f"### Whole `fast` builds, first {args.frames} frames, 160x120, Kinect-like depth noise", "",
               "SLAM inline (bench_map_schedule's child: the process CPU time is the work):", "",
               "| split | scene | code | CPU s/frame | map work CPU s/frame | ATE cm | PSNR dB | depth L1 cm | Gaussians "

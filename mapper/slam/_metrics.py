@@ -169,6 +169,8 @@ class _SsimToTarget(torch.autograd.Function):
     @staticmethod
     def forward(ctx, x, y, mu_y, eyy):
         c1, c2 = 0.01 ** 2, 0.03 ** 2
+        # x, y arrive as (H, W, 3) images permuted: made contiguous first, torch.cat of strided views is ~5x slower
+        x, y = x.contiguous(), y.contiguous()
         mu_x, exx, exy = _blur(torch.cat([x, x * x, x * y])).split(3)
         mxy = mu_x * mu_y
         a1, a2 = 2 * mxy + c1, 2 * (exy - mxy) + c2
