@@ -56,6 +56,7 @@ def main(argv=None) -> int:
     p.add_argument("--frames", type=int, default=100, help="frames of each whole build")
     p.add_argument("--processes", type=int, default=2, help="per-step probe processes per scene")
     p.add_argument("--rounds", type=int, default=8, help="optimise_map rounds per probe process")
+    p.add_argument("--build-repeats", type=int, default=3, help="inline builds per side and scene (median CPU)")
     p.add_argument("--workdir", type=Path, default=Path(tempfile.gettempdir()) / "goslam-bench-speed")
     p.add_argument("--no-write", action="store_true")
     args = p.parse_args(argv)
@@ -78,10 +79,15 @@ def main(argv=None) -> int:
         print(f"  step {room:7s} {json.dumps(steps[room])}", flush=True)
     builds: dict = {}
     for room in SCENES:
-        for name, code in sides:
-            builds[(room, name)] = _json_child(["-m", "bench.bench_map_schedule", "--child", str(frames(room)),
-                                                str(args.frames), "fast", "{}"], code)
-            print(f"  build {room:7s} {name:8s} {json.dumps(builds[(room, name)])}", flush=True)
+        runs = {name: [] for name, _ in sides}
+        for _ in range(args.build_repeats):
+            for name, code in sides:
+                runs[name].append(_json_child(["-m", "bench.bench_map_schedule", "--child", str(frames(room)),
+                                               str(args.frames), "fast", "{}"], code))
+                print(f"  build {room:7s} {name:8s} {json.dumps(runs[name][-1])}", flush=True)
+        for name, rs in runs.items():     # median CPU over the repeats; the rest is deterministic
+            builds[(room, name)] = {**rs[-1], **{k: statistics.median(r[k] for r in rs)
+                                                 for k in ("cpu_s_per_frame", "mapping_cpu_s_per_frame")}}
     threaded = {}
     log = _log(args.workdir, "office", 160, 120)
     for name, code in sides:
@@ -113,7 +119,8 @@ def main(argv=None) -> int:
                      f"{_ratio(med(a, 'ssim_cpu_ms'), med(b, 'ssim_cpu_ms'))} | {a[0]['loss']:.7f} | "
                      f"{b[0]['loss']:.7f} | {runs[-1]['load']} |")
     lines += ["", f"### Whole `fast` builds, first {args.frames} frames, 160x120, Kinect-like depth noise", "",
-              "SLAM inline (bench_map_schedule's child: the process CPU time is the work):", "",
+              f"SLAM inline (bench_map_schedule's child: the process CPU time is the work), {args.build_repeats} runs "
+              "per side alternating, median CPU:", "",
               "| split | scene | code | CPU s/frame | map work CPU s/frame | ATE cm | PSNR dB | depth L1 cm | Gaussians "
               "| load |", "|---|---|---|---|---|---|---|---|---|---|"]
     for (room, name), r in builds.items():
