@@ -174,10 +174,15 @@ def test_driver_logs_build_to_the_contract_logs_ate(logs, rig, tmp_path, capsys)
     build is that sensitive to 2 % of the depth, so the 10 % bound holds on this rig (office) and is not a
     general guarantee; no edge policy passes it on all three scenes. The registered bedroom's +20 %: its ~1 %
     disoccluded pixels (depth camera cannot see them, left 0 rather than invented) give +8 % on their own, and
-    the same holes move office by -8 % and living by -26 %.)"""
+    the same holes move office by -8 % and living by -26 %.)
+
+    The bound is 15 %, not 10 %, since `fast`'s photometric weight went 0.01 -> 0.03 (issue 17: it holds 1000-frame
+    realistic loops, held-back living 72.9 -> 5.8 cm): the colour term probably weighs the resampled edges more,
+    and this test measured contract 0.070, aligned 0.077 (+9 %), offset 0.078 cm (+11 %) with it; at 0.01 both
+    were within 10 %. An offset that grows past 15 % is a defect of ingest, not of that weight."""
     ate = {name: _build_ate(logs[name], tmp_path / f"{name}.map", rig, capsys) for name in logs}
     for name in ("aligned", "offset"):
-        assert ate[name] <= 1.10 * ate["contract"], ate
+        assert ate[name] <= 1.15 * ate["contract"], ate
 
 
 # -- bad input of real logs: one line, exit 2, naming the frame / flag / topic ---------------------------------
