@@ -983,14 +983,24 @@ def _rows(text: str) -> list[list[str]]:
     return [[c.strip() for c in line.split("|")] for line in text.strip().splitlines() if line.strip()]
 
 
+def pairs_from(tables: dict[str, str]) -> list[BlindPair]:
+    """Every (scene, query, intended class, kind) of `kind | query | intended class` tables, in file order."""
+    return [BlindPair(scene, q, label, kind) for scene, text in tables.items() for kind, q, label in _rows(text)]
+
+
+def probes_from(tables: dict[str, str]) -> list[BlindProbe]:
+    """Every absent-object probe (scene, query, kind) of `kind | query` tables, in file order."""
+    return [BlindProbe(scene, q, kind) for scene, text in tables.items() for kind, q in _rows(text)]
+
+
 def blind_pairs() -> list[BlindPair]:
     """Every (scene, query, intended class, kind), in file order."""
-    return [BlindPair(scene, q, label, kind) for scene, text in _PAIRS.items() for kind, q, label in _rows(text)]
+    return pairs_from(_PAIRS)
 
 
 def blind_probes() -> list[BlindProbe]:
     """Every absent-object probe (scene, query, kind): no class of that scene is what the query names."""
-    return [BlindProbe(scene, q, kind) for scene, text in _PROBES.items() for kind, q in _rows(text)]
+    return probes_from(_PROBES)
 
 
 def half_of(scene: str, query: str) -> str:

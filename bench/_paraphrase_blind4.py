@@ -25,13 +25,10 @@ Halves: `half_of(scene, query)` is fixed by a hash, never by an outcome; both ha
 from __future__ import annotations
 
 import hashlib
-from typing import NamedTuple
 
+# Round 3's kinds, row types and table parsing; the tables below are this round's own.
+from ._paraphrase_blind import PAIR_KINDS, PROBE_KINDS, BlindPair, BlindProbe, pairs_from, probes_from
 from ._paraphrase_pairs import SCENE_LABELS as _EARLIER_LABELS  # office, living, bedroom, coco: same as before
-
-PAIR_KINDS = ("synonym", "regional", "hypernym", "hyponym", "brand", "modifier", "description", "misspelling",
-              "variant", "loanword")
-PROBE_KINDS = ("shares-word", "near", "other")
 
 #: each scene's classes; the cluttered rooms' in `make_scene` order (tests check both against the simulator)
 SCENE_LABELS: dict[str, tuple[str, ...]] = {
@@ -52,19 +49,6 @@ SCENE_LABELS: dict[str, tuple[str, ...]] = {
         "potted plant", "bookshelf", "backpack"),
     "coco": _EARLIER_LABELS["coco"],
 }
-
-
-class BlindPair(NamedTuple):
-    scene: str
-    query: str
-    intended_class: str
-    kind: str
-
-
-class BlindProbe(NamedTuple):
-    scene: str
-    query: str
-    kind: str
 
 
 # kind | query | intended class
@@ -1829,18 +1813,14 @@ other | candle
 }
 
 
-def _rows(text: str) -> list[list[str]]:
-    return [[c.strip() for c in line.split("|")] for line in text.strip().splitlines() if line.strip()]
-
-
 def blind_pairs() -> list[BlindPair]:
     """Every (scene, query, intended class, kind), in file order."""
-    return [BlindPair(scene, q, label, kind) for scene, text in _PAIRS.items() for kind, q, label in _rows(text)]
+    return pairs_from(_PAIRS)
 
 
 def blind_probes() -> list[BlindProbe]:
     """Every absent-object probe (scene, query, kind): no class of that scene is what the query names."""
-    return [BlindProbe(scene, q, kind) for scene, text in _PROBES.items() for kind, q in _rows(text)]
+    return probes_from(_PROBES)
 
 
 def half_of(scene: str, query: str) -> str:
