@@ -387,10 +387,11 @@ def _voxel_keys(pts, voxel_m, dilate: bool | str) -> np.ndarray:
     return _hash((vox[:, None, :] + _DILATION[dilate][None]).reshape(-1, 3))
 
 
-def _voxel_ranges(pts, keys_sorted, voxel_m, dilate: bool | str) -> tuple[np.ndarray, np.ndarray]:
+def _voxel_ranges(pts, keys_sorted, voxel_m, dilate: bool | str, *,
+                  keys: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(M * D,) [left, right) ranges into keys_sorted of the D voxels of `_DILATION[dilate]` around each point
-    pts (M, 3), point-major."""
-    k = _voxel_keys(pts, voxel_m, dilate)
+    pts (M, 3), point-major; keys: those voxels' `_voxel_keys`, when the caller has them already."""
+    k = _voxel_keys(pts, voxel_m, dilate) if keys is None else keys
     return np.searchsorted(keys_sorted, k, side="left"), np.searchsorted(keys_sorted, k, side="right")
 
 
@@ -398,8 +399,9 @@ def _surface_hits(pts, oid, keys_sorted, ids_sorted, voxel_m, *, dilate: bool | 
                   skin: np.ndarray | None = None) -> np.ndarray:
     """(M,) bool: the sample point has a foreign Gaussian in its voxel (or, dilate, a neighbouring one; "xy": a
     neighbour at the same height). skin: sorted voxel keys where unlabelled (id 0) Gaussians do not count."""
-    left, right = _voxel_ranges(pts, keys_sorted, voxel_m, dilate)
-    in_skin = np.isin(_voxel_keys(pts, voxel_m, dilate), skin) if skin is not None else np.zeros(len(left), bool)
+    keys = _voxel_keys(pts, voxel_m, dilate)
+    left, right = _voxel_ranges(pts, keys_sorted, voxel_m, dilate, keys=keys)
+    in_skin = np.isin(keys, skin) if skin is not None else np.zeros(len(left), bool)
     hit = np.zeros(len(left), bool)
     for i in np.flatnonzero(right > left):
         there = ids_sorted[left[i]:right[i]]
