@@ -507,13 +507,12 @@ def photometric_error(source: RgbdPyramid, reference: RgbdPyramid, ref_from_sour
                       cfg: AlignConfig = AlignConfig(), backend: str | None = None) -> float:
     """Median |reference intensity - source intensity| (gray in [0, 1]) over the source pixels that land on valid
     reference depth at the finest level, at this pose; inf when none do. With cfg.affine_brightness the source
-    intensity is first mapped into the reference's brightness (`brightness_affine` at this pose). Geometry alone cannot tell poses slid
-    along a flat wall apart, texture can."""
+    intensity is first mapped into the reference's brightness (`brightness_affine` at this pose). Geometry alone
+    cannot tell poses slid along a flat wall apart, texture can."""
     s = cfg.levels[-1]
-    src = _relit(source.levels[s], reference.levels[s], ref_from_source,
-                 dataclasses.replace(cfg, color_weight=max(cfg.color_weight, 1e-6)))
     # The colour term is skipped at weight 0; the residual returned is unweighted either way.
-    r_col = normal_equations(src, reference.levels[s], ref_from_source,
-                             dataclasses.replace(cfg, color_weight=max(cfg.color_weight, 1e-6)),
+    cfg = dataclasses.replace(cfg, color_weight=max(cfg.color_weight, 1e-6))
+    src = _relit(source.levels[s], reference.levels[s], ref_from_source, cfg)
+    r_col = normal_equations(src, reference.levels[s], ref_from_source, cfg,
                              want_residuals=True, backend=backend).r_col
     return float(np.median(np.abs(r_col))) if len(r_col) else float("inf")
