@@ -1,7 +1,6 @@
 """The PRM planner on synthetic rooms: paths avoid obstacles, use doors, give clear failures, stay near-optimal."""
 import json
 import pickle
-import time
 from types import SimpleNamespace
 
 import numpy as np
@@ -168,18 +167,21 @@ def test_ground_robot_blocked_by_a_low_obstacle_an_aerial_robot_flies_over():
     assert_collision_free(aerial, r2)
 
 
-def test_roadmap_reuse_makes_the_second_query_faster(pillar):
+def test_roadmap_is_built_once_and_reused_by_later_queries(pillar, monkeypatch):
+    # Reuse is asserted by what happens, not by wall-clock ratios (those flake on a loaded CI machine).
     p = build(pillar, config=PlannerConfig(resolution_m=0.1, roadmap_time_s=0.5, seed=5))
     lo, hi = pillar.objects["stool"]
-    t0 = time.perf_counter()
+    assert p.roadmap_size == (0, 0)
     r1 = p.plan(np.array([0.8, 2.0, 1.0]), lo, hi, time_limit_s=0.5)
-    first = time.perf_counter() - t0
     n1 = p.roadmap_size[0]
-    t0 = time.perf_counter()
+    assert r1.ok and n1 > 0 and p.roadmap_build_s is not None
+
+    def no_rebuild(time_s):
+        raise AssertionError("the roadmap was rebuilt for the second query")
+
+    monkeypatch.setattr(p, "_build_roadmap", no_rebuild)
     r2 = p.plan(np.array([0.8, 1.0, 1.0]), lo, hi, time_limit_s=0.5)
-    second = time.perf_counter() - t0
-    assert r1.ok and r2.ok
-    assert second < 0.5 * first, (first, second)
+    assert r2.ok
     assert p.roadmap_size[0] >= n1            # the roadmap was kept (start/goal milestones only add to it)
 
 
