@@ -67,6 +67,23 @@ LIGHT_NOUNS = frozenset("place thing something stuff object item one device piec
 # Words that open a free relative clause, a description of a thing by what it does or where it is.
 FREE_RELATIVES = frozenset("where what whatever which".split())
 HYPONYM_WEIGHT = 0.75
+# A description is compared with the WordNet glosses of each class's synsets and of their kinds this many levels
+# down ("a thing you sit on to watch tv" reads like a sofa's kind's gloss as much as the sofa's own), at most
+# GLOSS_PER_CLASS of them per class, nearest levels first (a broad class, "person", has thousands of kinds).
+GLOSS_KIND_DEPTH = 2
+GLOSS_PER_CLASS = 150
+GLOSS_KIND_DISCOUNT = 0.90   # a kind's gloss describes the class less closely than its own: this much per level
+# A clause opening with one of these says where the thing is ("the bottle on the desk"), not what it is.
+LOCATIVES = frozenset(("on", "in", "at", "near", "by", "under", "next to", "behind", "beside", "above", "below",
+                       "over", "beneath", "underneath", "against", "inside", "outside", "along", "around",
+                       "across from", "opposite", "between", "close to", "in front of", "on top of", "of"))
+# Words of a description that say nothing of the thing itself (function words, pronouns, light verbs).
+CLAUSE_STOP = frozenset("""a an the of for with to in on at by from and or that which who where what whatever i you we
+they he she it my your our their its me us them is are be been was were am can could will would do does did have has
+had get gets got use uses used thing things something stuff one ones put keep keeps kept go goes this these those
+there here when while into onto up down out off""".split())
+GLOSS_WORD_BONUS = 0.10    # a described thing's gloss sharing a content word of the description ("arms", "prints")
+DESCRIPTION_FIT = 0.60     # a kind of a broad head fits a description this close without a shared word
 TRANSLATION_WEIGHT = 0.95  # a dictionary translation is the word's meaning at one remove
 SIBLING_WEIGHT = 0.70
 
@@ -87,7 +104,7 @@ class MatchConfig:
     embedding_top: int = 5            # embedding concepts kept per text
     sibling_text_score: float = 0.55  # two kinds of one thing match when their wording is at least this close
     description_score: float = 0.50   # a described thing ("tall cabinet for clothes") is the class whose definition
-    description_margin: float = 0.10  # is this close to the whole text, and this much closer than any other's
+    description_margin: float = 0.06  # is this close to the whole text, and this much closer than any other's
     named_embedding_score: float = 0.68  # a query naming an LVIS category takes an embedding neighbour's class
                                          # only this close ("mug" ~ cup 0.71; "faucet" ~ sink 0.65 is another thing)
 
@@ -278,6 +295,27 @@ class Resolver:
         return Resolution(text, normalize(text), phrase, mods, tuple(lex), concepts, understood)
 
 
+_GLOSS_LOCK = threading.Lock()
+_GLOSS_VECTORS: dict[tuple[str, str], np.ndarray] = {}   # (embedder name, gloss) -> unit vector, per process
+
+
+def gloss_vectors(embedder, texts: Sequence[str]) -> np.ndarray:
+    """(len(texts), D) embedder vectors of gloss texts, each embedded once per process and embedder (a daemon
+    serving several maps, or a benchmark over several rooms, shares them)."""
+    name = getattr(embedder, "name", type(embedder).__name__)
+    with _GLOSS_LOCK:
+        need = list(dict.fromkeys(t for t in texts if (name, t) not in _GLOSS_VECTORS))
+    if need:
+        vecs = np.asarray(embedder.embed(need), np.float32)
+        with _GLOSS_LOCK:
+            for t, v in zip(need, vecs):
+                _GLOSS_VECTORS[(name, t)] = v
+    if not texts:
+        return np.zeros((0, int(getattr(embedder, "dim", 0) or 0)), np.float32)
+    with _GLOSS_LOCK:
+        return np.stack([_GLOSS_VECTORS[(name, t)] for t in texts])
+
+
 @dataclass(frozen=True)
 class _ClassEntry:
     label: str
@@ -376,6 +414,7 @@ class ClassMatcher:
         self._def_rows = [np.asarray(sorted(r for cid in e.concepts for r in def_rows.get(self.vocab.by_id[cid], ())),
                                      np.int64) for e in self.entries]
         self._text_owner = np.asarray(owner, np.int64)
+        self._gloss: tuple[np.ndarray, np.ndarray] | None = None    # (G, D) vectors, (G,) entry index; lazy
 
     # -- class side ----------------------------------------------------------------------------------------------
     def _class_concepts(self, label: str) -> tuple[frozenset[str], bool]:
@@ -612,17 +651,147 @@ class ClassMatcher:
         pre, post = split_head(res.normalized)
         return bool(post) or bool(pre) and pre.split()[-1] in LIGHT_NOUNS
 
-    def _described_class(self, vec: np.ndarray) -> tuple[int, float] | None:
-        """(entry index, cosine) of the class whose definition is closest to the whole text, when it reaches
-        description_score and leads every other class's by description_margin; else None."""
-        cfg = self.config
+    def gloss_texts(self) -> list[tuple[int, int, str]]:
+        """(entry index, levels down, gloss) a description is compared with: the WordNet gloss definitions of each class's
+        synsets and of their kinds down to GLOSS_KIND_DEPTH levels (at most GLOSS_PER_CLASS per class)."""
+        wn = self.wordnet
+        out: list[tuple[int, int, str]] = []
+        for i, e in enumerate(self.entries):
+            syns = dict.fromkeys(sorted(e.synsets), 0)
+            for sy in sorted(e.synsets):
+                kinds = sorted((d, k) for k, d in wn.descendants(sy, depth=GLOSS_KIND_DEPTH).items())
+                for d, k in kinds[:GLOSS_PER_CLASS]:
+                    syns.setdefault(k, d)
+            glosses: dict[str, int] = {}
+            for sy, d in syns.items():
+                if wn.gloss(sy):
+                    glosses.setdefault(wn.gloss(sy), d)
+            out += [(i, d, g) for g, d in list(glosses.items())[:GLOSS_PER_CLASS]]
+        return out
+
+    def prepare_glosses(self) -> int:
+        """Embeds the classes' glosses now (else at the first description); returns how many there are."""
+        return len(self._gloss_index()[1])
+
+    def _gloss_index(self) -> tuple[np.ndarray, np.ndarray]:
+        """((G, D) gloss vectors, each scaled by GLOSS_KIND_DISCOUNT per level down; (G,) entry index)."""
+        if self._gloss is None:
+            rows = self.gloss_texts()
+            vecs = gloss_vectors(self.embedder, [g for _, _, g in rows]).reshape(len(rows), -1)
+            weight = np.asarray([GLOSS_KIND_DISCOUNT ** d for _, d, _ in rows], np.float32)
+            owner = np.asarray([i for i, _, _ in rows], np.int64)
+            with self._lock:
+                self._gloss = (np.ascontiguousarray(vecs * weight[:, None]), owner)
+        return self._gloss
+
+    @staticmethod
+    def _stem(word: str) -> str:
+        for suf, rep in (("ies", "y"), ("ied", "y"), ("ing", ""), ("ed", ""), ("es", ""), ("s", "")):
+            if word.endswith(suf) and len(word) - len(suf) >= 3:
+                return word[:-len(suf)] + rep
+        return word
+
+    def _content_stems(self, text: str) -> set[str]:
+        return {self._stem(w) for w in normalize(text).split() if w not in CLAUSE_STOP and len(w) > 2}
+
+    def _own_gloss_stems(self, i: int) -> set[str]:
+        """Content-word stems of a class's own definitions: its LVIS definitions and its synsets' glosses (not
+        its kinds': a broad class's kinds' glosses hold most words)."""
+        e = self.entries[i]
+        texts = [self.vocab.concept(c).definition for c in e.concepts] + [self.wordnet.gloss(sy) for sy in e.synsets]
+        return set().union(*(self._content_stems(t) for t in texts if t)) if any(texts) else set()
+
+    def _description_fit(self, res: Resolution, vec: np.ndarray) -> tuple[np.ndarray, list[int], set[str]]:
+        """(each class's description cosine: the best of its LVIS definitions' and its glosses' (-1 when it has
+        none); each class's count of the description's content words its own definitions share; those words)."""
         V = self.resolver._vectors
-        sims = [float(np.max(V[r] @ vec)) if len(r) else -1.0 for r in self._def_rows]
-        if not sims:
+        sims = np.asarray([float(np.max(V[r] @ vec)) if len(r) else -1.0 for r in self._def_rows], np.float32)
+        gv, owner = self._gloss_index()
+        if len(owner):
+            np.maximum.at(sims, owner, gv @ np.asarray(vec, np.float32))
+        pre, post = split_head(res.normalized)
+        head = set(pre.split()[-1:]) if pre and res.normalized.split()[0] not in FREE_RELATIVES else set()
+        words = self._content_stems(res.normalized) - {self._stem(w) for w in head}
+        shared = [len(words & self._own_gloss_stems(i)) if words else 0 for i in range(len(self.entries))]
+        return sims, shared, words
+
+    def _fit_description(self, ranked: list[ClassScore], res: Resolution, vec: np.ndarray) -> list[ClassScore] | None:
+        """A description whose head is a broad word ("the seat with arms", "a machine that makes coffee") names a
+        kind of it that the clause fits: among the classes the head covers (via hypernym, accepted), the one whose
+        own definition shares a content word of the description (GLOSS_WORD_BONUS each, two at most) or whose
+        glosses are DESCRIPTION_FIT close, best first. Returns `ranked` with that class first, unchanged when the
+        top class has no definition to judge it by, or None when every one has and none fits (the thing
+        described is not here)."""
+        cfg = self.config
+        cands = [c for c in ranked if c.via == "hypernym" and c.score >= cfg.accept_score]
+        sims, shared, _words = self._description_fit(res, vec)
+        idx = {e.label: i for i, e in enumerate(self.entries)}
+        if sims[idx[ranked[0].label]] <= -1.0:
+            return ranked
+        fits: dict[str, float] = {}
+        judged = True
+        for c in cands:
+            i = idx[c.label]
+            if sims[i] <= -1.0:
+                judged = False
+            elif shared[i] or sims[i] >= DESCRIPTION_FIT:
+                fits[c.label] = float(sims[i]) + GLOSS_WORD_BONUS * min(shared[i], 2)
+        if not fits:
+            return ranked if not judged else None
+        best = max(fits, key=lambda k: (fits[k], k == ranked[0].label))
+        if best == ranked[0].label:
+            return ranked
+        moved = next(c for c in ranked if c.label == best)
+        return [ClassScore(best, ranked[0].score, "definition", moved.concept_id, moved.text_score)] + \
+            [c for c in ranked if c.label != best]
+
+    def _descriptive_clause(self, res: Resolution) -> bool:
+        """The text is a head with a clause saying what the thing is or does ("the seat with arms", "a machine
+        that makes coffee", "the bag I carry on my back"), not only where it is ("the bottle on the desk")."""
+        if not self._is_description(res):
+            return False
+        words = res.normalized.split()
+        if words[0] in FREE_RELATIVES:
+            return True
+        _pre, post = split_head(res.normalized)
+        return bool(post) and not any(post == l or post.startswith(l + " ") for l in LOCATIVES)
+
+    def _mentioned(self, res: Resolution) -> set[int]:
+        """Entries a description names beside the thing it describes: a class whose name (or one of its concepts'
+        forms) is in the clause after the head ("the soft square thing on the couch", "the cabinet under the tv")
+        is where the described thing is, not the thing; one the head itself names is the thing."""
+        pre, post = split_head(res.normalized)
+        if res.normalized.split()[:1] and res.normalized.split()[0] in FREE_RELATIVES:
+            pre, post = "", res.normalized
+        if not post:
+            return set()
+        post_words = f" {post} "
+        pre_words = f" {pre} "
+        out: set[int] = set()
+        for i, e in enumerate(self.entries):
+            forms = {normalize(e.label)} | {f for c in e.concepts for f in self.vocab.concept(c).forms[:4]}
+            forms |= {f for sy in e.synsets for f in self.wordnet.lemmas(sy)[:4]}
+            forms = {v for f in forms if f for v in [f] + [f + "s", f + "es"]}
+            if any(f" {f} " in post_words for f in forms) and not any(f" {f} " in pre_words for f in forms):
+                out.add(i)
+        return out
+
+    def _described_class(self, vec: np.ndarray, res: Resolution, *,
+                         exclude: set[int] = frozenset()) -> tuple[int, float] | None:
+        """(entry index, cosine) of the class whose LVIS definition or WordNet glosses (its synsets' and their
+        kinds') are closest to the whole text, when it reaches description_score and leads every other class by
+        description_margin; classes the text names beside the described thing (`_mentioned`), and `exclude`
+        (entry indices), are left out; else None. A shared content word adds GLOSS_WORD_BONUS (two at most)."""
+        cfg = self.config
+        if not self.entries:
             return None
-        order = np.argsort(sims)[::-1]
-        best = sims[order[0]]
-        second = sims[order[1]] if len(order) > 1 else -1.0
+        sims, shared, _words = self._description_fit(res, vec)
+        sims = np.where(sims > -1.0, sims + GLOSS_WORD_BONUS * np.minimum(np.asarray(shared, np.float32), 2), sims)
+        for i in self._mentioned(res) | set(exclude):
+            sims[i] = -1.0
+        order = np.argsort(-sims, kind="stable")
+        best = float(sims[order[0]])
+        second = float(sims[order[1]]) if len(order) > 1 else -1.0
         if best >= cfg.description_score and best - second >= cfg.description_margin:
             return int(order[0]), best
         return None
@@ -853,11 +1022,24 @@ class ClassMatcher:
         # Ties (two classes sharing a concept) go to the closer wording.
         ranked.sort(key=lambda c: (-(c.score + 0.05 * max(c.text_score, 0.0)), c.label))
         top = ranked[0] if ranked else None
+        unfit: set[int] = set()   # classes a broad head covers that its description does not fit
+        if top is not None and top.score >= cfg.accept_score and top.via == "hypernym" \
+                and self._descriptive_clause(res):
+            fitted = self._fit_description(ranked, res, vec)
+            if fitted is None:
+                unfit = {self.labels.index(c.label) for c in ranked
+                         if c.via == "hypernym" and c.score >= cfg.accept_score}
+                ranked = [c if not (c.via == "hypernym" and c.score >= cfg.accept_score)
+                          else ClassScore(c.label, 0.0, "none", None, c.text_score) for c in ranked]
+                ranked.sort(key=lambda c: (-(c.score + 0.05 * max(c.text_score, 0.0)), c.label))
+            else:
+                ranked = fitted
+            top = ranked[0]
         # A word the vocabulary does not know, respelt: a class name that close is the likelier word in this map
         # ("lamo" is a lamp here, not a lamb).
         respelt = any(h.rule.startswith("spelling") or h.score < 0.95 for h in res.lexical)
         if (top is None or top.score < cfg.accept_score) and self._is_description(res):
-            desc = self._described_class(vec)
+            desc = self._described_class(vec, res, exclude=unfit)
             if desc is not None:
                 i, score = desc
                 ranked = [ClassScore(self.entries[i].label, score, "definition", None, float(text_sim[i]))] + \
@@ -877,7 +1059,7 @@ class ClassMatcher:
             classes = tuple(c.label for c in ranked if c.score >= floor)
             concept = next((h for h in res.concepts if h.concept_id == top.concept_id), res.best)
             return ClassMatch(text, "matched", classes, top.score, concept, res, tuple(ranked))
-        understood = res.understood or wn_named or (kind_of_head and bool(res.lexical or q_senses))
+        understood = res.understood or wn_named or bool(unfit) or (kind_of_head and bool(res.lexical or q_senses))
         verdict = "absent" if understood else "unknown"
         concept = res.lexical[0] if res.lexical else None
         if concept is None and q_senses:

@@ -22,15 +22,21 @@ MAX_DEPTH = 12
 
 class NounHierarchy:
     """names: (S,) first lemma per synset; hyper: (S,) hypernym lists; senses: lemma -> synsets in sense order;
-    concept: concept id -> synset."""
+    concept: concept id -> synset; gloss: (S,) each synset's gloss definition ("" where none ships: the synsets
+    outside 'physical entity')."""
 
     def __init__(self, names: list[str], hyper: list[list[int]], senses: dict[str, list[int]],
-                 concept: dict[str, int]) -> None:
+                 concept: dict[str, int], gloss: list[str] | None = None) -> None:
         self.names = names
         self.hyper = hyper
         self.senses_of = senses
         self.concept = concept
+        self.glosses = gloss if gloss is not None else [""] * len(names)
+        if len(self.glosses) != len(names):
+            raise ValueError(f"{len(self.glosses)} glosses for {len(names)} synsets")
         self._anc: dict[int, dict[int, int]] = {}
+        self._hypo: list[list[int]] | None = None
+        self._lemmas: list[list[str]] | None = None
         self.by_synset: dict[int, list[str]] = {}
         for cid, s in concept.items():
             self.by_synset.setdefault(s, []).append(cid)
@@ -46,8 +52,8 @@ class NounHierarchy:
             raise VocabularyFileError(path, "is not a goslam WordNet hierarchy (format 'goslam-wordnet')")
         try:
             return cls(list(body["names"]), [list(h) for h in body["hyper"]], dict(body["senses"]),
-                       dict(body["concept"]))
-        except (KeyError, TypeError) as exc:
+                       dict(body["concept"]), list(body["gloss"]))
+        except (KeyError, TypeError, ValueError) as exc:
             raise VocabularyFileError(path, f"is missing a field ({exc})") from None
 
     def senses(self, phrase: str) -> list[int]:
@@ -95,6 +101,48 @@ class NounHierarchy:
 
     def name(self, synset: int) -> str:
         return self.names[synset]
+
+    def gloss(self, synset: int) -> str:
+        return self.glosses[synset]
+
+    def lemmas(self, synset: int) -> list[str]:
+        """Every lemma of the synset (its full synonym set, as queries are normalised), first lemma first."""
+        if self._lemmas is None:
+            lem: list[list[str]] = [[] for _ in self.names]
+            for w, syns in self.senses_of.items():
+                for s in syns:
+                    lem[s].append(w)
+            for s, ws in enumerate(lem):
+                first = normalize(self.names[s])
+                ws.sort(key=lambda w: (w != first, w))
+            self._lemmas = lem
+        return self._lemmas[synset]
+
+    def hyponyms(self, synset: int) -> list[int]:
+        """The synset's direct hyponyms (kinds of it), in index order."""
+        if self._hypo is None:
+            hypo: list[list[int]] = [[] for _ in self.names]
+            for s, hs in enumerate(self.hyper):
+                for h in hs:
+                    hypo[h].append(s)
+            self._hypo = hypo
+        return self._hypo[synset]
+
+    def descendants(self, synset: int, *, depth: int) -> dict[int, int]:
+        """synset -> levels down (1 = a direct hyponym) of every kind of it within `depth` levels (shortest path)."""
+        out: dict[int, int] = {}
+        frontier = [synset]
+        for d in range(1, depth + 1):
+            nxt = []
+            for o in frontier:
+                for h in self.hyponyms(o):
+                    if h not in out and h != synset:
+                        out[h] = d
+                        nxt.append(h)
+            frontier = nxt
+            if not frontier:
+                break
+        return out
 
 
 @functools.lru_cache(maxsize=1)
