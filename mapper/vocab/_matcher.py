@@ -84,6 +84,7 @@ had get gets got use uses used thing things something stuff one ones put keep ke
 there here when while into onto up down out off""".split())
 GLOSS_WORD_BONUS = 0.10    # a described thing's gloss sharing a content word of the description ("arms", "prints")
 DESCRIPTION_FIT = 0.60     # a kind of a broad head fits a description this close without a shared word
+GLOSS_WORDS_MAX = 3        # ... counted up to this many (a long gloss shares many words by its length alone)
 TRANSLATION_WEIGHT = 0.95  # a dictionary translation is the word's meaning at one remove
 SIBLING_WEIGHT = 0.70
 
@@ -717,13 +718,13 @@ class ClassMatcher:
 
     def _fit_description(self, ranked: list[ClassScore], res: Resolution, vec: np.ndarray) -> list[ClassScore] | None:
         """A description whose head is a broad word ("the seat with arms", "a machine that makes coffee") names a
-        kind of it that the clause fits: among the classes the head covers (via hypernym, accepted), the one whose
-        own definition shares a content word of the description (GLOSS_WORD_BONUS each, two at most) or whose
+        kind of it that the clause fits: among the classes the head covers (`_broad_reading`, accepted), the one whose
+        own definition shares a content word of the description (GLOSS_WORD_BONUS each, GLOSS_WORDS_MAX at most) or whose
         glosses are DESCRIPTION_FIT close, best first. Returns `ranked` with that class first, unchanged when the
         top class has no definition to judge it by, or None when every one has and none fits (the thing
         described is not here)."""
         cfg = self.config
-        cands = [c for c in ranked if c.via == "hypernym" and c.score >= cfg.accept_score]
+        cands = [c for c in ranked if self._broad_reading(c, res) and c.score >= cfg.accept_score]
         sims, shared, _words = self._description_fit(res, vec)
         idx = {e.label: i for i, e in enumerate(self.entries)}
         if sims[idx[ranked[0].label]] <= -1.0:
@@ -735,7 +736,7 @@ class ClassMatcher:
             if sims[i] <= -1.0:
                 judged = False
             elif shared[i] or sims[i] >= DESCRIPTION_FIT:
-                fits[c.label] = float(sims[i]) + GLOSS_WORD_BONUS * min(shared[i], 2)
+                fits[c.label] = float(sims[i]) + GLOSS_WORD_BONUS * min(shared[i], GLOSS_WORDS_MAX)
         if not fits:
             return ranked if not judged else None
         best = max(fits, key=lambda k: (fits[k], k == ranked[0].label))
@@ -744,6 +745,12 @@ class ClassMatcher:
         moved = next(c for c in ranked if c.label == best)
         return [ClassScore(best, ranked[0].score, "definition", moved.concept_id, moved.text_score)] + \
             [c for c in ranked if c.label != best]
+
+    def _broad_reading(self, c: ClassScore, res: Resolution) -> bool:
+        """The class matched through a broad head (it is a kind of what the head names) or through a WordNet
+        synonym of one of the head's senses ("machine" is also a car): readings a description's clause must bear
+        out, where the head's own name for the class needs none."""
+        return c.via == "hypernym" or (c.via == "concept" and "wordnet" in self._concept_rule(res, c.concept_id or ""))
 
     def _descriptive_clause(self, res: Resolution) -> bool:
         """The text is a head with a clause saying what the thing is or does ("the seat with arms", "a machine
@@ -759,11 +766,14 @@ class ClassMatcher:
     def _mentioned(self, res: Resolution) -> set[int]:
         """Entries a description names beside the thing it describes: a class whose name (or one of its concepts'
         forms) is in the clause after the head ("the soft square thing on the couch", "the cabinet under the tv")
-        is where the described thing is, not the thing; one the head itself names is the thing."""
+        is where the described thing is, not the thing; one the head itself names is the thing. Only after a head
+        that names a thing (a light noun, or a noun with a physical sense): "where's the remote?" asks for the
+        remote, and in "carry-on suitcase" the suitcase is the thing."""
         pre, post = split_head(res.normalized)
-        if res.normalized.split()[:1] and res.normalized.split()[0] in FREE_RELATIVES:
-            pre, post = "", res.normalized
-        if not post:
+        if not post or post.startswith("of ") or not pre:
+            return set()   # "slice of pizza", "pair of skis": what follows "of" may be the thing itself
+        head = pre.split()[-1]
+        if head not in LIGHT_NOUNS and not any(self.wordnet.gloss(sy) for sy in self.wordnet.senses(head)[:_CLASS_SENSES]):
             return set()
         post_words = f" {post} "
         pre_words = f" {pre} "
@@ -781,12 +791,12 @@ class ClassMatcher:
         """(entry index, cosine) of the class whose LVIS definition or WordNet glosses (its synsets' and their
         kinds') are closest to the whole text, when it reaches description_score and leads every other class by
         description_margin; classes the text names beside the described thing (`_mentioned`), and `exclude`
-        (entry indices), are left out; else None. A shared content word adds GLOSS_WORD_BONUS (two at most)."""
+        (entry indices), are left out; else None. A shared content word adds GLOSS_WORD_BONUS (GLOSS_WORDS_MAX at most)."""
         cfg = self.config
         if not self.entries:
             return None
         sims, shared, _words = self._description_fit(res, vec)
-        sims = np.where(sims > -1.0, sims + GLOSS_WORD_BONUS * np.minimum(np.asarray(shared, np.float32), 2), sims)
+        sims = np.where(sims > -1.0, sims + GLOSS_WORD_BONUS * np.minimum(np.asarray(shared, np.float32), GLOSS_WORDS_MAX), sims)
         for i in self._mentioned(res) | set(exclude):
             sims[i] = -1.0
         order = np.argsort(-sims, kind="stable")
@@ -1021,15 +1031,22 @@ class ClassMatcher:
             ranked.append(ClassScore(e.label, float(best[0]), best[1], best[2], t))
         # Ties (two classes sharing a concept) go to the closer wording.
         ranked.sort(key=lambda c: (-(c.score + 0.05 * max(c.text_score, 0.0)), c.label))
+        if ranked and self._is_description(res):
+            # "a thing you sit on to watch tv": the tv is where the described thing is used, not the thing.
+            mentioned = {self.entries[i].label for i in self._mentioned(res)}
+            if mentioned:
+                ranked = [c if c.label not in mentioned else ClassScore(c.label, 0.0, "none", None, c.text_score)
+                          for c in ranked]
+                ranked.sort(key=lambda c: (-(c.score + 0.05 * max(c.text_score, 0.0)), c.label))
         top = ranked[0] if ranked else None
         unfit: set[int] = set()   # classes a broad head covers that its description does not fit
-        if top is not None and top.score >= cfg.accept_score and top.via == "hypernym" \
+        if top is not None and top.score >= cfg.accept_score and self._broad_reading(top, res) \
                 and self._descriptive_clause(res):
             fitted = self._fit_description(ranked, res, vec)
             if fitted is None:
                 unfit = {self.labels.index(c.label) for c in ranked
-                         if c.via == "hypernym" and c.score >= cfg.accept_score}
-                ranked = [c if not (c.via == "hypernym" and c.score >= cfg.accept_score)
+                         if self._broad_reading(c, res) and c.score >= cfg.accept_score}
+                ranked = [c if not (self._broad_reading(c, res) and c.score >= cfg.accept_score)
                           else ClassScore(c.label, 0.0, "none", None, c.text_score) for c in ranked]
                 ranked.sort(key=lambda c: (-(c.score + 0.05 * max(c.text_score, 0.0)), c.label))
             else:
