@@ -82,6 +82,9 @@ CLAUSE_STOP = frozenset("""a an the of for with to in on at by from and or that 
 they he she it my your our their its me us them is are be been was were am can could will would do does did have has
 had get gets got use uses used thing things something stuff one ones put keep keeps kept go goes this these those
 there here when while into onto up down out off""".split())
+SENSES_IN_CONTEXT = 4      # a modified head's first senses that its modifier may choose between
+SENSE_MARGIN = 0.05        # ... when another's gloss reads this much more like the phrase than the first's
+SENSE_CLEAR = 0.45         # ... and at least this close to it
 GLOSS_WORD_BONUS = 0.10    # a described thing's gloss sharing a content word of the description ("arms", "prints")
 DESCRIPTION_FIT = 0.60     # a kind of a broad head fits a description this close without a shared word
 GLOSS_WORDS_MAX = 3        # ... counted up to this many (a long gloss shares many words by its length alone)
@@ -541,6 +544,25 @@ class ClassMatcher:
                 return wn.senses(sub), self._noun_modifiers(words[:i])
         return [], ()
 
+    def _senses_in_context(self, senses: list[int], vec: np.ndarray) -> list[int]:
+        """A modified head's senses with the one whose gloss reads most like the whole phrase first ("phone
+        charger": the device for charging batteries, not WordNet's first sense, the horse; "pizza cutter": the
+        cutting implement, not the boat): a modifier is the context that picks the sense. Only the first
+        SENSES_IN_CONTEXT physical senses (those with a gloss) compete."""
+        glossed = [s for s in senses[:SENSES_IN_CONTEXT] if self.wordnet.gloss(s)]
+        if not glossed or (len(glossed) < 2 and glossed[0] == senses[0]):
+            return senses
+        sims = gloss_vectors(self.embedder, [self.wordnet.gloss(s) for s in glossed]) @ np.asarray(vec, np.float32)
+        best = glossed[int(np.argmax(sims))]
+        if best == senses[0]:
+            return senses
+        # A physical sense before an abstract first one ("fig" the figure); between two physical ones, only a
+        # clear reading (SENSE_CLEAR) that beats the first by SENSE_MARGIN ("ceiling fan" reads as neither).
+        if senses[0] in glossed and (float(np.max(sims)) < SENSE_CLEAR or
+                                     float(np.max(sims)) - float(sims[glossed.index(senses[0])]) < SENSE_MARGIN):
+            return senses
+        return [best] + [s for s in senses if s != best]
+
     def _names_a_thing(self, phrase: str) -> bool:
         """Whether a word's most frequent noun sense is an object one can point at (a made thing, a food, a living
         thing, not a room or place): "makeup", "espresso", "cat" are; "night", "bedside", "kitchen" are not."""
@@ -896,6 +918,8 @@ class ClassMatcher:
                           np.einsum("ij,j->i", self._text_vecs, np.asarray(vec, np.float32)))
         wn = self.wordnet
         q_senses, noun_mods = self._query_synsets(res)
+        if noun_mods:
+            q_senses = self._senses_in_context(q_senses, vec)
         kind_of_head = bool(noun_mods)
         # "laptop bag", "umbrella stand": the modifier is a thing of its own, so the compound is its own kind of
         # the head, not any other kind of it a map holds (a backpack, a tv stand).
