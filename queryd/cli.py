@@ -175,6 +175,10 @@ def run_serve(args: argparse.Namespace) -> int:
     flags = {k: v for k, v in (("robot", args.robot), ("robot_radius_m", args.robot_radius)) if v is not None}
     config = merge_table(load_engine_config(args.query_config), flags, source="command line")
     engine = QueryEngine.from_map_dir(map_dir, segmenter=args.segmenter, config=config, plan=not args.no_plan)
+    # Descriptions are matched against the classes' WordNet glosses: embedded now, not during the first one.
+    t0 = time.perf_counter()
+    glosses = engine.matcher.prepare_glosses()
+    _status(args, "glosses", f"embedded {glosses} class glosses in {time.perf_counter() - t0:.1f} s", glosses=glosses)
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: stop.set())
