@@ -174,8 +174,11 @@ def markdown(queries: list[dict], summ: dict, daemon: dict | None, engine_info: 
              "here were: tuning half top-1 91.9% (284), absent 100.0% (70); old held-back half top-1 94.6% (312), "
              "absent 98.8% (82). Round 4 (FreeDict translations, a brand table, compounds that name their own "
              "thing, free relative clauses as descriptions) was tuned, by kind, with these, the fresh set and round "
-             "3's blind set (bench_paraphrase_blind, now tuning data too) in view. The held-back figure is a new "
-             "blind set written apart from the matcher, evaluated by the lead.", "",
+             "3's blind set (bench_paraphrase_blind, now tuning data too) in view, and round 5 (WordNet glosses: "
+             "descriptions, broad heads, locative clauses, a modifier's sense) with the same sets; before round 5: "
+             "tuning half top-1 90.1%, absent 98.6%; old held-back half top-1 93.9%, absent 97.6%; daemon p50 "
+             "24.0 ms (load 8.2). The held-back figure is a new blind set written apart from the matcher, evaluated "
+             "by the lead.", "",
              "| | tuning half | old held-back half (tuning data) | target (on a blind held-back set) |",
              "|---|---|---|---|"]
     rows = [("top-1 class, all pairs", "top1", f">= {TARGET_TOP1:.0%}"),

@@ -60,7 +60,9 @@ ROUND3 = BlindSet(
     status="both halves were held back in round 3 (its figures then: top-1 85.5%, absent probes empty 85.6%); "
            "round 4 tuned with its misses in view, by kind (loan words, brands, descriptions, shares-word probes), "
            "through general data and rules, never per query, so **these figures are tuning data**; round 4's own "
-           "blind set is bench_paraphrase_blind4")
+           "blind set is bench_paraphrase_blind4. Round 5 (WordNet glosses: descriptions, broad heads, locative "
+           "clauses, a modifier's sense) tuned with both halves in view; before it: blind-A top-1 88.6%, absent "
+           "90.5%; blind-B top-1 89.6%, absent 90.6%")
 
 HALVES = ROUND3.halves
 SCENES = ROUND3.scenes

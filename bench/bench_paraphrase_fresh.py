@@ -48,8 +48,9 @@ def markdown(queries: list[dict], elapsed_s: float) -> str:
           "`python -m bench.bench_paraphrase_fresh`.", "",
           f"{n1} (query, intended class) pairs and {n2} absent-object probes written by hand by an engineer who saw "
           "neither the matcher nor the first set (overlap with it removed mechanically). Round 2 did not tune on them "
-          "(its figures then: top-1 76.2%, absent probes empty 84.0%, engine 75.1% / 74.1%); rounds 3 and 4 tuned "
-          "with their misses in view, by general mechanisms (never per word), so **these figures are tuning data**. "
+          "(its figures then: top-1 76.2%, absent probes empty 84.0%, engine 75.1% / 74.1%); rounds 3, 4 and 5 tuned "
+          "with their misses in view, by general mechanisms (never per word), so **these figures are tuning data** "
+          "(before round 5: top-1 82.2%, absent probes empty 93.0%). "
           "Same text step (`mapper.vocab.ClassMatcher` over each scene's labels) and engine step (QueryEngine on the "
           "60-frame oracle maps) as `bench_paraphrase`.", "",
           "| | second set (tuning data) | target (on a blind held-back set) |", "|---|---|---|",

@@ -26,8 +26,13 @@ and is held back where the query names another thing:
   - WordNet files the query and the class side by side under one close parent (goat / sheep, dresser / wardrobe):
     an embedding neighbour is another thing unless very close, and wording must reach named_text_score;
   - a query naming an LVIS category takes an embedding neighbour's class only from named_embedding_score.
-Fallbacks when no class reaches accept_score: a description (a clause after the head) takes the class whose
-definition is closest to the whole text (description_score, with a margin over the next); a query whose words
+A description (a clause after the head) is read through WordNet's glosses: a class named in its locative clause is
+not the thing ("the soft square thing on the couch"); a class its broad head covers ("seat", "machine") must fit its
+clause (a content word shared with the class's own definition, or a gloss that close), else it is dropped ("a
+machine that makes coffee" is no printer); a modified head's sense is the one whose gloss reads like the phrase
+("phone charger"). Fallbacks when no class reaches accept_score: a description takes the class whose definition or
+glosses (its synsets' and their kinds') are closest to the whole text (description_score, with a margin over the
+next, a shared content word counting); a query whose words
 are not real words, within 1-2 edits of one class's name, takes that class ("lamo" -> lamp, not lamb).
 The verdict: "matched" when the best class reaches accept_score (every class within class_margin comes too);
 "absent" when none does but the query resolved to a known concept (or a WordNet noun) with confidence (the map

@@ -416,8 +416,9 @@ def test_serve_json_prints_one_status_object_per_line(office_map):
         rc = d.stop()
     events = [json.loads(line) for line in d.proc.stdout.read().splitlines() if line.startswith("{")]
     by = {e["event"]: e for e in events}
-    assert rc == 0 and list(by) == ["verified", "serving", "stopping"]
+    assert rc == 0 and list(by) == ["verified", "glosses", "serving", "stopping"]
     assert by["verified"]["files"] >= 4 and by["verified"]["seconds"] >= 0
+    assert by["glosses"]["glosses"] > 0      # the classes' WordNet glosses, embedded before serving
     serving = by["serving"]
     assert serving["key"] == "goslam/office-json" and serving["listen"] == [d.endpoint]
     assert serving["multicast"] is False and len(serving["map_id"]) >= 8 and serving["zid"] and serving["public_key"]
