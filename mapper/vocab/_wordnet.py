@@ -53,8 +53,10 @@ class NounHierarchy:
         try:
             return cls(list(body["names"]), [list(h) for h in body["hyper"]], dict(body["senses"]),
                        dict(body["concept"]), list(body["gloss"]))
-        except (KeyError, TypeError, ValueError) as exc:
-            raise VocabularyFileError(path, f"is missing a field ({exc})") from None
+        except (KeyError, TypeError) as exc:
+            raise VocabularyFileError(path, f"is missing a field ({exc}; rerun scripts/make_vocab.py)") from None
+        except ValueError as exc:
+            raise VocabularyFileError(path, f"is malformed ({exc})") from None
 
     def senses(self, phrase: str) -> list[int]:
         """Noun synsets of the normalised phrase (then of singulars of its last word, then of it with its spaces

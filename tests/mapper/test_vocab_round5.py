@@ -159,3 +159,21 @@ def test_class_glosses_are_embedded_once_per_process(embedder):
     assert built - after_first > 0                             # (its own class names it does embed)
     v = gloss_vectors(spy, [g for _, _, g in a.gloss_texts()[:2]])
     assert v.shape == (2, embedder.dim) and np.allclose(np.linalg.norm(v, axis=1), 1.0, atol=1e-3)
+
+
+def test_a_hierarchy_file_without_glosses_is_refused_by_name(tmp_path):
+    import gzip
+    import json
+
+    from mapper.vocab import VocabularyFileError
+    from mapper.vocab._wordnet import NounHierarchy
+
+    old = {"format": "goslam-wordnet", "version": 1, "names": ["entity"], "hyper": [[]], "senses": {"entity": [0]},
+           "concept": {}}
+    path = tmp_path / "wordnet.json.gz"
+    path.write_bytes(gzip.compress(json.dumps(old).encode()))
+    with pytest.raises(VocabularyFileError, match="wordnet.json.gz.*gloss"):
+        NounHierarchy.load(path)
+    path.write_bytes(gzip.compress(json.dumps({**old, "gloss": ["a", "b"]}).encode()))
+    with pytest.raises(VocabularyFileError, match="2 glosses for 1 synsets"):
+        NounHierarchy.load(path)
