@@ -30,7 +30,8 @@ A description (a clause after the head) is read through WordNet's glosses: a cla
 not the thing ("the soft square thing on the couch"); a class its broad head covers ("seat", "machine") must fit its
 clause (a content word shared with the class's own definition, or a gloss that close), else it is dropped ("a
 machine that makes coffee" is no printer); a modified head's sense is the one whose gloss reads like the phrase
-("phone charger"). Fallbacks when no class reaches accept_score: a description takes the class whose definition or
+("phone charger"). Fallbacks when no class reaches accept_score: a word only WordNet knows whose gloss's genus is
+a class's own name is that class ("loo": "a toilet that is connected to a sewer"); a description takes the class whose definition or
 glosses (its synsets' and their kinds') are closest to the whole text (description_score, with a margin over the
 next, a shared content word counting); a query whose words
 are not real words, within 1-2 edits of one class's name, takes that class ("lamo" -> lamp, not lamb).
@@ -51,7 +52,7 @@ from schemas.config import check_at_least, check_non_negative
 
 from ._bilingual import Bilingual, installed_bilingual
 from ._brands import Brands, packaged_brands
-from ._lexicon import ATTRIBUTES, edit_distance_reference, normalize, singular_candidates, split_head
+from ._lexicon import ATTRIBUTES, edit_distance_reference, genus_of, normalize, singular_candidates, split_head
 from ._vectors import KIND_DEF, text_rows, vocabulary_vectors
 from ._vocab import Vocabulary, packaged_vocabulary
 from ._wordnet import NounHierarchy, packaged_hierarchy
@@ -567,6 +568,21 @@ class ClassMatcher:
                                      float(np.max(sims)) - float(sims[glossed.index(senses[0])]) < SENSE_MARGIN):
             return senses
         return [best] + [s for s in senses if s != best]
+
+    def _gloss_genus_class(self, senses: list[int]) -> tuple[int, str] | None:
+        """A word WordNet alone knows, defined as a kind of a class: its first sense's gloss names the class as its
+        genus ("loo": "a toilet that is connected to a sewer"), where WordNet's hierarchy files it elsewhere (under
+        the toilet room). Only a genus that is a class's own name or form counts (a broader genus, "seat", is no
+        class). Returns (entry index, the word's synset name) or None."""
+        if not senses or not self.wordnet.gloss(senses[0]):
+            return None
+        genus = genus_of(self.wordnet.gloss(senses[0]), self.vocab.by_form)
+        if not genus:
+            return None
+        forms = {genus} | set(singular_candidates(genus))
+        hits = [i for i, e in enumerate(self.entries)
+                if forms & ({normalize(e.label)} | {f for c in e.concepts for f in self.vocab.concept(c).forms})]
+        return (hits[0], self.wordnet.name(senses[0])) if len(hits) == 1 else None
 
     def _names_a_thing(self, phrase: str) -> bool:
         """Whether a word's most frequent noun sense is an object one can point at (a made thing, a food, a living
@@ -1105,6 +1121,14 @@ class ClassMatcher:
             classes = tuple(c.label for c in ranked if c.score >= floor)
             concept = next((h for h in res.concepts if h.concept_id == top.concept_id), res.best)
             return ClassMatch(text, "matched", classes, top.score, concept, res, tuple(ranked))
+        genus = self._gloss_genus_class(q_senses) if wn_named and not res.lexical else None
+        if genus is not None:
+            i, name = genus
+            score = WN_KIND * WN_OTHER_SENSE
+            ranked = [ClassScore(self.entries[i].label, score, "gloss-genus", None, float(text_sim[i]))] + \
+                [c for c in ranked if c.label != self.entries[i].label]
+            concept = ConceptHit(f"wordnet:{name}", name, score, "wordnet-gloss")
+            return ClassMatch(text, "matched", (self.entries[i].label,), score, concept, res, tuple(ranked))
         understood = res.understood or wn_named or bool(unfit) or (kind_of_head and bool(res.lexical or q_senses))
         verdict = "absent" if understood else "unknown"
         concept = res.lexical[0] if res.lexical else None

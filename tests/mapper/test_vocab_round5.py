@@ -18,7 +18,7 @@ from .test_vocab import BEDROOM, LIVING, OFFICE
 
 # A dozen COCO classes: the whole 80 would embed ~1100 glosses (20 s here) for the same behaviour.
 COCO = ["person", "horse", "bed", "couch", "suitcase", "backpack", "handbag", "cell phone", "laptop", "tv", "clock",
-        "chair"]
+        "chair", "toilet", "sink"]
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -127,6 +127,15 @@ def test_a_modifier_picks_its_heads_sense(matchers):
 def test_wordnet_synonyms_and_kinds_find_the_sofa(matchers, text):
     m = matchers["living"].match(text)
     assert m.verdict == "matched" and m.classes[0] == "sofa", (text, m.classes)
+
+
+def test_a_word_whose_gloss_names_a_class_as_its_genus_finds_it(matchers):
+    # WordNet files "loo" (water closet) under the toilet *room*; its gloss says "a toilet that is connected to a
+    # sewer": the fixture, a class here.
+    m = matchers["coco"].match("loo")
+    assert m.verdict == "matched" and m.classes == ("toilet",) and m.concept.rule == "wordnet-gloss"
+    # A genus that is no class's own name ("stool": "a simple seat ...") finds nothing through this path.
+    assert matchers["office"].match("loo").verdict != "matched"
 
 
 def test_telly_is_a_wordnet_synonym_of_the_tv(matchers):
