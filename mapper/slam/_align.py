@@ -235,10 +235,49 @@ class RgbdPyramid:
         out = {}
         for s in strides:
             # Stride sampling keeps depth unmixed across edges; pixel s*i of the full image is pixel i here, so
-            # the principal point and focal length simply divide by s.
-            out[s] = make(np.ascontiguousarray(depth_m[::s, ::s]), np.ascontiguousarray(gray[::s, ::s]), s,
+            # the principal point and focal length simply divide by s. Gray is low-passed first (`sampled_gray`).
+            out[s] = make(np.ascontiguousarray(depth_m[::s, ::s]), sampled_gray(gray, s), s,
                           intrinsics.fx / s, intrinsics.fy / s, intrinsics.cx / s, intrinsics.cy / s)
         return cls(out)
+
+
+# Gaussian sigma per unit of stride of the low-pass before a coarse level samples gray every s-th pixel.
+_LOWPASS_SIGMA_PER_STRIDE = 0.5
+
+
+def sampled_gray(gray: np.ndarray, stride: int) -> np.ndarray:
+    """Every stride-th pixel of (H, W) gray after a centred Gaussian low-pass of sigma 0.5 * stride (edges
+    replicated): (ceil(H / s), ceil(W / s)) float64, contiguous; stride 1 is gray itself.
+
+    Why: texture finer than the stride (writing on a whiteboard, 1-px lines at 160x120) sampled without a low-pass
+    becomes a moire that moves unlike the view, and the coarse levels' photometric term followed it: the open
+    office's first glance at its whiteboard (frames 6-10, the camera turning in place) tilted tracking by 1-3
+    degrees, which every later pose kept (the map 5 cm low at the camera, keyboards boxed off in height). Centred,
+    so pixel s*i keeps its place and the level's intrinsics stay exact. The blur is evaluated at the kept pixels
+    only (each pass a sum of a few strided shifted copies)."""
+    gray = np.asarray(gray, dtype=np.float64)
+    if stride <= 1:
+        return np.ascontiguousarray(gray)
+    sigma = _LOWPASS_SIGMA_PER_STRIDE * stride
+    r = int(np.ceil(3 * sigma))
+    k = np.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
+    k /= k.sum()
+    g = np.pad(gray, r, mode="edge")
+    h, w = gray.shape
+    cols = sum(k[i] * g[:, i:i + w:stride] for i in range(2 * r + 1))          # (h + 2r, ceil(w / s))
+    return np.ascontiguousarray(sum(k[i] * cols[i:i + h:stride] for i in range(2 * r + 1)))
+
+
+def sampled_gray_reference(gray: np.ndarray, stride: int) -> np.ndarray:
+    """Twin of `sampled_gray`: the whole image blurred by scipy's Gaussian filter (same sigma, same radius), then
+    sampled."""
+    from scipy.ndimage import gaussian_filter
+
+    gray = np.asarray(gray, dtype=np.float64)
+    if stride <= 1:
+        return gray
+    sigma = _LOWPASS_SIGMA_PER_STRIDE * stride
+    return gaussian_filter(gray, sigma, mode="nearest", truncate=np.ceil(3 * sigma) / sigma)[::stride, ::stride]
 
 
 def build_level(depth_m: np.ndarray, gray: np.ndarray, stride: int, fx: float, fy: float, cx: float, cy: float
