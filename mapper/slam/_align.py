@@ -241,12 +241,15 @@ class RgbdPyramid:
         return cls(out)
 
 
-# Gaussian sigma per unit of stride of the low-pass before a coarse level samples gray every s-th pixel.
-_LOWPASS_SIGMA_PER_STRIDE = 0.5
+# Gaussian sigma per unit of stride of the low-pass before a coarse level samples gray every s-th pixel. 0.25 left
+# the open office's whiteboard glance tilted (1.3 deg); 0.35 / 0.5 / 0.7 fixed it (<= 0.1 deg) with `fast`
+# tracking-only ATE on the office loop (seed 0, tuning) 0.279 cm unfiltered -> 0.306 / 0.318 / 0.323, office seed 1
+# (held back) 0.530 -> 0.304 / 0.309 / 0.310 (bench/RESULTS.md bench_speed).
+_LOWPASS_SIGMA_PER_STRIDE = 0.35
 
 
 def sampled_gray(gray: np.ndarray, stride: int) -> np.ndarray:
-    """Every stride-th pixel of (H, W) gray after a centred Gaussian low-pass of sigma 0.5 * stride (edges
+    """Every stride-th pixel of (H, W) gray after a centred Gaussian low-pass of sigma 0.35 * stride (edges
     replicated): (ceil(H / s), ceil(W / s)) float64, contiguous; stride 1 is gray itself.
 
     Why: texture finer than the stride (writing on a whiteboard, 1-px lines at 160x120) sampled without a low-pass
