@@ -74,6 +74,13 @@ class AmodalConfig:
     max_grow_up_m: float = 1.2      # upwards (open tops only): a wardrobe the camera saw only below 1.5 m grows
                                     # through space no ray crossed until observed free space, another surface or the
                                     # room's top caps it
+    max_leg_gap_m: float = 0.8      # a box whose downward growth met seen-free space at most this far above the
+                                    # floor, with nothing but free space and unlabelled Gaussians under it, stands
+                                    # on legs or feet the masks missed (a chair seen above its seat, a filing
+                                    # cabinet on feet, a table seen from above): it reaches the floor. Mounted
+                                    # things hang higher (wall cabinets 1.45 m, pictures 1.3 m, a whiteboard 0.87)
+    max_foreign_below_share: float = 0.1  # ... "nothing under it": at most this share of the column's samples in
+                                          # another object's Gaussians or box (a pillow on a couch stays put)
 
 
 @dataclass(frozen=True)
@@ -274,6 +281,13 @@ def complete_boxes(boxes: Sequence[tuple[np.ndarray, np.ndarray]], object_ids: S
 
             why = grow(lo, hi, limit)
             stopped[direction] = why
+            if direction == "-z" and why == "free" and floor_z is not None and \
+                    0 < lo[2] - floor_z <= cfg.max_leg_gap_m and \
+                    _foreign_below(lo, hi, floor_z, oid, keys_sorted, ids_sorted, others_lo[~holds],
+                                   others_hi[~holds], cfg) <= cfg.max_foreign_below_share:
+                # Seen free under it and nothing else there: it stands on legs the masks missed (module doc).
+                lo[2] = floor_z
+                stopped[direction] = "legs"
             if why is None and direction[1] != "z" and cfg.max_reach_side_m > limit:
                 # Still unobserved at the sideways limit: the object goes on where no ray reached, up to the surface
                 # that closes that space (the wall behind a fridge seen from the front), if one does within reach.
@@ -331,6 +345,31 @@ def _support(lo, hi, z, oid, keys_sorted, ids_sorted, z_sorted, cfg: AmodalConfi
     return float(hit.mean()), float(np.median(zs)) if len(zs) else float("nan")
 
 
+def _foreign_below(lo, hi, floor_z, oid, keys_sorted, ids_sorted, others_lo, others_hi, cfg: AmodalConfig) -> float:
+    """The largest share, over slabs from a voxel above the floor up to the box's bottom, of sample points under the
+    footprint of box [lo, hi] that fall in another object's Gaussians (labelled ones: unlabelled Gaussians there
+    are legs or floor) or inside another object's box (others_lo / others_hi (K, 3))."""
+    top = lo[2] - cfg.step_m * 0.5
+    bottom = floor_z + cfg.surface_voxel_m
+    if top <= bottom:
+        return 0.0
+    # A box under the footprint whose top is at (or just above) this one's bottom is what it rests on (a desk lamp
+    # whose base the masks missed, on a desk seen only as its top): its share of the footprint counts too.
+    under = (others_hi[:, 2] >= bottom) & (others_hi[:, 2] <= lo[2] + 2 * cfg.surface_voxel_m)
+    foot = _slab_samples(lo, hi, 2, lo[2], cfg)[:, :2]
+    worst = float(np.mean(np.any(np.all((foot[:, None] >= others_lo[under, None, :2].transpose(1, 0, 2))
+                                        & (foot[:, None] <= others_hi[under, None, :2].transpose(1, 0, 2)), axis=2),
+                                 axis=1))) if under.any() else 0.0
+    for z in np.arange(top, bottom, -cfg.surface_voxel_m):
+        pts = _slab_samples(lo, hi, 2, z, cfg)
+        keys = _voxel_keys(pts, cfg.surface_voxel_m, False)
+        left, right = _voxel_ranges(pts, keys_sorted, cfg.surface_voxel_m, False, keys=keys)
+        hit = np.array([np.any((ids_sorted[a:b] != oid) & (ids_sorted[a:b] != 0)) for a, b in zip(left, right)])
+        hit |= _inside_mask(pts, others_lo, others_hi)
+        worst = max(worst, float(hit.mean()))
+    return worst
+
+
 def _covered(lo, hi, axis, sign, oid, keys_sorted, ids_sorted, cfg: AmodalConfig) -> bool:
     """Whether the next sideways slab of box [lo, hi] (along axis, sign) has a foreign surface right above the box's
     top (within support_clear_m) over at least support_share of it: the countertop over a cabinet."""
@@ -344,11 +383,15 @@ def _covered(lo, hi, axis, sign, oid, keys_sorted, ids_sorted, cfg: AmodalConfig
     return bool(hit.mean() >= cfg.support_share)
 
 
-def _inside_share(pts, los, his) -> float:
+def _inside_mask(pts, los, his) -> np.ndarray:
     inside = np.zeros(len(pts), bool)
     for lo, hi in zip(los, his):
         inside |= np.all((pts >= lo) & (pts <= hi), axis=1)
-    return float(inside.mean())
+    return inside
+
+
+def _inside_share(pts, los, his) -> float:
+    return float(_inside_mask(pts, los, his).mean())
 
 
 def _hash(vox: np.ndarray) -> np.ndarray:

@@ -231,3 +231,57 @@ def test_unlabelled_splats_just_behind_a_front_are_its_own_surface_not_a_wall():
     cabinet = (np.array([0.1, 0.58, 0.0]), np.array([0.7, 0.6, 0.84]))
     [(lo, hi)] = complete_boxes([cabinet], [1], means, ids, [], floor_z=0.0)
     assert lo[1] <= 0.1                     # was 0.58: stopped at once by the splats behind its face
+
+
+def _side_view(height_m: float) -> View:
+    """A camera at (1.25, -1.0, height_m) looking along +y at the y = 3.5 wall: its rays cross the room beneath
+    and beside the objects up to the wall."""
+    pose = np.eye(4)
+    pose[:3, :3] = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]])    # x right, y down = world -z, z = world +y
+    pose[:3, 3] = (1.25, -1.0, height_m)
+    return _view(pose, np.full((H, W), 4.5))
+
+
+def _legged(body_lo_z: float, body_hi_z: float, *, feet: bool):
+    """Room splats plus object 1's body over x 1.0-1.5, y 1.0-1.4 between the given heights and, with feet,
+    unlabelled Gaussians of four legs at its corners (a SLAM map's splats of legs the masks missed)."""
+    rng = np.random.default_rng(7)
+    means, ids = _room_splats(0.0)
+    means, ids = means[ids == 0], ids[ids == 0]
+    body = np.column_stack([rng.uniform(1.0, 1.5, 300), rng.uniform(1.0, 1.4, 300),
+                            rng.uniform(body_lo_z, body_hi_z, 300)])
+    parts, part_ids = [means, body], [ids, np.ones(300, np.int64)]
+    if feet:
+        legs = np.concatenate([np.column_stack([np.full(20, x), np.full(20, y), np.linspace(0.0, body_lo_z, 20)])
+                               for x in (1.01, 1.49) for y in (1.01, 1.39)])
+        parts.append(legs)
+        part_ids.append(np.zeros(len(legs), np.int64))
+    return np.concatenate(parts), np.concatenate(part_ids)
+
+
+@pytest.mark.parametrize("what, body_lo_z, body_hi_z", [("a chair seen above its seat", 0.45, 0.93),
+                                                        ("a filing cabinet on feet", 0.15, 1.3)])
+def test_furniture_on_legs_the_masks_missed_reaches_the_floor(what, body_lo_z, body_hi_z):
+    """Rays pass under the body between its legs (seen free), and nothing but its legs' unlabelled splats stands
+    there: it stands on the floor, on legs."""
+    means, ids = _legged(body_lo_z, body_hi_z, feet=True)
+    box = (np.array([1.0, 1.0, body_lo_z]), np.array([1.5, 1.4, body_hi_z]))
+    why = []
+    [(lo, hi)] = complete_boxes([box], [1], means, ids, [_side_view(0.3)], floor_z=0.0, explain=why)
+    assert lo[2] == pytest.approx(0.0), what          # was body_lo_z: stopped by the free space under it
+    assert why[0]["-z"] == "legs"
+    assert hi[2] == pytest.approx(body_hi_z)
+
+
+def test_what_hangs_high_or_lies_on_another_object_does_not_grow_legs():
+    """A wall cabinet 1.45 m up is mounted, not standing; a pillow over a couch seat (a seen gap between them)
+    lies on the couch. Both keep their seen bottoms."""
+    means, ids = _legged(1.45, 2.0, feet=False)
+    cabinet = (np.array([1.0, 1.0, 1.45]), np.array([1.5, 1.4, 2.0]))
+    [(lo, _)] = complete_boxes([cabinet], [1], means, ids, [_side_view(1.2)], floor_z=0.0)
+    assert lo[2] == pytest.approx(1.45)
+    means, ids = _legged(0.5, 0.8, feet=False)
+    couch = (np.array([0.9, 0.9, 0.0]), np.array([1.6, 1.5, 0.42]))
+    pillow = (np.array([1.0, 1.0, 0.5]), np.array([1.5, 1.4, 0.8]))
+    [_, (lo, _)] = complete_boxes([couch, pillow], [2, 1], means, ids, [_side_view(0.46)], floor_z=0.0)
+    assert lo[2] == pytest.approx(0.5)
