@@ -340,3 +340,52 @@ def test_a_large_keyframe_correction_must_match_the_keyframes_texture():
     assert slam._texture_confirms(frame, 0, a, invert_pose(a) @ b, drifted)
     assert not slam._texture_confirms(frame, 0, a, invert_pose(a) @ drifted, b)
     slam.close()
+
+
+def _whiteboard_view(intr, roll_rad: float, period_m: float) -> RgbdPyramid:
+    """A fronto-parallel wall 1.5 m away with writing on it: thin horizontal strokes every period_m (2-3 px at
+    160x120), point-sampled per pixel as the simulator renders; the camera rolled about its optical axis, the one
+    rotation point-to-plane cannot see on a plane facing it."""
+    h, w, z = intr.height, intr.width, 1.5
+    v, u = np.mgrid[0:h, 0:w].astype(np.float64)
+    rays = np.stack([(u - intr.cx) / intr.fx, (v - intr.cy) / intr.fy, np.ones_like(u)], -1)
+    rays = rays @ rotation_from_vector(np.array([0.0, 0.0, roll_rad])).T
+    x, y = (rays[..., 0] / rays[..., 2]) * z, (rays[..., 1] / rays[..., 2]) * z
+    strokes = (np.mod(y, period_m) < 0.3 * period_m) & (np.sin(23 * x) > -0.3)
+    return RgbdPyramid.build(np.full((h, w), z), 0.8 - 0.5 * strokes + 0.05 * np.sin(2 * x + 1) * np.cos(3 * y), intr)
+
+
+def test_writing_finer_than_the_coarse_stride_does_not_roll_the_fit(monkeypatch):
+    """The coarse levels low-pass gray before taking every s-th pixel: sampled raw, the strokes alias into a moire
+    that moves unlike the view and the fit follows it (the open office's whiteboard glance tilted the whole map by
+    1-3 degrees). Measured: 0.05-0.53 deg off with the low-pass, 0.56-3.9 deg without."""
+    import mapper.slam._align as align_mod
+
+    cfg = SplatSlam(INTR, load_config("accurate"))._align_config
+    errors = {}
+    for name, sample in (("low-pass", align_mod.sampled_gray),
+                         ("raw", lambda g, s: np.ascontiguousarray(np.asarray(g, np.float64)[::s, ::s]))):
+        monkeypatch.setattr(align_mod, "sampled_gray", sample)
+        errors[name] = []
+        for period_m in (0.012, 0.018):
+            for roll in (0.01, 0.02):
+                fit = align(_whiteboard_view(INTR, roll, period_m), _whiteboard_view(INTR, 0.0, period_m), np.eye(4),
+                            cfg=cfg)
+                assert fit.ok
+                errors[name].append(_errors(fit.ref_from_source, _step(np.array([0, 0, roll, 0, 0, 0])))[1])
+    assert np.mean(errors["low-pass"]) < 0.3 and max(errors["low-pass"]) < 0.7, errors
+    assert np.mean(errors["raw"]) > 1.0, errors      # the old sampling (guards the scene: it must alias)
+
+
+def test_sampled_gray_is_scipys_gaussian_low_pass_then_every_s_th_pixel():
+    from mapper.slam._align import sampled_gray, sampled_gray_reference
+
+    rng = np.random.default_rng(3)
+    for shape in ((120, 160), (61, 83)):
+        g = rng.random(shape)
+        for s in (1, 2, 4, 8):
+            a, b = sampled_gray(g, s), sampled_gray_reference(g, s)
+            assert a.shape == b.shape == (-(-shape[0] // s), -(-shape[1] // s))
+            np.testing.assert_allclose(a, b, atol=1e-12)
+    flat = np.full((40, 40), 0.3)
+    np.testing.assert_allclose(sampled_gray(flat, 4), 0.3)     # a low-pass keeps a flat image (edges replicated)
