@@ -3,6 +3,7 @@ segmenter) -> the go-slam query of every seen object, scored per CONTRACT.md sec
 groups of one class, and for the held-back room apart.
 
     python -m bench.bench_clutter [--scenes kitchen,openoffice,apartment] [--res 160x120,320x240] [--frames 300]
+                                  [--runs kitchen@160x120,openoffice@160x120,apartment@160x120,kitchen@320x240]
                                   [--min-px 200] [--dir DIR] [--reuse] [--jobs 2] [--note TEXT] [--no-write]
 
 Seen objects: those covering >= --min-px pixels (the same count at every resolution, so a higher resolution sees
@@ -218,6 +219,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenes", default="kitchen,openoffice,apartment")
     ap.add_argument("--res", default="160x120", help="comma-separated WxH list (320x240 finds the small objects)")
+    ap.add_argument("--runs", default="", help="ROOM@WxH,... to build and score instead of every scene at every "
+                    "--res (kitchen@160x120,kitchen@320x240: one room at the resolution that finds its small objects)")
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--min-px", type=int, default=200, help="pixels an object must cover in some frame to be seen")
     ap.add_argument("--dir", type=Path, default=Path("/tmp/goslam-bench-clutter"))
@@ -230,6 +233,10 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     args.dir.mkdir(parents=True, exist_ok=True)
     runs = [(s, tuple(int(v) for v in r.split("x"))) for r in args.res.split(",") for s in args.scenes.split(",")]
+    if args.runs:
+        runs = [(s, tuple(int(v) for v in r.split("x"))) for s, r in (x.split("@") for x in args.runs.split(","))]
+        args.res = ",".join(dict.fromkeys(f"{wh[0]}x{wh[1]}" for _, wh in runs))
+        args.scenes = ",".join(dict.fromkeys(s for s, _ in runs))
     env = dict(os.environ, **({"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"} if args.jobs > 1 else {}))
     stem = lambda s, wh: args.dir / f"{s}_{wh[0]}x{wh[1]}"
     load0 = load_average()
@@ -307,7 +314,8 @@ def seen_counts(log: Path, min_px: int) -> tuple[int, int, int, int]:
 def report(results: list[dict], *, args, load, seen_rows=()) -> str:
     built = {x["res"] for x in results}
     split = lambda s: "held back" if s in HELD_BACK else "tuned on"
-    lines = [f"## Queries on the cluttered rooms (`python -m bench.bench_clutter --res {args.res}"
+    lines = [f"## Queries on the cluttered rooms (`python -m bench.bench_clutter "
+             f"{'--runs ' + args.runs if args.runs else '--res ' + args.res}"
              f"{' --jobs ' + str(args.jobs) if args.jobs > 1 else ''}`)", "",
              f"Machine: {platform.machine()}, {os.cpu_count()} CPUs (shared; load average "
              f"{load[0]} at the start, {load[1]} at the end), Python {platform.python_version()}. "

@@ -8,7 +8,8 @@ half (`mapper._semantic.semantic_pass`: annotations masks, fusion, amodal boxes)
 (`mapper.testing.fuse_scene.build_fused_map`); bench_clutter's scoring then runs the go-slam query of every seen
 label (>= 200 px in some frame) and the absent probes. Variants, each one amodal change switched off
 (`fuse.AmodalConfig`): no sideways reach to the surface closing unobserved space (`max_reach_side_m = 0`), no
-growth up for open tops (`max_grow_up_m = 0`), no support test (`support_share > 1`). SLAM's part (poses, Gaussians)
+growth up for open tops (`max_grow_up_m = 0`), no support test (`support_share > 1`), no legs (`max_leg_gap_m = 0`:
+a box stopped by seen-free space just above the floor keeps its seen bottom). SLAM's part (poses, Gaussians)
 is bench_clutter's; this isolates segmentation-to-box. `apartment` is held back: reported, never tuned on.
 
 Two more kinds of row, each with the code under test only (`now`): `SLAM map, re-fused`: where DIR holds
@@ -30,7 +31,7 @@ from pathlib import Path
 from bench._results import load_average
 
 VARIANTS = {"now": {}, "no reach": {"max_reach_side_m": 0.0}, "no growth up": {"max_grow_up_m": 0.0},
-            "no support": {"support_share": 2.0}}
+            "no support": {"support_share": 2.0}, "no legs": {"max_leg_gap_m": 0.0}}
 
 
 def keyframes_of(log: Path, every: int = 5):
