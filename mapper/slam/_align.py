@@ -244,7 +244,8 @@ class RgbdPyramid:
 # Gaussian sigma per unit of stride of the low-pass before a coarse level samples gray every s-th pixel. 0.25 left
 # the open office's whiteboard glance tilted (1.3 deg); 0.35 / 0.5 / 0.7 fixed it (<= 0.1 deg) with `fast`
 # tracking-only ATE on the office loop (seed 0, tuning) 0.279 cm unfiltered -> 0.306 / 0.318 / 0.323, office seed 1
-# (held back) 0.530 -> 0.304 / 0.309 / 0.310 (bench/RESULTS.md bench_speed).
+# (held back) 0.530 -> 0.304 / 0.309 / 0.310. At 0.35, bench_speed's tracking-ATE rooms (its probe, unfiltered and
+# filtered alternating): living 0.445 -> 0.446 / seed 1 0.363 -> 0.363, bedroom 0.167 -> 0.167 / 0.157 -> 0.157 cm.
 _LOWPASS_SIGMA_PER_STRIDE = 0.35
 
 
