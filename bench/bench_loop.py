@@ -53,8 +53,9 @@ def simulate(directory: Path, scene: str, frames: int, path: str) -> Path:
 
 
 def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[int, ...] = (), progress=None,
-             downscale: int = 1) -> dict:
-    """SLAM over the log's first `frames` frames; figures as a JSON-able dict."""
+             downscale: int = 1, dump: Path | None = None) -> dict:
+    """SLAM over the log's first `frames` frames; figures as a JSON-able dict. `dump`: an .npz of the estimated
+    and true frame poses (F, 4, 4) and the keyframes' frame indices, for looking into a run afterwards."""
     import numpy as np
     import torch
 
@@ -96,10 +97,11 @@ def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[in
     seconds = time.perf_counter() - t_start
     n = len(per_frame)
     ate = ate_rmse_cm(np.stack(slam.poses), np.stack(gt))
-    psnrs = []
-    for kf in slam.keyframes:
-        r = slam.render_keyframe(kf)
-        psnrs.append(psnr_db(r.color.cpu(), kf.rgb.astype(np.float32) / 255.0))
+    from mapper._build import keyframe_quality   # what `mapper build` stores per keyframe (degenerate views)
+
+    quality = keyframe_quality(slam, list(range(len(slam.keyframes))))
+    psnrs = [q.psnr_db for q in quality]
+    worst = sorted(quality, key=lambda q: q.psnr_db)[:5]
     record = slam.loop_closer.record() if slam.loop_closer is not None else {"loops": [], "refused": 0}
     windows = {m: float(np.mean(per_frame[max(0, m - WINDOW):m])) for m in marks if m <= n}
     wall_windows = {m: float(np.mean(wall[max(0, m - WINDOW):m])) for m in marks if m <= n}
@@ -110,7 +112,15 @@ def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[in
            "s_per_frame": seconds / n, "cpu_s_per_frame": float(np.mean(per_frame)), "window_s": windows,
            "wall_window_s": wall_windows, "all_windows_s": all_windows,
            "verifications": record.get("verifications", 0), "global_attempts": record.get("global_attempts", 0),
-           "rss_mb": rss, "gaussians": len(slam.gaussians), "keyframes": len(slam.keyframes)}
+           "rss_mb": rss, "gaussians": len(slam.gaussians), "keyframes": len(slam.keyframes),
+           "degenerate": [q.keyframe_id for q in quality if q.degenerate],
+           "min_render_std": min(q.render_std for q in quality), "max_coverage": max(q.max_coverage for q in quality),
+           "depth_l1_cm": float(np.mean([q.depth_l1_cm for q in quality])),
+           "worst": [(q.keyframe_id, round(q.psnr_db, 2)) for q in worst],
+           "kf_psnr_db": [round(q.psnr_db, 2) for q in quality]}
+    if dump is not None:
+        np.savez(dump, poses=np.stack(slam.poses), gt=np.stack(gt),
+                 keyframe_frames=np.asarray(slam.keyframes.frame_indices), frame_indices=np.asarray(slam.frame_indices))
     slam.close()
     return out
 
@@ -152,7 +162,8 @@ def _child(args) -> int:
     marks = tuple(int(m) for m in args.marks.split(",") if m)
     with open(f"{args.log}.{args.loop}.{args.frames}.progress", "w") as progress:
         print(json.dumps(run_slam(Path(args.log), frames=args.frames, loop=args.loop == "on", preset=args.preset,
-                                  marks=marks, progress=progress, downscale=args.downscale)))
+                                  marks=marks, progress=progress, downscale=args.downscale,
+                                  dump=Path(f"{args.log}.{args.loop}.{args.frames}.npz"))))
     return 0
 
 

@@ -67,6 +67,7 @@ class LoopConfig:
     info_distance_m: float = 0.03     # correspondence distance of the information matrices and the line process
     edge_prune_threshold: float = 0.25  # loop edges whose line-process weight falls below this are pruned
     preference_loop_closure: float = 1.0  # weight of loop edges against odometry edges in the optimisation
+    tracker_edges: bool = True        # the tracker's keyframe re-alignments are pose-graph edges too
 
     def __post_init__(self) -> None:
         check_non_negative(self)
@@ -257,6 +258,9 @@ class LoopCloser:
         self.add_keyframe(slot, pyramid, gray_from_rgb(kf.rgb), kf.depth_m,
                           previous=None if slot == 0 else slam._keyframe_pyramid(slot - 1),
                           previous_from_current=None if slot == 0 else invert_pose(poses[slot - 1]) @ poses[slot])
+        snap = slam.keyframe_snap
+        if self.config.tracker_edges and snap is not None and snap[0] < slot - 1:
+            self.edges.append(_Edge(slot, snap[0], np.asarray(snap[1], np.float64), None))
         loop = self.detect(slot, poses, slam._keyframe_pyramid, pyramid)
         if loop is None:
             return None

@@ -105,6 +105,9 @@ class SplatSlam:
         self.relocalizations = 0          # frames it tracked only from a global (relocalisation) guess
         self._previous: tuple[np.ndarray, RgbdPyramid] | None = None   # last frame's pose and pyramid
         self._keyframe_pyramids: OrderedDict[int, RgbdPyramid] = OrderedDict()
+        # This frame's keyframe re-alignment, when tracking took it: (keyframe slot, keyframe_from_camera (4, 4)).
+        # Loop closure keeps it as a pose-graph edge when the frame becomes a keyframe.
+        self.keyframe_snap: tuple[int, np.ndarray] | None = None
         self._align_config = AlignConfig(levels=pyramid_strides(intrinsics.width, intrinsics.height),
                                          color_weight=config.tracking.align_color_weight,
                                          affine_brightness=config.tracking.align_affine_brightness)
@@ -147,6 +150,7 @@ class SplatSlam:
         seconds_before = self.mapping_seconds
         t0 = time.perf_counter()
         pyramid = None
+        self.keyframe_snap = None
         if cfg.tracking.align == "rgbd" and not self.use_log_poses:
             pyramid = RgbdPyramid.build(np.where(np.isfinite(depth_m), depth_m, 0.0), gray_from_rgb(rgb),
                                         self.intrinsics, self._align_config.levels,
@@ -346,6 +350,7 @@ class SplatSlam:
                             moved_m <= self._TRUSTED_KEYFRAME_CORRECTION_M
                             or self._texture_confirms(pyramid, slot, kf_pose, kres.ref_from_source, pose)):
                         pose, rms = kpose, kres.rms_depth_m
+                        self.keyframe_snap = (slot, kres.ref_from_source)
         return pose, True, rms, relocalized
 
     # Keyframe corrections up to this are taken as fitted; a larger one (a revisit taking back a lap's drift) must

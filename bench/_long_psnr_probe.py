@@ -1,0 +1,77 @@
+"""Why long runs map worse than short ones (issue 17): SLAM over a long log with its own poses or the log's true
+ones, and the keyframe PSNR of the final map by stretch of the log, raw and after a per-keyframe affine colour fit.
+
+    python bench/_long_psnr_probe.py LOG FRAMES DOWNSCALE {slam,truth} [loop on|off] [OUT.json]
+
+`truth` maps with the log's poses (`use_log_poses`): what is left there is not pose error. The affine fit (a
+least-squares rgb_keyframe ~ a * render + b per channel) takes out what one exposure / white balance per keyframe
+explains. Prints (and writes) one JSON line: PSNR raw / fitted per 100-frame stretch of keyframes, Gaussians and
+how many of them the first and the last stretch's keyframes each see.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+
+def _fitted(render, target):
+    """render (H, W, 3) after the per-channel affine map that best fits target (H, W, 3), both in [0, 1]."""
+    import numpy as np
+
+    out = np.empty_like(render)
+    for c in range(3):
+        a = np.stack([render[..., c].ravel(), np.ones(render[..., c].size)], 1)
+        coef, *_ = np.linalg.lstsq(a, target[..., c].ravel(), rcond=None)
+        out[..., c] = (a @ coef).reshape(render.shape[:2])
+    return np.clip(out, 0, 1)
+
+
+def main(argv: list[str]) -> int:
+    import numpy as np
+    import torch
+
+    from mapper.ingest import LogReader
+    from mapper.slam import SplatSlam, ate_rmse_cm, load_config, psnr_db, resize_nearest, resize_rgb
+
+    log, frames, downscale, poses = Path(argv[0]), int(argv[1]), int(argv[2]), argv[3]
+    loop = len(argv) > 4 and argv[4] == "on"
+    torch.set_num_threads(1)
+    reader = LogReader(log)
+    intr = reader.intrinsics if downscale == 1 else reader.intrinsics.scaled(1.0 / downscale)
+    cfg = load_config("fast").replace(loop={"enabled": loop})
+    slam = SplatSlam(intr, cfg, use_log_poses=poses == "truth")
+    gt = []
+    for frame in reader.frames(max_frames=frames):
+        rgb, depth = frame.rgb, frame.depth_m
+        if downscale != 1:
+            rgb, depth = resize_rgb(rgb, intr.width, intr.height), resize_nearest(depth, intr.width, intr.height)
+        slam.process(index=frame.index, stamp_ns=frame.stamp_ns, rgb=rgb, depth_m=depth,
+                     world_from_camera=frame.world_from_camera)
+        gt.append(frame.world_from_camera)
+    raw, fit, kf_frames = [], [], []
+    for kf in slam.keyframes:
+        r = slam.render_keyframe(kf).color.cpu().numpy().astype(np.float64)
+        target = kf.rgb.astype(np.float64) / 255.0
+        raw.append(psnr_db(r, target))
+        fit.append(psnr_db(_fitted(r, target), target))
+        kf_frames.append(kf.frame_index)
+    kf_frames = np.asarray(kf_frames)
+    stretches = {}
+    for start in range(0, frames, 100):
+        sel = (kf_frames >= start) & (kf_frames < start + 100)
+        if sel.any():
+            stretches[f"{start}-{start + 100}"] = (round(float(np.mean(np.asarray(raw)[sel])), 2),
+                                                   round(float(np.mean(np.asarray(fit)[sel])), 2))
+    out = {"log": str(log), "frames": frames, "poses": poses, "loop": loop,
+           "ate_cm": ate_rmse_cm(np.stack(slam.poses), np.stack(gt)), "psnr_db": float(np.mean(raw)),
+           "psnr_fitted_db": float(np.mean(fit)), "gaussians": len(slam.gaussians), "by_100_frames_raw_fitted": stretches}
+    print(json.dumps(out))
+    if len(argv) > 5:
+        Path(argv[5]).write_text(json.dumps(out) + "\n")
+    slam.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
