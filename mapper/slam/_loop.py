@@ -367,12 +367,19 @@ class LoopCloser:
         dropped (counted refused). Returns ({slot: new pose}, the loops pruned); `loops` then lists every loop edge
         still in the graph. pyramid_of(k) -> RgbdPyramid of keyframe k, for the information matrices of the
         window's edges that have none yet."""
-        window = {k: poses[k] for k in range(loop.match, loop.slot + 1)}
+        # The window reaches back to the oldest keyframe an edge of the loop's keyframes ties them to (a tracker
+        # re-alignment to an older lap), within max_gap_keyframes; that keyframe is the fixed one.
+        first = loop.match
+        for e in self.edges:
+            if loop.match <= e.source <= loop.slot:
+                first = min(first, e.target)
+        first = max(first, loop.slot - self.config.max_gap_keyframes)
+        window = {k: poses[k] for k in range(first, loop.slot + 1)}
         for e in self.edges:
             if e.information is None and e.source in window and e.target in window:
                 e.information = information_matrix(pyramid_of(e.source), pyramid_of(e.target), e.target_from_source,
                                                    self.config.info_distance_m)
-        new, pruned = optimise_pose_graph(window, self.edges, self.config, reference=loop.match)
+        new, pruned = optimise_pose_graph(window, self.edges, self.config, reference=first)
         self.optimisations += 1
         gone = [self.edges[i].loop for i in sorted(pruned)]
         self.edges = [e for i, e in enumerate(self.edges) if i not in pruned]
