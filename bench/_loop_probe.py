@@ -47,6 +47,7 @@ def main(argv: list[str]) -> int:
     import torch
 
     log, frames, downscale, overrides, prefix = Path(argv[0]), int(argv[1]), int(argv[2]), json.loads(argv[3]), argv[4]
+    finish = overrides.pop("_finish", True)   # false: leave out SplatSlam.finish_loops at the end
     torch.set_num_threads(1)
     intr, data = frames_of(log, frames, downscale)
     cfg = load_config("fast").replace(mapping={"every_n_frames": 10 ** 9, "first_frame_iterations": 5}, **overrides)
@@ -54,6 +55,8 @@ def main(argv: list[str]) -> int:
     c0 = time.process_time()
     for index, stamp, rgb, depth, pose in data:
         slam.process(index=index, stamp_ns=stamp, rgb=rgb, depth_m=depth, world_from_camera=pose)
+    if finish:
+        slam.finish_loops()
     cpu = time.process_time() - c0
     est, gt = np.stack(slam.poses), np.stack([d[4] for d in data])
     lc = slam.loop_closer

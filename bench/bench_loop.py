@@ -94,6 +94,7 @@ def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[in
                 "loops": 0 if slam.loop_closer is None else len(slam.loop_closer.loops),
                 "refused": 0 if slam.loop_closer is None else slam.loop_closer.refused}) + "\n")
             progress.flush()
+    finish_s = slam.finish_loops()     # as `mapper build` does at the end of the log
     seconds = time.perf_counter() - t_start
     n = len(per_frame)
     ate = ate_rmse_cm(np.stack(slam.poses), np.stack(gt))
@@ -112,7 +113,7 @@ def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[in
            "s_per_frame": seconds / n, "cpu_s_per_frame": float(np.mean(per_frame)), "window_s": windows,
            "wall_window_s": wall_windows, "all_windows_s": all_windows,
            "verifications": record.get("verifications", 0), "global_attempts": record.get("global_attempts", 0),
-           "rss_mb": rss, "gaussians": len(slam.gaussians), "keyframes": len(slam.keyframes),
+           "rss_mb": rss, "gaussians": len(slam.gaussians), "keyframes": len(slam.keyframes), "finish_s": finish_s,
            "degenerate": [q.keyframe_id for q in quality if q.degenerate],
            "min_render_std": min(q.render_std for q in quality), "max_coverage": max(q.max_coverage for q in quality),
            "depth_l1_cm": float(np.mean([q.depth_l1_cm for q in quality])),

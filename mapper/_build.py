@@ -264,6 +264,7 @@ def _run_frames(out: _Tracked, source: _Source, opts: BuildOptions, writer, *, p
             bar.set_postfix(**post, gaussians=stats.gaussians, s_per_frame=f"{time.perf_counter() - t0:.2f}",
                             rtf="-" if rtf is None else f"{rtf:.2f}")
     out.mapping_s += slam.finish_mapping()     # the last frame's map work, still in flight
+    out.mapping_s += slam.finish_loops()       # the whole keyframe graph once, when loops closed
     bar.close()
     out.seconds = time.perf_counter() - t_start
     out.log_seconds = log_span_s(stamps)

@@ -18,8 +18,10 @@ but what it gathered over a long lap stays in the keyframes of that lap. Per key
    `refusal_cooldown_keyframes` (consecutive keyframes see the same candidates: without this a stretch that sees an
    old lap but cannot verify against it paid every retry on every keyframe, doubling s/frame).
 4. **Pose graph** (Open3D `PoseGraph` + `global_optimization`, Levenberg-Marquardt with the line process): keyframe
-   nodes, odometry edges (certain), loop edges (uncertain: the line process prunes loops that disagree with the rest
-   of the graph; pruned loops are recorded as refused). Information matrices from the two keyframes' clouds.
+   nodes, odometry edges and the tracker's keyframe re-alignments (`SplatSlam.keyframe_snap` of a keyframe's frame:
+   certain), loop edges (uncertain: the line process prunes loops that disagree with the rest of the graph; pruned
+   loops are recorded as refused). Information matrices from the two keyframes' clouds. The window: the loop's
+   keyframes and back to the oldest keyframe (within `max_gap_keyframes`) their edges reach, that one fixed.
 5. **Correction**: each keyframe's new_world_from_old_world moves the Gaussians anchored to it (`GaussianMap.
    move_with_keyframes`); a non-keyframe pose takes its two neighbouring keyframes' corrections, interpolated
    (slerp / lerp by frame index); the frames after the last keyframe take its correction.
@@ -258,9 +260,8 @@ class LoopCloser:
         self.add_keyframe(slot, pyramid, gray_from_rgb(kf.rgb), kf.depth_m,
                           previous=None if slot == 0 else slam._keyframe_pyramid(slot - 1),
                           previous_from_current=None if slot == 0 else invert_pose(poses[slot - 1]) @ poses[slot])
-        snap = slam.keyframe_snap
-        if self.config.tracker_edges and snap is not None and snap[0] < slot - 1:
-            self.edges.append(_Edge(slot, snap[0], np.asarray(snap[1], np.float64), None))
+        if slam.keyframe_snap is not None:
+            self.add_tracker_edge(slot, *slam.keyframe_snap)
         loop = self.detect(slot, poses, slam._keyframe_pyramid, pyramid)
         if loop is None:
             return None
@@ -288,6 +289,15 @@ class LoopCloser:
             if res.ok:
                 t = res.ref_from_source
         self.edges.append(_Edge(slot, slot - 1, t, None))
+
+    def add_tracker_edge(self, slot: int, target: int, target_from_source: np.ndarray) -> None:
+        """Keep the tracker's re-alignment of keyframe `slot` to the older keyframe `target` (target_from_source
+        (4, 4)) as an edge. On a revisit it ties the keyframe to one a lap old: without these edges the graph had
+        only odometry between loops and undid what the re-alignments had held (office laps, 1000 frames, 80x60,
+        tracking + loop closure only: ATE 2.05 -> 1.74 cm). An edge to slot - 1 is the odometry edge's twin: left
+        out."""
+        if self.config.tracker_edges and target < slot - 1:
+            self.edges.append(_Edge(slot, target, np.asarray(target_from_source, np.float64), None))
 
     def candidates(self, slot: int, poses: list[np.ndarray]) -> list[int]:
         """Older keyframes that may see what `slot` sees: far enough back, near in space, most similar first."""
@@ -363,7 +373,10 @@ class LoopCloser:
         return None
 
     def optimise(self, poses: list[np.ndarray], loop: Loop, pyramid_of) -> tuple[dict[int, np.ndarray], list[Loop]]:
-        """Optimise the keyframes of `loop` (loop.match fixed, up to loop.slot) from `poses`; pruned loop edges are
+        """Optimise the keyframes of `loop` from `poses`: from loop.match, or the oldest keyframe within
+        max_gap_keyframes of loop.slot that a tracker or loop edge of loop.match .. loop.slot reaches, which is
+        held fixed, up to loop.slot (office laps probe: 1.74 -> 1.48 cm against the window from loop.match with
+        loop.match fixed, which dropped the re-alignments to the older lap); pruned loop edges are
         dropped (counted refused). Returns ({slot: new pose}, the loops pruned); `loops` then lists every loop edge
         still in the graph. pyramid_of(k) -> RgbdPyramid of keyframe k, for the information matrices of the
         window's edges that have none yet."""
@@ -371,7 +384,7 @@ class LoopCloser:
         # re-alignment to an older lap), within max_gap_keyframes; that keyframe is the fixed one.
         first = loop.match
         for e in self.edges:
-            if loop.match <= e.source <= loop.slot:
+            if loop.match <= e.source <= loop.slot and e.target < e.source - 1:   # not odometry
                 first = min(first, e.target)
         first = max(first, loop.slot - self.config.max_gap_keyframes)
         window = {k: poses[k] for k in range(first, loop.slot + 1)}
@@ -386,6 +399,24 @@ class LoopCloser:
         self.refused += len(gone)
         self.loops = [e.loop for e in self.edges if e.loop is not None]
         return new, gone
+
+    def finish(self, slam) -> dict[int, np.ndarray] | None:
+        """One optimisation of every keyframe (keyframe 0 fixed) over every edge, once the log has ended and a loop
+        has closed; moves the SLAM state as `on_keyframe` does. Returns the corrections, or None."""
+        if not self.loops:
+            return None
+        poses = slam.keyframes.poses
+        window = {k: poses[k] for k in range(len(poses))}
+        for e in self.edges:
+            if e.information is None:
+                e.information = information_matrix(slam._keyframe_pyramid(e.source), slam._keyframe_pyramid(e.target),
+                                                   e.target_from_source, self.config.info_distance_m)
+        new, pruned = optimise_pose_graph(window, self.edges, self.config, reference=0)
+        self.optimisations += 1
+        self.refused += len(pruned)
+        self.edges = [e for i, e in enumerate(self.edges) if i not in pruned]
+        self.loops = [e.loop for e in self.edges if e.loop is not None]
+        return apply_corrections(slam, new)
 
     def record(self) -> dict:
         """What the map stores (metrics "loop_closure"): loops closed (keyframe pairs, residuals), refused count."""

@@ -13,7 +13,8 @@ from mapper.sim import Renderer, camera_trajectory, intrinsics_for, make_scene
 from mapper.slam._align import AlignConfig, RgbdPyramid, gray_from_rgb, pyramid_strides
 from mapper.slam._gaussians import GaussianMap
 from mapper.slam._keyframes import KeyframeStore
-from mapper.slam._loop import LoopCloser, LoopConfig, apply_corrections, descriptor, descriptor_reference
+from mapper.slam._loop import (LoopCloser, LoopConfig, apply_corrections, descriptor, descriptor_reference,
+                                optimise_pose_graph)
 from mapper.slam._metrics import ate_rmse_cm
 from mapstore import MapWriter, invert_pose, open_map, pose_from_quat_trans, verify
 
@@ -86,6 +87,35 @@ def test_a_drifted_revisit_is_closed_and_the_trajectory_gets_more_accurate(revis
     assert np.linalg.norm(rel[:3, 3] - rel_true[:3, 3]) < 0.2 * np.linalg.norm(rel_drifted[:3, 3] - rel_true[:3, 3])
     err = lambda p: np.linalg.norm(p[:3, 3] - rv.gt[last][:3, 3])  # noqa: E731
     assert err(corrected[last]) < 0.2 * err(rv.drifted[last])
+
+
+def test_tracker_re_alignments_tie_the_graph_to_the_older_lap_and_reach_the_window_back(revisit):
+    """The tracker's keyframe re-alignments (here: the true pose of each keyframe relative to the one two back, and of
+    the keyframe before the revisit relative to keyframe 0) are pose-graph edges: the corrected trajectory is more
+    accurate than with the loop and the drifted odometry alone, and the window reaches back to keyframe 0, which
+    stays where it was."""
+    rv = revisit
+    last = len(rv.gt) - 1
+    plain, tied = _closer(), _closer()
+    for closer in (plain, tied):
+        _feed(closer, rv, last)
+    loop = plain.detect(last, rv.drifted, lambda k: rv.frames[k][2], rv.frames[last][2])
+    assert loop is not None and loop.match > 0
+    assert tied.detect(last, rv.drifted, lambda k: rv.frames[k][2], rv.frames[last][2]) == loop
+    tied.add_tracker_edge(3, 2, invert_pose(rv.gt[2]) @ rv.gt[3])          # the odometry edge's twin: left out
+    n = len(tied.edges)
+    for k in range(2, last + 1):
+        tied.add_tracker_edge(k, k - 2, invert_pose(rv.gt[k - 2]) @ rv.gt[k])
+    tied.add_tracker_edge(last - 1, 0, invert_pose(rv.gt[0]) @ rv.gt[last - 1])
+    assert len(tied.edges) == n + last
+    new_plain, _ = plain.optimise(rv.drifted, loop, lambda k: rv.frames[k][2])
+    asked = []
+    new_tied, pruned = tied.optimise(rv.drifted, loop, lambda k: asked.append(k) or rv.frames[k][2])
+    assert not pruned and min(asked) == 0 and min(new_tied) == 0 and min(new_plain) == loop.match
+    np.testing.assert_allclose(new_tied[0], rv.drifted[0], atol=1e-9)
+    ate = {name: ate_rmse_cm(np.stack([new.get(k, rv.drifted[k]) for k in range(last + 1)]), rv.gt)
+           for name, new in (("plain", new_plain), ("tied", new_tied))}
+    assert ate["tied"] < 0.7 * ate["plain"], ate
 
 
 def test_odometry_information_waits_for_an_optimisation_whose_window_holds_the_edge(revisit):
@@ -305,3 +335,37 @@ def test_a_refused_place_gets_no_fpfh_retries_until_its_cooldown_ends(revisit, m
     assert all(r <= 1 for _, r in by_slot.values())      # FPFH retries: one candidate per keyframe at most
     assert by_slot[4][1] == 1 and by_slot[5][1] == 0     # the next keyframe sees the refused place: no retries
     assert closer.refused == 2 * 5
+
+
+def test_the_end_of_log_solve_moves_every_keyframe_and_gaussian_onto_the_joint_optimum(revisit):
+    """`LoopCloser.finish` (SplatSlam.finish_loops): once a loop has closed, one optimisation of every keyframe
+    over every edge, keyframe 0 fixed; keyframe poses, frame poses and Gaussians move with it. Nothing happens
+    while no loop has closed."""
+    rv = revisit
+    last = len(rv.gt) - 1
+    closer = _closer()
+    _feed(closer, rv, last)
+    store = KeyframeStore(cache_in_memory=4)
+    img = np.zeros((H, W, 3), np.uint8)
+    for k in range(last + 1):
+        store.add(frame_index=k, stamp_ns=k, world_from_camera=rv.drifted[k].copy(), rgb=img, depth_m=rv.frames[k][1])
+    g = GaussianMap(backend="torch")
+    for k in range(last + 1):
+        g.add(torch.tensor(rv.drifted[k][None, :3, 3], dtype=torch.float32), torch.ones(1, 3), torch.zeros(1, 1),
+              torch.zeros(1), keyframe=k)
+    slam = SimpleNamespace(keyframes=store, poses=[p.copy() for p in rv.drifted], frame_indices=list(range(last + 1)),
+                           _previous=None, gaussians=g, _keyframe_pyramid=lambda k: rv.frames[k][2])
+    assert closer.finish(slam) is None and np.array_equal(store.poses[last], rv.drifted[last])
+    loop = closer.detect(last, rv.drifted, lambda k: rv.frames[k][2], rv.frames[last][2])
+    assert loop is not None and loop.match > 0
+    closer.optimise(rv.drifted, loop, lambda k: rv.frames[k][2])    # keeps the loop edge, moves nothing here
+    corr = closer.finish(slam)
+    assert set(corr) == set(range(last + 1)) and all(e.information is not None for e in closer.edges)
+    np.testing.assert_allclose(store.poses[0], rv.drifted[0], atol=1e-9)
+    joint, _ = optimise_pose_graph({k: rv.drifted[k] for k in range(last + 1)}, closer.edges, closer.config, reference=0)
+    for k in range(last + 1):
+        np.testing.assert_allclose(store.poses[k], joint[k], atol=1e-6)
+        np.testing.assert_allclose(slam.poses[k], joint[k], atol=1e-6)
+        np.testing.assert_allclose(g.means[k].numpy(), joint[k][:3, 3], atol=1e-5)
+    assert np.linalg.norm(store.poses[last][:3, 3] - rv.drifted[last][:3, 3]) > 0.02        # the revisit moved
+    assert ate_rmse_cm(np.stack(store.poses), rv.gt) < 0.9 * ate_rmse_cm(np.stack(rv.drifted), rv.gt)
