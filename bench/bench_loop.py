@@ -6,7 +6,7 @@
 Simulates `--path` logs (`mapper simulate --path laps --realistic kinect --motion-blur 0`: the realistic Kinect
 sensor without motion blur, so tracking drifts)
 and runs the SLAM over each twice, without and with `[loop] enabled`, side by side (`--jobs` runs at a time, one
-thread each). office is the scene the loop settings were tuned on; living is held back. Reports ATE (cm, against the
+thread each). office and bedroom are the scenes the loop settings were tuned on; the others are held back. Reports ATE (cm, against the
 log's ground truth), mean keyframe PSNR (dB) from the final map, loops closed / refused, and s/frame. `--cost-frames
 N` adds one N-frame run (loop closure on, office) and reports tracking + mapping s/frame and RSS over the 50 frames
 before frame 300, 1000 and N (one run, so the windows share the machine's load as far as it is steady).
@@ -28,6 +28,7 @@ from pathlib import Path
 from bench._results import load_average
 
 WINDOW = 50
+TUNING = ("office", "bedroom")   # the rooms loop closure was tuned on; every other room is held back
 PROGRESS_EVERY = 50   # frames between progress lines (ATE so far, PSNR of 10 keyframes, CPU, RSS)
 
 
@@ -178,15 +179,22 @@ def report(results: dict, args, scenes: list[str]) -> str:
              f"{load} at the end), Python {platform.python_version()}; `mapper simulate --path {args.path} "
              f"{' '.join(SENSOR)}`, {args.frames} frames simulated at 160x120, SLAM at "
              f"{160 // args.downscale}x{120 // args.downscale}, preset `{args.preset}`, SLAM only (no segmentation), "
-             f"{args.jobs} runs at a time, one thread each. office tuned the `[loop]` settings; living is held back.",
-             "", "| scene | loop closure | ATE cm | PSNR dB | loops closed | refused | wall s/frame | Gaussians |",
-             "|---|---|---:|---:|---:|---:|---:|---:|"]
+             f"{args.jobs} runs at a time, one thread each. {' and '.join(TUNING)} tuned the `[loop]` settings; "
+             "the other rooms are held back. Per keyframe (the final map rendered from every keyframe, as `mapper "
+             "build` stores it): degenerate views (mapper.slam.DEGENERATE_*), the lowest render std (0-255), the "
+             "largest one-Gaussian coverage, the worst keyframe PSNR. finish s: the end-of-log joint pose-graph "
+             "solve (`SplatSlam.finish_loops`).",
+             "", "| scene | loop closure | ATE cm | PSNR dB | depth L1 cm | loops closed | refused | degenerate / KF | "
+             "min render std | max 1-Gaussian coverage | worst KF PSNR dB | wall s/frame | finish s | Gaussians |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for scene in scenes:
         for loop in ("off", "on"):
             m = results[(scene, loop)]
-            lines.append(f"| {scene}{' (held back)' if scene != 'office' else ''} | {loop} | {m['ate_cm']:.2f} | "
-                         f"{m['psnr_db']:.2f} | {m['loops']} | {m['refused']} | {m['s_per_frame']:.2f} | "
-                         f"{m['gaussians']} |")
+            lines.append(f"| {scene}{' (held back)' if scene not in TUNING else ''} | {loop} | {m['ate_cm']:.2f} | "
+                         f"{m['psnr_db']:.2f} | {m['depth_l1_cm']:.2f} | {m['loops']} | {m['refused']} | "
+                         f"{len(m['degenerate'])} / {m['keyframes']} | {m['min_render_std']:.1f} | "
+                         f"{100 * m['max_coverage']:.1f}% | {m['worst'][0][1]:.1f} | {m['s_per_frame']:.2f} | "
+                         f"{m['finish_s']:.1f} | {m['gaussians']} |")
     if ("short", "on") in results:
         off, on = results[("short", "off")], results[("short", "on")]
         lines += ["", "The short loop (`mapper simulate --scene office --frames 300`, clean depth; bench_build_fast "
