@@ -261,6 +261,60 @@ def long_report(results: dict, args) -> str:
     return "\n".join(lines)
 
 
+PSNR_RUNS = (("truth", 300, "off"), ("truth", 1000, "off"), ("slam", 1000, "on"))   # (poses, frames, loop closure)
+
+
+def psnr_diagnosis(args) -> str:
+    """The bench_loop_psnr section: why long runs map below the short loops. bench/_long_psnr_probe.py over the
+    office laps log (the tuning room): the log's true poses at 300 and 1000 frames, and this SLAM with loop closure
+    at 1000; keyframe PSNR of the final map raw and after a per-keyframe affine colour fit, by 100-frame stretch."""
+    log = simulate(args.dir, "office", 1000, args.path)
+    env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", OMP_WAIT_POLICY="PASSIVE")
+    probe = Path(__file__).with_name("_long_psnr_probe.py")
+    out = {}
+    pending = list(PSNR_RUNS)
+    active = []
+    while pending or active:
+        while pending and len(active) < args.jobs:
+            poses, frames, loop = run = pending.pop(0)
+            active.append((run, subprocess.Popen([sys.executable, str(probe), str(log), str(frames), str(args.downscale),
+                                                  poses, loop], env=env, stdout=subprocess.PIPE, text=True)))
+        time.sleep(2)
+        for item in list(active):
+            run, p = item
+            if p.poll() is None:
+                continue
+            active.remove(item)
+            text, _ = p.communicate()
+            if p.returncode:
+                raise SystemExit(f"psnr probe {run} failed")
+            out[run] = json.loads(text.strip().splitlines()[-1])
+            print(run, out[run], flush=True)
+    stretches = sorted({k for m in out.values() for k in m["by_100_frames_raw_fitted"]}, key=lambda k: int(k.split("-")[0]))
+    lines = [f"## Long-run PSNR: where it goes (`python -m bench.bench_loop --psnr-diagnosis --downscale {args.downscale} "
+             f"--jobs {args.jobs}`)", "",
+             f"Load average {load_average()} at the end. office (tuning) laps log (`mapper simulate --path laps "
+             f"{' '.join(SENSOR)}`), SLAM at {160 // args.downscale}x{120 // args.downscale}, preset `fast`, SLAM only. "
+             "Poses `truth`: the map is built on the log's true poses (no pose error at all); `slam`: this SLAM's "
+             "own, loop closure on. PSNR: every keyframe against the final map, raw / after a per-keyframe "
+             "per-channel affine colour fit of the render (what one exposure and white balance per keyframe "
+             "explains).", "",
+             "| poses | frames | loop closure | ATE cm | PSNR dB raw | PSNR dB fitted | Gaussians | " +
+             " | ".join(f"frames {k} raw / fitted" for k in stretches) + " |",
+             "|---|---:|---|---:|---:|---:|---:|" + "---|" * len(stretches)]
+    for (poses, frames, loop), m in out.items():
+        by = m["by_100_frames_raw_fitted"]
+        lines.append(f"| {poses} | {frames} | {loop} | {m['ate_cm']:.2f} | {m['psnr_db']:.2f} | "
+                     f"{m['psnr_fitted_db']:.2f} | {m['gaussians']} | " +
+                     " | ".join(f"{by[k][0]:.1f} / {by[k][1]:.1f}" if k in by else "" for k in stretches) + " |")
+    t300, t1000, s1000 = (out[r] for r in PSNR_RUNS)
+    lines += ["", f"True poses, 300 -> 1000 frames: raw {t300['psnr_db']:.2f} -> {t1000['psnr_db']:.2f} dB, fitted "
+              f"{t300['psnr_fitted_db']:.2f} -> {t1000['psnr_fitted_db']:.2f} dB; this SLAM at 1000 frames: raw "
+              f"{s1000['psnr_db']:.2f}, fitted {s1000['psnr_fitted_db']:.2f} dB (pose error: "
+              f"{t1000['psnr_db'] - s1000['psnr_db']:.2f} dB raw)."]
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenes", default="office,living")
@@ -279,6 +333,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cost-only", action="store_true",
                     help="only the --cost-frames office runs (section bench_loop_long)")
     ap.add_argument("--cost-loops", default="on", help="loop closure settings of the cost runs: on, off or on,off")
+    ap.add_argument("--psnr-diagnosis", action="store_true",
+                    help="only the long-run PSNR diagnosis (true vs SLAM poses, raw vs exposure-fitted; section "
+                    "bench_loop_psnr)")
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--child-log", dest="log", help=argparse.SUPPRESS)
     ap.add_argument("--child-loop", dest="loop", help=argparse.SUPPRESS)
@@ -301,6 +358,14 @@ def main(argv: list[str] | None = None) -> int:
             write_section("bench_loop_scoring", text)
         return 0
     args.dir.mkdir(parents=True, exist_ok=True)
+    if args.psnr_diagnosis:
+        text = psnr_diagnosis(args)
+        print(text)
+        if not args.no_write:
+            from bench._results import write_section
+
+            write_section("bench_loop_psnr", text)
+        return 0
     scenes = args.scenes.split(",")
     runs = []   # (label, log, frames, loop, marks)
     for scene in ([] if args.cost_only else scenes):
