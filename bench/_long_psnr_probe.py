@@ -65,7 +65,8 @@ def main(argv: list[str]) -> int:
                                                    round(float(np.mean(np.asarray(fit)[sel])), 2))
     out = {"log": str(log), "frames": frames, "poses": poses, "loop": loop,
            "ate_cm": ate_rmse_cm(np.stack(slam.poses), np.stack(gt)), "psnr_db": float(np.mean(raw)),
-           "psnr_fitted_db": float(np.mean(fit)), "gaussians": len(slam.gaussians), "by_100_frames_raw_fitted": stretches}
+           "psnr_fitted_db": float(np.mean(fit)), "gaussians": len(slam.gaussians),
+           "by_100_frames_raw_fitted": stretches}
     print(json.dumps(out))
     if len(argv) > 5:
         Path(argv[5]).write_text(json.dumps(out) + "\n")

@@ -55,15 +55,16 @@ def main(argv: list[str]) -> int:
     c0 = time.process_time()
     for index, stamp, rgb, depth, pose in data:
         slam.process(index=index, stamp_ns=stamp, rgb=rgb, depth_m=depth, world_from_camera=pose)
+    c1 = time.process_time()
     if finish:
         slam.finish_loops()
-    cpu = time.process_time() - c0
+    cpu, finish_cpu = time.process_time() - c0, time.process_time() - c1
     est, gt = np.stack(slam.poses), np.stack([d[4] for d in data])
     lc = slam.loop_closer
     out = {"overrides": overrides, "ate_cm": ate_rmse_cm(est, gt),
            "ate_by_300": [round(ate_rmse_cm(est[i:i + 300], gt[i:i + 300]), 2) for i in range(0, len(est), 300)],
            "loops": 0 if lc is None else len(lc.loops), "refused": 0 if lc is None else lc.refused,
-           "cpu_s": cpu, "fallbacks": slam.tracking_fallbacks}
+           "cpu_s": cpu, "finish_cpu_s": finish_cpu, "fallbacks": slam.tracking_fallbacks}
     np.savez(prefix + ".npz", poses=est, gt=gt, keyframe_frames=np.asarray(slam.keyframes.frame_indices),
              pairs=np.asarray([(lp.slot, lp.match) for lp in lc.loops] if lc is not None and lc.loops else
                               np.zeros((0, 2), int)))

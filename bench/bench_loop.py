@@ -6,7 +6,8 @@
 Simulates `--path` logs (`mapper simulate --path laps --realistic kinect --motion-blur 0`: the realistic Kinect
 sensor without motion blur, so tracking drifts)
 and runs the SLAM over each twice, without and with `[loop] enabled`, side by side (`--jobs` runs at a time, one
-thread each). office and bedroom are the scenes the loop settings were tuned on; the others are held back. Reports ATE (cm, against the
+thread each). office and bedroom are the scenes the loop settings were tuned on; the others are held back.
+Reports ATE (cm, against the
 log's ground truth), mean keyframe PSNR (dB) from the final map, loops closed / refused, and s/frame. `--cost-frames
 N` adds one N-frame run (loop closure on, office) and reports tracking + mapping s/frame and RSS over the 50 frames
 before frame 300, 1000 and N (one run, so the windows share the machine's load as far as it is steady).
@@ -277,8 +278,8 @@ def psnr_diagnosis(args) -> str:
     while pending or active:
         while pending and len(active) < args.jobs:
             poses, frames, loop = run = pending.pop(0)
-            active.append((run, subprocess.Popen([sys.executable, str(probe), str(log), str(frames), str(args.downscale),
-                                                  poses, loop], env=env, stdout=subprocess.PIPE, text=True)))
+            cmd = [sys.executable, str(probe), str(log), str(frames), str(args.downscale), poses, loop]
+            active.append((run, subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, text=True)))
         time.sleep(2)
         for item in list(active):
             run, p = item
@@ -290,11 +291,13 @@ def psnr_diagnosis(args) -> str:
                 raise SystemExit(f"psnr probe {run} failed")
             out[run] = json.loads(text.strip().splitlines()[-1])
             print(run, out[run], flush=True)
-    stretches = sorted({k for m in out.values() for k in m["by_100_frames_raw_fitted"]}, key=lambda k: int(k.split("-")[0]))
-    lines = [f"## Long-run PSNR: where it goes (`python -m bench.bench_loop --psnr-diagnosis --downscale {args.downscale} "
-             f"--jobs {args.jobs}`)", "",
+    stretches = sorted({k for m in out.values() for k in m["by_100_frames_raw_fitted"]},
+                       key=lambda k: int(k.split("-")[0]))
+    lines = [f"## Long-run PSNR: where it goes (`python -m bench.bench_loop --psnr-diagnosis --downscale "
+             f"{args.downscale} --jobs {args.jobs}`)", "",
              f"Load average {load_average()} at the end. office (tuning) laps log (`mapper simulate --path laps "
-             f"{' '.join(SENSOR)}`), SLAM at {160 // args.downscale}x{120 // args.downscale}, preset `fast`, SLAM only. "
+             f"{' '.join(SENSOR)}`), SLAM at {160 // args.downscale}x{120 // args.downscale}, preset `fast`, "
+             "SLAM only. "
              "Poses `truth`: the map is built on the log's true poses (no pose error at all); `slam`: this SLAM's "
              "own, loop closure on. PSNR: every keyframe against the final map, raw / after a per-keyframe "
              "per-channel affine colour fit of the render (what one exposure and white balance per keyframe "
