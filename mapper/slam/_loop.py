@@ -69,7 +69,6 @@ class LoopConfig:
     info_distance_m: float = 0.03     # correspondence distance of the information matrices and the line process
     edge_prune_threshold: float = 0.25  # loop edges whose line-process weight falls below this are pruned
     preference_loop_closure: float = 1.0  # weight of loop edges against odometry edges in the optimisation
-    tracker_edges: bool = True        # the tracker's keyframe re-alignments are pose-graph edges too
 
     def __post_init__(self) -> None:
         check_non_negative(self)
@@ -296,7 +295,7 @@ class LoopCloser:
         only odometry between loops and undid what the re-alignments had held (office laps, 1000 frames, 80x60,
         tracking + loop closure only: ATE 2.05 -> 1.74 cm). An edge to slot - 1 is the odometry edge's twin: left
         out."""
-        if self.config.tracker_edges and target < slot - 1:
+        if target < slot - 1:
             self.edges.append(_Edge(slot, target, np.asarray(target_from_source, np.float64), None))
 
     def candidates(self, slot: int, poses: list[np.ndarray]) -> list[int]:
