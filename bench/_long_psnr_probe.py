@@ -49,6 +49,7 @@ def main(argv: list[str]) -> int:
         slam.process(index=frame.index, stamp_ns=frame.stamp_ns, rgb=rgb, depth_m=depth,
                      world_from_camera=frame.world_from_camera)
         gt.append(frame.world_from_camera)
+    slam.finish_loops()                # as `mapper build` does at the end of the log
     raw, fit, kf_frames = [], [], []
     for kf in slam.keyframes:
         r = slam.render_keyframe(kf).color.cpu().numpy().astype(np.float64)
