@@ -2,7 +2,7 @@
 unchanged byte for byte."""
 from __future__ import annotations
 
-import hashlib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -218,31 +218,58 @@ def test_seeds_vary_colours_but_never_push_cluttered_neighbours_together():
     assert any(o.material != p.material for o, p in zip(a.objects, b.objects))
 
 
-# sha256 of the loop (300 poses), the ground truth and 6 rendered 40x30 frames of each Replica-like room at seeds
-# 0 (clean) and 2 (with depth noise), computed on main before the cluttered rooms and the person path existed.
-GOLDEN = {
-    ("office", 0): "0701b78ccb4d59af0c119c532360b0a113d7fdce943270bf546323e0e3dbe633",
-    ("office", 2): "27246fc8beab55d0a1249b0a1942ac5f69b9c5a12506a67ca176e0f122988a2b",
-    ("living", 0): "702dd4b808157ecbbe4e69746e32807b309aea1024ca691fe7c8477925df6a06",
-    ("living", 2): "a62790585c62330be285063a0e33ee796f9b8cab2e06b019fe28fd383e5d59fb",
-    ("bedroom", 0): "0f43170b38a7518020f24935e90bd7ab461573bbbf7916010895fd44e810e51f",
-    ("bedroom", 2): "e1b3b468340c767c9be181a9d330084fa080732ab4fe26b70a1662304eb6e07d",
-}
+# The loop, the ground truth and 6 rendered 40x30 frames of each Replica-like room at seeds 0 (clean) and 2 (depth
+# noise), computed on main before the cluttered rooms and the person path existed (tests/mapper/_make_replica_golden.py
+# says how). Compared with tolerances, not hashed: the renders' last bits follow the CPU's SIMD paths (sha256s taken on
+# one machine failed on an AVX-512 one with the simulator unchanged), while a moved object, a changed colour or a
+# different noise draw changes far more than the tolerances allow.
+GOLDEN_NPZ = Path(__file__).parent / "data" / "replica_rooms_golden.npz"
+MAX_CHANGED_PIXELS = 0.005
 
 
-@pytest.mark.parametrize("name,seed", sorted(GOLDEN))
-def test_replica_like_rooms_render_byte_identical_to_before(name, seed):
+@pytest.fixture(scope="module")
+def golden():
+    with np.load(GOLDEN_NPZ) as d:
+        return {k: d[k] for k in d.files}
+
+
+def _changed_share(a: np.ndarray, b: np.ndarray, tol: float) -> float:
+    return float(np.mean(np.abs(a.astype(np.float64) - b.astype(np.float64)) > tol))
+
+
+@pytest.mark.parametrize("name,seed", [(n, s) for n in ("office", "living", "bedroom") for s in (0, 2)])
+def test_replica_like_rooms_render_as_before(golden, name, seed):
     assert name in SCENES
-    h = hashlib.sha256()
     scene = make_scene(name, seed=seed)
     assert scene.default_path == "loop" and scene.room_yaw_rad == 0.0
-    h.update(camera_trajectory(scene, 300).tobytes())
-    for g in ground_truth_objects(scene):
-        h.update(g.label.encode())
-        h.update(np.asarray(g.min).tobytes())
-        h.update(np.asarray(g.max).tobytes())
-    for f in render_frames(scene, frames=6, width=40, height=30, seed=seed, depth_noise=bool(seed)):
-        h.update(f.rgb.tobytes())
-        h.update(f.depth_m.tobytes())
-        h.update(f.instances.tobytes())
-    assert h.hexdigest() == GOLDEN[(name, seed)]
+    np.testing.assert_allclose(camera_trajectory(scene, 300)[::5], golden[f"{name}_trajectory"], rtol=0, atol=1e-9)
+    k = f"{name}_{seed}"
+    gts = ground_truth_objects(scene)
+    assert [g.label for g in gts] == golden[f"{k}_labels"].tolist()
+    np.testing.assert_allclose([[g.min, g.max] for g in gts], golden[f"{k}_boxes"], rtol=0, atol=1e-9)
+    frames = list(render_frames(scene, frames=6, width=40, height=30, seed=seed, depth_noise=bool(seed)))
+    rgb = np.stack([f.rgb for f in frames])
+    depth_m = np.stack([f.depth_m for f in frames])
+    instances = np.stack([f.instances for f in frames])
+    assert rgb.shape == golden[f"{k}_rgb"].shape and depth_m.shape == golden[f"{k}_depth_m"].shape
+    # Rounding may flip a colour level or a sub-millimetre depth step, and an edge pixel may fall to the neighbour.
+    assert _changed_share(rgb, golden[f"{k}_rgb"], 2) <= MAX_CHANGED_PIXELS
+    assert _changed_share(depth_m, golden[f"{k}_depth_m"], 1e-3) <= MAX_CHANGED_PIXELS
+    assert np.mean(instances != golden[f"{k}_instances"]) <= MAX_CHANGED_PIXELS
+
+
+def test_the_replica_golden_comparison_fails_on_a_moved_object(golden):
+    """The tolerances above are not so wide that a changed room passes: one object moved by 10 cm fails them."""
+    from dataclasses import replace
+
+    scene = make_scene("office", seed=0)
+    o = scene.objects[0]
+    moved = replace(scene, objects=(replace(o, position=tuple(np.asarray(o.position) + [0.1, 0.0, 0.0])),
+                                    *scene.objects[1:]))
+    gts = ground_truth_objects(moved)
+    assert not np.allclose([[g.min, g.max] for g in gts], golden["office_0_boxes"], rtol=0, atol=1e-9)
+    frames = list(render_frames(moved, frames=6, width=40, height=30, seed=0, depth_noise=False))
+    depth_m = np.stack([f.depth_m for f in frames])
+    instances = np.stack([f.instances for f in frames])
+    assert (_changed_share(depth_m, golden["office_0_depth_m"], 1e-3) > MAX_CHANGED_PIXELS
+            or np.mean(instances != golden["office_0_instances"]) > MAX_CHANGED_PIXELS)
