@@ -27,4 +27,13 @@ align = Pybind11Extension(
 )
 align.optional = True
 
-setup(ext_modules=[raster, align], cmdclass={"build_ext": build_ext})
+ssim = Pybind11Extension(
+    "mapper.slam._ssim_native_ext",
+    ["native/ssim.cpp"],
+    cxx_std=17,
+    # plain SSE2 (no per-CPU variants, no FMA): the same float rounding on every x86-64 machine
+    extra_compile_args=["-O3", "-fno-math-errno", "-ffp-contract=off"],
+)
+ssim.optional = True
+
+setup(ext_modules=[raster, align, ssim], cmdclass={"build_ext": build_ext})

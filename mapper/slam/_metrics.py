@@ -194,6 +194,46 @@ class _SsimToTarget(torch.autograd.Function):
         return b_mu + 2 * x * b_xx + y * b_xy, None, None, None
 
 
+try:
+    from . import _ssim_native_ext as _ssim_ext
+except ImportError:   # not built (optional extension): the torch twin `_SsimToTarget` runs
+    _ssim_ext = None
+
+
+def native_ssim_available() -> bool:
+    """True when the compiled SSIM kernel (native/ssim.cpp) imported."""
+    return _ssim_ext is not None
+
+
+class _SsimToTargetNative(torch.autograd.Function):
+    """`_SsimToTarget` in C++ (native/ssim.cpp): value and gradient in one pass over cache-resident rows, float32,
+    CPU. x, y (3, H, W); the gradient is computed in forward (the mapping step always takes it) and scaled here."""
+
+    @staticmethod
+    def forward(ctx, x, y, mu_y, eyy):
+        as_np = lambda t: t.detach().contiguous().numpy()  # noqa: E731
+        value, grad = _ssim_ext.ssim_to_target(as_np(x), as_np(y), as_np(mu_y), as_np(eyy), x.requires_grad)
+        ctx.grad = torch.from_numpy(grad)
+        return x.new_tensor(value)
+
+    @staticmethod
+    @torch.autograd.function.once_differentiable
+    def backward(ctx, g):
+        return ctx.grad * g, None, None, None
+
+
+def ssim_to_target_native(a: torch.Tensor, b: torch.Tensor, target: tuple[torch.Tensor, torch.Tensor]) -> torch.Tensor:
+    """`ssim(a, b, target=...)` through the native kernel: a, b (H, W, 3) float32 on the CPU."""
+    if _ssim_ext is None:
+        raise ImportError("mapper.slam._ssim_native_ext is not built (`python setup.py build_ext --inplace`)")
+    return _SsimToTargetNative.apply(a.permute(2, 0, 1), b.detach().permute(2, 0, 1), *target)
+
+
+def ssim_to_target_torch(a: torch.Tensor, b: torch.Tensor, target: tuple[torch.Tensor, torch.Tensor]) -> torch.Tensor:
+    """`ssim(a, b, target=...)` through the torch twin (any device and dtype)."""
+    return _SsimToTarget.apply(a.permute(2, 0, 1), b.detach().permute(2, 0, 1), *target)
+
+
 def ssim(a: torch.Tensor, b: torch.Tensor, *, target: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
     """Mean SSIM of two (H, W, 3) images in [0, 1] (zero padding at the borders, like 3DGS); differentiable.
 
@@ -201,11 +241,15 @@ def ssim(a: torch.Tensor, b: torch.Tensor, *, target: tuple[torch.Tensor, torch.
     the same sums as the 2D convolution (`ssim_conv_reference`), but ~20x cheaper forward + backward on the CPU
     than conv2d's backward with one thread (which dominated a mapping step).
     `target`: `ssim_target(b)`, precomputed: b is then a constant (no gradient w.r.t. it) and the gradient w.r.t. a
-    is hand-written (`_SsimToTarget`); without it, autograd through both images (`ssim_band_reference`).
+    is hand-written: the native kernel for float32 CPU images when it is built (`ssim_to_target_native`, ~4x
+    cheaper at 160x120), else the torch twin (`ssim_to_target_torch`); without it, autograd through both images
+    (`ssim_band_reference`).
     """
     if target is None:
         return ssim_band_reference(a, b)
-    return _SsimToTarget.apply(a.permute(2, 0, 1), b.detach().permute(2, 0, 1), *target)
+    if _ssim_ext is not None and a.device.type == "cpu" and a.dtype == torch.float32 and a.shape[-1] == 3:
+        return ssim_to_target_native(a, b, target)
+    return ssim_to_target_torch(a, b, target)
 
 
 def ssim_band_reference(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:

@@ -257,3 +257,42 @@ def test_tracking_early_stop_on_plateau_uses_fewer_steps_and_stays_accurate():
     assert res.iterations < 400, res.iterations
     assert err_mm < 5.0, (err_mm, res.iterations)
     assert res.loss < res.initial_loss
+
+
+@pytest.mark.parametrize("shape", [(120, 160, 3), (7, 5, 3), (30, 13, 3)])
+def test_native_ssim_matches_torch_twin_and_band_reference(shape):
+    # The mapping step's SSIM runs in native/ssim.cpp when built: same value and gradient as the torch twin and the
+    # autograd band reference (float32 render, a target unlike it), borders included (small and odd sizes).
+    from mapper.slam._metrics import native_ssim_available, ssim_to_target_native, ssim_to_target_torch
+
+    if not native_ssim_available():
+        pytest.skip("mapper.slam._ssim_native_ext not built")
+    g = torch.Generator().manual_seed(3)
+    a = torch.rand(*shape, generator=g, requires_grad=True)
+    b = (a.detach() * 0.5 + 0.5 * torch.rand(*shape, generator=g)).clamp(0, 1)
+    tgt = ssim_target(b)
+    nat = ssim_to_target_native(a, b, tgt)
+    (g_nat,) = torch.autograd.grad(nat * 3.0, a)
+    tw = ssim_to_target_torch(a, b, tgt)
+    (g_tw,) = torch.autograd.grad(tw * 3.0, a)
+    ref = ssim_band_reference(a.double(), b.double())
+    (g_ref,) = torch.autograd.grad(ref * 3.0, a)
+    assert nat.item() == pytest.approx(tw.item(), abs=1e-6) and nat.item() == pytest.approx(ref.item(), abs=1e-6)
+    tol = 1e-5 * float(g_ref.abs().max())            # float32 sums in another order: rounding, nothing more
+    torch.testing.assert_close(g_nat, g_tw, atol=tol, rtol=1e-4)
+    torch.testing.assert_close(g_nat, g_ref, atol=tol, rtol=1e-4)
+    assert float(g_nat.abs().max()) > 1e-7
+    # `ssim` takes the native kernel for float32 CPU images; without a gradient it returns the same value
+    assert float(ssim(a, b, target=tgt)) == pytest.approx(nat.item(), abs=1e-7)
+    with torch.no_grad():
+        assert float(ssim(a.detach(), b, target=tgt)) == pytest.approx(nat.item(), abs=1e-7)
+
+
+def test_native_ssim_refuses_mismatched_shapes():
+    from mapper.slam._metrics import native_ssim_available, ssim_to_target_native
+
+    if not native_ssim_available():
+        pytest.skip("mapper.slam._ssim_native_ext not built")
+    b = torch.rand(12, 10, 3)
+    with pytest.raises(ValueError, match="mu_y must be"):
+        ssim_to_target_native(torch.rand(12, 10, 3), b, (torch.rand(3, 12, 9), torch.rand(3, 12, 10)))
