@@ -2,13 +2,17 @@
 
     python bench/_map_step_profile.py FRAMES_PKL STEPS
 
+`before` and `after` alternate step by step in one process (see `modes` below).
+
 The map: seeded from frame 0 (every valid pixel, `fast`'s init), then densified from frames 5 and 10 at their true
 poses (`densify`, timed: the once-per-round stage); three views (frames 0, 5, 10). A step is `optimise_map`'s step
 (`_target_loss`, backward, Adam) taken apart at its seams, each stage timed on its own (process CPU time, so the
 shared machine's load does not count), the same calls in the same order as `_target_loss` makes them:
 
   view culling + gathers  `view_mask`, the index_select of the in-view parameters, sigmoid (and their backward)
-  projection / covariance `to_camera` in torch (and its backward) + the kernel's per-Gaussian projection
+                          in torch; none where the checkout has `splatraster.rasterize_in_view` (the kernel's)
+  projection / covariance `to_camera` in torch (and its backward) + the kernel's per-Gaussian projection (with
+                          the fused render: world -> camera, cull, sigmoid and s^2 I in the kernel)
   binning / sort          the kernel's depth sort and tile lists
   forward raster          the kernel's per-tile compositing
   backward raster         the kernel's per-tile backward
@@ -19,7 +23,7 @@ shared machine's load does not count), the same calls in the same order as `_tar
   Adam                    zero_grad + the fused step over the whole map
 
 Kernel stages are its own steady-clock timings (wall, on the kernel's threads; CPU time of the kernel call is
-apportioned to them in those shares). Prints one JSON line: median CPU ms per stage over STEPS steps, the Gaussian
+apportioned to them in those shares). The kernel runs on one thread here, so its wall time is its CPU time. Prints one JSON line: median CPU ms per stage over STEPS steps, the Gaussian
 count and the in-view count.
 """
 from __future__ import annotations
@@ -38,10 +42,20 @@ def main(path: str, steps: int) -> dict:
 
     from mapper.slam import load_config
     from mapper.slam import _mapping
-    from mapper.slam._gaussians import GaussianMap, seed_gaussians, view_mask
+    from mapper.slam._gaussians import FRUSTUM_GUARD, VIEW_NEAR_M, GaussianMap, seed_gaussians, view_mask
     from mapper.slam._mapping import View, _Target, densify, frame_tensors
     from splatraster import _native
     from splatraster._project import to_camera
+
+    import splatraster
+    from mapper.slam import _metrics
+
+    # `after` (this checkout): the fused render and the native SSIM; `before`: the torch gathers, covariances and
+    # SSIM twin, which a baseline checkout (without the two) has alone.
+    modes = ["before", "after"] if hasattr(splatraster, "rasterize_in_view") else ["before"]
+    view_cone_limits = getattr(splatraster, "view_cone_limits", None)
+    ssim_native = getattr(_metrics, "ssim_to_target_native", None)
+    ssim_torch = getattr(_metrics, "ssim_to_target_torch", None) or (lambda a, b, tg: _metrics.ssim(a, b, target=tg))
 
     torch.set_num_threads(1)
     with open(path, "rb") as f:
@@ -70,72 +84,86 @@ def main(path: str, steps: int) -> dict:
            "log_scales": m.lr_log_scales}
     opt = torch.optim.Adam([{"params": [params[k]], "lr": lrs[k]} for k in params], fused=True)
     targets = [_Target.of(v.rgb, v.depth_m, v.camera_from_world, intr) for v in views]
-    rec: dict = {}
-    clock = time.process_time
+    rec: dict = {mode: {} for mode in modes}
     in_view = []
 
     def leaf(t):
         return t.detach().requires_grad_(True)
 
-    for it in range(steps + 3):                                   # 3 warm-up steps
-        t = targets[it % len(targets)]
+    class Timed:    # CPU and wall seconds of a block
+        def __enter__(self):
+            self.c, self.w = time.process_time(), time.perf_counter()
+            return self
+
+        def __exit__(self, *exc):
+            self.cpu, self.wall = time.process_time() - self.c, time.perf_counter() - self.w
+
+    camera = dict(fx=float(intr.fx), fy=float(intr.fy), cx=float(intr.cx), cy=float(intr.cy),
+                  width=int(intr.width), height=int(intr.height), num_threads=1)
+    for it in range(2 * (steps + 3)):                             # 3 warm-up steps per mode; modes alternate
+        mode = modes[it % len(modes)]
+        t = targets[(it // len(modes)) % len(targets)]
         s: dict = {}
-        c = clock()
-        idx = torch.nonzero(view_mask(params["means"], t.camera_from_world, intr)).flatten()
-        sel = {k: v.index_select(0, idx) for k, v in params.items()}
-        op = torch.sigmoid(sel["opacity_logits"])
-        s["cull"] = clock() - c
-        in_view.append(int(idx.numel()))
-        c = clock()
-        means_cam, cov_cam = to_camera(sel["means"], sel["log_scales"], t.camera_from_world)
-        s["to_camera"] = clock() - c
-        mc, cc, col, opl = leaf(means_cam), leaf(cov_cam), leaf(sel["colors"]), leaf(op)
-        c = clock()
-        color, depth, sil = _native.rasterize_camera_native(
-            mc, cc, col, opl, fx=float(intr.fx), fy=float(intr.fy), cx=float(intr.cx), cy=float(intr.cy),
-            width=int(intr.width), height=int(intr.height))
-        fwd = clock() - c
-        state = getattr(color.grad_fn, "state", None)      # the autograd ctx keeps the kernel's ForwardState
+        in_view.append(int(view_mask(params["means"], t.camera_from_world, intr).sum()))
+        if mode == "after":     # one native call from the map's own tensors
+            lim_x, lim_y = view_cone_limits(intr, FRUSTUM_GUARD)
+            with Timed() as fwd:
+                color, depth, sil = _native.rasterize_world_isotropic_native(
+                    params["means"], params["colors"], params["opacity_logits"], params["log_scales"],
+                    t.camera_from_world, lim_x=lim_x, lim_y=lim_y, near_m=VIEW_NEAR_M, **camera)
+            s["cull"] = s["to_camera"] = 0.0
+        else:                   # the mask, gathers and covariances in torch, then the camera-frame kernel
+            with Timed() as tm:
+                idx = torch.nonzero(view_mask(params["means"], t.camera_from_world, intr)).flatten()
+                sel = {k: v.index_select(0, idx) for k, v in params.items()}
+                op = torch.sigmoid(sel["opacity_logits"])
+            s["cull"] = tm.cpu
+            with Timed() as tm:
+                means_cam, cov_cam = to_camera(sel["means"], sel["log_scales"], t.camera_from_world)
+            s["to_camera"] = tm.cpu
+            mc, cc, col, opl = leaf(means_cam), leaf(cov_cam), leaf(sel["colors"]), leaf(op)
+            with Timed() as fwd:
+                color, depth, sil = _native.rasterize_camera_native(mc, cc, col, opl, **camera)
+        state = color.grad_fn.state          # the autograd ctx keeps the kernel's ForwardState
         rc, rd = leaf(color), leaf(depth)
-        c = clock()
-        ssim_term = m.color_weight * m.ssim_weight * (1 - _mapping.ssim(rc, t.rgb, target=t.moments))
-        ssim_term.backward()
-        s["ssim"] = clock() - c
-        c = clock()
-        depth_l1 = ((rd - t.depth_m).abs() * t.valid).sum() / t.n_valid
-        l1 = m.color_weight * (1 - m.ssim_weight) * (rc - t.rgb).abs().mean()
-        (depth_l1 + l1).backward()
-        s["loss"] = clock() - c
-        c = clock()
-        torch.autograd.backward([color, depth], [rc.grad, rd.grad])
-        bwd = clock() - c
-        c = clock()
-        torch.autograd.backward([means_cam, cov_cam, sel["colors"], op], [mc.grad, cc.grad, col.grad, opl.grad])
-        s["to_camera_cull_bwd"] = clock() - c
-        c = clock()
-        opt.step()
-        opt.zero_grad(set_to_none=True)
-        s["adam"] = clock() - c
-        tm = state.timings_ms if state is not None else None
-        if tm is not None:
-            kf = tm["project"] + tm["sort_bin"] + tm["composite"]
-            kb = tm["backward_tiles"] + tm["chain"]
-            # the kernel's wall shares apportion the call's CPU time; what is left over is glue
-            s["k_project"] = fwd * min(1.0, tm["project"] / max(kf, 1e-9)) * min(1.0, kf / 1000 / max(fwd, 1e-9))
-            s["k_sort_bin"] = fwd * min(1.0, tm["sort_bin"] / max(kf, 1e-9)) * min(1.0, kf / 1000 / max(fwd, 1e-9))
-            s["k_forward"] = fwd * min(1.0, tm["composite"] / max(kf, 1e-9)) * min(1.0, kf / 1000 / max(fwd, 1e-9))
-            s["k_backward"] = bwd * min(1.0, tm["backward_tiles"] / max(kb, 1e-9)) * min(1.0, kb / 1000 / max(bwd, 1e-9))
-            s["k_chain"] = bwd * min(1.0, tm["chain"] / max(kb, 1e-9)) * min(1.0, kb / 1000 / max(bwd, 1e-9))
-            s["glue"] = fwd + bwd - s["k_project"] - s["k_sort_bin"] - s["k_forward"] - s["k_backward"] - s["k_chain"]
+        ssim_fn = ssim_native if mode == "after" else ssim_torch
+        with Timed() as tm:
+            (m.color_weight * m.ssim_weight * (1 - ssim_fn(rc, t.rgb, t.moments))).backward()
+        s["ssim"] = tm.cpu
+        with Timed() as tm:
+            depth_l1 = ((rd - t.depth_m).abs() * t.valid).sum() / t.n_valid
+            l1 = m.color_weight * (1 - m.ssim_weight) * (rc - t.rgb).abs().mean()
+            (depth_l1 + l1).backward()
+        s["loss"] = tm.cpu
+        with Timed() as bwd:
+            torch.autograd.backward([color, depth], [rc.grad, rd.grad])
+        if mode == "before":
+            with Timed() as tm:
+                torch.autograd.backward([means_cam, cov_cam, sel["colors"], op],
+                                        [mc.grad, cc.grad, col.grad, opl.grad])
+            s["to_camera_cull_bwd"] = tm.cpu
         else:
-            s["k_forward"], s["k_backward"] = fwd, bwd
-        if it >= 3:
-            for k, v in s.items():
-                rec.setdefault(k, []).append(1000 * v)
+            s["to_camera_cull_bwd"] = 0.0
+        with Timed() as tm:
+            opt.step()
+            opt.zero_grad(set_to_none=True)
+        s["adam"] = tm.cpu
+        k = state.timings_ms
+        # the kernel's own phase times (wall, one thread) apportion each call's CPU time; the rest is glue
+        for call, phases in ((fwd, ("project", "sort_bin", "composite")), (bwd, ("backward_tiles", "chain"))):
+            share = call.cpu / max(call.wall, 1e-9) / 1000
+            for ph in phases:
+                s["k_" + ph] = k[ph] * share
+        s["glue"] = fwd.cpu + bwd.cpu - sum(v for key, v in s.items() if key.startswith("k_"))
+        if it >= 2 * 3:
+            for key, v in s.items():
+                rec[mode].setdefault(key, []).append(1000 * v)
     out = {"gaussians": len(gmap), "in_view": int(statistics.median(in_view)),
-           "densify_ms": statistics.median(densify_ms), "size": f"{intr.width}x{intr.height}",
-           "stages_ms": {k: statistics.median(v) for k, v in rec.items()},
-           "total_ms": statistics.median([sum(rec[k][i] for k in rec) for i in range(steps)])}
+           "densify_ms": statistics.median(densify_ms), "size": f"{intr.width}x{intr.height}", "modes": modes}
+    for mode in modes:
+        r = rec[mode]
+        out[mode] = {"stages_ms": {k: statistics.median(v) for k, v in r.items()},
+                     "total_ms": statistics.median([sum(r[k][i] for k in r) for i in range(len(r["adam"]))])}
     return out
 
 

@@ -129,6 +129,11 @@ struct ForwardState {
   Uninit<float> t_final;              // (H W) transmittance after the last contribution
   Uninit<int32_t> last;               // (H W) position in the tile list of the last contribution, -1 = none
   int num_threads = 1;
+  // World-frame isotropic input (forward_world_isotropic): the camera-frame means, covariances (s^2 I) and
+  // opacities the kernel derived, kept for the backward, and the rotation camera_from_world[:3, :3] (row-major).
+  bool world = false;
+  Uninit<float> w_means_cam, w_cov, w_opac;
+  double w_rot[9] = {};
   Isa isa = Isa::kGeneric;  // the backward runs the same kernels as the forward did
   double ms_project = 0, ms_sort_bin = 0, ms_composite = 0;  // forward phase timings, for the benchmark
   mutable double ms_backward_tiles = 0, ms_chain = 0;         // the last backward's, likewise
@@ -597,6 +602,119 @@ py::tuple backward(const std::shared_ptr<ForwardState>& st, const farray& g_colo
   return py::make_tuple(g_means, g_cov, g_colors, g_opac);
 }
 
+// The SLAM map's own parameterisation in, gradients for it out (issue 21): world-frame means (N, 3), isotropic
+// log-scales (N, 1), colours (N, 3) and opacity logits (N,), with the camera_from_world (4, 4) pose held fixed.
+// Per Gaussian, in double: means_cam = R m + t; centres outside the view cone (z <= near_m, |x| > lim_x z or
+// |y| > lim_y z, compared in float as the torch twin's mask is) are culled; cov_cam = exp(2 log_scale) I; opacity
+// = sigmoid(logit). Then the same projection, binning and tiles as `forward`. This replaces, per step, the torch
+// twin's view mask, the index_select gathers and their scatter-back, the (N, 3, 3) covariance and its gradient:
+// ~4 ms of a ~21 ms mapping step at 160x120 / 20k Gaussians (bench/RESULTS.md bench_map_step).
+py::tuple forward_world_isotropic(const farray& means_w, const farray& log_scales, const farray& colors,
+                                  const farray& logits, const farray& camera_from_world, double lim_x, double lim_y,
+                                  double near_m, double fx, double fy, double cx, double cy, int width, int height,
+                                  int num_threads) {
+  check_shape(means_w, {-1, 3}, "means_world");
+  const int64_t n = means_w.shape(0);
+  check_shape(log_scales, {n, 1}, "log_scales");
+  check_shape(colors, {n, 3}, "colors");
+  check_shape(logits, {n}, "opacity_logits");
+  check_shape(camera_from_world, {4, 4}, "camera_from_world");
+  if (n > std::numeric_limits<int32_t>::max()) throw std::length_error("too many Gaussians");
+  const Camera cam = make_camera(fx, fy, cx, cy, width, height);
+  const int threads = resolve_threads(num_threads);
+  farray out_color({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width), py::ssize_t{3}});
+  farray out_depth({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)});
+  farray out_sil({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)});
+  std::shared_ptr<ForwardState> st;
+  {
+    py::gil_scoped_release nogil;
+    const auto t_prep = std::chrono::steady_clock::now();
+    const float* P = camera_from_world.data();
+    double rot[9], tr[3];
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) rot[3 * r + c] = P[4 * r + c];
+      tr[r] = P[4 * r + 3];
+    }
+    Uninit<float> mc, cov, op;
+    mc.resize(static_cast<size_t>(3 * n));
+    cov.resize(static_cast<size_t>(9 * n));
+    op.resize(static_cast<size_t>(n));
+    const float* m = means_w.data();
+    const float* ls = log_scales.data();
+    const float* lg = logits.data();
+    const float flx = static_cast<float>(lim_x), fly = static_cast<float>(lim_y), fnear = static_cast<float>(near_m);
+#pragma omp parallel for num_threads(threads) schedule(static)
+    for (int64_t i = 0; i < n; ++i) {
+      const double x = m[3 * i], y = m[3 * i + 1], z = m[3 * i + 2];
+      float* o = mc.data() + 3 * i;
+      o[0] = static_cast<float>(rot[0] * x + rot[1] * y + rot[2] * z + tr[0]);
+      o[1] = static_cast<float>(rot[3] * x + rot[4] * y + rot[5] * z + tr[1]);
+      o[2] = static_cast<float>(rot[6] * x + rot[7] * y + rot[8] * z + tr[2]);
+      // NaN z: project_one drops it (culled), and the chain rule then gives it zero gradients.
+      if (!(o[2] > fnear && std::fabs(o[0]) <= flx * o[2] && std::fabs(o[1]) <= fly * o[2]))
+        o[2] = std::numeric_limits<float>::quiet_NaN();
+      const float var = static_cast<float>(std::exp(2.0 * static_cast<double>(ls[i])));
+      float* cv = cov.data() + 9 * i;
+      for (int k = 0; k < 9; ++k) cv[k] = 0.0f;
+      cv[0] = cv[4] = cv[8] = var;
+      op[i] = static_cast<float>(1.0 / (1.0 + std::exp(-static_cast<double>(lg[i]))));
+    }
+    const double ms_prep =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_prep).count();
+    st = preprocess_and_bin(cam, n, mc.data(), cov.data(), colors.data(), op.data(), threads);
+    st->ms_project += ms_prep;  // the world -> camera step is part of the per-Gaussian projection
+    st->world = true;
+    std::copy(rot, rot + 9, st->w_rot);
+    st->w_means_cam = std::move(mc);
+    st->w_cov = std::move(cov);
+    st->w_opac = std::move(op);
+    const auto t0 = std::chrono::steady_clock::now();
+    composite_forward(*st, out_color.mutable_data(), out_depth.mutable_data(), out_sil.mutable_data());
+    st->ms_composite = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return py::make_tuple(out_color, out_depth, out_sil, st);
+}
+
+py::tuple backward_world_isotropic(const std::shared_ptr<ForwardState>& st, const farray& g_color,
+                                   const farray& g_depth, const farray& g_sil) {
+  if (!st->world) throw std::invalid_argument("state is not from forward_world_isotropic");
+  const int H = st->cam.height, W = st->cam.width;
+  check_shape(g_color, {H, W, 3}, "grad of color");
+  check_shape(g_depth, {H, W}, "grad of depth");
+  check_shape(g_sil, {H, W}, "grad of silhouette");
+  const int64_t n = st->n;
+  const py::ssize_t pn = static_cast<py::ssize_t>(n);
+  farray g_means({pn, py::ssize_t{3}}), g_ls({pn, py::ssize_t{1}}), g_colors({pn, py::ssize_t{3}}), g_logits({pn});
+  {
+    py::gil_scoped_release nogil;
+    Uninit<float> g_mc, g_cov, g_op;
+    g_mc.resize(static_cast<size_t>(3 * n));
+    g_cov.resize(static_cast<size_t>(9 * n));
+    g_op.resize(static_cast<size_t>(n));
+    composite_backward(*st, g_color.data(), g_depth.data(), g_sil.data(), st->w_means_cam.data(), st->w_cov.data(),
+                       g_mc.data(), g_cov.data(), g_colors.mutable_data(), g_op.data());
+    const auto t_tail = std::chrono::steady_clock::now();
+    const double* R = st->w_rot;
+    float* gm = g_means.mutable_data();
+    float* gl = g_ls.mutable_data();
+    float* gg = g_logits.mutable_data();
+#pragma omp parallel for num_threads(st->num_threads) schedule(static)
+    for (int64_t i = 0; i < n; ++i) {
+      const double a = g_mc[3 * i], b = g_mc[3 * i + 1], c = g_mc[3 * i + 2];
+      gm[3 * i] = static_cast<float>(R[0] * a + R[3] * b + R[6] * c);        // R^T g
+      gm[3 * i + 1] = static_cast<float>(R[1] * a + R[4] * b + R[7] * c);
+      gm[3 * i + 2] = static_cast<float>(R[2] * a + R[5] * b + R[8] * c);
+      const float* gc = g_cov.data() + 9 * i;
+      // cov = exp(2 l) I: dL/dl = 2 var (sum of the diagonal's gradients)
+      gl[i] = static_cast<float>(2.0 * st->w_cov[9 * i] * (static_cast<double>(gc[0]) + gc[4] + gc[8]));
+      const double o = st->w_opac[i];
+      gg[i] = static_cast<float>(g_op[i] * o * (1.0 - o));
+    }
+    st->ms_chain += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_tail).count();
+  }
+  return py::make_tuple(g_means, g_ls, g_colors, g_logits);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_native_ext, mod) {
@@ -624,6 +742,14 @@ PYBIND11_MODULE(_native_ext, mod) {
   mod.def("backward", &backward, py::arg("state"), py::arg("grad_color"), py::arg("grad_depth"),
           py::arg("grad_silhouette"), py::arg("means_cam"), py::arg("cov_cam"),
           "Gradients (means_cam (N, 3), cov_cam (N, 3, 3), colors (N, 3), opacities (N,)) of the forward in state.");
+  mod.def("forward_world_isotropic", &forward_world_isotropic, py::arg("means_world"), py::arg("log_scales"),
+          py::arg("colors"), py::arg("opacity_logits"), py::arg("camera_from_world"), py::arg("lim_x"),
+          py::arg("lim_y"), py::arg("near_m"), py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"),
+          py::arg("width"), py::arg("height"), py::arg("num_threads") = 0,
+          "Render world-frame isotropic Gaussians, culled to the view cone. Returns (color, depth, silhouette, state).");
+  mod.def("backward_world_isotropic", &backward_world_isotropic, py::arg("state"), py::arg("grad_color"),
+          py::arg("grad_depth"), py::arg("grad_silhouette"),
+          "Gradients (means_world (N, 3), log_scales (N, 1), colors (N, 3), opacity_logits (N,)) of that forward.");
   mod.def("isa", []() { return std::string(isa_name(g_isa.load())); },
           "Which compiled copy of the tile kernels renders: 'avx2' (AVX2 + FMA) or 'generic' (SSE2, no FMA).");
   mod.def(

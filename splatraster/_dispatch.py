@@ -76,6 +76,65 @@ def camera_rasterizer(device: str | torch.device = "cpu", backend: str | None = 
     return _native() if backend_name(device, backend) == "native" else rasterize_camera_torch
 
 
+def view_cone_limits(intrinsics, guard: float) -> tuple[float, float]:
+    """(lim_x, lim_y): the image's half-extent in normalised camera coordinates (x / z, y / z), times `guard`."""
+    return (guard * max(intrinsics.cx + 0.5, intrinsics.width - 0.5 - intrinsics.cx) / intrinsics.fx,
+            guard * max(intrinsics.cy + 0.5, intrinsics.height - 0.5 - intrinsics.cy) / intrinsics.fy)
+
+
+def in_view_cone(means_world: torch.Tensor, camera_from_world: torch.Tensor, intrinsics, *, guard: float,
+                 near_m: float) -> torch.Tensor:
+    """(N,) bool: centres with camera z > near_m inside the frustum widened by `guard` (`view_cone_limits`)."""
+    with torch.no_grad():
+        pc = means_world.detach() @ camera_from_world[:3, :3].detach().T + camera_from_world[:3, 3].detach()
+        z = pc[:, 2]
+        lim_x, lim_y = view_cone_limits(intrinsics, guard)
+        return (z > near_m) & (pc[:, 0].abs() <= lim_x * z) & (pc[:, 1].abs() <= lim_y * z)
+
+
+def rasterize_in_view(
+    means_world: torch.Tensor,
+    colors: torch.Tensor,
+    opacity_logits: torch.Tensor,
+    log_scales: torch.Tensor,
+    camera_from_world: torch.Tensor,
+    intrinsics,
+    *,
+    guard: float,
+    near_m: float,
+    backend: str | None = None,
+) -> RenderResult:
+    """`rasterize` of the Gaussians `in_view_cone` lets through, with opacity = sigmoid(opacity_logits).
+
+    The others are not drawn and get no gradient. For isotropic log_scales (N, 1) on the native backend with a
+    fixed pose this is one native call (`_native.rasterize_world_isotropic_native`: no mask, gathers or (N, 3, 3)
+    covariances in torch); otherwise, or when camera_from_world needs a gradient, the torch twin of it: the mask,
+    index_select, sigmoid and `rasterize`.
+    """
+    if (log_scales.ndim == 2 and log_scales.shape[1] == 1 and not camera_from_world.requires_grad
+            and backend_name(means_world.device, backend) == "native"):
+        from ._native import rasterize_world_isotropic_native
+
+        lim_x, lim_y = view_cone_limits(intrinsics, guard)
+        color, depth, sil = rasterize_world_isotropic_native(
+            means_world, colors, opacity_logits, log_scales, camera_from_world,
+            fx=float(intrinsics.fx), fy=float(intrinsics.fy), cx=float(intrinsics.cx), cy=float(intrinsics.cy),
+            width=int(intrinsics.width), height=int(intrinsics.height), lim_x=lim_x, lim_y=lim_y, near_m=near_m)
+        return RenderResult(color=color, depth=depth, silhouette=sil)
+    return rasterize_in_view_reference(means_world, colors, opacity_logits, log_scales, camera_from_world,
+                                       intrinsics, guard=guard, near_m=near_m, backend=backend)
+
+
+def rasterize_in_view_reference(means_world, colors, opacity_logits, log_scales, camera_from_world, intrinsics, *,
+                                guard: float, near_m: float, backend: str | None = None) -> RenderResult:
+    """Twin of `rasterize_in_view` in torch ops: mask, gathers, sigmoid, then `rasterize` (pose gradients too)."""
+    idx = torch.nonzero(in_view_cone(means_world, camera_from_world, intrinsics, guard=guard,
+                                     near_m=near_m)).flatten()
+    return rasterize(means_world.index_select(0, idx), colors.index_select(0, idx),
+                     torch.sigmoid(opacity_logits.index_select(0, idx)), log_scales.index_select(0, idx),
+                     camera_from_world, intrinsics, backend=backend)
+
+
 def rasterize(
     means_world: torch.Tensor,
     colors: torch.Tensor,

@@ -139,12 +139,85 @@ def _rasterize_camera_native(
     return _RasterizeNative.apply(means_cam, cov_cam, colors, opacities, camera, threads)
 
 
+class _RasterizeWorldIsotropicNative(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx, means_world, log_scales, colors, opacity_logits, camera_from_world, view, camera, num_threads):
+        fx, fy, cx, cy, width, height = camera
+        lim_x, lim_y, near_m = view
+        color, depth, sil, state = _ext.forward_world_isotropic(
+            _as_f32_numpy(means_world), _as_f32_numpy(log_scales), _as_f32_numpy(colors),
+            _as_f32_numpy(opacity_logits), _as_f32_numpy(camera_from_world), lim_x, lim_y, near_m,
+            fx, fy, cx, cy, width, height, num_threads,
+        )
+        ctx.state = state
+        ctx.dtypes = (means_world.dtype, log_scales.dtype, colors.dtype, opacity_logits.dtype)
+        out_dtype = means_world.dtype
+        return tuple(torch.from_numpy(a).to(out_dtype) for a in (color, depth, sil))
+
+    @staticmethod
+    @torch.autograd.function.once_differentiable
+    def backward(ctx, g_color, g_depth, g_sil):
+        grads = _ext.backward_world_isotropic(ctx.state, _as_f32_numpy(g_color), _as_f32_numpy(g_depth),
+                                              _as_f32_numpy(g_sil))
+        grads = [torch.from_numpy(g).to(dt) if need else None
+                 for g, dt, need in zip(grads, ctx.dtypes, ctx.needs_input_grad[:4])]
+        return (*grads, None, None, None, None)
+
+
+def _rasterize_world_isotropic_native(
+    means_world: torch.Tensor,
+    colors: torch.Tensor,
+    opacity_logits: torch.Tensor,
+    log_scales: torch.Tensor,
+    camera_from_world: torch.Tensor,
+    *,
+    fx: float,
+    fy: float,
+    cx: float,
+    cy: float,
+    width: int,
+    height: int,
+    lim_x: float,
+    lim_y: float,
+    near_m: float,
+    num_threads: int | None = None,
+) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Render isotropic world-frame Gaussians whose centres lie in the view cone, in one native call.
+
+    means_world (N, 3) metres; colors (N, 3); opacity_logits (N,) (opacity = sigmoid); log_scales (N, 1) log metres;
+    camera_from_world (4, 4), held fixed (no pose gradient: use `to_camera` + `rasterize_camera_native` for that).
+    A centre is kept when its camera z > near_m, |x| <= lim_x z and |y| <= lim_y z; the others are not drawn and
+    get zero gradients. Same result as that mask, the gathers, `to_camera`, sigmoid and `rasterize_camera_native`
+    (tested), without the (N, 3, 3) covariances or the gathers' scatter-back. Differentiable w.r.t. the four
+    Gaussian tensors.
+    """
+    if _ext is None:
+        raise ImportError(f"native rasterizer extension is not built ({_IMPORT_ERROR}); {_BUILD_HINT}")
+    _check("means_world", means_world, (None, 3))
+    n = means_world.shape[0]
+    _check("colors", colors, (n, 3))
+    _check("opacity_logits", opacity_logits, (n,))
+    _check("log_scales", log_scales, (n, 1))
+    _check("camera_from_world", camera_from_world, (4, 4))
+    width, height = int(width), int(height)
+    if width <= 0 or height <= 0:
+        raise NativeRasterError(f"image size must be positive, got width={width} height={height}")
+    threads = default_num_threads() if num_threads is None else int(num_threads)
+    if threads < 1:
+        raise NativeRasterError(f"num_threads must be >= 1, got {threads}")
+    camera = (float(fx), float(fy), float(cx), float(cy), width, height)
+    view = (float(lim_x), float(lim_y), float(near_m))
+    return _RasterizeWorldIsotropicNative.apply(means_world, log_scales, colors, opacity_logits,
+                                                camera_from_world.detach(), view, camera, threads)
+
+
 if _ext is not None:
     rasterize_camera_native = _rasterize_camera_native
+    rasterize_world_isotropic_native = _rasterize_world_isotropic_native
 
 
 def __getattr__(name: str):
     # Reached only when the extension is missing: make `from ... import rasterize_camera_native` fail cleanly.
-    if name == "rasterize_camera_native":
+    if name in ("rasterize_camera_native", "rasterize_world_isotropic_native"):
         raise ImportError(f"native rasterizer extension is not built ({_IMPORT_ERROR}); {_BUILD_HINT}")
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from splatraster import RenderResult, rasterize
+from splatraster import RenderResult, in_view_cone, rasterize_in_view
 
 
 # SLAM-side view culling before rasterizing (the rasterizer math itself is fixed, docs/ARCHITECTURE.md): a Gaussian
@@ -24,12 +24,7 @@ VIEW_NEAR_M = 0.1
 
 def view_mask(means_world: torch.Tensor, camera_from_world: torch.Tensor, intrinsics) -> torch.Tensor:
     """(N,) bool: Gaussian centres in front of the camera (z > VIEW_NEAR_M) and inside the guard-banded frustum."""
-    with torch.no_grad():
-        pc = means_world.detach() @ camera_from_world[:3, :3].detach().T + camera_from_world[:3, 3].detach()
-        z = pc[:, 2]
-        lim_x = FRUSTUM_GUARD * max(intrinsics.cx + 0.5, intrinsics.width - 0.5 - intrinsics.cx) / intrinsics.fx
-        lim_y = FRUSTUM_GUARD * max(intrinsics.cy + 0.5, intrinsics.height - 0.5 - intrinsics.cy) / intrinsics.fy
-        return (z > VIEW_NEAR_M) & (pc[:, 0].abs() <= lim_x * z) & (pc[:, 1].abs() <= lim_y * z)
+    return in_view_cone(means_world, camera_from_world, intrinsics, guard=FRUSTUM_GUARD, near_m=VIEW_NEAR_M)
 
 
 def footprint_fractions(means_world: torch.Tensor, log_scales: torch.Tensor, opacities: torch.Tensor,
@@ -143,13 +138,12 @@ class GaussianMap:
     def render(self, camera_from_world: torch.Tensor, intrinsics, *, params: dict | None = None) -> RenderResult:
         """Render with the stored (or the given, possibly grad-carrying) parameters from camera_from_world (4, 4).
 
-        Only Gaussians passing `view_mask` are rasterized (the others get no gradient from this view).
+        Only Gaussians passing `view_mask` are rasterized (the others get no gradient from this view); on the native
+        backend with a fixed pose the mask, gathers and covariances are the kernel's (`rasterize_in_view`).
         """
         p = params or self.parameters()
-        idx = torch.nonzero(view_mask(p["means"], camera_from_world, intrinsics)).flatten()
-        sel = {k: v.index_select(0, idx) for k, v in p.items()}
-        return rasterize(sel["means"], sel["colors"], torch.sigmoid(sel["opacity_logits"]), sel["log_scales"],
-                         camera_from_world, intrinsics, backend=self.backend)
+        return rasterize_in_view(p["means"], p["colors"], p["opacity_logits"], p["log_scales"], camera_from_world,
+                                 intrinsics, guard=FRUSTUM_GUARD, near_m=VIEW_NEAR_M, backend=self.backend)
 
     def footprints(self, camera_from_world: torch.Tensor, intrinsics, *, alpha: float = 0.5,
                    min_fraction: float = 0.01) -> tuple[torch.Tensor, torch.Tensor]:

@@ -380,3 +380,79 @@ def test_backward_runs_the_kernels_its_forward_ran(isa):
 def test_isa_choice_is_checked():
     with pytest.raises(ValueError, match="isa must be"):
         _EXT.set_isa("avx9000")
+
+
+def _world_scene(n, *, seed):
+    """Isotropic world-frame Gaussians around a posed camera, some outside its view cone or nearer than 0.1 m;
+    returns (means_world, colors, opacity_logits, log_scales, camera_from_world), float32."""
+    from splatraster._project import quat_to_rotmat
+
+    g = torch.Generator().manual_seed(seed)
+    zs = torch.empty(n).uniform_(0.02, 4.0, generator=g)
+    xy = (torch.rand(n, 2, generator=g) * 2 - 1) * 1.4 * zs[:, None]      # past the 1.3x guard band too
+    cam = torch.cat([xy, zs[:, None]], 1)
+    world_from_camera = torch.eye(4)
+    world_from_camera[:3, :3] = quat_to_rotmat(torch.randn(4, generator=g))
+    world_from_camera[:3, 3] = torch.randn(3, generator=g)
+    means_world = cam @ world_from_camera[:3, :3].T + world_from_camera[:3, 3]
+    log_scales = torch.empty(n, 1).uniform_(math.log(0.01), math.log(0.15), generator=g)
+    colors = torch.rand(n, 3, generator=g)
+    logits = torch.randn(n, generator=g) * 2
+    return means_world, colors, logits, log_scales, torch.linalg.inv(world_from_camera)
+
+
+@pytest.mark.parametrize("n, width, height, seed", [(300, 40, 30, 0), (800, 64, 48, 1), (5, 17, 13, 2)])
+def test_world_isotropic_matches_mask_gather_and_reference(n, width, height, seed):
+    # rasterize_in_view's one native call (view-cone cull, sigmoid, s^2 I, world -> camera inside the kernel) is
+    # the torch twin's mask + gathers + to_camera + rasterize: outputs and the gradients of all four map tensors.
+    from mapstore import Intrinsics
+    from splatraster import in_view_cone, rasterize_in_view, rasterize_in_view_reference
+
+    *scene, cfw = _world_scene(n, seed=seed)
+    f = 0.9 * width
+    intr = Intrinsics(f, 1.05 * f, (width - 1) / 2 + 0.3, (height - 1) / 2 - 0.2, width, height)
+    kw = dict(guard=1.3, near_m=0.1)
+
+    def run(fn, dtype, backend):
+        xs = [t.to(dtype).clone().requires_grad_(True) for t in scene]
+        r = fn(*xs, cfw.to(dtype), intr, backend=backend, **kw)
+        out = (r.color, r.depth, r.silhouette)
+        g = torch.Generator().manual_seed(seed)
+        (sum((o * torch.randn(o.shape, generator=g).to(dtype)).sum() for o in out)).backward()
+        return [o.detach() for o in out], [x.grad for x in xs]
+
+    out_n, grad_n = run(rasterize_in_view, torch.float32, "native")
+    out_r, grad_r = run(rasterize_in_view_reference, torch.float64, "torch")
+    for a, b, name in zip(out_n, out_r, ("color", "depth", "silhouette")):
+        torch.testing.assert_close(a.double(), b, **OUT_TOL, msg=lambda m: f"{name}: {m}")
+    _assert_grads_close(grad_n, grad_r, ("means_world", "colors", "opacity_logits", "log_scales"))
+    keep = in_view_cone(scene[0], cfw, intr, **kw)
+    assert 0 < int(keep.sum()) < n or n < 10             # some culled, some drawn
+    assert out_n[2].max() > 0.3
+    for grad in grad_n:                                    # the culled get exactly zero, not just small
+        assert bool((grad[~keep] == 0).all())
+    assert float(grad_n[0][keep].abs().max()) > 0
+
+
+def test_world_isotropic_refuses_bad_shapes():
+    from splatraster._native import rasterize_world_isotropic_native
+
+    means, colors, logits, log_scales, cfw = _world_scene(10, seed=3)
+    cam = dict(fx=20.0, fy=20.0, cx=10.0, cy=8.0, width=20, height=16, lim_x=1.0, lim_y=1.0, near_m=0.1)
+    with pytest.raises(NativeRasterError, match="log_scales"):
+        rasterize_world_isotropic_native(means, colors, logits, log_scales.expand(10, 3), cfw, **cam)
+    with pytest.raises(NativeRasterError, match="camera_from_world"):
+        rasterize_world_isotropic_native(means, colors, logits, log_scales, cfw[:3], **cam)
+
+
+def test_render_with_a_pose_gradient_takes_the_torch_twin_path():
+    # Tracking's splat descent needs d(render)/d(pose): that path keeps the mask + gathers + to_camera in torch.
+    from mapstore import Intrinsics
+    from splatraster import rasterize_in_view
+
+    *scene, cfw = _world_scene(200, seed=4)
+    intr = Intrinsics(30.0, 31.0, 16.0, 12.0, 32, 24)
+    pose = cfw.clone().requires_grad_(True)
+    r = rasterize_in_view(*scene, pose, intr, guard=1.3, near_m=0.1, backend="native")
+    r.depth.sum().backward()
+    assert pose.grad is not None and float(pose.grad.abs().sum()) > 0
