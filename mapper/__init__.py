@@ -17,6 +17,31 @@ if "torch" in _sys.modules and "OMP_WAIT_POLICY" not in _os.environ:
                    "environment", RuntimeWarning, stacklevel=2)
 _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
+
+def _keep_freed_memory() -> bool:
+    """glibc: keep freed blocks up to 32 MiB in the heap instead of unmapping / trimming them back to the OS.
+
+    A mapping step allocates and frees the same few-MB buffers every step (torch temporaries, the kernels' tile
+    lists); by default glibc returns them and the next step page-faults them in again. At 320x240 (82k Gaussians)
+    that was ~1300 faults per SSIM call and 84 -> 70 CPU ms per mapping step (bench/RESULTS.md bench_map_step).
+    The price is that the process keeps up to its peak heap. A user's MALLOC_MMAP_THRESHOLD_ /
+    MALLOC_TRIM_THRESHOLD_ wins; other C libraries are left alone. Returns whether the policy was set.
+    """
+    if any(k in _os.environ for k in ("MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES")):
+        return False
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):   # not glibc (musl, macOS, Windows)
+        return False
+    m_trim_threshold, m_mmap_threshold = -1, -3
+    return bool(mallopt(m_mmap_threshold, 32 << 20)) and bool(mallopt(m_trim_threshold, 256 << 20))
+
+
+_MALLOC_KEEPS_FREED = _keep_freed_memory()
+
 from ._errors import InputError, MapperError  # noqa: E402
 
 

@@ -653,11 +653,13 @@ py::tuple forward_world_isotropic(const farray& means_w, const farray& log_scale
       // NaN z: project_one drops it (culled), and the chain rule then gives it zero gradients.
       if (!(o[2] > fnear && std::fabs(o[0]) <= flx * o[2] && std::fabs(o[1]) <= fly * o[2]))
         o[2] = std::numeric_limits<float>::quiet_NaN();
-      const float var = static_cast<float>(std::exp(2.0 * static_cast<double>(ls[i])));
+      // float exp, as the torch twin's exp(2 log_scales) and sigmoid are (a double exp each was 0.4 ms a render
+      // at 20k Gaussians)
+      const float var = std::exp(2.0f * ls[i]);
       float* cv = cov.data() + 9 * i;
       for (int k = 0; k < 9; ++k) cv[k] = 0.0f;
       cv[0] = cv[4] = cv[8] = var;
-      op[i] = static_cast<float>(1.0 / (1.0 + std::exp(-static_cast<double>(lg[i]))));
+      op[i] = 1.0f / (1.0f + std::exp(-lg[i]));
     }
     const double ms_prep =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_prep).count();

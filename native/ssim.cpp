@@ -116,7 +116,12 @@ py::tuple ssim_to_target(const farray& x, const farray& y, const farray& mu_y, c
   {
     py::gil_scoped_release nogil;
     const float *px = x.data(), *py_ = y.data(), *pmy = mu_y.data(), *peyy = eyy.data();
-    std::vector<float> stack(3 * n), blurred(3 * n), row, tmp;
+    // Scratch kept per thread between calls: freeing a few MB each call (320x240) handed them back to the OS and
+    // the next call page-faulted them in again, ~1300 faults a call.
+    thread_local std::vector<float> stack, blurred, row, tmp, smap;
+    stack.resize(3 * n);
+    blurred.resize(3 * n);
+    smap.resize(n);
     float *sx = stack.data(), *sxx = sx + n, *sxy = sxx + n;
     for (size_t i = 0; i < n; ++i) {
       sx[i] = px[i];
@@ -128,7 +133,6 @@ py::tuple ssim_to_target(const farray& x, const farray& y, const farray& mu_y, c
     // Reused for the three gradient maps (d mu, d sigma_xx, d sigma_xy) when want_grad.
     float *dmu = stack.data(), *dxx = dmu + n, *dxy = dxx + n;
     const float k = 1.0f / static_cast<float>(n);
-    std::vector<float> smap(n);
     float* __restrict ps = smap.data();
     // Two loops, the SSIM terms then their sum: a float sum inside would keep the compiler from vectorising.
     if (want_grad) {
