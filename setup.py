@@ -11,8 +11,10 @@ raster = Pybind11Extension(
     cxx_std=17,
     # -ffp-contract=off: the compiler fuses nothing by itself; the AVX2 kernels use FMA only where the source says
     # (native/raster_tiles.inc), identically in forward and backward. -Wno-psabi: the vector helpers are
-    # force-inlined, so the AVX-argument ABI note is moot.
-    extra_compile_args=["-O3", "-fopenmp", "-fno-math-errno", "-ffp-contract=off", "-Wno-psabi"],
+    # force-inlined, so the AVX-argument ABI note is moot. -fno-wrapv undoes Python's -fwrapv (no code here relies
+    # on signed overflow wrapping; it kept GCC from simplifying int index arithmetic): fwd+bwd 9.1 -> 8.1 ms at
+    # 160x120 / 20k Gaussians, one thread; bit-identical results (integer flags only).
+    extra_compile_args=["-O3", "-fopenmp", "-fno-math-errno", "-ffp-contract=off", "-Wno-psabi", "-fno-wrapv"],
     extra_link_args=["-fopenmp"],
 )
 raster.optional = True
@@ -23,7 +25,8 @@ align = Pybind11Extension(
     cxx_std=17,
     # -ffp-contract=off: no fused multiply-adds, so each pixel's float64 arithmetic is the numpy reference's.
     # -fopenmp-simd: the `omp simd` sums only; the kernels run on one thread, no OpenMP runtime is linked.
-    extra_compile_args=["-O3", "-fopenmp-simd", "-fno-math-errno", "-ffp-contract=off"],
+    # -fno-wrapv: as for the rasterizer.
+    extra_compile_args=["-O3", "-fopenmp-simd", "-fno-math-errno", "-ffp-contract=off", "-fno-wrapv"],
 )
 align.optional = True
 
@@ -31,8 +34,9 @@ ssim = Pybind11Extension(
     "mapper.slam._ssim_native_ext",
     ["native/ssim.cpp"],
     cxx_std=17,
-    # plain SSE2 (no per-CPU variants, no FMA): the same float rounding on every x86-64 machine
-    extra_compile_args=["-O3", "-fno-math-errno", "-ffp-contract=off"],
+    # No FMA (AVX2 and SSE2 clones then round alike). -fno-wrapv undoes Python's -fwrapv: with wrapping int
+    # indices GCC no longer vectorised the blur's tap sums well (2.6 -> 7.5 ms for nine 320x240 planes).
+    extra_compile_args=["-O3", "-fno-math-errno", "-ffp-contract=off", "-fno-wrapv"],
 )
 ssim.optional = True
 

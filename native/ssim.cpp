@@ -95,6 +95,42 @@ void blur_planes(const float* __restrict in, float* __restrict out, int planes, 
   }
 }
 
+// Per pixel: the SSIM term s and, for the gradient, d s / d mu_x, d s / d sigma_xx, d s / d sigma_xy (times k =
+// 1 / count, the mean's weight). Own functions with restrict pointers, so the loops vectorise (inline, with the
+// scratch vectors in view, GCC kept them scalar: ~2 ms of a 320x240 call).
+__attribute__((target_clones("avx2", "default")))
+void ssim_terms_and_grads(size_t n, const float* __restrict mux, const float* __restrict exx,
+                          const float* __restrict exy, const float* __restrict pmy, const float* __restrict peyy,
+                          float k, float* __restrict ps, float* __restrict dmu, float* __restrict dxx,
+                          float* __restrict dxy) {
+  for (size_t i = 0; i < n; ++i) {
+    const float mx = mux[i], my = pmy[i];
+    const float mxy = mx * my;
+    const float a1 = 2.0f * mxy + kC1, a2 = 2.0f * (exy[i] - mxy) + kC2;
+    const float d1 = mx * mx + my * my + kC1;
+    const float d2 = (exx[i] - mx * mx) + (peyy[i] - my * my) + kC2;
+    const float inv = 1.0f / (d1 * d2);
+    const float s = a1 * a2 * inv;
+    ps[i] = s;
+    const float g_sxy = 2.0f * k * a1 * inv;
+    const float g_sxx = -k * s / d2;
+    dxy[i] = g_sxy;
+    dxx[i] = g_sxx;
+    dmu[i] = 2.0f * k * my * a2 * inv - 2.0f * k * s * mx / d1 - 2.0f * mx * g_sxx - my * g_sxy;
+  }
+}
+
+__attribute__((target_clones("avx2", "default")))
+void ssim_terms(size_t n, const float* __restrict mux, const float* __restrict exx, const float* __restrict exy,
+                const float* __restrict pmy, const float* __restrict peyy, float* __restrict ps) {
+  for (size_t i = 0; i < n; ++i) {
+    const float mx = mux[i], my = pmy[i];
+    const float mxy = mx * my;
+    const float d2 = (exx[i] - mx * mx) + (peyy[i] - my * my) + kC2;
+    ps[i] = (2.0f * mxy + kC1) * (2.0f * (exy[i] - mxy) + kC2) / ((mx * mx + my * my + kC1) * d2);
+  }
+}
+
 void check(const farray& a, int c, int h, int w, const char* name) {
   if (a.ndim() != 3 || a.shape(0) != c || a.shape(1) != h || a.shape(2) != w)
     throw std::invalid_argument(std::string(name) + " must be (" + std::to_string(c) + ", " + std::to_string(h) +
@@ -133,32 +169,12 @@ py::tuple ssim_to_target(const farray& x, const farray& y, const farray& mu_y, c
     // Reused for the three gradient maps (d mu, d sigma_xx, d sigma_xy) when want_grad.
     float *dmu = stack.data(), *dxx = dmu + n, *dxy = dxx + n;
     const float k = 1.0f / static_cast<float>(n);
-    float* __restrict ps = smap.data();
-    // Two loops, the SSIM terms then their sum: a float sum inside would keep the compiler from vectorising.
-    if (want_grad) {
-      for (size_t i = 0; i < n; ++i) {
-        const float mx = mux[i], my = pmy[i];
-        const float mxy = mx * my;
-        const float a1 = 2.0f * mxy + kC1, a2 = 2.0f * (exy[i] - mxy) + kC2;
-        const float d1 = mx * mx + my * my + kC1;
-        const float d2 = (exx[i] - mx * mx) + (peyy[i] - my * my) + kC2;
-        const float inv = 1.0f / (d1 * d2);
-        const float s = a1 * a2 * inv;
-        ps[i] = s;
-        const float g_sxy = 2.0f * k * a1 * inv;
-        const float g_sxx = -k * s / d2;
-        dxy[i] = g_sxy;
-        dxx[i] = g_sxx;
-        dmu[i] = 2.0f * k * my * a2 * inv - 2.0f * k * s * mx / d1 - 2.0f * mx * g_sxx - my * g_sxy;
-      }
-    } else {
-      for (size_t i = 0; i < n; ++i) {
-        const float mx = mux[i], my = pmy[i];
-        const float mxy = mx * my;
-        const float d2 = (exx[i] - mx * mx) + (peyy[i] - my * my) + kC2;
-        ps[i] = (2.0f * mxy + kC1) * (2.0f * (exy[i] - mxy) + kC2) / ((mx * mx + my * my + kC1) * d2);
-      }
-    }
+    float* ps = smap.data();
+    // The SSIM terms first, their sum after: a float sum inside would keep the compiler from vectorising.
+    if (want_grad)
+      ssim_terms_and_grads(n, mux, exx, exy, pmy, peyy, k, ps, dmu, dxx, dxy);
+    else
+      ssim_terms(n, mux, exx, exy, pmy, peyy, ps);
     for (size_t i = 0; i < n; ++i) total += ps[i];   // in double: the mean of ~1e5 terms keeps float's precision
     if (want_grad) {
       // The zero-padded blur with a symmetric window is its own adjoint: blur the three maps back.
