@@ -33,8 +33,9 @@ align.optional = True
 ssim = Pybind11Extension(
     "mapper.slam._ssim_native_ext",
     ["native/ssim.cpp"],
+    depends=["native/ssim_kernels.inc"],
     cxx_std=17,
-    # No FMA (AVX2 and SSE2 clones then round alike). -fno-wrapv undoes Python's -fwrapv: with wrapping int
+    # No FMA (the AVX2 and SSE2 copies of native/ssim_kernels.inc then round alike). -fno-wrapv undoes Python's -fwrapv: with wrapping int
     # indices GCC no longer vectorised the blur's tap sums well (2.6 -> 7.5 ms for nine 320x240 planes).
     extra_compile_args=["-O3", "-fno-math-errno", "-ffp-contract=off", "-fno-wrapv"],
 )

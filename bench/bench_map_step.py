@@ -1,16 +1,22 @@
-"""One mapping step's torch-side cost (issue 21): this checkout against a baseline checkout, side by side in one run.
+"""The mapping step's cost (issue 21): where one step's time goes, this checkout against a baseline checkout, side by
+side in one run; whole builds; and whether fewer steps per frame keep the map.
 
     git worktree add /tmp/goslam-baseline main && (cd /tmp/goslam-baseline && python setup.py build_ext --inplace)
     python -m bench.bench_map_step --baseline /tmp/goslam-baseline [--frames 100] [--no-write]
 
-1. Per step: `bench/_map_step_probe.py` times `optimise_map` steps with `fast`'s mapping config on a ~18k-Gaussian
-   map seeded from frame 0 and three views, and the SSIM term's forward + backward alone, CPU ms, `before` (main's
-   SSIM and Adam swapped back in) and `after` alternating round by round in one process (between processes the
-   shared machine's load moves CPU ms/step by +-30 %, more than the change). The final losses show the two compute
-   the same thing (`before`'s equals the baseline checkout's).
-2. Whole builds: the first FRAMES frames with `fast`, SLAM inline (bench_map_schedule's child: CPU s/frame, the map
-   work's CPU s/frame, ATE, PSNR, depth L1), and `mapper build`'s threaded code path (bench_speed's probe: wall
-   s/frame, real-time factor) on the office log.
+1. Profile: `bench/_map_step_profile.py` takes one `fast` mapping step apart stage by stage (view culling and
+   gathers, projection, binning, forward and backward raster, the chain rule, SSIM, the other loss terms, Adam; and
+   the once-per-round densify), CPU ms, at 160x120 and 320x240, on a map seeded from frame 0 and densified from
+   frames 5 and 10. In the baseline checkout's process, its step; in this checkout's, its step (`new`) and the
+   torch twins of the two replaced stages (`new, torch twins`: the mask + gathers + `to_camera` render and the torch
+   SSIM) alternating step by step. Baseline and new processes alternate.
+2. Whole builds, SLAM inline (bench_map_schedule's child: CPU s/frame, the map work's CPU s/frame, ATE, PSNR, depth
+   L1), `fast`, the first FRAMES frames at 160x120, baseline and new alternating.
+3. Steps per mapping round (this checkout): `fast` with 8 (the preset), 6 and 5 Adam steps a round, SLAM inline as
+   in 2. The rule for changing the preset: PSNR within 0.2 dB and ATE within 5 % on both rooms.
+4. `mapper build`'s threaded code path (bench_speed's probe: wall s/frame, CPU s/frame, real-time factor) on the
+   office log: `fast` 160x120 (FRAMES frames), `fast` 320x240 and `accurate` 160x120 (60 frames), against issue
+   21's targets.
 
 Split: office (scene seed 0) is what the changes were measured on while writing them; living (seed 0) is held back.
 Writes the `bench_map_step` section of bench/RESULTS.md.
@@ -31,8 +37,19 @@ from bench._results import emit_section
 from bench._results import load_average as _load
 
 ROOT = Path(__file__).resolve().parents[1]
-PROBE = Path(__file__).resolve().parent / "_map_step_probe.py"
+PROFILE = Path(__file__).resolve().parent / "_map_step_profile.py"
 SCENES = {"office": "measured on", "living": "held back"}
+SIZES = ((160, 120), (320, 240))
+STAGES = (("cull", "view culling + gathers (torch)"), ("to_camera", "world -> camera, covariances (torch)"),
+          ("to_camera_cull_bwd", "... their backward (torch)"), ("k_project", "kernel: per-Gaussian projection"),
+          ("k_sort_bin", "kernel: depth sort + tile binning"), ("k_composite", "kernel: forward raster"),
+          ("k_backward_tiles", "kernel: backward raster"), ("k_chain", "kernel: backward chain rule"),
+          ("glue", "autograd glue, conversions"), ("ssim", "SSIM forward + backward"),
+          ("loss", "L1 colour + depth forward + backward"), ("adam", "Adam (fused, whole map)"))
+STEP_VARIANTS = {"fast (8 steps)": {}, "6 steps": {"iterations": 6}, "5 steps": {"iterations": 5}}
+TARGETS = {("fast", 160): ("RTF >= 1.0", lambda m: m["rtf"] >= 1.0),
+           ("fast", 320): ("<= 0.1 s/frame", lambda m: m["s_per_frame"] <= 0.1),
+           ("accurate", 160): ("<= 0.2 s/frame", lambda m: m["s_per_frame"] <= 0.2)}
 
 
 def _json_child(cmd: list[str], code: Path) -> dict:
@@ -53,10 +70,10 @@ def _ratio(a: float, b: float) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--baseline", type=Path, required=True, help="a checkout of the code to compare against (built)")
-    p.add_argument("--frames", type=int, default=100, help="frames of each whole build")
-    p.add_argument("--processes", type=int, default=2, help="per-step probe processes per scene")
-    p.add_argument("--rounds", type=int, default=8, help="optimise_map rounds per probe process")
-    p.add_argument("--build-repeats", type=int, default=3, help="inline builds per side and scene (median CPU)")
+    p.add_argument("--frames", type=int, default=100, help="frames of each 160x120 `fast` build")
+    p.add_argument("--small-frames", type=int, default=60, help="frames of the 320x240 and `accurate` builds")
+    p.add_argument("--steps", type=int, default=16, help="profiled steps per mode and process")
+    p.add_argument("--build-repeats", type=int, default=2, help="inline builds per side and scene (median CPU)")
     p.add_argument("--workdir", type=Path, default=Path(tempfile.gettempdir()) / "goslam-bench-speed")
     p.add_argument("--no-write", action="store_true")
     args = p.parse_args(argv)
@@ -68,57 +85,85 @@ def main(argv=None) -> int:
     args.workdir.mkdir(parents=True, exist_ok=True)
     t0, start_load = time.perf_counter(), _load()
 
-    def frames(room: str) -> Path:     # bench_speed's pickles: the whole loop's when there is one
-        whole = args.workdir / f"frames_{room}_s0_160x120_300.pkl"
-        return whole if whole.exists() else _frames(args.workdir, room, 0, 160, 120, max(args.frames, 20))
+    def frames(room: str, w: int, h: int, n: int) -> Path:     # bench_speed's pickles: the whole loop's if there
+        whole = args.workdir / f"frames_{room}_s0_{w}x{h}_300.pkl"
+        return whole if whole.exists() else _frames(args.workdir, room, 0, w, h, n)
 
-    steps: dict = {}
-    for room in SCENES:
-        steps[room] = [_json_child([str(PROBE), str(frames(room)), str(args.rounds), "8"], new)
-                       for _ in range(args.processes)]
-        print(f"  step {room:7s} {json.dumps(steps[room])}", flush=True)
+    # 1. profile
+    prof: dict = {}
+    for w, h in SIZES:
+        for room in SCENES:
+            for name, code in sides:
+                prof[(w, room, name)] = r = _json_child([str(PROFILE), str(frames(room, w, h, 20)), str(args.steps)],
+                                                        code)
+                print(f"  profile {w}x{h} {room:7s} {name:8s} {json.dumps(r)}", flush=True)
+    # 2. inline builds
     builds: dict = {}
     for room in SCENES:
         runs = {name: [] for name, _ in sides}
         for _ in range(args.build_repeats):
             for name, code in sides:
-                runs[name].append(_json_child(["-m", "bench.bench_map_schedule", "--child", str(frames(room)),
-                                               str(args.frames), "fast", "{}"], code))
+                runs[name].append(_json_child(["-m", "bench.bench_map_schedule", "--child",
+                                               str(frames(room, 160, 120, args.frames)), str(args.frames), "fast",
+                                               "{}"], code))
                 print(f"  build {room:7s} {name:8s} {json.dumps(runs[name][-1])}", flush=True)
         for name, rs in runs.items():     # median CPU over the repeats; the rest is deterministic
             builds[(room, name)] = {**rs[-1], **{k: statistics.median(r[k] for r in rs)
                                                  for k in ("cpu_s_per_frame", "mapping_cpu_s_per_frame")}}
-    threaded = {}
-    log = _log(args.workdir, "office", 160, 120)
-    for name, code in sides:
-        threaded[name] = _speed_probe(code, "build", log, args.workdir / f"map_step_{name}", "fast", args.frames)
-        print(f"  mapper build {name:8s} {json.dumps(threaded[name])}", flush=True)
+    # 3. steps per round (this checkout)
+    sweep: dict = {}
+    for room in SCENES:
+        for variant, ov in STEP_VARIANTS.items():
+            sweep[(room, variant)] = r = _json_child(["-m", "bench.bench_map_schedule", "--child",
+                                                      str(frames(room, 160, 120, args.frames)), str(args.frames),
+                                                      "fast", json.dumps(ov)], new)
+            print(f"  steps {room:7s} {variant:15s} {json.dumps(r)}", flush=True)
+    # 4. mapper build, threaded
+    threaded: dict = {}
+    for preset, w, h, n in (("fast", 160, 120, args.frames), ("fast", 320, 240, args.small_frames),
+                             ("accurate", 160, 120, args.small_frames)):
+        log = _log(args.workdir, "office", w, h)
+        for name, code in sides:
+            threaded[(preset, w, name)] = r = _speed_probe(code, "build", log,
+                                                           args.workdir / f"map_step_{preset}_{w}_{name}", preset, n)
+            print(f"  mapper build {preset} {w}x{h} {name:8s} {json.dumps(r)}", flush=True)
 
     def commit(code: Path) -> str:
         r = subprocess.run(["git", "-C", str(code), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
         return r.stdout.strip() or "?"
 
-    med = lambda rs, k: statistics.median(r[k] for r in rs)  # noqa: E731
     lines = [f"Command: `python -m bench.bench_map_step {' '.join(sys.argv[1:] if argv is None else map(str, argv))}`.",
              "", f"Machine: {os.cpu_count()} cores shared with other jobs, load average {start_load} at the start, "
              f"{_load()} at the end ({(time.perf_counter() - t0) / 60:.1f} min). Baseline: `{base}` at {commit(base)}; "
-             f"new: this checkout at {commit(new)} (plus uncommitted edits, if any). One thread, native rasterizer, "
-             "CPU time (the figure the shared machine hurts least); baseline and new alternate.", "",
-             "### One mapping step (`fast` config, 160x120, a map seeded from frame 0's pixels, three views)", "",
-             f"{args.processes} process(es) per scene, each alternating `before` / `after` over {args.rounds} rounds of 8 "
-             "steps (median per process, then median over processes). `SSIM` = the SSIM term's forward + backward "
-             "alone. `loss`: the round's mean loss from the same start.", "",
-             "| split | scene | Gaussians | before CPU ms/step | after CPU ms/step | after / before | before SSIM ms "
-             "| after SSIM ms | SSIM after / before | loss before | loss after | load |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for room, runs in steps.items():
-        a, b = [r["before"] for r in runs], [r["after"] for r in runs]
-        lines.append(f"| {SCENES[room]} | {room} | {runs[0]['gaussians']} | {med(a, 'step_cpu_ms'):.1f} | "
-                     f"{med(b, 'step_cpu_ms'):.1f} | {_ratio(med(a, 'step_cpu_ms'), med(b, 'step_cpu_ms'))} | "
-                     f"{med(a, 'ssim_cpu_ms'):.2f} | {med(b, 'ssim_cpu_ms'):.2f} | "
-                     f"{_ratio(med(a, 'ssim_cpu_ms'), med(b, 'ssim_cpu_ms'))} | {a[0]['loss']:.7f} | "
-                     f"{b[0]['loss']:.7f} | {runs[-1]['load']} |")
-    lines += ["", f"### Whole `fast` builds, first {args.frames} frames, 160x120, Kinect-like depth noise", "",
+             f"new: this checkout at {commit(new)} (plus uncommitted edits, if any). CPU time (the figure the shared "
+             "machine hurts least); baseline and new alternate.", ""]
+    for w, h in SIZES:
+        g = prof[(w, "office", "new")]
+        lines += [f"### One `fast` mapping step, {w}x{h}, stage by stage (CPU ms, median of {args.steps} steps)", "",
+                  f"Map seeded from frame 0, densified from frames 5 and 10 ({g['gaussians']} Gaussians office, "
+                  f"{prof[(w, 'living', 'new')]['gaussians']} living; ~{g['in_view']} in view); kernel on one thread. "
+                  "`new, torch twins`: this checkout's process with the mask + gathers + `to_camera` render and the "
+                  "torch SSIM in place of the fused render and the native SSIM, alternating with `new` step by step.",
+                  "", "| stage | office baseline | office new, torch twins | office new | living (held back) baseline "
+                  "| living new, torch twins | living new |", "|---|---|---|---|---|---|---|"]
+        cell = lambda room, side, mode, key: prof[(w, room, side)][mode]["stages_ms"].get(key, 0.0)  # noqa: E731
+        for key, label in STAGES:
+            row = [f"{cell(room, 'baseline', 'before', key):.2f} | {cell(room, 'new', 'before', key):.2f} | "
+                   f"{cell(room, 'new', 'after', key):.2f}" for room in SCENES]
+            lines.append(f"| {label} | " + " | ".join(row) + " |")
+        tot = lambda room, side, mode: prof[(w, room, side)][mode]["total_ms"]  # noqa: E731
+        lines.append("| **step** | " + " | ".join(
+            f"**{tot(room, 'baseline', 'before'):.2f}** | **{tot(room, 'new', 'before'):.2f}** | "
+            f"**{tot(room, 'new', 'after'):.2f}**" for room in SCENES) + " |")
+        lines.append("| new / baseline | " + " | ".join(
+            f" | | **{_ratio(tot(room, 'baseline', 'before'), tot(room, 'new', 'after'))}**" for room in SCENES) + " |")
+        lines.append("| densify (once a round) | " + " | ".join(
+            f"{prof[(w, room, 'baseline')]['densify_ms']:.2f} | | {prof[(w, room, 'new')]['densify_ms']:.2f}"
+            for room in SCENES) + " |")
+        lines.append("| load after | " + " | ".join(
+            f"{prof[(w, room, 'baseline')]['load']} | | {prof[(w, room, 'new')]['load']}" for room in SCENES) + " |")
+        lines.append("")
+    lines += [f"### Whole `fast` builds, first {args.frames} frames, 160x120, Kinect-like depth noise", "",
               f"SLAM inline (bench_map_schedule's child: the process CPU time is the work), {args.build_repeats} runs "
               "per side alternating, median CPU:", "",
               "| split | scene | code | CPU s/frame | map work CPU s/frame | ATE cm | PSNR dB | depth L1 cm | Gaussians "
@@ -132,13 +177,26 @@ def main(argv=None) -> int:
         lines.append(f"| {SCENES[room]} | {room} | new / baseline | {_ratio(a['cpu_s_per_frame'], b['cpu_s_per_frame'])}"
                      f" | {_ratio(a['mapping_cpu_s_per_frame'], b['mapping_cpu_s_per_frame'])} | "
                      f"{_ratio(a['ate_cm'], b['ate_cm'])} | {b['psnr_db'] - a['psnr_db']:+.2f} dB | | | |")
-    lines += ["", "`mapper build`'s code path (office log, `--poses slam`, no segmentation, mapping on its worker "
-              "thread):", "", "| code | s/frame | CPU s/frame | tracking | mapping | RTF | ATE cm | PSNR dB | load |",
-              "|---|---|---|---|---|---|---|---|---|"]
-    for name, m in threaded.items():
-        lines.append(f"| {name} | {m['s_per_frame']:.3f} | {m['cpu_s_per_frame']:.3f} | "
-                     f"{m['tracking_s_per_frame']:.3f} | {m['mapping_s_per_frame']:.3f} | {m['rtf']:.2f} | "
-                     f"{m['ate_cm']:.3f} | {m['psnr_db']:.2f} | {m['load']} |")
+    lines += ["", f"### Steps per mapping round (`fast`, this checkout, first {args.frames} frames, 160x120)", "",
+              "SLAM inline as above, one run each. The preset changes only if PSNR stays within 0.2 dB and ATE within "
+              "5 % on both rooms.", "",
+              "| split | scene | steps | CPU s/frame | map work CPU s/frame | ATE cm | PSNR dB | PSNR vs 8 | depth L1 cm "
+              "| depth L1 vs 8 | load |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for (room, variant), r in sweep.items():
+        ref = sweep[(room, next(iter(STEP_VARIANTS)))]
+        lines.append(f"| {SCENES[room]} | {room} | {variant} | {r['cpu_s_per_frame']:.3f} | "
+                     f"{r['mapping_cpu_s_per_frame']:.3f} | {r['ate_cm']:.3f} | {r['psnr_db']:.2f} | "
+                     f"{r['psnr_db'] - ref['psnr_db']:+.2f} dB | {r['depth_l1_cm']:.2f} | "
+                     f"{_ratio(ref['depth_l1_cm'], r['depth_l1_cm'])}x | {r['load']} |")
+    lines += ["", "### `mapper build`'s code path (office log, `--poses slam`, no segmentation, mapping on its worker "
+              "thread)", "", "| preset | size | frames | code | s/frame | CPU s/frame | tracking | mapping | RTF | ATE cm "
+              "| PSNR dB | target | met | load |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for (preset, w, name), m in threaded.items():
+        target, ok = TARGETS[(preset, w)]
+        lines.append(f"| {preset} | {w}x{w * 3 // 4} | {m['frames']} | {name} | {m['s_per_frame']:.3f} | "
+                     f"{m['cpu_s_per_frame']:.3f} | {m['tracking_s_per_frame']:.3f} | {m['mapping_s_per_frame']:.3f} | "
+                     f"{m['rtf']:.2f} | {m['ate_cm']:.3f} | {m['psnr_db']:.2f} | {target} | "
+                     f"{'yes' if ok(m) else 'no'} | {m['load']} |")
     emit_section("bench_map_step", lines, write=not args.no_write)
     return 0
 

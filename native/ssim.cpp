@@ -13,6 +13,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -44,92 +45,21 @@ struct Window {
 };
 const Window kWindow;
 
-// Blur `planes` planes of h x w from `in` into `out` (both planes * h * w floats; may not alias), zero padded.
-// `row` (w + 2 kHalf) and `tmp` (h * w) are scratch. Each output is one register sum over the 11 taps (the tap
-// loop unrolls, the pixel loop vectorises); no FMA is allowed (-ffp-contract=off), so the AVX2 clone rounds
-// exactly as the SSE2 one does.
-__attribute__((target_clones("avx2", "default")))
-void blur_planes(const float* __restrict in, float* __restrict out, int planes, int h, int w,
-                 std::vector<float>& row, std::vector<float>& tmp) {
-  const float* g = kWindow.g;
-  const size_t hw = static_cast<size_t>(h) * w;
-  row.assign(static_cast<size_t>(w) + 2 * kHalf, 0.0f);
-  tmp.resize(hw);
-  for (int p = 0; p < planes; ++p) {
-    const float* src = in + p * hw;
-    float* __restrict t = tmp.data();
-    // rows: t[v, u] = sum_k g[k] src[v, u + k - kHalf]
-    for (int v = 0; v < h; ++v) {
-      float* __restrict r = row.data();
-      const float* s = src + static_cast<size_t>(v) * w;
-      for (int u = 0; u < w; ++u) r[kHalf + u] = s[u];
-      float* __restrict o = t + static_cast<size_t>(v) * w;
-      for (int u = 0; u < w; ++u) {
-        float acc = g[0] * r[u];
-        for (int k = 1; k < kTaps; ++k) acc += g[k] * r[u + k];
-        o[u] = acc;
-      }
-    }
-    // columns: out[v, u] = sum_k g[k] t[v + k - kHalf, u], rows outside the image are zero (skipped)
-    float* dst = out + p * hw;
-    for (int v = 0; v < h; ++v) {
-      float* __restrict o = dst + static_cast<size_t>(v) * w;
-      if (v >= kHalf && v + kHalf < h) {
-        const float* t0 = t + static_cast<size_t>(v - kHalf) * w;
-        for (int u = 0; u < w; ++u) {
-          float acc = g[0] * t0[u];
-          for (int k = 1; k < kTaps; ++k) acc += g[k] * t0[static_cast<size_t>(k) * w + u];
-          o[u] = acc;
-        }
-        continue;
-      }
-      for (int u = 0; u < w; ++u) o[u] = 0.0f;     // near the top / bottom edge: the taps inside the image
-      for (int k = 0; k < kTaps; ++k) {
-        const int vv = v + k - kHalf;
-        if (vv < 0 || vv >= h) continue;
-        const float gk = g[k];
-        const float* tk = t + static_cast<size_t>(vv) * w;
-        for (int u = 0; u < w; ++u) o[u] += gk * tk[u];
-      }
-    }
-  }
-}
+namespace generic {
+#include "ssim_kernels.inc"
+}  // namespace generic
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace avx2 {
+#include "ssim_kernels.inc"
+}  // namespace avx2
+#pragma GCC pop_options
 
-// Per pixel: the SSIM term s and, for the gradient, d s / d mu_x, d s / d sigma_xx, d s / d sigma_xy (times k =
-// 1 / count, the mean's weight). Own functions with restrict pointers, so the loops vectorise (inline, with the
-// scratch vectors in view, GCC kept them scalar: ~2 ms of a 320x240 call).
-__attribute__((target_clones("avx2", "default")))
-void ssim_terms_and_grads(size_t n, const float* __restrict mux, const float* __restrict exx,
-                          const float* __restrict exy, const float* __restrict pmy, const float* __restrict peyy,
-                          float k, float* __restrict ps, float* __restrict dmu, float* __restrict dxx,
-                          float* __restrict dxy) {
-  for (size_t i = 0; i < n; ++i) {
-    const float mx = mux[i], my = pmy[i];
-    const float mxy = mx * my;
-    const float a1 = 2.0f * mxy + kC1, a2 = 2.0f * (exy[i] - mxy) + kC2;
-    const float d1 = mx * mx + my * my + kC1;
-    const float d2 = (exx[i] - mx * mx) + (peyy[i] - my * my) + kC2;
-    const float inv = 1.0f / (d1 * d2);
-    const float s = a1 * a2 * inv;
-    ps[i] = s;
-    const float g_sxy = 2.0f * k * a1 * inv;
-    const float g_sxx = -k * s / d2;
-    dxy[i] = g_sxy;
-    dxx[i] = g_sxx;
-    dmu[i] = 2.0f * k * my * a2 * inv - 2.0f * k * s * mx / d1 - 2.0f * mx * g_sxx - my * g_sxy;
-  }
+bool cpu_has_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
 }
-
-__attribute__((target_clones("avx2", "default")))
-void ssim_terms(size_t n, const float* __restrict mux, const float* __restrict exx, const float* __restrict exy,
-                const float* __restrict pmy, const float* __restrict peyy, float* __restrict ps) {
-  for (size_t i = 0; i < n; ++i) {
-    const float mx = mux[i], my = pmy[i];
-    const float mxy = mx * my;
-    const float d2 = (exx[i] - mx * mx) + (peyy[i] - my * my) + kC2;
-    ps[i] = (2.0f * mxy + kC1) * (2.0f * (exy[i] - mxy) + kC2) / ((mx * mx + my * my + kC1) * d2);
-  }
-}
+std::atomic<bool> g_avx2{cpu_has_avx2()};  // changed only by set_isa (tests)
 
 void check(const farray& a, int c, int h, int w, const char* name) {
   if (a.ndim() != 3 || a.shape(0) != c || a.shape(1) != h || a.shape(2) != w)
@@ -164,7 +94,9 @@ py::tuple ssim_to_target(const farray& x, const farray& y, const farray& mu_y, c
       sxx[i] = px[i] * px[i];
       sxy[i] = px[i] * py_[i];
     }
-    blur_planes(stack.data(), blurred.data(), 3 * c, h, w, row, tmp);
+    const bool wide = g_avx2.load();
+    const auto blur = wide ? avx2::blur_planes : generic::blur_planes;
+    blur(stack.data(), blurred.data(), 3 * c, h, w, row, tmp);
     const float *mux = blurred.data(), *exx = mux + n, *exy = exx + n;
     // Reused for the three gradient maps (d mu, d sigma_xx, d sigma_xy) when want_grad.
     float *dmu = stack.data(), *dxx = dmu + n, *dxy = dxx + n;
@@ -172,13 +104,14 @@ py::tuple ssim_to_target(const farray& x, const farray& y, const farray& mu_y, c
     float* ps = smap.data();
     // The SSIM terms first, their sum after: a float sum inside would keep the compiler from vectorising.
     if (want_grad)
-      ssim_terms_and_grads(n, mux, exx, exy, pmy, peyy, k, ps, dmu, dxx, dxy);
+      (wide ? avx2::ssim_terms_and_grads : generic::ssim_terms_and_grads)(n, mux, exx, exy, pmy, peyy, k, ps, dmu,
+                                                                         dxx, dxy);
     else
-      ssim_terms(n, mux, exx, exy, pmy, peyy, ps);
+      (wide ? avx2::ssim_terms : generic::ssim_terms)(n, mux, exx, exy, pmy, peyy, ps);
     for (size_t i = 0; i < n; ++i) total += ps[i];   // in double: the mean of ~1e5 terms keeps float's precision
     if (want_grad) {
       // The zero-padded blur with a symmetric window is its own adjoint: blur the three maps back.
-      blur_planes(stack.data(), blurred.data(), 3 * c, h, w, row, tmp);
+      blur(stack.data(), blurred.data(), 3 * c, h, w, row, tmp);
       const float *bmu = blurred.data(), *bxx = bmu + n, *bxy = bxx + n;
       float* pg = grad.mutable_data();
       for (size_t i = 0; i < n; ++i) pg[i] = bmu[i] + 2.0f * px[i] * bxx[i] + py_[i] * bxy[i];
@@ -193,4 +126,19 @@ PYBIND11_MODULE(_ssim_native_ext, mod) {
   mod.doc() = "Native SSIM against a fixed target (value + gradient); see mapper/slam/_metrics.py";
   mod.def("ssim_to_target", &ssim_to_target, py::arg("x"), py::arg("y"), py::arg("mu_y"), py::arg("eyy"),
           py::arg("want_grad"), "(mean SSIM, d mean SSIM / dx or empty); all (C, H, W) float32.");
+  mod.def("isa", []() { return std::string(g_avx2.load() ? "avx2" : "generic"); },
+          "Which compiled copy of the kernels runs: 'avx2' or 'generic' (SSE2).");
+  mod.def(
+      "set_isa",
+      [](const std::string& name) {
+        if (name == "generic") {
+          g_avx2 = false;
+        } else if (name == "avx2" || name == "auto") {
+          if (name == "avx2" && !cpu_has_avx2()) throw std::invalid_argument("this CPU has no AVX2");
+          g_avx2 = cpu_has_avx2();
+        } else {
+          throw std::invalid_argument("isa must be 'auto', 'avx2' or 'generic', got '" + name + "'");
+        }
+      },
+      py::arg("name"), "Pick the kernels for later calls (for tests comparing the two copies).");
 }

@@ -288,6 +288,28 @@ def test_native_ssim_matches_torch_twin_and_band_reference(shape):
         assert float(ssim(a.detach(), b, target=tgt)) == pytest.approx(nat.item(), abs=1e-7)
 
 
+def test_native_ssim_avx2_and_sse2_copies_agree_bit_for_bit():
+    # Users without AVX2 get the SSE2 copy: the same numbers, not just close ones (no FMA in either).
+    from mapper.slam import _metrics
+    from mapper.slam._metrics import native_ssim_available, ssim_to_target_native
+
+    if not native_ssim_available() or _metrics._ssim_ext.isa() != "avx2":
+        pytest.skip("needs the native SSIM and an AVX2 CPU")
+    g = torch.Generator().manual_seed(4)
+    a = torch.rand(37, 53, 3, generator=g, requires_grad=True)
+    b = torch.rand(37, 53, 3, generator=g)
+    out = {}
+    try:
+        for isa in ("avx2", "generic"):
+            _metrics._ssim_ext.set_isa(isa)
+            v = ssim_to_target_native(a, b, ssim_target(b))
+            out[isa] = (v.item(), torch.autograd.grad(v, a)[0])
+    finally:
+        _metrics._ssim_ext.set_isa("auto")
+    assert out["avx2"][0] == out["generic"][0]
+    assert torch.equal(out["avx2"][1], out["generic"][1])
+
+
 def test_native_ssim_refuses_mismatched_shapes():
     from mapper.slam._metrics import native_ssim_available, ssim_to_target_native
 
