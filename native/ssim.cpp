@@ -120,12 +120,36 @@ py::tuple ssim_to_target(const farray& x, const farray& y, const farray& mu_y, c
   return py::make_tuple(total / static_cast<double>(n), grad);
 }
 
+// The target's half, once per view and mapping round: blurred mean and second moment of y (C, H, W).
+py::tuple target_moments(const farray& y) {
+  if (y.ndim() != 3 || y.shape(0) <= 0 || y.shape(1) <= 0 || y.shape(2) <= 0)
+    throw std::invalid_argument("y must be a non-empty (C, H, W) float32 image");
+  const int c = static_cast<int>(y.shape(0)), h = static_cast<int>(y.shape(1)), w = static_cast<int>(y.shape(2));
+  const size_t n = static_cast<size_t>(c) * h * w;
+  farray moments({2 * c, h, w});
+  {
+    py::gil_scoped_release nogil;
+    thread_local std::vector<float> stack, row, tmp;
+    stack.resize(2 * n);
+    const float* py_ = y.data();
+    for (size_t i = 0; i < n; ++i) {
+      stack[i] = py_[i];
+      stack[n + i] = py_[i] * py_[i];
+    }
+    (g_avx2.load() ? avx2::blur_planes : generic::blur_planes)(stack.data(), moments.mutable_data(), 2 * c, h, w,
+                                                                row, tmp);
+  }
+  return py::make_tuple(moments[py::slice(0, c, 1)], moments[py::slice(c, 2 * c, 1)]);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_ssim_native_ext, mod) {
   mod.doc() = "Native SSIM against a fixed target (value + gradient); see mapper/slam/_metrics.py";
   mod.def("ssim_to_target", &ssim_to_target, py::arg("x"), py::arg("y"), py::arg("mu_y"), py::arg("eyy"),
           py::arg("want_grad"), "(mean SSIM, d mean SSIM / dx or empty); all (C, H, W) float32.");
+  mod.def("target_moments", &target_moments, py::arg("y"),
+          "(blurred mean, blurred second moment), each (C, H, W), of y (C, H, W) float32.");
   mod.def("isa", []() { return std::string(g_avx2.load() ? "avx2" : "generic"); },
           "Which compiled copy of the kernels runs: 'avx2' or 'generic' (SSE2).");
   mod.def(

@@ -88,6 +88,12 @@ def view_quality(rendered_rgb, rendered_depth, rgb, depth_m, *, max_coverage: fl
     return KeyframeQuality(0, psnr, l1, std, float(max_coverage), bool(degenerate))
 
 
+try:
+    from . import _ssim_native_ext as _ssim_ext
+except ImportError:   # not built (optional extension): the torch twin `_SsimToTarget` runs
+    _ssim_ext = None
+
+
 _WINDOWS: dict = {}
 _BANDS: dict = {}
 _SSIM_SIZE, _SSIM_SIGMA = 11, 1.5
@@ -156,6 +162,14 @@ def _blur(x: torch.Tensor) -> torch.Tensor:
 def ssim_target(b: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """The target image's half of `ssim`: its blurred mean and second moment (3, H, W) each. A mapping round
     compares many renders with the same frame, so it blurs the frame once (`ssim(a, b, target=ssim_target(b))`)."""
+    if _ssim_ext is not None and b.device.type == "cpu" and b.dtype == torch.float32 and b.shape[-1] == 3:
+        mu_y, eyy = _ssim_ext.target_moments(b.detach().permute(2, 0, 1).contiguous().numpy())
+        return torch.from_numpy(mu_y), torch.from_numpy(eyy)
+    return ssim_target_torch(b)
+
+
+def ssim_target_torch(b: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """`ssim_target` through the torch twin's blur (any device and dtype)."""
     y = b.detach().permute(2, 0, 1)
     mu_y, eyy = _blur(torch.cat([y, y * y])).split(3)
     return mu_y, eyy
@@ -192,12 +206,6 @@ class _SsimToTarget(torch.autograd.Function):
         d_mu = (2 * k) * mu_y * a2 * inv - (2 * k) * s * mu_x / d1 - 2 * mu_x * d_sxx - mu_y * d_sxy
         b_mu, b_xx, b_xy = _blur(torch.cat([d_mu, d_sxx, d_sxy])).split(3)
         return b_mu + 2 * x * b_xx + y * b_xy, None, None, None
-
-
-try:
-    from . import _ssim_native_ext as _ssim_ext
-except ImportError:   # not built (optional extension): the torch twin `_SsimToTarget` runs
-    _ssim_ext = None
 
 
 def native_ssim_available() -> bool:

@@ -263,7 +263,7 @@ def test_tracking_early_stop_on_plateau_uses_fewer_steps_and_stays_accurate():
 def test_native_ssim_matches_torch_twin_and_band_reference(shape):
     # The mapping step's SSIM runs in native/ssim.cpp when built: same value and gradient as the torch twin and the
     # autograd band reference (float32 render, a target unlike it), borders included (small and odd sizes).
-    from mapper.slam._metrics import native_ssim_available, ssim_to_target_native, ssim_to_target_torch
+    from mapper.slam._metrics import native_ssim_available, ssim_target_torch, ssim_to_target_native, ssim_to_target_torch
 
     if not native_ssim_available():
         pytest.skip("mapper.slam._ssim_native_ext not built")
@@ -273,7 +273,7 @@ def test_native_ssim_matches_torch_twin_and_band_reference(shape):
     tgt = ssim_target(b)
     nat = ssim_to_target_native(a, b, tgt)
     (g_nat,) = torch.autograd.grad(nat * 3.0, a)
-    tw = ssim_to_target_torch(a, b, tgt)
+    tw = ssim_to_target_torch(a, b, ssim_target_torch(b))
     (g_tw,) = torch.autograd.grad(tw * 3.0, a)
     ref = ssim_band_reference(a.double(), b.double())
     (g_ref,) = torch.autograd.grad(ref * 3.0, a)
@@ -282,6 +282,10 @@ def test_native_ssim_matches_torch_twin_and_band_reference(shape):
     torch.testing.assert_close(g_nat, g_tw, atol=tol, rtol=1e-4)
     torch.testing.assert_close(g_nat, g_ref, atol=tol, rtol=1e-4)
     assert float(g_nat.abs().max()) > 1e-7
+    # the target's half: the native blur against the torch twin's
+    from mapper.slam._metrics import ssim_target_torch
+    for got, want in zip(tgt, ssim_target_torch(b)):
+        torch.testing.assert_close(got, want, atol=1e-6, rtol=1e-5)
     # `ssim` takes the native kernel for float32 CPU images; without a gradient it returns the same value
     assert float(ssim(a, b, target=tgt)) == pytest.approx(nat.item(), abs=1e-7)
     with torch.no_grad():
