@@ -37,7 +37,8 @@ $(PY):
 	$(PY) -m pip install -q --upgrade pip setuptools wheel
 
 # torch first and pinned, so no dependency can pull a CUDA build.
-.stamp-install: .stamp-deb $(PY) pyproject.toml setup.py native/raster.cpp native/raster_tiles.inc native/align.cpp
+.stamp-install: .stamp-deb $(PY) pyproject.toml setup.py native/raster.cpp native/raster_tiles.inc native/align.cpp \
+  native/ssim.cpp native/ssim_kernels.inc
 	$(PY) -m pip install -q torch==2.13.0
 	$(PY) -m pip install -q pybind11 setuptools wheel
 	$(PY) -m pip install -q --no-build-isolation -e '.[dev]'

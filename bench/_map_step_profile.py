@@ -1,8 +1,10 @@
 """Child of bench_map_step: where one mapping step's CPU time goes, stage by stage (issue 21).
 
-    python bench/_map_step_profile.py FRAMES_PKL STEPS
+    python bench/_map_step_profile.py FRAMES_PKL STEPS [after|before]
 
-`before` and `after` alternate step by step in one process (see `modes` below).
+`after` (default): this checkout's step; `before`: its torch twins of the fused render and the native SSIM (the
+mask + gathers + `to_camera` render, the torch SSIM). A baseline checkout without them runs its own step. One mode
+per process: alternating both in one process doubled the working set each step and inflated both.
 
 The map: seeded from frame 0 (every valid pixel, `fast`'s init), then densified from frames 5 and 10 at their true
 poses (`densify`, timed: the once-per-round stage); three views (frames 0, 5, 10). A step is `optimise_map`'s step
@@ -35,7 +37,7 @@ import sys
 import time
 
 
-def main(path: str, steps: int) -> dict:
+def main(path: str, steps: int, mode: str = "after") -> dict:
     import mapper  # noqa: F401  (before torch: mapper sets the OpenMP wait policy)
     import numpy as np
     import torch
@@ -52,7 +54,7 @@ def main(path: str, steps: int) -> dict:
 
     # `after` (this checkout): the fused render and the native SSIM; `before`: the torch gathers, covariances and
     # SSIM twin, which a baseline checkout (without the two) has alone.
-    modes = ["before", "after"] if hasattr(splatraster, "rasterize_in_view") else ["before"]
+    modes = [mode] if hasattr(splatraster, "rasterize_in_view") else ["before"]
     view_cone_limits = getattr(splatraster, "view_cone_limits", None)
     ssim_native = getattr(_metrics, "ssim_to_target_native", None)
     ssim_torch = getattr(_metrics, "ssim_to_target_torch", None) or (lambda a, b, tg: _metrics.ssim(a, b, target=tg))
@@ -100,9 +102,8 @@ def main(path: str, steps: int) -> dict:
 
     camera = dict(fx=float(intr.fx), fy=float(intr.fy), cx=float(intr.cx), cy=float(intr.cy),
                   width=int(intr.width), height=int(intr.height), num_threads=1)
-    for it in range(2 * (steps + 3)):                             # 3 warm-up steps per mode; modes alternate
-        mode = modes[it % len(modes)]
-        t = targets[(it // len(modes)) % len(targets)]
+    for it in range(steps + 3):                                   # 3 warm-up steps
+        t = targets[it % len(targets)]
         s: dict = {}
         in_view.append(int(view_mask(params["means"], t.camera_from_world, intr).sum()))
         if mode == "after":     # one native call from the map's own tensors
@@ -155,7 +156,7 @@ def main(path: str, steps: int) -> dict:
             for ph in phases:
                 s["k_" + ph] = k[ph] * share
         s["glue"] = fwd.cpu + bwd.cpu - sum(v for key, v in s.items() if key.startswith("k_"))
-        if it >= 2 * 3:
+        if it >= 3:
             for key, v in s.items():
                 rec[mode].setdefault(key, []).append(1000 * v)
     out = {"gaussians": len(gmap), "in_view": int(statistics.median(in_view)),
@@ -168,4 +169,4 @@ def main(path: str, steps: int) -> dict:
 
 
 if __name__ == "__main__":
-    print(json.dumps(main(sys.argv[1], int(sys.argv[2]))))
+    print(json.dumps(main(*sys.argv[1:2], int(sys.argv[2]), *sys.argv[3:4])))

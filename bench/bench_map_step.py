@@ -7,9 +7,9 @@ side in one run; whole builds; and whether fewer steps per frame keep the map.
 1. Profile: `bench/_map_step_profile.py` takes one `fast` mapping step apart stage by stage (view culling and
    gathers, projection, binning, forward and backward raster, the chain rule, SSIM, the other loss terms, Adam; and
    the once-per-round densify), CPU ms, at 160x120 and 320x240, on a map seeded from frame 0 and densified from
-   frames 5 and 10. In the baseline checkout's process, its step; in this checkout's, its step (`new`) and the
-   torch twins of the two replaced stages (`new, torch twins`: the mask + gathers + `to_camera` render and the torch
-   SSIM) alternating step by step. Baseline and new processes alternate.
+   frames 5 and 10: the baseline checkout's step, this checkout's (`new`), and this checkout with the torch twins
+   of the two replaced stages (`new, torch twins`: the mask + gathers + `to_camera` render and the torch SSIM),
+   one process each, alternating.
 2. Whole builds, SLAM inline (bench_map_schedule's child: CPU s/frame, the map work's CPU s/frame, ATE, PSNR, depth
    L1), `fast`, the first FRAMES frames at 160x120, baseline and new alternating.
 3. Steps per mapping round (this checkout): `fast` with 8 (the preset), 6 and 5 Adam steps a round, SLAM inline as
@@ -93,9 +93,9 @@ def main(argv=None) -> int:
     prof: dict = {}
     for w, h in SIZES:
         for room in SCENES:
-            for name, code in sides:
-                prof[(w, room, name)] = r = _json_child([str(PROFILE), str(frames(room, w, h, 20)), str(args.steps)],
-                                                        code)
+            for name, code, mode in (("baseline", base, "before"), ("new", new, "after"), ("twins", new, "before")):
+                prof[(w, room, name)] = r = _json_child([str(PROFILE), str(frames(room, w, h, 20)), str(args.steps),
+                                                         mode], code)
                 print(f"  profile {w}x{h} {room:7s} {name:8s} {json.dumps(r)}", flush=True)
     # 2. inline builds
     builds: dict = {}
@@ -143,25 +143,27 @@ def main(argv=None) -> int:
                   f"Map seeded from frame 0, densified from frames 5 and 10 ({g['gaussians']} Gaussians office, "
                   f"{prof[(w, 'living', 'new')]['gaussians']} living; ~{g['in_view']} in view); kernel on one thread. "
                   "`new, torch twins`: this checkout's process with the mask + gathers + `to_camera` render and the "
-                  "torch SSIM in place of the fused render and the native SSIM, alternating with `new` step by step.",
+                  "torch SSIM in place of the fused render and the native SSIM (what the malloc policy and the "
+                  "build flags alone do). One process per column, baseline / new / twins alternating.",
                   "", "| stage | office baseline | office new, torch twins | office new | living (held back) baseline "
                   "| living new, torch twins | living new |", "|---|---|---|---|---|---|---|"]
-        cell = lambda room, side, mode, key: prof[(w, room, side)][mode]["stages_ms"].get(key, 0.0)  # noqa: E731
+        def res(room, side):
+            r = prof[(w, room, side)]
+            return r[r["modes"][0]]
         for key, label in STAGES:
-            row = [f"{cell(room, 'baseline', 'before', key):.2f} | {cell(room, 'new', 'before', key):.2f} | "
-                   f"{cell(room, 'new', 'after', key):.2f}" for room in SCENES]
+            row = [" | ".join(f"{res(room, side)['stages_ms'].get(key, 0.0):.2f}" for side in ("baseline", "twins", "new"))
+                   for room in SCENES]
             lines.append(f"| {label} | " + " | ".join(row) + " |")
-        tot = lambda room, side, mode: prof[(w, room, side)][mode]["total_ms"]  # noqa: E731
-        lines.append("| **step** | " + " | ".join(
-            f"**{tot(room, 'baseline', 'before'):.2f}** | **{tot(room, 'new', 'before'):.2f}** | "
-            f"**{tot(room, 'new', 'after'):.2f}**" for room in SCENES) + " |")
-        lines.append("| new / baseline | " + " | ".join(
-            f" | | **{_ratio(tot(room, 'baseline', 'before'), tot(room, 'new', 'after'))}**" for room in SCENES) + " |")
+        lines.append("| **step** | " + " | ".join(" | ".join(f"**{res(room, side)['total_ms']:.2f}**" for side in
+                                                             ("baseline", "twins", "new")) for room in SCENES) + " |")
+        lines.append("| / baseline | " + " | ".join(
+            " | ".join(f"{_ratio(res(room, 'baseline')['total_ms'], res(room, side)['total_ms'])}"
+                       for side in ("baseline", "twins", "new")) for room in SCENES) + " |")
         lines.append("| densify (once a round) | " + " | ".join(
-            f"{prof[(w, room, 'baseline')]['densify_ms']:.2f} | | {prof[(w, room, 'new')]['densify_ms']:.2f}"
+            " | ".join(f"{prof[(w, room, side)]['densify_ms']:.2f}" for side in ("baseline", "twins", "new"))
             for room in SCENES) + " |")
         lines.append("| load after | " + " | ".join(
-            f"{prof[(w, room, 'baseline')]['load']} | | {prof[(w, room, 'new')]['load']}" for room in SCENES) + " |")
+            " | ".join(prof[(w, room, side)]["load"] for side in ("baseline", "twins", "new")) for room in SCENES) + " |")
         lines.append("")
     lines += [f"### Whole `fast` builds, first {args.frames} frames, 160x120, Kinect-like depth noise", "",
               f"SLAM inline (bench_map_schedule's child: the process CPU time is the work), {args.build_repeats} runs "

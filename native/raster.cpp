@@ -457,7 +457,7 @@ void chain_projection(const ForwardState& st, const float* pair_grad, const floa
     const int64_t row0 = st.gauss_offsets[i], row1 = st.gauss_offsets[i + 1];
     if (row0 == row1) {  // culled
       std::fill_n(g_means + 3 * i, 3, 0.0f);
-      std::fill_n(g_cov + 9 * i, 9, 0.0f);
+      std::fill_n(g_cov + (st.world ? i : 9 * i), st.world ? 1 : 9, 0.0f);
       std::fill_n(g_colors + 3 * i, 3, 0.0f);
       g_opac[i] = 0.0f;
       continue;
@@ -472,7 +472,9 @@ void chain_projection(const ForwardState& st, const float* pair_grad, const floa
     g_colors[3 * i] = static_cast<float>(g[kGR]);
     g_colors[3 * i + 1] = static_cast<float>(g[kGG]);
     g_colors[3 * i + 2] = static_cast<float>(g[kGBl]);
-    g_opac[i] = static_cast<float>(g[kGOp]);
+    // World-frame input: d/d logit = d/d opacity * o (1 - o), o = the float sigmoid the forward drew with.
+    g_opac[i] = st.world ? static_cast<float>(g[kGOp] * st.w_opac[i] * (1.0 - st.w_opac[i]))
+                         : static_cast<float>(g[kGOp]);
 
     const double x = m[0], y = m[1], z = m[2];
     const double iz = 1.0 / z;
@@ -506,8 +508,16 @@ void chain_projection(const ForwardState& st, const float* pair_grad, const floa
       GJ0[k] = ga * J0[k] + gb * J1[k];
       GJ1[k] = gc * J1[k];
     }
-    for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) g_cov[9 * i + 3 * r + k] = static_cast<float>(J0[r] * GJ0[k] + J1[r] * GJ1[k]);
+    if (st.world) {
+      // cov = exp(2 l) I: dL/dl = 2 var (sum of the diagonal's gradients, each rounded to float as the
+      // camera-frame path hands them to autograd)
+      double tr = 0.0;
+      for (int r = 0; r < 3; ++r) tr += static_cast<float>(J0[r] * GJ0[r] + J1[r] * GJ1[r]);
+      g_cov[i] = static_cast<float>(2.0 * static_cast<double>(cv[0]) * tr);
+    } else {
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) g_cov[9 * i + 3 * r + k] = static_cast<float>(J0[r] * GJ0[k] + J1[r] * GJ1[k]);
+    }
     // dL/dJ = G J S^T + G^T J S; only the entries of J that depend on the mean are needed:
     // (0, 0) = fx / z, (0, 2) = -fx x / z^2, (1, 1) = fy / z, (1, 2) = -fy y / z^2.
     const double gJ00 = ga * JSt[0][0] + gb * JSt[1][0] + ga * JS[0][0];
@@ -521,9 +531,17 @@ void chain_projection(const ForwardState& st, const float* pair_grad, const floa
     const double gz = g[kGZ] - gu * fx * x * iz * iz - gv * fy * y * iz * iz - gJ00 * fx * iz * iz +
                       gJ02 * 2.0 * fx * x * iz * iz * iz - gJ11 * fy * iz * iz +
                       gJ12 * 2.0 * fy * y * iz * iz * iz;
-    g_means[3 * i] = static_cast<float>(gx);
-    g_means[3 * i + 1] = static_cast<float>(gy);
-    g_means[3 * i + 2] = static_cast<float>(gz);
+    if (st.world) {  // means_cam = R m + t: dL/dm = R^T dL/dmeans_cam
+      const double* R = st.w_rot;
+      const double ga = static_cast<float>(gx), gb = static_cast<float>(gy), gc = static_cast<float>(gz);
+      g_means[3 * i] = static_cast<float>(R[0] * ga + R[3] * gb + R[6] * gc);
+      g_means[3 * i + 1] = static_cast<float>(R[1] * ga + R[4] * gb + R[7] * gc);
+      g_means[3 * i + 2] = static_cast<float>(R[2] * ga + R[5] * gb + R[8] * gc);
+    } else {
+      g_means[3 * i] = static_cast<float>(gx);
+      g_means[3 * i + 1] = static_cast<float>(gy);
+      g_means[3 * i + 2] = static_cast<float>(gz);
+    }
   }
 }
 
@@ -689,30 +707,11 @@ py::tuple backward_world_isotropic(const std::shared_ptr<ForwardState>& st, cons
   farray g_means({pn, py::ssize_t{3}}), g_ls({pn, py::ssize_t{1}}), g_colors({pn, py::ssize_t{3}}), g_logits({pn});
   {
     py::gil_scoped_release nogil;
-    Uninit<float> g_mc, g_cov, g_op;
-    g_mc.resize(static_cast<size_t>(3 * n));
-    g_cov.resize(static_cast<size_t>(9 * n));
-    g_op.resize(static_cast<size_t>(n));
+    // chain_projection writes the world-frame gradients itself (st->world): means (N, 3), log_scales (N, 1) in
+    // the covariance slot, logits (N,) in the opacity slot
     composite_backward(*st, g_color.data(), g_depth.data(), g_sil.data(), st->w_means_cam.data(), st->w_cov.data(),
-                       g_mc.data(), g_cov.data(), g_colors.mutable_data(), g_op.data());
-    const auto t_tail = std::chrono::steady_clock::now();
-    const double* R = st->w_rot;
-    float* gm = g_means.mutable_data();
-    float* gl = g_ls.mutable_data();
-    float* gg = g_logits.mutable_data();
-#pragma omp parallel for num_threads(st->num_threads) schedule(static)
-    for (int64_t i = 0; i < n; ++i) {
-      const double a = g_mc[3 * i], b = g_mc[3 * i + 1], c = g_mc[3 * i + 2];
-      gm[3 * i] = static_cast<float>(R[0] * a + R[3] * b + R[6] * c);        // R^T g
-      gm[3 * i + 1] = static_cast<float>(R[1] * a + R[4] * b + R[7] * c);
-      gm[3 * i + 2] = static_cast<float>(R[2] * a + R[5] * b + R[8] * c);
-      const float* gc = g_cov.data() + 9 * i;
-      // cov = exp(2 l) I: dL/dl = 2 var (sum of the diagonal's gradients)
-      gl[i] = static_cast<float>(2.0 * st->w_cov[9 * i] * (static_cast<double>(gc[0]) + gc[4] + gc[8]));
-      const double o = st->w_opac[i];
-      gg[i] = static_cast<float>(g_op[i] * o * (1.0 - o));
-    }
-    st->ms_chain += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_tail).count();
+                       g_means.mutable_data(), g_ls.mutable_data(), g_colors.mutable_data(),
+                       g_logits.mutable_data());
   }
   return py::make_tuple(g_means, g_ls, g_colors, g_logits);
 }
