@@ -287,7 +287,7 @@ def test_native_ssim_matches_torch_twin_and_band_reference(shape):
     for got, want in zip(tgt, ssim_target_torch(b)):
         torch.testing.assert_close(got, want, atol=1e-6, rtol=1e-5)
     # `ssim` takes the native kernel for float32 CPU images; without a gradient it returns the same value
-    assert float(ssim(a, b, target=tgt)) == pytest.approx(nat.item(), abs=1e-7)
+    assert ssim(a, b, target=tgt).item() == pytest.approx(nat.item(), abs=1e-7)
     with torch.no_grad():
         assert float(ssim(a.detach(), b, target=tgt)) == pytest.approx(nat.item(), abs=1e-7)
 
