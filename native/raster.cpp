@@ -577,6 +577,15 @@ Camera make_camera(double fx, double fy, double cx, double cy, int width, int he
   return Camera{fx, fy, cx, cy, width, height};
 }
 
+// The forward passes' outputs: colour (H, W, 3), depth (H, W) = sum w z, silhouette (H, W) = sum w.
+struct RenderImages {
+  farray color, depth, sil;
+  explicit RenderImages(const Camera& cam)
+      : color({static_cast<py::ssize_t>(cam.height), static_cast<py::ssize_t>(cam.width), py::ssize_t{3}}),
+        depth({static_cast<py::ssize_t>(cam.height), static_cast<py::ssize_t>(cam.width)}),
+        sil({static_cast<py::ssize_t>(cam.height), static_cast<py::ssize_t>(cam.width)}) {}
+};
+
 py::tuple forward(const farray& means, const farray& cov, const farray& colors, const farray& opac, double fx,
                   double fy, double cx, double cy, int width, int height, int num_threads) {
   check_shape(means, {-1, 3}, "means_cam");
@@ -587,18 +596,16 @@ py::tuple forward(const farray& means, const farray& cov, const farray& colors, 
   if (n > std::numeric_limits<int32_t>::max()) throw std::length_error("too many Gaussians");
   const Camera cam = make_camera(fx, fy, cx, cy, width, height);
   const int threads = resolve_threads(num_threads);
-  farray out_color({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width), py::ssize_t{3}});
-  farray out_depth({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)});
-  farray out_sil({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)});
+  RenderImages out(cam);
   std::shared_ptr<ForwardState> st;
   {
     py::gil_scoped_release nogil;
     st = preprocess_and_bin(cam, n, means.data(), cov.data(), colors.data(), opac.data(), threads);
     const auto t0 = std::chrono::steady_clock::now();
-    composite_forward(*st, out_color.mutable_data(), out_depth.mutable_data(), out_sil.mutable_data());
+    composite_forward(*st, out.color.mutable_data(), out.depth.mutable_data(), out.sil.mutable_data());
     st->ms_composite = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
-  return py::make_tuple(out_color, out_depth, out_sil, st);
+  return py::make_tuple(out.color, out.depth, out.sil, st);
 }
 
 py::tuple backward(const std::shared_ptr<ForwardState>& st, const farray& g_color, const farray& g_depth,
@@ -640,9 +647,7 @@ py::tuple forward_world_isotropic(const farray& means_w, const farray& log_scale
   if (n > std::numeric_limits<int32_t>::max()) throw std::length_error("too many Gaussians");
   const Camera cam = make_camera(fx, fy, cx, cy, width, height);
   const int threads = resolve_threads(num_threads);
-  farray out_color({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width), py::ssize_t{3}});
-  farray out_depth({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)});
-  farray out_sil({static_cast<py::ssize_t>(height), static_cast<py::ssize_t>(width)});
+  RenderImages out(cam);
   std::shared_ptr<ForwardState> st;
   {
     py::gil_scoped_release nogil;
@@ -689,10 +694,10 @@ py::tuple forward_world_isotropic(const farray& means_w, const farray& log_scale
     st->w_cov = std::move(cov);
     st->w_opac = std::move(op);
     const auto t0 = std::chrono::steady_clock::now();
-    composite_forward(*st, out_color.mutable_data(), out_depth.mutable_data(), out_sil.mutable_data());
+    composite_forward(*st, out.color.mutable_data(), out.depth.mutable_data(), out.sil.mutable_data());
     st->ms_composite = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   }
-  return py::make_tuple(out_color, out_depth, out_sil, st);
+  return py::make_tuple(out.color, out.depth, out.sil, st);
 }
 
 py::tuple backward_world_isotropic(const std::shared_ptr<ForwardState>& st, const farray& g_color,

@@ -100,6 +100,17 @@ def _check(name: str, t, shape: tuple[int | None, ...]) -> None:
         raise NativeRasterError(f"{name} has shape {tuple(t.shape)}, expected {want}")
 
 
+def _camera_and_threads(fx, fy, cx, cy, width, height, num_threads) -> tuple[tuple, int]:
+    """The kernels' (fx, fy, cx, cy, width, height) tuple and thread count, checked."""
+    width, height = int(width), int(height)
+    if width <= 0 or height <= 0:
+        raise NativeRasterError(f"image size must be positive, got width={width} height={height}")
+    threads = default_num_threads() if num_threads is None else int(num_threads)
+    if threads < 1:
+        raise NativeRasterError(f"num_threads must be >= 1, got {threads}")
+    return (float(fx), float(fy), float(cx), float(cy), width, height), threads
+
+
 def _rasterize_camera_native(
     means_cam: torch.Tensor,
     cov_cam: torch.Tensor,
@@ -129,13 +140,7 @@ def _rasterize_camera_native(
     _check("cov_cam", cov_cam, (n, 3, 3))
     _check("colors", colors, (n, 3))
     _check("opacities", opacities, (n,))
-    width, height = int(width), int(height)
-    if width <= 0 or height <= 0:
-        raise NativeRasterError(f"image size must be positive, got width={width} height={height}")
-    threads = default_num_threads() if num_threads is None else int(num_threads)
-    if threads < 1:
-        raise NativeRasterError(f"num_threads must be >= 1, got {threads}")
-    camera = (float(fx), float(fy), float(cx), float(cy), width, height)
+    camera, threads = _camera_and_threads(fx, fy, cx, cy, width, height, num_threads)
     return _RasterizeNative.apply(means_cam, cov_cam, colors, opacities, camera, threads)
 
 
@@ -199,13 +204,7 @@ def _rasterize_world_isotropic_native(
     _check("opacity_logits", opacity_logits, (n,))
     _check("log_scales", log_scales, (n, 1))
     _check("camera_from_world", camera_from_world, (4, 4))
-    width, height = int(width), int(height)
-    if width <= 0 or height <= 0:
-        raise NativeRasterError(f"image size must be positive, got width={width} height={height}")
-    threads = default_num_threads() if num_threads is None else int(num_threads)
-    if threads < 1:
-        raise NativeRasterError(f"num_threads must be >= 1, got {threads}")
-    camera = (float(fx), float(fy), float(cx), float(cy), width, height)
+    camera, threads = _camera_and_threads(fx, fy, cx, cy, width, height, num_threads)
     view = (float(lim_x), float(lim_y), float(near_m))
     return _RasterizeWorldIsotropicNative.apply(means_world, log_scales, colors, opacity_logits,
                                                 camera_from_world.detach(), view, camera, threads)
