@@ -339,16 +339,24 @@ def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_mea
 
 
 def keyframe_quality(slam, keyframe_ids: list[int]) -> list:
-    """mapstore.KeyframeQuality of every keyframe: the final map rendered from its pose vs the stored keyframe."""
-    from .slam import view_quality
+    """mapstore.KeyframeQuality of every keyframe: the final map rendered from its pose vs the stored keyframe,
+    under the keyframe's exposure when it has one (`SplatSlam.keyframe_exposure`: what the map was fitted to; the
+    raw render's PSNR is kept as psnr_raw_db)."""
+    from .slam import psnr_db, view_quality
 
     rows = []
     for kf, kid in zip(slam.keyframes, keyframe_ids):
         r = slam.render_keyframe(kf)
         _, fractions = slam.keyframe_footprints(kf)
-        q = view_quality(r.color.cpu(), r.depth.cpu(), kf.rgb.astype(np.float32) / 255.0, kf.depth_m,
+        e = slam.keyframe_exposure(kf.slot)
+        color = r.color if e is None else r.color * e[0] + e[1]
+        target = kf.rgb.astype(np.float32) / 255.0
+        q = view_quality(color.cpu(), r.depth.cpu(), target, kf.depth_m,
                          max_coverage=float(fractions.max()) if fractions.numel() else 0.0)
-        rows.append(replace(q, keyframe_id=int(kid)))
+        exposure = {} if e is None else {"exposure_gain": tuple(float(x) for x in e[0]),
+                                         "exposure_bias": tuple(float(x) for x in e[1])}
+        rows.append(replace(q, keyframe_id=int(kid), psnr_raw_db=q.psnr_db if e is None else psnr_db(r.color.cpu(), target),
+                            **exposure))
     return rows
 
 

@@ -84,6 +84,9 @@ class MappingConfig:
     first_frame_iterations: int = 60  # mapping steps on the first frame (the map starts there)
     densify_between_rounds: bool = True  # False: a frame between mapping rounds does no map work (densify, clearing)
     half_res_fraction: float = 0.0   # the first this fraction of a round's steps render at half resolution
+    lr_exposure: float = 0.0         # > 0: every keyframe's affine colour (per-channel gain and bias) is fitted with
+                                     # the map at this Adam rate (auto exposure / white balance drift, which one
+                                     # colour per Gaussian cannot follow; mapper/slam/_mapping.py); 0: off
 
     def __post_init__(self) -> None:
         check_non_negative(self)

@@ -1,7 +1,15 @@
 """Map optimisation, densification and pruning (SplaTAM).
 
 Mapping loss for one view: depth L1 (mean over valid observed depth, metres)
-    + color_weight * ((1 - ssim_weight) * L1(rgb) + ssim_weight * (1 - SSIM(rgb))).
+    + color_weight * ((1 - ssim_weight) * L1(rgb) + ssim_weight * (1 - SSIM(rgb)))
+    [+ EXPOSURE_PRIOR_WEIGHT * (|gain - 1|^2 + |bias|^2) for a view whose exposure is optimised],
+where rgb is the render under the view's exposure, gain * colour + bias per channel (`apply_exposure`).
+
+Exposure (issue 17, `mapping.lr_exposure` > 0): a camera's auto exposure / white balance changes the colours of one
+surface from frame to frame, which one colour per Gaussian cannot follow. Each view of a mapping round carries an
+affine colour (2, 3): row 0 the per-channel gain, row 1 the bias, observed ~ gain * rendered + bias; the Gaussian
+colours are in the exposure of the gauge keyframe (slot 0, held at identity), the others' exposures are optimised
+with the map (DSO / MonoGS-style exposure compensation).
 """
 from __future__ import annotations
 
@@ -17,11 +25,64 @@ from ._metrics import ssim, ssim_target
 
 @dataclass(frozen=True)
 class View:
-    """A frame used for mapping: rgb (H, W, 3) in [0, 1], depth_m (H, W), camera_from_world (4, 4) on the map device."""
+    """A frame used for mapping: rgb (H, W, 3) in [0, 1], depth_m (H, W), camera_from_world (4, 4) on the map device.
+
+    exposure: (2, 3) [gain; bias] the view's exposure at the start of the round, optimised with the map when
+    `lr_exposure` > 0; None: identity, held (the gauge keyframe, or exposure off). slot: the keyframe slot the
+    exposure belongs to (None: the frame is no keyframe), for the caller's bookkeeping only.
+    """
 
     rgb: torch.Tensor
     depth_m: torch.Tensor
     camera_from_world: torch.Tensor
+    exposure: torch.Tensor | None = None
+    slot: int | None = None
+
+
+# Pull of a fitted exposure toward identity, per unit squared gain / bias deviation. Weak on purpose: it only
+# decides what the data leave free (a set of Gaussians seen by no keyframe tied to the gauge could drift in colour
+# together with their keyframes' exposures), and the colour term's slope (~0.2 per unit gain far from the fit)
+# outweighs it by 30x at a 0.3 gain offset, which the simulator's auto exposure reaches (+-0.9 stops in linear light).
+EXPOSURE_PRIOR_WEIGHT = 0.01
+# A closed-form fit needs this fraction of the view covered by the map (silhouette > 0.99), else the prior stands.
+EXPOSURE_FIT_MIN_COVERAGE = 0.1
+EXPOSURE_GAIN_RANGE = (0.25, 4.0)   # a fit outside this is a bad fit (a mostly misaligned view), not an exposure
+
+
+def identity_exposure(*, device=None, dtype=torch.float32) -> torch.Tensor:
+    """(2, 3) [gain; bias] = [1, 1, 1; 0, 0, 0]."""
+    return torch.stack([torch.ones(3, device=device, dtype=dtype), torch.zeros(3, device=device, dtype=dtype)])
+
+
+def apply_exposure(color: torch.Tensor, exposure) -> torch.Tensor:
+    """color (..., 3) under exposure (2, 3) [gain; bias] (or a (gain (3,), bias (3,)) pair): gain * color + bias
+    per channel; None: color."""
+    if exposure is None:
+        return color
+    gain, bias = exposure
+    return torch.addcmul(bias, color, gain)
+
+
+def fit_exposure(rendered: torch.Tensor, observed: torch.Tensor, weight: torch.Tensor, *,
+                 prior: torch.Tensor) -> torch.Tensor:
+    """(2, 3) least-squares per-channel affine observed ~ gain * rendered + bias over the pixels where weight
+    (H, W) bool is true; rendered / observed (H, W, 3) in [0, 1]. Returns `prior` (2, 3) when fewer than
+    EXPOSURE_FIT_MIN_COVERAGE of the pixels count or the gain leaves EXPOSURE_GAIN_RANGE (no exposure explains that).
+    A new keyframe starts from this fit against the map as it is: Adam alone moves an exposure ~lr per step, far
+    less than an auto-exposure step within one round."""
+    with torch.no_grad():
+        w = weight.to(rendered.dtype)[..., None]                     # (H, W, 1)
+        n = w.sum()
+        if float(n) < EXPOSURE_FIT_MIN_COVERAGE * weight.numel():
+            return prior.clone()
+        mr, mo = (rendered * w).sum(dim=(0, 1)) / n, (observed * w).sum(dim=(0, 1)) / n       # (3,)
+        dr, do = (rendered - mr) * w, (observed - mo) * w
+        var = (dr * dr).sum(dim=(0, 1))
+        gain = (dr * do).sum(dim=(0, 1)) / var.clamp_min(1e-12)
+        lo, hi = EXPOSURE_GAIN_RANGE
+        if not bool(((gain >= lo) & (gain <= hi) & (var > 1e-8 * n)).all()):
+            return prior.clone()
+        return torch.stack([gain, mo - gain * mr]).to(prior.dtype)
 
 
 @dataclass(frozen=True)
@@ -51,38 +112,54 @@ class _Target:
         return _Target.of(rgb, self.depth_m[1:2 * h:2, 1:2 * w:2].contiguous(), self.camera_from_world, intr)
 
 
-def _target_loss(gmap: GaussianMap, params: dict, t: _Target, cfg: MappingConfig) -> torch.Tensor:
+def _target_loss(gmap: GaussianMap, params: dict, t: _Target, cfg: MappingConfig, exposure=None) -> torch.Tensor:
+    """The module docstring's loss of one prepared view, the prior left out (`optimise_map` adds it as weight
+    decay); exposure as `apply_exposure` takes it."""
     r = gmap.render(t.camera_from_world, t.intrinsics, params=params)
     # mean over valid pixels as a masked sum: no boolean gather (and its scatter in backward) per step.
     # SplaTAM's plain sum w z. Tried: the silhouette-normalised depth plus a (1 - silhouette) term; floor Gaussians
     # sat 1 cm higher (they sit 3-5 cm under a slanted floor either way) and depth L1 fell 1.47 -> 1.34 cm on the
     # bedroom log, but PSNR fell 0.1 dB: not worth a second mode. Boxes take the floor from raw depth instead.
     depth_l1 = ((r.depth - t.depth_m).abs() * t.valid).sum() / t.n_valid if t.n_valid else r.depth.sum() * 0
-    l1 = (r.color - t.rgb).abs().mean()
-    color = (1 - cfg.ssim_weight) * l1 + cfg.ssim_weight * (1 - ssim(r.color, t.rgb, target=t.moments))
+    rgb = apply_exposure(r.color, exposure)
+    l1 = (rgb - t.rgb).abs().mean()
+    color = (1 - cfg.ssim_weight) * l1 + cfg.ssim_weight * (1 - ssim(rgb, t.rgb, target=t.moments))
     return depth_l1 + cfg.color_weight * color
 
 
 def mapping_loss(gmap: GaussianMap, params: dict, view: View, intrinsics, cfg: MappingConfig) -> torch.Tensor:
-    """Loss of one view (the module docstring's formula) at the view's resolution."""
-    return _target_loss(gmap, params, _Target.of(view.rgb, view.depth_m, view.camera_from_world, intrinsics), cfg)
+    """Loss of one view (the module docstring's formula) at the view's resolution, under its exposure (held)."""
+    return _target_loss(gmap, params, _Target.of(view.rgb, view.depth_m, view.camera_from_world, intrinsics), cfg,
+                        view.exposure)
 
 
-def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingConfig, *, iterations: int) -> float:
-    """Adam over all Gaussian parameters, cycling through `views` (current view first). Returns the mean loss.
+def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingConfig, *,
+                 iterations: int) -> tuple[float, list[torch.Tensor | None]]:
+    """Adam over all Gaussian parameters, cycling through `views` (current view first), and over the views'
+    exposures when `lr_exposure` > 0 (a view whose exposure is None stays at identity: the gauge).
+    Returns (the mean loss, every view's exposure (2, 3) after the round, None where it had none).
 
     A fresh optimiser each round, as SplaTAM does: the Gaussian set changes between rounds (densify / prune).
     The first `half_res_fraction` of the steps render at half resolution (a quarter of the pixels: the coarse
     shape and colour), the rest at full resolution (the detail); each view's targets are prepared once per round.
     """
+    exposures = [None if v.exposure is None else v.exposure.detach().clone() for v in views]
     if iterations <= 0 or len(gmap) == 0 or not views:
-        return float("nan")
+        return float("nan"), exposures
     params = {k: v.detach().clone().requires_grad_(True) for k, v in gmap.parameters().items()}
     lrs = {"means": cfg.lr_means, "colors": cfg.lr_colors, "opacity_logits": cfg.lr_opacity_logits,
            "log_scales": cfg.lr_log_scales}
     # fused: one kernel per parameter instead of ~10 elementwise passes; Adam runs over the whole map every step
     # (not only the Gaussians in view), so it grows with the map. Same update up to float rounding (bench_map_step).
-    opt = torch.optim.Adam([{"params": [params[k]], "lr": lrs[k]} for k in params], fused=True)
+    groups = [{"params": [params[k]], "lr": lrs[k]} for k in params]
+    # The optimised exposure of a view: leaves (gain - 1 (3,), bias (3,)), one pair per view, so a view's exposure
+    # gets a gradient (and an Adam step) only when that view is rendered; the prior toward identity is Adam's
+    # L2 weight decay on them (its gradient 2 w x is the prior's), which costs no autograd work per step.
+    free = [None if e is None or cfg.lr_exposure <= 0 else (e[0] - 1, e[1].clone()) for e in exposures]
+    if any(f is not None for f in free):
+        leaves = [x.requires_grad_(True) for f in free if f is not None for x in f]
+        groups.append({"params": leaves, "lr": cfg.lr_exposure, "weight_decay": 2 * EXPOSURE_PRIOR_WEIGHT})
+    opt = torch.optim.Adam(groups, fused=True)
     total = 0.0
     with torch.no_grad():
         full = [_Target.of(v.rgb, v.depth_m, v.camera_from_world, intrinsics) for v in views]
@@ -90,7 +167,9 @@ def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingC
         half = [t.half() for t in full] if coarse else []
     for it in range(iterations):
         t = (half if it < coarse else full)[it % len(views)]
-        loss = _target_loss(gmap, params, t, cfg)
+        k = it % len(views)
+        f = free[k]
+        loss = _target_loss(gmap, params, t, cfg, exposures[k] if f is None else (1 + f[0], f[1]))
         total += float(loss.detach())
         if not loss.requires_grad:   # no Gaussian in this view
             continue
@@ -98,19 +177,24 @@ def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingC
         loss.backward()
         opt.step()
     gmap.set_parameters(params)
-    return total / iterations
+    return total / iterations, [e if f is None else torch.stack([1 + f[0], f[1]]).detach()
+                                for e, f in zip(exposures, free)]
 
 
 def densify(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, world_from_camera: torch.Tensor,
-            camera_from_world: torch.Tensor, intrinsics, cfg: DensifyConfig, init_cfg: InitConfig) -> int:
+            camera_from_world: torch.Tensor, intrinsics, cfg: DensifyConfig, init_cfg: InitConfig, *,
+            rendered=None, exposure: torch.Tensor | None = None) -> int:
     """Add Gaussians where the map does not explain the frame; returns how many were added.
 
     New Gaussians go where the rendered silhouette < silhouette_threshold, or where the depth error exceeds
     depth_error_factor x its median and the observed surface is in front of the rendered one (SplaTAM).
+    rendered: the map's RenderResult from camera_from_world if the caller has it (else rendered here).
+    exposure: the frame's (2, 3) [gain; bias]; new Gaussians take the pixel colour taken back through it,
+    (rgb - bias) / gain, so that every Gaussian's colour is in the gauge's exposure. None: the pixel colour.
     """
     with torch.no_grad():
         if len(gmap):
-            r = gmap.render(camera_from_world, intrinsics)
+            r = rendered if rendered is not None else gmap.render(camera_from_world, intrinsics)
             err = (r.depth - depth_m).abs()
             valid = depth_m > 0
             med = err[valid].median() if bool(valid.any()) else err.new_tensor(0.0)
@@ -118,6 +202,8 @@ def densify(gmap: GaussianMap, rgb: torch.Tensor, depth_m: torch.Tensor, world_f
                 (err > cfg.depth_error_factor * med) & (r.depth > depth_m))
         else:
             mask = torch.ones_like(depth_m, dtype=torch.bool)
+        if exposure is not None:
+            rgb = (rgb - exposure[1]) / exposure[0]
         new = seed_gaussians(rgb, depth_m, world_from_camera, intrinsics, mask, subsample_px=cfg.subsample_px,
                              scale_factor=init_cfg.scale_factor, opacity_logit=init_cfg.opacity_logit,
                              max_depth_m=init_cfg.max_depth_m, edge_rel=cfg.edge_mask_rel)

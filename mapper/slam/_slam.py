@@ -15,6 +15,11 @@ keyframe and the best-overlap keyframes -> pruning (with `mapping.densify_betwee
 rounds do no map work at all: densification and clearing happen at the round's frames only). Every `keyframes.every_n_frames`-th frame becomes a keyframe;
 `on_keyframe(KeyframeData)` is called once per keyframe (the build streams it to the map writer).
 
+With `mapping.lr_exposure` > 0 every keyframe but the first (the gauge) has an exposure, a per-channel affine colour
+[gain; bias] (2, 3) fitted with the map (mapper/slam/_mapping.py): it starts from a least-squares fit of the frame
+against the map's render at its pose, seeds the frame's new Gaussians in the gauge's colours, and is optimised in
+every round the keyframe takes part in. `keyframe_exposure(slot)` reads it.
+
 With concurrent_mapping=True a frame's map work (densify, mapping round, pruning) runs on a worker thread
 (`_pipeline.MapWorker`) while the caller tracks the next frame; the result is the same as inline (the tracker
 reads the map only in its splat-loss fallback, which waits for the worker). Call `finish_mapping()` before reading
@@ -40,7 +45,8 @@ from ._config import SlamConfig
 from ._gaussians import GaussianMap
 from ._keyframes import KeyframeData, KeyframeStore
 from ._loop import LoopCloser
-from ._mapping import View, clear_view, densify, frame_tensors, optimise_map, prune
+from ._mapping import (View, clear_view, densify, fit_exposure, frame_tensors, identity_exposure, optimise_map,
+                       prune)
 from ._pipeline import MapWorker
 from ._pose import orthonormalized
 from ._reloc import RelocConfig, choose, motion_hypotheses
@@ -122,6 +128,9 @@ class SplatSlam:
         self._last_map: _MapWork | None = None
         self.mapping_seconds = 0.0        # map work finished so far, seconds (worker thread time with concurrency)
         self.mapping_cpu_seconds = 0.0    # ... its CPU seconds (thread CPU time of whichever thread did it)
+        # keyframe slot -> exposure (2, 3) [gain; bias] on the map device (lr_exposure > 0; slot 0 is the gauge and
+        # never listed). Read and written by the map work only (which may be the worker thread), in frame order.
+        self._exposures: dict[int, torch.Tensor] = {}
 
     def _t(self, pose: np.ndarray) -> torch.Tensor:
         return torch.as_tensor(pose, dtype=self.gaussians.dtype, device=self.device)
@@ -233,7 +242,7 @@ class SplatSlam:
         views = []
         for slot in chosen:
             kf = self.keyframes.get(slot)
-            views.append(self._view(kf.rgb, kf.depth_m, kf.world_from_camera))
+            views.append(dataclasses.replace(self._view(kf.rgb, kf.depth_m, kf.world_from_camera), slot=slot))
         return views
 
     def _map_frame(self, n: int, index: int, pose: np.ndarray, t_rgb: torch.Tensor, t_depth: torch.Tensor,
@@ -258,20 +267,57 @@ class SplatSlam:
             self.gaussians.add(*new)
             added = int(new[0].shape[0])
             views = [View(t_rgb, t_depth, cam_from_world)]
-            map_loss = optimise_map(self.gaussians, views, self.intrinsics, cfg.mapping,
-                                    iterations=cfg.mapping.first_frame_iterations)
+            map_loss, _ = optimise_map(self.gaussians, views, self.intrinsics, cfg.mapping,
+                                       iterations=cfg.mapping.first_frame_iterations)
             pruned = prune(self.gaussians, cfg.prune, scene_radius_m=self.scene_radius_m)
         else:
             pruned = clear_view(self.gaussians, t_depth, cam_from_world, self.intrinsics, cfg.prune)
+            rendered = exposure = None
+            if cfg.mapping.lr_exposure > 0 and len(self.gaussians):
+                # densify's own render, made here so the frame's exposure can be fitted on it first
+                with torch.no_grad():
+                    rendered = self.gaussians.render(cam_from_world, self.intrinsics)
+                exposure = self._fit_exposure(rendered, t_rgb, t_depth)
             added = densify(self.gaussians, t_rgb, t_depth, self._t(pose), cam_from_world, self.intrinsics,
-                            cfg.densify, cfg.init)
+                            cfg.densify, cfg.init, rendered=rendered, exposure=exposure)
             if n % cfg.mapping.every_n_frames == 0:
-                views = [View(t_rgb, t_depth, cam_from_world), *keyframe_views]
-                map_loss = optimise_map(self.gaussians, views, self.intrinsics, cfg.mapping,
-                                        iterations=cfg.mapping.iterations)
+                own_slot = n // cfg.keyframes.every_n_frames if n % cfg.keyframes.every_n_frames == 0 else None
+                views = [View(t_rgb, t_depth, cam_from_world, exposure, own_slot),
+                         *(self._with_exposure(v) for v in keyframe_views)]
+                map_loss, fitted = optimise_map(self.gaussians, views, self.intrinsics, cfg.mapping,
+                                                iterations=cfg.mapping.iterations)
+                for v, e in zip(views, fitted):
+                    if v.slot is not None and e is not None:   # a frame that is no keyframe keeps no exposure
+                        self._exposures[v.slot] = e
                 pruned += prune(self.gaussians, cfg.prune, scene_radius_m=self.scene_radius_m)
         return _MapWork(index=index, mapping_loss=map_loss, gaussians=len(self.gaussians), added=added,
                         pruned=pruned, seconds=time.perf_counter() - t0, cpu_seconds=time.thread_time() - c0)
+
+    def _fit_exposure(self, rendered, t_rgb: torch.Tensor, t_depth: torch.Tensor) -> torch.Tensor:
+        """A frame's exposure (2, 3) fitted against the map's render at its pose over the pixels the map covers
+        (silhouette > 0.99, valid depth); the latest keyframe's where too little is covered (exposure drifts
+        slowly between neighbouring frames)."""
+        latest = self._exposures[max(self._exposures)] if self._exposures else identity_exposure(
+            device=self.device, dtype=self.gaussians.dtype)
+        return fit_exposure(rendered.color, t_rgb, (rendered.silhouette > 0.99) & (t_depth > 0), prior=latest)
+
+    def _with_exposure(self, view: View) -> View:
+        """A keyframe view with its exposure: None for the gauge (slot 0); a keyframe no round has seen yet (one
+        between two rounds) gets its first fit here."""
+        if self.config.mapping.lr_exposure <= 0 or view.slot is None or view.slot == 0:
+            return view
+        if view.slot not in self._exposures:
+            with torch.no_grad():
+                r = self.gaussians.render(view.camera_from_world, self.intrinsics)
+            self._exposures[view.slot] = self._fit_exposure(r, view.rgb, view.depth_m)
+        return dataclasses.replace(view, exposure=self._exposures[view.slot])
+
+    def keyframe_exposure(self, slot: int) -> torch.Tensor | None:
+        """Keyframe `slot`'s exposure (2, 3) [gain; bias] (observed ~ gain * rendered + bias per channel), on the map
+        device; None when it has none (exposure off, the gauge keyframe 0, or a keyframe no round has used)."""
+        self._wait_for_map()
+        e = self._exposures.get(int(slot))
+        return None if e is None else e.clone()
 
     def _finished(self, work: _MapWork | None) -> None:
         if work is not None:
