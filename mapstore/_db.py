@@ -23,9 +23,14 @@ SEGMENTATION_IMAGES_DDL = ("CREATE TABLE segmentation_images (keyframe_id INTEGE
 # fraction of the view one Gaussian covers at alpha >= 0.5, and whether the view is degenerate. Added within
 # version 2 like segmentation_images: maps written before lack the table (`has_table`). depth_l1_cm is NULL when
 # the keyframe has no valid depth; psnr_db may be +inf (a perfect render).
+# Later within version 2 (issue 17, per-keyframe exposure): psnr_db is measured under the keyframe's exposure
+# exposure_{gain,bias}_{r,g,b} (observed ~ gain * rendered + bias per channel, colours in [0, 1]; NULL: none, i.e.
+# identity), psnr_raw_db on the render as it is. Tables written before lack these columns (`KEYFRAME_QUALITY_NEW`).
+KEYFRAME_QUALITY_EXPOSURE = tuple(f"exposure_{k}_{c}" for k in ("gain", "bias") for c in "rgb")
+KEYFRAME_QUALITY_NEW = ("psnr_raw_db", *KEYFRAME_QUALITY_EXPOSURE)
 KEYFRAME_QUALITY_DDL = ("CREATE TABLE keyframe_quality (keyframe_id INTEGER PRIMARY KEY, psnr_db REAL NOT NULL, "
                         "depth_l1_cm REAL, render_std REAL NOT NULL, max_coverage REAL NOT NULL, "
-                        "degenerate INTEGER NOT NULL)")
+                        "degenerate INTEGER NOT NULL, " + ", ".join(f"{c} REAL" for c in KEYFRAME_QUALITY_NEW) + ")")
 
 SCHEMA_V2 = [
     "CREATE TABLE schema_version (version INTEGER PRIMARY KEY)",

@@ -148,11 +148,18 @@ class Map:
         """Per-keyframe render quality of the final map, by keyframe id; empty for maps written before it."""
         if not self._has_table("keyframe_quality"):
             return []
-        rows = self._rows("SELECT keyframe_id, psnr_db, depth_l1_cm, render_std, max_coverage, degenerate "
-                          "FROM keyframe_quality ORDER BY keyframe_id")
+        # maps written before the exposure columns lack them: NULLs in their place (raw PSNR not recorded)
+        have = {r[1] for r in self._rows("PRAGMA table_info(keyframe_quality)")}
+        extra = ", ".join(c if c in have else "NULL" for c in _db.KEYFRAME_QUALITY_NEW)
+        rows = self._rows("SELECT keyframe_id, psnr_db, depth_l1_cm, render_std, max_coverage, degenerate, "
+                          f"{extra} FROM keyframe_quality ORDER BY keyframe_id")
+        nan = float("nan")
+        opt = lambda x: nan if x is None else float(x)  # noqa: E731
+        triple = lambda v: None if any(x is None for x in v) else tuple(float(x) for x in v)  # noqa: E731
         try:
-            return [KeyframeQuality(int(k), float(p), float("nan") if d is None else float(d), float(s), float(c),
-                                    bool(g)) for k, p, d, s, c, g in rows]
+            return [KeyframeQuality(int(r[0]), float(r[1]), opt(r[2]), float(r[3]), float(r[4]), bool(r[5]),
+                                    psnr_raw_db=opt(r[6]), exposure_gain=triple(r[7:10]), exposure_bias=triple(r[10:13]))
+                    for r in rows]
         except (TypeError, ValueError):
             raise CorruptMapError(mf.SQLITE, "a keyframe_quality row is not valid") from None
 

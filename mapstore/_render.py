@@ -147,7 +147,9 @@ def render_top_down(m, *, out: str | Path | None = None, path_xyz: np.ndarray | 
 
 def render_keyframe(m, k: int, *, out: str | Path | None = None, highlight_ids: Iterable[int] | None = None,
                     device: str = "cpu", min_width_px: int = 320) -> Image.Image:
-    """The stored keyframe k (left) next to the map rendered from its pose with splatraster.rasterize (right).
+    """The stored keyframe k (left) next to the map rendered from its pose with splatraster.rasterize (right),
+    under the keyframe's exposure when the map records one (`KeyframeQuality.exposure_gain` / `exposure_bias`: the
+    camera's auto exposure / white balance at that keyframe, which the map's colours leave out).
 
     Small keyframes are enlarged by an integer factor to at least `min_width_px` per half; highlighted objects'
     observation boxes are drawn on both halves. Raises RenderUnavailableError when the rasterizer is missing.
@@ -169,7 +171,12 @@ def render_keyframe(m, k: int, *, out: str | Path | None = None, highlight_ids: 
         res = rasterize(t(s.means), t(s.colors), t(s.opacities), t(s.log_scales),
                         t(invert_pose(kf.world_from_camera)), intr,
                         rotations=None if s.log_scales.shape[1] == 1 else t(s.rotations))
-    rendered = (res.color.clamp(0, 1).cpu().numpy() * 255 + 0.5).astype(np.uint8)
+    color = res.color.cpu().numpy()
+    row = next((q for q in m.keyframe_quality if q.keyframe_id == kf.id), None)
+    exposed = row is not None and row.exposure_gain is not None
+    if exposed:
+        color = color * np.asarray(row.exposure_gain, np.float32) + np.asarray(row.exposure_bias, np.float32)
+    rendered = (np.clip(color, 0, 1) * 255 + 0.5).astype(np.uint8)
     if rendered.shape != stored.shape:
         raise MapInputError(f"rendered {rendered.shape} but keyframe {k} is {stored.shape}")
     h, w = stored.shape[:2]
@@ -185,7 +192,8 @@ def render_keyframe(m, k: int, *, out: str | Path | None = None, highlight_ids: 
                 draw.rectangle([x0 + off, y0, x1 + off, y1], outline=HIGHLIGHT, width=2)
     font = _font(max(10, h * f // 25))
     draw.text((4, 4), f"stored keyframe {kf.id}", fill=(255, 255, 0), font=font)
-    draw.text((w * f + 4, 4), "map render", fill=(255, 255, 0), font=font)
+    draw.text((w * f + 4, 4), "map render" + (" (keyframe exposure)" if exposed else ""), fill=(255, 255, 0),
+              font=font)
     if out is not None:
         save_png_atomic(img, out)
     return img

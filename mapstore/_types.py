@@ -182,7 +182,11 @@ class KeyframeQuality:
     render_std: std of the rendered colour, 0-255 (a flat, blank-looking render is near 0);
     max_coverage: the largest fraction of the view a single Gaussian covers at alpha >= 0.5 (mapper build
         counts only Gaussians over 1% of the view: 0 means none is);
-    degenerate: the builder's verdict (see mapper.slam.DEGENERATE_*).
+    degenerate: the builder's verdict (see mapper.slam.DEGENERATE_*);
+    psnr_raw_db: the PSNR of the render as it is, when psnr_db is under the keyframe's exposure (nan: not recorded,
+        maps written before it; equal to psnr_db for a keyframe without an exposure);
+    exposure_gain, exposure_bias: the keyframe's exposure, observed ~ gain * rendered + bias per channel (R, G, B;
+        colours in [0, 1]), which psnr_db is measured under; None: none (identity: exposure off, or the gauge).
     """
 
     keyframe_id: int
@@ -191,12 +195,19 @@ class KeyframeQuality:
     render_std: float
     max_coverage: float
     degenerate: bool
+    psnr_raw_db: float = float("nan")
+    exposure_gain: tuple[float, float, float] | None = None
+    exposure_bias: tuple[float, float, float] | None = None
 
     def to_dict(self) -> dict:
-        """JSON-safe: a non-finite PSNR (perfect render) or depth L1 (no valid depth) becomes None."""
+        """JSON-safe: a non-finite PSNR (perfect render, or raw not recorded) or depth L1 (no valid depth) becomes
+        None; the exposure as lists or None."""
         finite = lambda x: float(x) if np.isfinite(x) else None  # noqa: E731
+        listed = lambda v: None if v is None else [float(x) for x in v]  # noqa: E731
         return {"keyframe": self.keyframe_id, "psnr_db": finite(self.psnr_db), "depth_l1_cm": finite(self.depth_l1_cm),
-                "render_std": self.render_std, "max_coverage": self.max_coverage, "degenerate": self.degenerate}
+                "render_std": self.render_std, "max_coverage": self.max_coverage, "degenerate": self.degenerate,
+                "psnr_raw_db": finite(self.psnr_raw_db), "exposure_gain": listed(self.exposure_gain),
+                "exposure_bias": listed(self.exposure_bias)}
 
 
 def keyframe_quality_summary(rows, *, worst: int = 5) -> dict | None:

@@ -385,13 +385,20 @@ class MapWriter:
             if kid in seen:
                 raise MapInputError(f"keyframe quality for keyframe {kid} given twice")
             seen.add(kid)
-            psnr, l1 = float(r.psnr_db), float(r.depth_l1_cm)
-            if math.isnan(psnr) or psnr == -math.inf or l1 == math.inf or l1 < 0 or not (
+            psnr, l1, raw = float(r.psnr_db), float(r.depth_l1_cm), float(r.psnr_raw_db)
+            exposure = [r.exposure_gain, r.exposure_bias]
+            if (exposure[0] is None) != (exposure[1] is None) or any(
+                    len(v) != 3 or not all(math.isfinite(float(x)) for x in v) for v in exposure if v is not None):
+                raise MapInputError(f"keyframe quality of keyframe {kid}: the exposure needs a finite gain and bias "
+                                    f"of 3 channels each, or neither: {r}")
+            if math.isnan(psnr) or psnr == -math.inf or raw == -math.inf or l1 == math.inf or l1 < 0 or not (
                     math.isfinite(r.render_std) and math.isfinite(r.max_coverage) and 0 <= r.max_coverage <= 1):
                 raise MapInputError(f"keyframe quality of keyframe {kid} is not valid: {r}")
+            values = [None] * 6 if exposure[0] is None else [float(x) for v in exposure for x in v]
             out.append({"keyframe_id": kid, "psnr_db": psnr, "depth_l1_cm": None if math.isnan(l1) else l1,
                         "render_std": float(r.render_std), "max_coverage": float(r.max_coverage),
-                        "degenerate": int(bool(r.degenerate))})
+                        "degenerate": int(bool(r.degenerate)), "psnr_raw_db": None if math.isnan(raw) else raw,
+                        **dict(zip(_db.KEYFRAME_QUALITY_EXPOSURE, values))})
         self._keyframe_quality = out
 
     def set_metrics(self, metrics: Mapping[str, object]) -> None:
