@@ -1,12 +1,13 @@
 """Why long runs map worse than short ones (issue 17): SLAM over a long log with its own poses or the log's true
 ones, and the keyframe PSNR of the final map by stretch of the log, raw and after a per-keyframe affine colour fit.
 
-    python bench/_long_psnr_probe.py LOG FRAMES DOWNSCALE {slam,truth} [loop on|off] [OUT.json]
+    python bench/_long_psnr_probe.py LOG FRAMES DOWNSCALE {slam,truth} [loop on|off] [OUT.json|-] [EXPOSURE]
 
 `truth` maps with the log's poses (`use_log_poses`): what is left there is not pose error. The affine fit (a
 least-squares rgb_keyframe ~ a * render + b per channel) takes out what one exposure / white balance per keyframe
-explains. Prints (and writes) one JSON line: PSNR raw / fitted per 100-frame stretch of keyframes, Gaussians and
-how many of them the first and the last stretch's keyframes each see.
+explains. EXPOSURE (preset, on, off: `bench_loop.exposure_config`): the map's own per-keyframe exposure; "model"
+is the render under it (what `mapper build` stores as the keyframe's PSNR). Prints (and writes) one JSON line: PSNR
+raw / fitted (/ model) per 100-frame stretch of keyframes and the Gaussians.
 """
 from __future__ import annotations
 
@@ -39,7 +40,9 @@ def main(argv: list[str]) -> int:
     torch.set_num_threads(1)
     reader = LogReader(log)
     intr = reader.intrinsics if downscale == 1 else reader.intrinsics.scaled(1.0 / downscale)
-    cfg = load_config("fast").replace(loop={"enabled": loop})
+    from bench.bench_loop import exposure_config
+
+    cfg = exposure_config(load_config("fast").replace(loop={"enabled": loop}), argv[6] if len(argv) > 6 else "preset")
     slam = SplatSlam(intr, cfg, use_log_poses=poses == "truth")
     gt = []
     for frame in reader.frames(max_frames=frames):
@@ -50,12 +53,14 @@ def main(argv: list[str]) -> int:
                      world_from_camera=frame.world_from_camera)
         gt.append(frame.world_from_camera)
     slam.finish_loops()                # as `mapper build` does at the end of the log
-    raw, fit, kf_frames = [], [], []
+    raw, fit, model, kf_frames = [], [], [], []
     for kf in slam.keyframes:
         r = slam.render_keyframe(kf).color.cpu().numpy().astype(np.float64)
         target = kf.rgb.astype(np.float64) / 255.0
         raw.append(psnr_db(r, target))
         fit.append(psnr_db(_fitted(r, target), target))
+        e = slam.keyframe_exposure(kf.slot)
+        model.append(raw[-1] if e is None else psnr_db(r * e[0].cpu().numpy() + e[1].cpu().numpy(), target))
         kf_frames.append(kf.frame_index)
     kf_frames = np.asarray(kf_frames)
     stretches = {}
@@ -63,13 +68,15 @@ def main(argv: list[str]) -> int:
         sel = (kf_frames >= start) & (kf_frames < start + 100)
         if sel.any():
             stretches[f"{start}-{start + 100}"] = (round(float(np.mean(np.asarray(raw)[sel])), 2),
-                                                   round(float(np.mean(np.asarray(fit)[sel])), 2))
+                                                   round(float(np.mean(np.asarray(fit)[sel])), 2),
+                                                   round(float(np.mean(np.asarray(model)[sel])), 2))
     out = {"log": str(log), "frames": frames, "poses": poses, "loop": loop,
            "ate_cm": ate_rmse_cm(np.stack(slam.poses), np.stack(gt)), "psnr_db": float(np.mean(raw)),
-           "psnr_fitted_db": float(np.mean(fit)), "gaussians": len(slam.gaussians),
+           "psnr_fitted_db": float(np.mean(fit)), "psnr_model_db": float(np.mean(model)),
+           "lr_exposure": cfg.mapping.lr_exposure, "gaussians": len(slam.gaussians),
            "by_100_frames_raw_fitted": stretches}
     print(json.dumps(out))
-    if len(argv) > 5:
+    if len(argv) > 5 and argv[5] != "-":
         Path(argv[5]).write_text(json.dumps(out) + "\n")
     slam.close()
     return 0

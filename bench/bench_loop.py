@@ -54,10 +54,23 @@ def simulate(directory: Path, scene: str, frames: int, path: str) -> Path:
     return log
 
 
+def exposure_config(cfg, exposure: str):
+    """The SLAM config with the per-keyframe exposure as `exposure` says: "preset" as it is, "off" lr_exposure 0,
+    "on" the preset's lr_exposure (or the `fast` preset's where the preset has it off)."""
+    from mapper.slam import load_config
+
+    if exposure == "off":
+        return cfg.replace(mapping={"lr_exposure": 0.0})
+    if exposure == "on" and cfg.mapping.lr_exposure <= 0:
+        return cfg.replace(mapping={"lr_exposure": load_config("fast").mapping.lr_exposure})
+    return cfg
+
+
 def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[int, ...] = (), progress=None,
-             downscale: int = 1, dump: Path | None = None) -> dict:
+             downscale: int = 1, dump: Path | None = None, exposure: str = "preset") -> dict:
     """SLAM over the log's first `frames` frames; figures as a JSON-able dict. `dump`: an .npz of the estimated
-    and true frame poses (F, 4, 4) and the keyframes' frame indices, for looking into a run afterwards."""
+    and true frame poses (F, 4, 4) and the keyframes' frame indices, for looking into a run afterwards.
+    exposure: "preset", "on" or "off" (`exposure_config`)."""
     import numpy as np
     import torch
 
@@ -68,7 +81,7 @@ def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[in
     reader = LogReader(log)
     intr = reader.intrinsics if downscale == 1 else reader.intrinsics.scaled(1.0 / downscale)
     cfg = load_config(preset)
-    cfg = cfg.replace(loop={"enabled": loop})
+    cfg = exposure_config(cfg.replace(loop={"enabled": loop}), exposure)
     slam = SplatSlam(intr, cfg)
     gt, per_frame, wall, rss = [], [], [], {}
     t_start = time.perf_counter()
@@ -111,6 +124,7 @@ def run_slam(log: Path, *, frames: int, loop: bool, preset: str, marks: tuple[in
     # every 50-frame window's CPU s/frame: the spikes the marks alone miss
     all_windows = [float(np.mean(per_frame[i:i + WINDOW])) for i in range(0, n - WINDOW + 1, WINDOW)]
     out = {"log": str(log), "frames": n, "loop": loop, "ate_cm": ate, "psnr_db": float(np.mean(psnrs)),
+           "psnr_raw_db": float(np.mean([q.psnr_raw_db for q in quality])), "lr_exposure": cfg.mapping.lr_exposure,
            "loops": len(record["loops"]), "refused": record["refused"], "pairs": [(lp["slot"], lp["match"]) for lp in record["loops"]],
            "s_per_frame": seconds / n, "cpu_s_per_frame": float(np.mean(per_frame)), "window_s": windows,
            "wall_window_s": wall_windows, "all_windows_s": all_windows,
@@ -163,11 +177,39 @@ def _marks(results: dict) -> list[int]:
 
 def _child(args) -> int:
     marks = tuple(int(m) for m in args.marks.split(",") if m)
-    with open(f"{args.log}.{args.loop}.{args.frames}.progress", "w") as progress:
+    tag = f"{args.loop}.{args.frames}" + ("" if args.exposure == "preset" else f".exposure-{args.exposure}")
+    with open(f"{args.log}.{tag}.progress", "w") as progress:
         print(json.dumps(run_slam(Path(args.log), frames=args.frames, loop=args.loop == "on", preset=args.preset,
                                   marks=marks, progress=progress, downscale=args.downscale,
-                                  dump=Path(f"{args.log}.{args.loop}.{args.frames}.npz"))))
+                                  dump=Path(f"{args.log}.{tag}.npz"), exposure=args.exposure)))
     return 0
+
+
+def exposure_report(results: dict, args, scenes: list[str]) -> str:
+    """The bench_loop_exposure section: the long logs with the per-keyframe exposure off and on, side by side."""
+    load = load_average()
+    lines = [f"## Per-keyframe exposure on long realistic logs (`python -m bench.bench_loop --scenes {args.scenes} "
+             f"--frames {args.frames} --path {args.path} --loops {args.loops} --exposure {args.exposure} --no-short"
+             f"{f' --downscale {args.downscale}' if args.downscale != 1 else ''} --jobs {args.jobs}`)", "",
+             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average "
+             f"{load} at the end), Python {platform.python_version()}; `mapper simulate --path {args.path} "
+             f"{' '.join(SENSOR)}` (auto exposure / white balance drift), {args.frames} frames at 160x120, SLAM at "
+             f"{160 // args.downscale}x{120 // args.downscale}, preset `{args.preset}`, SLAM only, {args.jobs} runs at "
+             f"a time, one thread each. exposure: `[mapping] lr_exposure` 0 (off) or the preset's (on). PSNR: mean "
+             "keyframe PSNR of the final map as `mapper build` stores it (under each keyframe's exposure when on); "
+             "raw: the render as it is (the same figure when off). "
+             f"{' and '.join(TUNING)}: tuning rooms; the others held back, run once after the code was fixed.", "",
+             "| scene | loop closure | exposure | ATE cm | PSNR dB | PSNR raw dB | depth L1 cm | worst KF PSNR dB | "
+             "degenerate / KF | CPU s/frame | Gaussians |",
+             "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for scene in scenes:
+        for key in sorted(k for k in results if k[0] == scene):
+            m = results[key]
+            lines.append(f"| {scene}{' (held back)' if scene not in TUNING else ''} | {key[1]} | {key[2]} | "
+                         f"{m['ate_cm']:.2f} | {m['psnr_db']:.2f} | {m['psnr_raw_db']:.2f} | {m['depth_l1_cm']:.2f} | "
+                         f"{m['worst'][0][1]:.1f} | {len(m['degenerate'])} / {m['keyframes']} | "
+                         f"{m['cpu_s_per_frame']:.3f} | {m['gaussians']} |")
+    return "\n".join(lines)
 
 
 def report(results: dict, args, scenes: list[str]) -> str:
@@ -278,7 +320,8 @@ def psnr_diagnosis(args) -> str:
     while pending or active:
         while pending and len(active) < args.jobs:
             poses, frames, loop = run = pending.pop(0)
-            cmd = [sys.executable, str(probe), str(log), str(frames), str(args.downscale), poses, loop]
+            cmd = [sys.executable, str(probe), str(log), str(frames), str(args.downscale), poses, loop, "-",
+                   args.exposure]
             active.append((run, subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, text=True)))
         time.sleep(2)
         for item in list(active):
@@ -293,7 +336,7 @@ def psnr_diagnosis(args) -> str:
             print(run, out[run], flush=True)
     stretches = sorted({k for m in out.values() for k in m["by_100_frames_raw_fitted"]},
                        key=lambda k: int(k.split("-")[0]))
-    lines = [f"## Long-run PSNR: where it goes (`python -m bench.bench_loop --psnr-diagnosis --downscale "
+    lines = [f"## Long-run PSNR: where it goes (`python -m bench.bench_loop --psnr-diagnosis --exposure {args.exposure} --downscale "
              f"{args.downscale} --jobs {args.jobs}`)", "",
              f"Load average {load_average()} at the end. office (tuning) laps log (`mapper simulate --path laps "
              f"{' '.join(SENSOR)}`), SLAM at {160 // args.downscale}x{120 // args.downscale}, preset `fast`, "
@@ -301,19 +344,23 @@ def psnr_diagnosis(args) -> str:
              "Poses `truth`: the map is built on the log's true poses (no pose error at all); `slam`: this SLAM's "
              "own, loop closure on. PSNR: every keyframe against the final map, raw / after a per-keyframe "
              "per-channel affine colour fit of the render (what one exposure and white balance per keyframe "
-             "explains).", "",
-             "| poses | frames | loop closure | ATE cm | PSNR dB raw | PSNR dB fitted | Gaussians | " +
-             " | ".join(f"frames {k} raw / fitted" for k in stretches) + " |",
-             "|---|---:|---|---:|---:|---:|---:|" + "---|" * len(stretches)]
+             "explains) / under the map's own per-keyframe exposure (`[mapping] lr_exposure` "
+             f"{next(iter(out.values()))['lr_exposure']}; = raw when 0).", "",
+             "| poses | frames | loop closure | ATE cm | PSNR dB raw | PSNR dB fitted | PSNR dB exposure | Gaussians | " +
+             " | ".join(f"frames {k} raw / fitted / exposure" for k in stretches) + " |",
+             "|---|---:|---|---:|---:|---:|---:|---:|" + "---|" * len(stretches)]
     for (poses, frames, loop), m in out.items():
         by = m["by_100_frames_raw_fitted"]
         lines.append(f"| {poses} | {frames} | {loop} | {m['ate_cm']:.2f} | {m['psnr_db']:.2f} | "
-                     f"{m['psnr_fitted_db']:.2f} | {m['gaussians']} | " +
-                     " | ".join(f"{by[k][0]:.1f} / {by[k][1]:.1f}" if k in by else "" for k in stretches) + " |")
+                     f"{m['psnr_fitted_db']:.2f} | {m['psnr_model_db']:.2f} | {m['gaussians']} | " +
+                     " | ".join(f"{by[k][0]:.1f} / {by[k][1]:.1f} / {by[k][2]:.1f}" if k in by else ""
+                                for k in stretches) + " |")
     t300, t1000, s1000 = (out[r] for r in PSNR_RUNS)
     lines += ["", f"True poses, 300 -> 1000 frames: raw {t300['psnr_db']:.2f} -> {t1000['psnr_db']:.2f} dB, fitted "
-              f"{t300['psnr_fitted_db']:.2f} -> {t1000['psnr_fitted_db']:.2f} dB; this SLAM at 1000 frames: raw "
-              f"{s1000['psnr_db']:.2f}, fitted {s1000['psnr_fitted_db']:.2f} dB (pose error: "
+              f"{t300['psnr_fitted_db']:.2f} -> {t1000['psnr_fitted_db']:.2f} dB, under the map's exposure "
+              f"{t300['psnr_model_db']:.2f} -> {t1000['psnr_model_db']:.2f} dB; this SLAM at 1000 frames: raw "
+              f"{s1000['psnr_db']:.2f}, fitted {s1000['psnr_fitted_db']:.2f}, under the map's exposure "
+              f"{s1000['psnr_model_db']:.2f} dB (pose error: "
               f"{t1000['psnr_db'] - s1000['psnr_db']:.2f} dB raw)."]
     return "\n".join(lines)
 
@@ -339,6 +386,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--psnr-diagnosis", action="store_true",
                     help="only the long-run PSNR diagnosis (true vs SLAM poses, raw vs exposure-fitted; section "
                     "bench_loop_psnr)")
+    ap.add_argument("--loops", default="off,on", help="loop closure settings of the long runs: off, on or off,on")
+    ap.add_argument("--exposure", default="preset",
+                    help="per-keyframe exposure ([mapping] lr_exposure): preset, on, off, or off,on side by side "
+                    "(then the section is bench_loop_exposure); --psnr-diagnosis takes one setting")
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--child-log", dest="log", help=argparse.SUPPRESS)
     ap.add_argument("--child-loop", dest="loop", help=argparse.SUPPRESS)
@@ -370,11 +421,15 @@ def main(argv: list[str] | None = None) -> int:
             write_section("bench_loop_psnr", text)
         return 0
     scenes = args.scenes.split(",")
-    runs = []   # (label, log, frames, loop, marks)
+    side_by_side = "," in args.exposure
+    if side_by_side and (args.short or args.cost_frames):
+        raise SystemExit("--exposure off,on compares the long runs only: give --no-short and no --cost-frames")
+    runs = []   # (label, log, frames, loop, marks, exposure)
     for scene in ([] if args.cost_only else scenes):
         log = simulate(args.dir, scene, args.frames, args.path)
         marks = ",".join(str(m) for m in (300, args.frames))
-        runs += [(scene, log, args.frames, "off", marks), (scene, log, args.frames, "on", marks)]
+        runs += [(scene, log, args.frames, loop, marks, exposure) for loop in args.loops.split(",")
+                 for exposure in args.exposure.split(",")]
     if args.short and not args.cost_only:   # bench_build's 300-frame office loop (clean depth): may loop closure be on by default?
         log = args.dir / "office_loop_300.mcap"
         if not log.exists():
@@ -382,11 +437,11 @@ def main(argv: list[str] | None = None) -> int:
                                 "--out", str(log)], capture_output=True, text=True)
             if r.returncode:
                 raise SystemExit(r.stderr)
-        runs += [("short", log, 300, "off", ""), ("short", log, 300, "on", "")]
+        runs += [("short", log, 300, "off", "", args.exposure), ("short", log, 300, "on", "", args.exposure)]
     if args.cost_frames:
         log = simulate(args.dir, "office", args.cost_frames, args.path)
         marks = ",".join(str(m) for m in (300, 1000, args.cost_frames) if m <= args.cost_frames)
-        runs[:0] = [("cost", log, args.cost_frames, loop, marks) for loop in args.cost_loops.split(",")]
+        runs[:0] = [("cost", log, args.cost_frames, loop, marks, args.exposure) for loop in args.cost_loops.split(",")]
     elif args.cost_only:
         raise SystemExit("--cost-only needs --cost-frames N")
     env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
@@ -397,7 +452,8 @@ def main(argv: list[str] | None = None) -> int:
         while pending and len(active) < args.jobs:
             r = pending.pop(0)
             cmd = [sys.executable, "-m", "bench.bench_loop", "--child-log", str(r[1]), "--frames", str(r[2]),
-                   "--child-loop", r[3], "--child-marks", r[4], "--preset", args.preset, "--downscale", str(args.downscale)]
+                   "--child-loop", r[3], "--child-marks", r[4], "--preset", args.preset, "--downscale", str(args.downscale),
+                   "--exposure", r[5]]
             active.append((r, subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
         time.sleep(2)
         for item in list(active):
@@ -409,14 +465,19 @@ def main(argv: list[str] | None = None) -> int:
             if p.returncode:
                 print(err, file=sys.stderr)
                 return 1
-            results[(r[0], r[3])] = json.loads(out.strip().splitlines()[-1])
-            print(r[0], r[3], results[(r[0], r[3])], flush=True)
-    text = long_report(results, args) if args.cost_only else report(results, args, scenes)
+            key = (r[0], r[3]) if not side_by_side else (r[0], r[3], r[5])
+            results[key] = json.loads(out.strip().splitlines()[-1])
+            print(*key, results[key], flush=True)
+    if side_by_side:
+        text, section = exposure_report(results, args, scenes), "bench_loop_exposure"
+    else:
+        text = long_report(results, args) if args.cost_only else report(results, args, scenes)
+        section = "bench_loop_long" if args.cost_only else "bench_loop"
     print(text)
     if not args.no_write:
         from bench._results import write_section
 
-        write_section("bench_loop_long" if args.cost_only else "bench_loop", text)
+        write_section(section, text)
     return 0
 
 
