@@ -57,6 +57,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--jobs", type=int, default=1, help="builds at a time (each with OMP_NUM_THREADS=1 when > 1)")
     ap.add_argument("--reuse", action="store_true")
     ap.add_argument("--refuse", action="store_true")
+    ap.add_argument("--config", type=Path, default=None,
+                    help="a `mapper build --config` TOML over the preset (e.g. [mapping] lr_exposure = 0.0 to compare)")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args(argv)
     args.dir = args.dir or default_dir(args.depth_noise)
@@ -73,7 +75,8 @@ def main(argv: list[str] | None = None) -> int:
         batch = todo[i:i + args.jobs]
         t0 = time.perf_counter()
         procs = {s: subprocess.Popen([sys.executable, "-m", "mapper.cli", "build", str(args.dir / f"{s}.mcap"), "--out",
-                                      str(args.dir / f"{s}.map"), "--preset", args.preset, "--json"], env=env,
+                                      str(args.dir / f"{s}.map"), "--preset", args.preset, "--json",
+                                      *(["--config", str(args.config)] if args.config else [])], env=env,
                                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) for s in batch}
         for s, p in procs.items():
             _, err = p.communicate()
@@ -102,7 +105,8 @@ def main(argv: list[str] | None = None) -> int:
             print(r.stderr, file=sys.stderr)
             return 1
         evals[scene] = json.loads(r.stdout)
-        print(scene, {k: met.get(k) for k in ("ate_rmse_cm", "psnr_db", "depth_l1_cm", "seconds_per_frame")},
+        print(scene, {k: met.get(k) for k in ("ate_rmse_cm", "psnr_db", "psnr_raw_db", "depth_l1_cm",
+                                              "seconds_per_frame")},
               {k: (round(v["precision"], 2), round(v["recall"], 2), round(v["iou"], 2))
                for k, v in evals[scene]["methods"].items()}, flush=True)
     from queryd._eval import format_table
@@ -119,10 +123,14 @@ def main(argv: list[str] | None = None) -> int:
              + (f"Maps built {args.jobs} at a time on the shared cores, single-threaded each: s/frame is one "
                 "core's under that load." if args.jobs > 1 else "Maps built one at a time.")
              + (f" Maps of {', '.join(reused)} reused from an earlier run of this benchmark." if reused else ""), "",
-             "| scene | ATE cm | PSNR dB | depth L1 cm | s/frame (track + map) | Gaussians | keyframes | objects |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|"]
+             + (f" Config over the preset: {args.config.name}." if args.config else "")
+             + " PSNR: under each keyframe's exposure (`[mapping] lr_exposure`); raw: the render as it is.", "",
+             "| scene | ATE cm | PSNR dB | PSNR raw dB | depth L1 cm | s/frame (track + map) | Gaussians | keyframes | "
+             "objects |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for scene, met, n_obj, _ in rows:
-        lines.append(f"| {scene} | {met['ate_rmse_cm']:.2f} | {met['psnr_db']:.2f} | {met['depth_l1_cm']:.2f} | "
+        raw = met.get("psnr_raw_db", met["psnr_db"])
+        lines.append(f"| {scene} | {met['ate_rmse_cm']:.2f} | {met['psnr_db']:.2f} | {raw:.2f} | {met['depth_l1_cm']:.2f} | "
                      f"{met['seconds_per_frame']:.2f} ({met['tracking_s_per_frame']:.2f} + "
                      f"{met['mapping_s_per_frame']:.2f}) | {met['gaussians']} | {met['keyframes']} | {n_obj} |")
     lines += ["", "Query metrics (CONTRACT.md section 4): precision / recall / IoU per scene and method "

@@ -369,8 +369,9 @@ def moved_keyframe_poses(tracked: _Tracked) -> list[tuple[int, np.ndarray]]:
 
 
 def _quality(slam, log_poses: list, rows: list) -> dict:
-    """ATE (cm) against the log poses when every frame has one; PSNR / depth L1 of keyframes from the final map
-    (the means of `rows`, `keyframe_quality`), its lowest PSNR and how many keyframes are degenerate."""
+    """ATE (cm) against the log poses when every frame has one; PSNR (under the keyframes' exposures, and raw) /
+    depth L1 of keyframes from the final map (the means of `rows`, `keyframe_quality`), its lowest PSNR and how
+    many keyframes are degenerate."""
     from .slam import ate_rmse_cm
 
     out: dict = {"ate_rmse_cm": None, "psnr_db": None, "depth_l1_cm": None}
@@ -380,7 +381,8 @@ def _quality(slam, log_poses: list, rows: list) -> dict:
     psnrs = [r.psnr_db for r in rows]
     l1s = [r.depth_l1_cm for r in rows if math.isfinite(r.depth_l1_cm)]
     if psnrs:
-        out["psnr_db"] = float(np.mean(psnrs))
+        out["psnr_db"] = float(np.mean(psnrs))      # under each keyframe's exposure where it has one
+        out["psnr_raw_db"] = float(np.mean([r.psnr_raw_db for r in rows]))
         out["psnr_db_min"] = float(np.min(psnrs))
         out["degenerate_keyframes"] = sum(r.degenerate for r in rows)
     if l1s:
