@@ -122,7 +122,7 @@ def main(argv: list[str] | None = None) -> int:
              "annotations segmenter, default query sets (queryd/queries/*.json, half paraphrased). "
              + (f"Maps built {args.jobs} at a time on the shared cores, single-threaded each: s/frame is one "
                 "core's under that load." if args.jobs > 1 else "Maps built one at a time.")
-             + (f" Maps of {', '.join(reused)} reused from an earlier run of this benchmark." if reused else ""), "",
+             + (f" Maps of {', '.join(reused)} reused from an earlier run of this benchmark." if reused else "")
              + (f" Config over the preset: {args.config.name}." if args.config else "")
              + " PSNR: under each keyframe's exposure (`[mapping] lr_exposure`); raw: the render as it is.", "",
              "| scene | ATE cm | PSNR dB | PSNR raw dB | depth L1 cm | s/frame (track + map) | Gaussians | keyframes | "
