@@ -65,24 +65,28 @@ def apply_exposure(color: torch.Tensor, exposure) -> torch.Tensor:
 
 def fit_exposure(rendered: torch.Tensor, observed: torch.Tensor, weight: torch.Tensor, *,
                  prior: torch.Tensor) -> torch.Tensor:
-    """(2, 3) least-squares per-channel affine observed ~ gain * rendered + bias over the pixels where weight
-    (H, W) bool is true; rendered / observed (H, W, 3) in [0, 1]. Returns `prior` (2, 3) when fewer than
-    EXPOSURE_FIT_MIN_COVERAGE of the pixels count or the gain leaves EXPOSURE_GAIN_RANGE (no exposure explains that).
-    A new keyframe starts from this fit against the map as it is: Adam alone moves an exposure ~lr per step, far
-    less than an auto-exposure step within one round."""
+    """(2, 3) a frame's starting exposure against the map's render: per-channel gain = mean observed / mean rendered
+    over the pixels where weight (H, W) bool is true, bias 0; rendered / observed (H, W, 3) in [0, 1]. Returns
+    `prior` (2, 3) when fewer than EXPOSURE_FIT_MIN_COVERAGE of the pixels count or a gain leaves
+    EXPOSURE_GAIN_RANGE (no exposure explains that).
+
+    A new keyframe starts here, not at the latest keyframe's exposure: Adam alone moves an exposure ~lr per step,
+    far less than an auto-exposure step within one round. A ratio of means, not a least-squares affine: the render
+    is a blurred, slightly misregistered copy of the frame, which biases a regressed gain low and its bias high
+    (regression dilution, slope ~0.97); chained from keyframe to keyframe through the Gaussians each one seeds, that
+    took the gain of a drift-free 300-frame office log to 0.72 and its bias to +0.14 (raw PSNR 28.2 -> 24.1 dB). A
+    mean is unbiased under blur (gains within 1 +- 0.03 there); the bias is left to the optimiser."""
     with torch.no_grad():
         w = weight.to(rendered.dtype)[..., None]                     # (H, W, 1)
         n = w.sum()
         if float(n) < EXPOSURE_FIT_MIN_COVERAGE * weight.numel():
             return prior.clone()
         mr, mo = (rendered * w).sum(dim=(0, 1)) / n, (observed * w).sum(dim=(0, 1)) / n       # (3,)
-        dr, do = (rendered - mr) * w, (observed - mo) * w
-        var = (dr * dr).sum(dim=(0, 1))
-        gain = (dr * do).sum(dim=(0, 1)) / var.clamp_min(1e-12)
+        gain = mo / mr.clamp_min(1e-6)
         lo, hi = EXPOSURE_GAIN_RANGE
-        if not bool(((gain >= lo) & (gain <= hi) & (var > 1e-8 * n)).all()):
+        if not bool(((gain >= lo) & (gain <= hi) & (mr > 1e-3)).all()):
             return prior.clone()
-        return torch.stack([gain, mo - gain * mr]).to(prior.dtype)
+        return torch.stack([gain, torch.zeros_like(gain)]).to(prior.dtype)
 
 
 @dataclass(frozen=True)

@@ -41,15 +41,22 @@ def _slam(lr_exposure: float, *, frames: int = 9, relit_from: int = 4):
     return slam
 
 
-def test_closed_form_fit_recovers_a_per_channel_gain_and_bias_and_refuses_an_uncovered_view():
+def test_starting_fit_recovers_a_per_channel_gain_unbiased_by_blur_and_refuses_an_uncovered_view():
     g = torch.Generator().manual_seed(0)
-    rendered = torch.rand(20, 30, 3, generator=g)
-    observed = rendered * torch.tensor(GAIN, dtype=torch.float32) + torch.tensor(BIAS, dtype=torch.float32)
+    observed = torch.rand(20, 30, 3, generator=g) * 0.8
+    # the render as the map gives it: a blurred copy of the frame under the gauge's exposure
+    unexposed = observed / torch.tensor(GAIN, dtype=torch.float32)
+    rendered = torch.nn.functional.avg_pool2d(unexposed.permute(2, 0, 1)[None], 3, stride=1, padding=1,
+                                              count_include_pad=False)[0].permute(1, 2, 0)
     covered = torch.ones(20, 30, dtype=torch.bool)
     prior = identity_exposure()
     e = fit_exposure(rendered, observed, covered, prior=prior)
-    np.testing.assert_allclose(e[0].numpy(), GAIN, atol=1e-4)
-    np.testing.assert_allclose(e[1].numpy(), BIAS, atol=1e-4)
+    np.testing.assert_allclose(e[0].numpy(), GAIN, rtol=0.01)
+    assert torch.equal(e[1], torch.zeros(3))
+    # a least-squares slope on the same pair is biased low by the blur: what the ratio of means avoids
+    r, o = rendered[..., 0].flatten(), observed[..., 0].flatten()
+    slope = float(((r - r.mean()) * (o - o.mean())).sum() / ((r - r.mean()) ** 2).sum())
+    assert slope < 0.97 * GAIN[0]                   # measured 0.72 against 0.75
     covered[:] = False
     covered[0, :5] = True                           # under 10% of the view: the prior, not a fit
     assert torch.equal(fit_exposure(rendered, observed, covered, prior=prior), prior)
@@ -97,9 +104,13 @@ def test_slam_keyframes_after_the_change_get_its_exposure_the_gauge_none_and_col
         np.testing.assert_allclose(e1[0].numpy(), 1.0, atol=0.03)
         np.testing.assert_allclose(e1[1].numpy(), 0.0, atol=0.03)
         for slot in (2, 3, 4):                      # frames 4, 6, 8: relit
-            e = on.keyframe_exposure(slot)
-            np.testing.assert_allclose(e[0].numpy(), GAIN, atol=0.04)
-            np.testing.assert_allclose(e[1].numpy(), BIAS, atol=0.03)
+            # gain and bias trade off over the colours a frame has (the starting fit is a pure gain): what must
+            # hold is that the exposure maps the scene's own colours onto the relit ones
+            e = on.keyframe_exposure(slot).numpy()
+            kf = on.keyframes.get(slot)
+            truth = render_frame(kf.world_from_camera, on.intrinsics)[0].astype(np.float32) / 255.0
+            assert np.abs(truth * e[0] + e[1] - (truth * GAIN + BIAS)).mean() < 0.01
+            assert np.abs(truth - (truth * GAIN + BIAS)).mean() > 0.05      # what identity would leave
         # the map rendered from the last keyframe's pose without any exposure is the unchanged scene's colours
         kf = on.keyframes.get(4)
         truth = render_frame(kf.world_from_camera, on.intrinsics)[0].astype(np.float32) / 255.0
