@@ -16,8 +16,8 @@ rounds do no map work at all: densification and clearing happen at the round's f
 `on_keyframe(KeyframeData)` is called once per keyframe (the build streams it to the map writer).
 
 With `mapping.lr_exposure` > 0 every keyframe but the first (the gauge) has an exposure, a per-channel affine colour
-[gain; bias] (2, 3) fitted with the map (mapper/slam/_mapping.py): it starts from a least-squares fit of the frame
-against the map's render at its pose, seeds the frame's new Gaussians in the gauge's colours, and is optimised in
+[gain; bias] (2, 3) fitted with the map (mapper/slam/_mapping.py): it starts from a per-channel gain (mean of the
+frame over mean of the map's render at its pose, `fit_exposure`), seeds the frame's new Gaussians in the gauge's colours, and is optimised in
 every round the keyframe takes part in. `keyframe_exposure(slot)` reads it.
 
 With concurrent_mapping=True a frame's map work (densify, mapping round, pruning) runs on a worker thread
@@ -294,9 +294,9 @@ class SplatSlam:
                         pruned=pruned, seconds=time.perf_counter() - t0, cpu_seconds=time.thread_time() - c0)
 
     def _fit_exposure(self, rendered, t_rgb: torch.Tensor, t_depth: torch.Tensor) -> torch.Tensor:
-        """A frame's exposure (2, 3) fitted against the map's render at its pose over the pixels the map covers
-        (silhouette > 0.99, valid depth); the latest keyframe's where too little is covered (exposure drifts
-        slowly between neighbouring frames)."""
+        """A frame's starting exposure (2, 3) against the map's render at its pose over the pixels the map covers
+        (silhouette > 0.99, valid depth; `fit_exposure`); the latest keyframe's where too little is covered
+        (exposure drifts slowly between neighbouring frames)."""
         latest = self._exposures[max(self._exposures)] if self._exposures else identity_exposure(
             device=self.device, dtype=self.gaussians.dtype)
         return fit_exposure(rendered.color, t_rgb, (rendered.silhouette > 0.99) & (t_depth > 0), prior=latest)
