@@ -339,16 +339,24 @@ def semantics(tracked: _Tracked, source: _Source, config: BuildConfig, splat_mea
 
 
 def keyframe_quality(slam, keyframe_ids: list[int]) -> list:
-    """mapstore.KeyframeQuality of every keyframe: the final map rendered from its pose vs the stored keyframe."""
-    from .slam import view_quality
+    """mapstore.KeyframeQuality of every keyframe: the final map rendered from its pose vs the stored keyframe,
+    under the keyframe's exposure when it has one (`SplatSlam.keyframe_exposure`: what the map was fitted to; the
+    raw render's PSNR is kept as psnr_raw_db)."""
+    from .slam import psnr_db, view_quality
 
     rows = []
     for kf, kid in zip(slam.keyframes, keyframe_ids):
         r = slam.render_keyframe(kf)
         _, fractions = slam.keyframe_footprints(kf)
-        q = view_quality(r.color.cpu(), r.depth.cpu(), kf.rgb.astype(np.float32) / 255.0, kf.depth_m,
+        e = slam.keyframe_exposure(kf.slot)
+        color = r.color if e is None else r.color * e[0] + e[1]
+        target = kf.rgb.astype(np.float32) / 255.0
+        q = view_quality(color.cpu(), r.depth.cpu(), target, kf.depth_m,
                          max_coverage=float(fractions.max()) if fractions.numel() else 0.0)
-        rows.append(replace(q, keyframe_id=int(kid)))
+        exposure = {} if e is None else {"exposure_gain": tuple(float(x) for x in e[0]),
+                                         "exposure_bias": tuple(float(x) for x in e[1])}
+        rows.append(replace(q, keyframe_id=int(kid), psnr_raw_db=q.psnr_db if e is None else psnr_db(r.color.cpu(), target),
+                            **exposure))
     return rows
 
 
@@ -361,8 +369,9 @@ def moved_keyframe_poses(tracked: _Tracked) -> list[tuple[int, np.ndarray]]:
 
 
 def _quality(slam, log_poses: list, rows: list) -> dict:
-    """ATE (cm) against the log poses when every frame has one; PSNR / depth L1 of keyframes from the final map
-    (the means of `rows`, `keyframe_quality`), its lowest PSNR and how many keyframes are degenerate."""
+    """ATE (cm) against the log poses when every frame has one; PSNR (under the keyframes' exposures, and raw) /
+    depth L1 of keyframes from the final map (the means of `rows`, `keyframe_quality`), its lowest PSNR and how
+    many keyframes are degenerate."""
     from .slam import ate_rmse_cm
 
     out: dict = {"ate_rmse_cm": None, "psnr_db": None, "depth_l1_cm": None}
@@ -372,7 +381,8 @@ def _quality(slam, log_poses: list, rows: list) -> dict:
     psnrs = [r.psnr_db for r in rows]
     l1s = [r.depth_l1_cm for r in rows if math.isfinite(r.depth_l1_cm)]
     if psnrs:
-        out["psnr_db"] = float(np.mean(psnrs))
+        out["psnr_db"] = float(np.mean(psnrs))      # under each keyframe's exposure where it has one
+        out["psnr_raw_db"] = float(np.mean([r.psnr_raw_db for r in rows]))
         out["psnr_db_min"] = float(np.min(psnrs))
         out["degenerate_keyframes"] = sum(r.degenerate for r in rows)
     if l1s:
