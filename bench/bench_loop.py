@@ -304,6 +304,34 @@ def long_report(results: dict, args) -> str:
     return "\n".join(lines)
 
 
+def run_children(runs, command, *, jobs: int, env: dict):
+    """Run `command(run)` for each of `runs`, at most `jobs` at a time; yield (run, the JSON of the child's last
+    stdout line) as each finishes. A child that fails stops the bench with its stderr's tail. stderr goes to a
+    file, not a pipe, so a chatty child cannot fill the pipe and stall while nothing reads it."""
+    import tempfile
+
+    pending, active = list(runs), []
+    while pending or active:
+        while pending and len(active) < jobs:
+            run = pending.pop(0)
+            err = tempfile.TemporaryFile(mode="w+")
+            active.append((run, err, subprocess.Popen(command(run), env=env, stdout=subprocess.PIPE, stderr=err,
+                                                      text=True)))
+        time.sleep(2)
+        for item in list(active):
+            run, err, p = item
+            if p.poll() is None:
+                continue
+            active.remove(item)
+            out, _ = p.communicate()
+            err.seek(0)
+            tail = err.read()[-3000:]
+            err.close()
+            if p.returncode:
+                raise SystemExit(f"bench_loop child {run} failed:\n{tail}")
+            yield run, json.loads(out.strip().splitlines()[-1])
+
+
 PSNR_RUNS = (("truth", 300, "off"), ("truth", 1000, "off"), ("slam", 1000, "on"))   # (poses, frames, loop closure)
 
 
@@ -315,25 +343,11 @@ def psnr_diagnosis(args) -> str:
     env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1", OMP_WAIT_POLICY="PASSIVE")
     probe = Path(__file__).with_name("_long_psnr_probe.py")
     out = {}
-    pending = list(PSNR_RUNS)
-    active = []
-    while pending or active:
-        while pending and len(active) < args.jobs:
-            poses, frames, loop = run = pending.pop(0)
-            cmd = [sys.executable, str(probe), str(log), str(frames), str(args.downscale), poses, loop, "-",
-                   args.exposure]
-            active.append((run, subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, text=True)))
-        time.sleep(2)
-        for item in list(active):
-            run, p = item
-            if p.poll() is None:
-                continue
-            active.remove(item)
-            text, _ = p.communicate()
-            if p.returncode:
-                raise SystemExit(f"psnr probe {run} failed")
-            out[run] = json.loads(text.strip().splitlines()[-1])
-            print(run, out[run], flush=True)
+    command = lambda run: [sys.executable, str(probe), str(log), str(run[1]), str(args.downscale), run[0], run[2],
+                           "-", args.exposure]
+    for run, res in run_children(PSNR_RUNS, command, jobs=args.jobs, env=env):
+        out[run] = res
+        print(run, out[run], flush=True)
     stretches = sorted({k for m in out.values() for k in m["by_100_frames_raw_fitted"]},
                        key=lambda k: int(k.split("-")[0]))
     lines = [f"## Long-run PSNR: where it goes (`python -m bench.bench_loop --psnr-diagnosis --exposure {args.exposure} --downscale "
@@ -446,28 +460,13 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit("--cost-only needs --cost-frames N")
     env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
     results: dict[tuple[str, str], dict] = {}
-    pending = list(runs)
-    active: list[tuple[tuple, subprocess.Popen]] = []
-    while pending or active:
-        while pending and len(active) < args.jobs:
-            r = pending.pop(0)
-            cmd = [sys.executable, "-m", "bench.bench_loop", "--child-log", str(r[1]), "--frames", str(r[2]),
-                   "--child-loop", r[3], "--child-marks", r[4], "--preset", args.preset, "--downscale", str(args.downscale),
-                   "--exposure", r[5]]
-            active.append((r, subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
-        time.sleep(2)
-        for item in list(active):
-            r, p = item
-            if p.poll() is None:
-                continue
-            active.remove(item)
-            out, err = p.communicate()
-            if p.returncode:
-                print(err, file=sys.stderr)
-                return 1
-            key = (r[0], r[3]) if not side_by_side else (r[0], r[3], r[5])
-            results[key] = json.loads(out.strip().splitlines()[-1])
-            print(*key, results[key], flush=True)
+    command = lambda r: [sys.executable, "-m", "bench.bench_loop", "--child-log", str(r[1]), "--frames", str(r[2]),
+                         "--child-loop", r[3], "--child-marks", r[4], "--preset", args.preset, "--downscale",
+                         str(args.downscale), "--exposure", r[5]]
+    for r, res in run_children(runs, command, jobs=args.jobs, env=env):
+        key = (r[0], r[3]) if not side_by_side else (r[0], r[3], r[5])
+        results[key] = res
+        print(*key, results[key], flush=True)
     if side_by_side:
         text, section = exposure_report(results, args, scenes), "bench_loop_exposure"
     else:
