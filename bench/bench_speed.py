@@ -11,9 +11,9 @@ process CPU time per frame (less load-sensitive) are the figures to read.
 
 1. Tracking only (mapping rounds off, `fast`): wall and CPU ms/frame and the per-step profile, office, 160x120 and
    320x240.
-2. Whole builds (`mapper build`'s code path, `--poses slam`, no segmentation) of the office log: `fast` at
-   160x120 and 320x240, `accurate` at 160x120: wall s/frame, process CPU s/frame (both threads), the stages,
-   real-time factor (log seconds per wall second), ATE.
+2. Whole builds (`mapper build`'s code path, `--poses slam`, no segmentation) of the whole 300-frame office log and
+   of a held-back room (living, scene seed 1): `fast` at 160x120 and 320x240, `accurate` at 160x120: wall s/frame,
+   process CPU s/frame (both threads), the stages, real-time factor (log seconds per wall second), ATE.
 3. Tracking ATE on the 300-frame loops: office/living/bedroom as simulated by default (scene seed 0: the tracking
    changes were chosen on these) and the held-back split, the same rooms with scene seed 1 (other layouts,
    colours, textures and depth noise; never run while tuning).
@@ -66,12 +66,12 @@ def _frames(workdir: Path, room: str, seed: int, w: int, h: int, n: int) -> Path
     return path
 
 
-def _log(workdir: Path, room: str, w: int, h: int) -> Path:
+def _log(workdir: Path, room: str, w: int, h: int, seed: int = 0) -> Path:
     from mapper.sim import simulate_log
 
-    path = workdir / f"{room}_300_{w}x{h}_noisy.mcap"
+    path = workdir / (f"{room}_300_{w}x{h}_noisy.mcap" if seed == 0 else f"{room}_s{seed}_300_{w}x{h}_noisy.mcap")
     if not path.exists():
-        simulate_log(room, path, frames=300, width=w, height=h, depth_noise=True, progress=False)
+        simulate_log(room, path, frames=300, width=w, height=h, seed=seed, depth_noise=True, progress=False)
     return path
 
 
@@ -91,7 +91,9 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--baseline", type=Path, required=True, help="a checkout of the code to compare against (built)")
     p.add_argument("--tracking-frames", type=int, default=60)
-    p.add_argument("--build-frames", type=int, default=100, help="frames of the fast 160x120 build (others: 60)")
+    p.add_argument("--build-frames", type=int, default=300,
+                   help="frames of each whole build (300: the whole loop, so the first frame's seeding and the map's "
+                        "write at the end weigh on the figure as little as a 300-frame log lets them)")
     p.add_argument("--ate-frames", type=int, default=300)
     p.add_argument("--quick", action="store_true", help="a smoke run: few frames, one room, nothing written")
     p.add_argument("--workdir", type=Path, default=Path(tempfile.gettempdir()) / "goslam-bench-speed")
@@ -101,7 +103,6 @@ def main(argv=None) -> int:
         args.tracking_frames, args.build_frames, args.ate_frames, args.no_write = 8, 8, 20, True
     base, new = args.baseline.resolve(), ROOT
     args.workdir.mkdir(parents=True, exist_ok=True)
-    small = min(60, args.build_frames)
     t_start = time.perf_counter()
     def commit(code: Path) -> str:
         r = subprocess.run(["git", "-C", str(code), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
@@ -112,8 +113,8 @@ def main(argv=None) -> int:
              f"Machine: {os.cpu_count()} cores shared with other jobs; load average (1/5/15 min) at the start "
              f"{_load()}. Baseline: `{base}` at {commit(base)} (the code before this change); new: this checkout at "
              f"{commit(new)} (plus uncommitted edits, if any). Each figure measured in "
-             "its own process, baseline and new alternating; `load` is the load average after that pair. Scene "
-             "`office`, 300-frame loop, Kinect-like depth noise.", ""]
+             "its own process, baseline and new alternating; `load` is the load average after that pair. "
+             "300-frame loops with Kinect-like depth noise.", ""]
 
     # 1. tracking only
     track = {}
@@ -138,36 +139,44 @@ def main(argv=None) -> int:
             lines.append(f"| {step} | {a:.1f} | {b:.1f} |")
         lines.append("")
 
-    # 2. whole builds
+    # 2. whole builds: office (the speed work was measured on it) and the held-back split, living with scene seed 1
     builds = {}
-    for preset, (w, h), n in (("fast", (160, 120), args.build_frames), ("fast", (320, 240), small),
-                              ("accurate", (160, 120), small)):
-        print(f"build {preset} {w}x{h} {n} frames", flush=True)
-        log = _log(args.workdir, "office", w, h)
-        builds[(preset, w, h)] = _pair(base, new, "build", log, args.workdir / f"map_{preset}_{w}", preset, n)
-    lines += ["### Whole builds, office (`mapper build` code path, `--poses slam`, no segmentation)", "",
-              "s/frame: wall clock of the whole call / frames; CPU: process CPU time / frames (with concurrent "
+    build_rooms = (("office", 0),) if args.quick else (("office", 0), ("living", 1))
+    for room, seed in build_rooms:
+        for preset, (w, h) in (("fast", (160, 120)), ("fast", (320, 240)), ("accurate", (160, 120))):
+            print(f"build {room} seed {seed} {preset} {w}x{h} {args.build_frames} frames", flush=True)
+            log = _log(args.workdir, room, w, h, seed)
+            builds[(room, seed, preset, w, h)] = _pair(base, new, "build", log,
+                                                       args.workdir / f"map_{room}{seed}_{preset}_{w}", preset,
+                                                       args.build_frames)
+    lines += ["### Whole builds (`mapper build` code path, `--poses slam`, no segmentation)", "",
+              "s/frame: wall clock of the whole call / frames (the first frame's seeding and the map's write "
+              "included); CPU: process CPU time / frames (with concurrent "
               "mapping both threads count); RTF: log seconds / wall seconds (30 fps log); tracking and mapping: "
-              "the stages' own seconds per frame (with concurrent mapping they overlap).", "",
-              "| preset | size | frames | code | s/frame | CPU s/frame | tracking | mapping | RTF | ATE cm | PSNR dB "
-              "| load |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for (preset, w, h), r in builds.items():
+              "the stages' own seconds per frame (with concurrent mapping they overlap). office (scene seed 0) is "
+              "the room the speed work was measured on; living with scene seed 1 is held back (never run while "
+              "tuning).", "",
+              "| split | room | preset | size | frames | code | s/frame | CPU s/frame | tracking | mapping | RTF | ATE cm "
+              "| PSNR dB | load |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for (room, seed, preset, w, h), r in builds.items():
         for name in ("baseline", "new"):
             m = r[name]
-            lines.append(f"| {preset} | {w}x{h} | {m['frames']} | {name} | {m['s_per_frame']:.3f} | "
+            lines.append(f"| {'tuning' if seed == 0 else 'held-back'} | {room} ({seed}) | {preset} | {w}x{h} | "
+                         f"{m['frames']} | {name} | {m['s_per_frame']:.3f} | "
                          f"{m['cpu_s_per_frame']:.3f} | {m['tracking_s_per_frame']:.3f} | "
                          f"{m['mapping_s_per_frame']:.3f} | {m['rtf']:.2f} | {m['ate_cm']:.3f} | "
                          f"{m['psnr_db']:.2f} | {m['load']} |")
     lines.append("")
-    lines += ["| preset | size | s/frame new / baseline | CPU s/frame new / baseline | ATE new / baseline | target "
-              "| met |", "|---|---|---|---|---|---|---|"]
+    lines += ["| split | room | preset | size | s/frame new / baseline | CPU s/frame new / baseline | ATE new / baseline "
+              "| target | met |", "|---|---|---|---|---|---|---|---|---|"]
     target = {("fast", 160, 120): ("RTF >= 1.0", lambda m: m["rtf"] >= TARGETS["fast_rtf_160"]),
               ("fast", 320, 240): ("<= 0.1 s/frame", lambda m: m["s_per_frame"] <= TARGETS["fast_320_s"]),
               ("accurate", 160, 120): ("<= 0.2 s/frame", lambda m: m["s_per_frame"] <= TARGETS["accurate_s"])}
-    for key, r in builds.items():
+    for (room, seed, *key), r in builds.items():
         a, b = r["baseline"], r["new"]
-        label, ok = target[key]
-        lines.append(f"| {key[0]} | {key[1]}x{key[2]} | {_ratio(a['s_per_frame'], b['s_per_frame'])} | "
+        label, ok = target[tuple(key)]
+        lines.append(f"| {'tuning' if seed == 0 else 'held-back'} | {room} ({seed}) | {key[0]} | {key[1]}x{key[2]} | "
+                     f"{_ratio(a['s_per_frame'], b['s_per_frame'])} | "
                      f"{_ratio(a['cpu_s_per_frame'], b['cpu_s_per_frame'])} | {_ratio(a['ate_cm'], b['ate_cm'])} | "
                      f"{label} | {'yes' if ok(b) else 'no'} |")
     lines.append("")
