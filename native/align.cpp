@@ -1,5 +1,6 @@
 // Native dense RGB-D alignment kernels: the fast twins of mapper/slam/_align.py's numpy reference
-// (`smooth_depth_reference`, `build_level_reference`, `normal_equations_reference`). Same math, same float64,
+// (`smooth_depth_reference`, `build_level_reference`, `normal_equations_reference`,
+// `brightness_affine_reference`). Same math, same float64,
 // the same operation order per pixel, so results agree to float64 round-off (tests/mapper/test_slam_align_native.py).
 //
 // normal_equations: one Gauss-Newton iteration's inner loop at one pyramid level. For each valid source pixel:
@@ -561,6 +562,84 @@ py::tuple gauss_newton(const darray& points, const darray& point_gray, const dar
   return py::make_tuple(pose_out, steps, well_posed);
 }
 
+// --- brightness fit -----------------------------------------------------------------------------------------
+
+// brightness_affine_reference's fit, same pairing and the same IRLS: source points transformed into the
+// reference, projected to the nearest pixel (round half to even, as np.rint), kept where the reference depth is
+// valid and within max_pair_distance_m of the point's own; then `iterations` rounds of weighted least squares of
+// reference gray ~ a * source gray + b with the photometric Huber weights. (1, 0) where the reference returns it.
+// The sums run in point order (numpy's are pairwise): the two agree to float64 round-off.
+py::tuple brightness_affine(const darray& points, const darray& point_gray, const darray& ref_depth,
+                            const darray& ref_gray_grads, const darray& ref_from_source, double fx, double fy,
+                            double cx, double cy, double max_pair_distance_m, double huber_color, int iterations,
+                            int64_t min_pairs, double gain_min, double gain_max) {
+  check_shape(points, {-1, 3}, "points");
+  const int64_t n = points.shape(0);
+  check_shape(point_gray, {n}, "point_gray");
+  check_2d(ref_depth, "ref_depth");
+  const int64_t h = ref_depth.shape(0), w = ref_depth.shape(1);
+  check_shape(ref_gray_grads, {h * w, 3}, "ref_gray_grads");
+  check_shape(ref_from_source, {4, 4}, "ref_from_source");
+  const double* P = points.data();
+  const double* pg = point_gray.data();
+  const double* D = ref_depth.data();
+  const double* G = ref_gray_grads.data();
+  const double* T = ref_from_source.data();
+  double a = 1.0, b = 0.0;
+  bool fitted = true;
+  {
+    py::gil_scoped_release nogil;
+    std::vector<double> xs, gs;
+    xs.reserve(static_cast<size_t>(n));
+    gs.reserve(static_cast<size_t>(n));
+    for (int64_t i = 0; i < n; ++i) {
+      const double px = P[3 * i], py_ = P[3 * i + 1], pz = P[3 * i + 2];
+      const double y0 = px * T[0] + py_ * T[1] + pz * T[2] + T[3];
+      const double y1 = px * T[4] + py_ * T[5] + pz * T[6] + T[7];
+      const double z = px * T[8] + py_ * T[9] + pz * T[10] + T[11];
+      if (!(z > 1e-3)) continue;
+      const double uf = std::nearbyint(fx * y0 / z + cx), vf = std::nearbyint(fy * y1 / z + cy);
+      if (!(uf >= 0.0 && uf < static_cast<double>(w) && vf >= 0.0 && vf < static_cast<double>(h))) continue;
+      const int64_t flat = static_cast<int64_t>(vf) * w + static_cast<int64_t>(uf);
+      const double rz = D[flat];
+      if (!(rz > 0.0) || !(std::abs(rz - z) < max_pair_distance_m)) continue;
+      xs.push_back(pg[i]);
+      gs.push_back(G[3 * flat]);
+    }
+    const size_t m = xs.size();
+    if (static_cast<int64_t>(m) < min_pairs) {
+      fitted = false;
+    } else {
+      std::vector<double> wt(m, 1.0);
+      for (int it = 0; it < iterations && fitted; ++it) {
+        double sw = 0.0, sx = 0.0, sg = 0.0, sxx = 0.0, sxg = 0.0;
+        for (size_t k = 0; k < m; ++k) {
+          const double wk = wt[k], x = xs[k], g = gs[k];
+          sw += wk;
+          sx += wk * x;
+          sg += wk * g;
+          sxx += wk * x * x;
+          sxg += wk * x * g;
+        }
+        const double det = sw * sxx - sx * sx;
+        if (det <= 1e-12 * std::max(sw * sxx, 1e-30)) {  // one intensity only: gain and offset not separable
+          fitted = false;
+          break;
+        }
+        a = (sw * sxg - sx * sg) / det;
+        b = (sg - a * sx) / sw;
+        for (size_t k = 0; k < m; ++k) {
+          const double r = std::abs(gs[k] - (a * xs[k] + b));
+          wt[k] = r <= huber_color ? 1.0 : huber_color / std::max(r, 1e-12);
+        }
+      }
+      if (fitted && (!(gain_min <= a && a <= gain_max) || !std::isfinite(b))) fitted = false;
+    }
+  }
+  if (!fitted) return py::make_tuple(1.0, 0.0);
+  return py::make_tuple(a, b);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_align_native_ext, mod) {
@@ -583,4 +662,9 @@ PYBIND11_MODULE(_align_native_ext, mod) {
           py::arg("max_pair_distance_m"), py::arg("huber_depth_m"), py::arg("huber_color"), py::arg("color_weight"),
           py::arg("inlier_threshold_m"), py::arg("iterations"), py::arg("step_tolerance"),
           "(ref_from_source (4, 4), steps, well_posed): Gauss-Newton at one level.");
+  mod.def("brightness_affine", &brightness_affine, py::arg("points"), py::arg("point_gray"), py::arg("ref_depth"),
+          py::arg("ref_gray_grads"), py::arg("ref_from_source"), py::arg("fx"), py::arg("fy"), py::arg("cx"),
+          py::arg("cy"), py::arg("max_pair_distance_m"), py::arg("huber_color"), py::arg("iterations"),
+          py::arg("min_pairs"), py::arg("gain_min"), py::arg("gain_max"),
+          "(a, b): the affine brightness fit a * source gray + b ~ reference gray at one level.");
 }

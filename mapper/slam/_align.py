@@ -311,14 +311,28 @@ _BRIGHTNESS_GAIN_RANGE = (0.5, 2.0)  # exposure steps are +-0.6 stops at most (a
 
 
 def brightness_affine(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg: AlignConfig,
-                      iterations: int = 4) -> tuple[float, float]:
+                      iterations: int = 4, *, backend: str | None = None) -> tuple[float, float]:
     """(a, b) such that a * source gray + b best matches the reference gray at this pose (the affine brightness
     model of direct odometry, DSO's exposure compensation in its simplest form).
 
     Pairs: source points that project (nearest pixel) onto valid reference depth within max_pair_distance_m of
     their own depth (the same surface). Fitted by iteratively reweighted least squares with the Huber weights of
     the photometric term (occlusions and specular spots are outliers). (1, 0) when too few pairs or the fit leaves
-    the plausible gain range. Pure numpy: shared by both backends, which then see the same source intensities."""
+    the plausible gain range. backend: "native" | "numpy" | None (`align_backend()`); the native kernel is the
+    fast twin of `brightness_affine_reference` (the same pairs; sums in another order, so equal to round-off).
+    Why native: in numpy it was a fifth of tracking's CPU, and its many small array operations each took the GIL
+    back from the mapping thread."""
+    if _use_native(backend):
+        return _ext.brightness_affine(src.points, src.point_gray, ref.depth, ref.gray_grads,
+                                      np.ascontiguousarray(ref_from_source, np.float64), ref.fx, ref.fy, ref.cx,
+                                      ref.cy, cfg.max_pair_distance_m, cfg.huber_color, int(iterations),
+                                      _MIN_BRIGHTNESS_PAIRS, *_BRIGHTNESS_GAIN_RANGE)
+    return brightness_affine_reference(src, ref, ref_from_source, cfg, iterations)
+
+
+def brightness_affine_reference(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg: AlignConfig,
+                                iterations: int = 4) -> tuple[float, float]:
+    """numpy twin of `brightness_affine`."""
     rot, t = ref_from_source[:3, :3], ref_from_source[:3, 3]
     y = src.points @ rot.T + t
     h, w = ref.depth.shape
@@ -352,11 +366,11 @@ def brightness_affine(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg
     return float(a), float(b)
 
 
-def _relit(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg: AlignConfig) -> _Level:
+def _relit(src: _Level, ref: _Level, ref_from_source: np.ndarray, cfg: AlignConfig, backend: str | None) -> _Level:
     """The source level with its intensities mapped into the reference's brightness (cfg.affine_brightness)."""
     if not cfg.affine_brightness or cfg.color_weight <= 0:
         return src
-    a, b = brightness_affine(src, ref, ref_from_source, cfg)
+    a, b = brightness_affine(src, ref, ref_from_source, cfg, backend=backend)
     if a == 1.0 and b == 0.0:
         return src
     return dataclasses.replace(src, point_gray=a * src.point_gray + b)
@@ -517,7 +531,7 @@ def align(source: RgbdPyramid, reference: RgbdPyramid, ref_from_source_guess: np
     well_posed = True
     for k, (s, n_iter) in enumerate(zip(cfg.levels, cfg.iterations)):
         tol = cfg.step_tolerance if k == len(cfg.levels) - 1 else cfg.coarse_step_tolerance
-        src = _relit(source.levels[s], reference.levels[s], pose, cfg)   # brightness re-fitted per level
+        src = _relit(source.levels[s], reference.levels[s], pose, cfg, backend)   # brightness re-fitted per level
         pose, n, well_posed = level_fit(src, reference.levels[s], pose, cfg, n_iter, tol)
         steps += n
         if not well_posed:
@@ -555,7 +569,7 @@ def photometric_error(source: RgbdPyramid, reference: RgbdPyramid, ref_from_sour
     s = cfg.levels[-1]
     # The colour term is skipped at weight 0; the residual returned is unweighted either way.
     cfg = dataclasses.replace(cfg, color_weight=max(cfg.color_weight, 1e-6))
-    src = _relit(source.levels[s], reference.levels[s], ref_from_source, cfg)
+    src = _relit(source.levels[s], reference.levels[s], ref_from_source, cfg, backend)
     r_col = normal_equations(src, reference.levels[s], ref_from_source, cfg,
                              want_residuals=True, backend=backend).r_col
     return float(np.median(np.abs(r_col))) if len(r_col) else float("inf")

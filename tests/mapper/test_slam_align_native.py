@@ -10,7 +10,7 @@ import pytest
 
 from mapper.slam import _align
 from mapper.slam._align import (AlignBackendError, AlignConfig, RgbdPyramid, align, align_backend, align_reference,
-                                build_level, build_level_reference, gray_from_rgb, normal_equations,
+                                brightness_affine, brightness_affine_reference, build_level, build_level_reference, gray_from_rgb, normal_equations,
                                 normal_equations_reference, photometric_error, pyramid_strides, rotation_from_vector,
                                 smooth_depth, smooth_depth_reference)
 from mapper.sim._render import kinect_noise
@@ -203,8 +203,8 @@ def test_cfg_replace_keeps_levels():   # the keyframe re-alignment drops the coa
 
 
 def test_affine_brightness_alignment_native_matches_the_reference():
-    """The brightness fit runs in numpy for both backends: with it on, native and numpy still give the same pose
-    and photometric error on a pair whose exposure differs."""
+    """With the brightness fit on (native and numpy twins, `test_brightness_fit_native_matches_the_reference`),
+    the two backends still give the same pose and photometric error on a pair whose exposure differs."""
     intr = default_intrinsics(160, 120)
     a, b = trajectory(2, step_m=0.03)
     cfg = AlignConfig(affine_brightness=True)
@@ -221,3 +221,32 @@ def test_affine_brightness_alignment_native_matches_the_reference():
     assert nat_err == pytest.approx(num_err, abs=1e-9)
     e = invert_pose(invert_pose(a) @ b) @ nat.ref_from_source
     assert np.linalg.norm(e[:3, 3]) < 0.001
+
+
+@pytest.mark.parametrize("noisy", [False, True])
+def test_brightness_fit_native_matches_the_reference(noisy):
+    """The affine brightness fit (pairs by nearest-pixel projection, Huber IRLS) on fixed inputs at every level and
+    at poses on and off the truth: the same (a, b) to round-off, the fit is a real one (it undoes the exposure
+    change), and the refusals (too few pairs, a gain out of range, one intensity only) agree."""
+    poses, frames = _frames(2, noisy=noisy)
+    (rgb1, d1), (rgb0, d0) = frames[1], frames[0]
+    src = RgbdPyramid.build(d1, np.clip(1.25 * gray_from_rgb(rgb1) - 0.03, 0, 1), INTR, (4, 2, 1), smooth_radius_px=1,
+                            backend="numpy")
+    ref = _pyr(frames[0], "numpy")
+    truth = invert_pose(poses[0]) @ poses[1]
+    cfg = AlignConfig()
+    for pose in (truth, _step([0.01, -0.01, 0.005, 0.02, 0.01, -0.01]) @ truth):
+        for s in (4, 2, 1):
+            nat = brightness_affine(src.levels[s], ref.levels[s], pose, cfg, backend="native")
+            num = brightness_affine_reference(src.levels[s], ref.levels[s], pose, cfg)
+            assert nat != (1.0, 0.0)
+            np.testing.assert_allclose(nat, num, rtol=0, atol=1e-12)
+    a, b = brightness_affine(src.levels[1], ref.levels[1], truth, cfg, backend="native")
+    assert a == pytest.approx(1 / 1.25, rel=0.03) and b == pytest.approx(0.03 / 1.25, abs=0.01)
+    # refusals: a gain of 5 is out of range; a flat gray has no separable gain; a pose looking away has no pairs
+    dark = dataclasses.replace(src.levels[1], point_gray=0.2 * src.levels[1].point_gray)
+    flat = dataclasses.replace(src.levels[1], point_gray=np.full_like(src.levels[1].point_gray, 0.5))
+    away = _step([0.0, np.pi, 0.0, 0.0, 0.0, 0.0]) @ truth
+    for level, pose in ((dark, truth), (flat, truth), (src.levels[1], away)):
+        assert brightness_affine(level, ref.levels[1], pose, cfg, backend="native") == (1.0, 0.0)
+        assert brightness_affine_reference(level, ref.levels[1], pose, cfg) == (1.0, 0.0)
