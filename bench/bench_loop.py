@@ -212,6 +212,38 @@ def exposure_report(results: dict, args, scenes: list[str]) -> str:
     return "\n".join(lines)
 
 
+def prefix_report(results: dict, args, scenes: list[str]) -> str:
+    """The bench_loop_prefix section: each long log against its own first `--prefix-frames` frames, same settings,
+    so the difference is what the log's length costs the map (not another room, sensor or resolution)."""
+    load = load_average()
+    n = args.prefix_frames
+    lines = [f"## Long logs against their own first {n} frames (`python -m bench.bench_loop --scenes {args.scenes} "
+             f"--frames {args.frames} --path {args.path} --loops {args.loops} --exposure {args.exposure} --no-short "
+             f"--prefix-frames {n}{f' --downscale {args.downscale}' if args.downscale != 1 else ''} "
+             f"--jobs {args.jobs}`)", "",
+             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average "
+             f"{load} at the end), Python {platform.python_version()}; `mapper simulate --path {args.path} "
+             f"{' '.join(SENSOR)}`, {args.frames} frames at 160x120, SLAM at {160 // args.downscale}x"
+             f"{120 // args.downscale}, preset `{args.preset}`, SLAM only, {args.jobs} runs at a time, one thread "
+             f"each. Each room's map from the first {n} frames of its log and from all {args.frames}, the same "
+             "settings: PSNR is the mean keyframe PSNR of the final map as `mapper build` stores it (under each "
+             "keyframe's exposure when it is on). "
+             f"{' and '.join(TUNING)}: tuning rooms; the others held back.", "",
+             f"| scene | loop closure | exposure | PSNR dB @{n} | PSNR dB @{args.frames} | long - short dB | "
+             f"ATE cm @{n} | ATE cm @{args.frames} | depth L1 cm @{n} | depth L1 cm @{args.frames} | "
+             f"degenerate / KF @{args.frames} |", "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for scene in scenes:
+        for key in sorted(k for k in results if k[0] == scene):
+            long, short = results[key], results.get((f"{scene}@{n}", *key[1:]))
+            if short is None:
+                continue
+            lines.append(f"| {scene}{' (held back)' if scene not in TUNING else ''} | {key[1]} | {key[2]} | "
+                         f"{short['psnr_db']:.2f} | {long['psnr_db']:.2f} | {long['psnr_db'] - short['psnr_db']:+.2f} "
+                         f"| {short['ate_cm']:.2f} | {long['ate_cm']:.2f} | {short['depth_l1_cm']:.2f} | "
+                         f"{long['depth_l1_cm']:.2f} | {len(long['degenerate'])} / {long['keyframes']} |")
+    return "\n".join(lines)
+
+
 def report(results: dict, args, scenes: list[str]) -> str:
     load = load_average()
     lines = [f"## Loop closure on long revisiting paths (`python -m bench.bench_loop --scenes {args.scenes} --frames "
@@ -295,6 +327,17 @@ def long_report(results: dict, args) -> str:
                      " | ".join(f"{ww[k]:.3f}" for k in marks) + " | " + " | ".join(f"{rss[k]:.0f}" for k in marks) +
                      f" | {ws[marks[-1]] / ws[300]:.2f} | {ww[marks[-1]] / ww[300]:.2f} | "
                      f"{m['all_windows_s'][worst]:.3f} ({worst * WINDOW}-{(worst + 1) * WINDOW}) |")
+    # Single 50-frame windows swing with what the frames hold (a loop closing, a refused candidate); six windows
+    # either side are the figure to read.
+    span = 6 * WINDOW
+    lines += ["", f"Over {span} frames (the mean of six {WINDOW}-frame CPU windows): frames 200-500 against the last "
+              f"{span} frames of the run.", "",
+              f"| loop closure | CPU s/frame, frames 200-500 | CPU s/frame, last {span} frames | last / 200-500 |",
+              "|---|---:|---:|---:|"]
+    for (_, loop), m in results.items():
+        w = m["all_windows_s"]
+        early, late = sum(w[4:10]) / len(w[4:10]), sum(w[-6:]) / len(w[-6:])
+        lines.append(f"| {loop} | {early:.3f} | {late:.3f} | {late / early:.2f} |")
     lines += ["", "| loop closure | ATE cm | PSNR dB | loops closed | refused | candidates verified | FPFH retries | "
               "keyframes | Gaussians |", "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for (_, loop), m in results.items():
@@ -404,6 +447,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--exposure", default="preset",
                     help="per-keyframe exposure ([mapping] lr_exposure): preset, on, off, or off,on side by side "
                     "(then the section is bench_loop_exposure); --psnr-diagnosis takes one setting")
+    ap.add_argument("--prefix-frames", type=int, default=0,
+                    help="also run the first N frames of each scene's log with the same settings and compare the "
+                    "two maps' PSNR (same room, sensor and size: what the long log itself costs; section "
+                    "bench_loop_prefix)")
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--child-log", dest="log", help=argparse.SUPPRESS)
     ap.add_argument("--child-loop", dest="loop", help=argparse.SUPPRESS)
@@ -436,14 +483,18 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     scenes = args.scenes.split(",")
     side_by_side = "," in args.exposure
-    if side_by_side and (args.short or args.cost_frames):
-        raise SystemExit("--exposure off,on compares the long runs only: give --no-short and no --cost-frames")
+    if (side_by_side or args.prefix_frames) and (args.short or args.cost_frames):
+        raise SystemExit("--exposure off,on and --prefix-frames compare the long runs only: give --no-short and no "
+                         "--cost-frames")
     runs = []   # (label, log, frames, loop, marks, exposure)
     for scene in ([] if args.cost_only else scenes):
         log = simulate(args.dir, scene, args.frames, args.path)
         marks = ",".join(str(m) for m in (300, args.frames))
         runs += [(scene, log, args.frames, loop, marks, exposure) for loop in args.loops.split(",")
                  for exposure in args.exposure.split(",")]
+        if args.prefix_frames:
+            runs += [(f"{scene}@{args.prefix_frames}", log, args.prefix_frames, loop, "", exposure)
+                     for loop in args.loops.split(",") for exposure in args.exposure.split(",")]
     if args.short and not args.cost_only:   # bench_build's 300-frame office loop (clean depth): may loop closure be on by default?
         log = args.dir / "office_loop_300.mcap"
         if not log.exists():
@@ -464,10 +515,12 @@ def main(argv: list[str] | None = None) -> int:
                          "--child-loop", r[3], "--child-marks", r[4], "--preset", args.preset, "--downscale",
                          str(args.downscale), "--exposure", r[5]]
     for r, res in run_children(runs, command, jobs=args.jobs, env=env):
-        key = (r[0], r[3]) if not side_by_side else (r[0], r[3], r[5])
+        key = (r[0], r[3]) if not (side_by_side or args.prefix_frames) else (r[0], r[3], r[5])
         results[key] = res
         print(*key, results[key], flush=True)
-    if side_by_side:
+    if args.prefix_frames:
+        text, section = prefix_report(results, args, scenes), "bench_loop_prefix"
+    elif side_by_side:
         text, section = exposure_report(results, args, scenes), "bench_loop_exposure"
     else:
         text = long_report(results, args) if args.cost_only else report(results, args, scenes)
