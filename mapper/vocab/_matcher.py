@@ -95,6 +95,16 @@ GLOSS_WORD_BONUS = 0.10    # a described thing's gloss sharing a content word of
 DESCRIPTION_FIT = 0.60     # a kind of a broad head fits a description this close without a shared word
 GLOSS_WORDS_MAX = 3        # ... counted up to this many (a long gloss shares many words by its length alone)
 TRANSLATION_WEIGHT = 0.95  # a dictionary translation is the word's meaning at one remove
+TRANSLATION_SURE = 0.95    # a translation matching a class this well is taken without reading the others
+# Articles of the languages the dictionaries cover ("la cama", "das Bett", "het bed"): before a word English does not
+# know as a whole phrase, they mark it as foreign and are dropped (English's own are dropped by `normalize`).
+FOREIGN_ARTICLES = frozenset("der die das den dem ein eine einen le la les l un une el los las il lo gli het een "
+                             "uno".split())
+# Words linking a Romance compound's head to its modifier, head first ("silla de oficina" is an office chair,
+# "verre a vin" a wine glass, "sac de sport" a sports bag); accents are folded by `normalize` ("a" for "à").
+COMPOUND_LINKS = frozenset("de di da do del della dello dei du des a al au aux".split())
+COMPOSED_PER_WORD = 3      # translations of each word of a foreign compound combined
+HEAD_ONLY_WEIGHT = 0.90    # a foreign compound read as its head's translation alone is the broader thing
 SIBLING_WEIGHT = 0.70
 
 
@@ -890,8 +900,10 @@ class ClassMatcher:
 
     def match(self, text: str, *, vec: np.ndarray | None = None) -> ClassMatch:
         """The query's classes (module doc); a word of another language that English does not know ("silla",
-        "Fernseher", "handy") is matched through its dictionary translations (`_bilingual`), most likely first:
-        the first translation that matches a class answers, rule "translation"."""
+        "Fernseher", "handy"), or knows only as a rare noun naming nothing in the map ("mesa", "tapis"), is matched
+        through its dictionary translations (`_bilingual`), a foreign article dropped ("la cama"): the translation
+        that matches a class best answers (dictionary order breaking ties), rule "translation". A foreign compound
+        the dictionaries lack whole is read from its words' translations (`_composed_readings`)."""
         m = self._match(text, vec=vec)
         q = m.resolution.normalized
         branded = self.brands.rewrite(q) if q else None
@@ -906,27 +918,73 @@ class ClassMatcher:
                 c = bm.concept
                 concept = ConceptHit(c.concept_id, c.name, c.score, f"brand+{c.rule}") if c else None
                 return ClassMatch(text, bm.verdict, bm.classes, bm.score, concept, m.resolution, bm.ranked)
-        if not q or len(q.split()) > 3 or self._is_english(q) or (
-                m.verdict == "matched" and m.concept is not None and m.concept.rule in ("exact", "head", "modifiers")):
+        if not q or len(q.split()) > 3:
             return m
-        translations = self.bilingual.translate(q)
-        if not translations:
+        words = q.split()
+        # "la cama", "das Bett": a foreign article before words English does not know as a phrase.
+        article = len(words) > 1 and words[0] in FOREIGN_ARTICLES and not self._is_english(q)
+        if article:
+            q, words = " ".join(words[1:]), words[1:]
+        english = not article and self._is_english(q)
+        if m.verdict == "matched" and (english or (m.concept is not None
+                                                   and m.concept.rule in ("exact", "head", "modifiers"))):
             return m
-        absent = None
-        for t in translations:
+        # A word English knows only as a rare WordNet noun or a real word ("mesa", "persona", "cortina", "tapis"),
+        # naming no thing of this map, may be a word of another language that does: its translations are read too.
+        # A vocabulary name ("lamp", "lion") keeps its English reading.
+        if english and (m.verdict == "matched" or self.vocab.lookup(q)):
+            return m
+        readings = [(t, 1.0) for t in self.bilingual.translate(q)]
+        if not readings and not english and len(words) > 1:
+            readings = self._composed_readings(words)
+        if not readings:
+            return m
+        best, absent = None, None
+        for t, w in readings:
+            if best is not None and w < 1.0:
+                break      # a compound's head alone only when no reading of the whole compound names a class
             tm = self._match(t)
             if tm.verdict == "matched":
-                c = tm.concept
-                concept = ConceptHit(c.concept_id, c.name, c.score * TRANSLATION_WEIGHT, "translation") if c else None
-                return ClassMatch(text, "matched", tm.classes, (tm.score or 0.0) * TRANSLATION_WEIGHT, concept,
-                                  m.resolution, tm.ranked)
-            if tm.verdict == "absent" and absent is None:
+                # Every translation is a sense of the word: the one naming a class best answers ("Koffer" is a
+                # suitcase before it is a fool), the dictionary's order breaking ties.
+                if best is None or (tm.score or 0.0) > best[0]:
+                    best = ((tm.score or 0.0) * w, tm)
+                if (tm.score or 0.0) >= TRANSLATION_SURE:
+                    break
+            elif tm.verdict == "absent" and absent is None:
                 absent = tm
-        if m.verdict == "matched" or absent is None:
+        if best is not None:
+            score, tm = best
+            c = tm.concept
+            concept = ConceptHit(c.concept_id, c.name, c.score * TRANSLATION_WEIGHT, "translation") if c else None
+            return ClassMatch(text, "matched", tm.classes, score * TRANSLATION_WEIGHT, concept, m.resolution,
+                              tm.ranked)
+        if m.verdict == "matched" or absent is None or (english and m.verdict == "absent"):
             return m       # a respelt word that is also some language's headword keeps its English reading
         c = absent.concept
         concept = ConceptHit(c.concept_id, c.name, c.score * TRANSLATION_WEIGHT, "translation") if c else None
         return ClassMatch(text, "absent", (), m.score, concept, m.resolution, m.ranked)
+
+    def _composed_readings(self, words: list[str]) -> list[tuple[str, float]]:
+        """English readings of a foreign compound the dictionaries lack as a whole, from its words' translations
+        (each word's first COMPOSED_PER_WORD, or the word itself where English knows it: "surf", "stop"), weighted:
+        head LINK modifier ("silla de oficina", "verre a vin") -> "modifier head" ("office chair", "wine glass"),
+        then, only when none of those names a class, the head alone at HEAD_ONLY_WEIGHT ("cama de casal" is at
+        least a bed); a noun and its adjective ("ordinateur portable") -> "adjective noun" either way round."""
+        def tr(w: str) -> list[str]:
+            out = list(self.bilingual.translate(w)[:COMPOSED_PER_WORD])
+            if self._is_english(w) and w not in out:
+                out.append(w)
+            return out
+
+        if len(words) == 3 and words[1] in COMPOUND_LINKS:
+            heads, mods = tr(words[0]), tr(words[2])
+            return [(f"{mo} {h}", 1.0) for h in heads for mo in mods] + [(h, HEAD_ONLY_WEIGHT) for h in heads]
+        if len(words) == 2 and not all(self._is_english(w) for w in words):
+            # ... only with a word English does not know: "desk fan", "tv remote" are English compounds
+            a, b = tr(words[0]), tr(words[1])
+            return [(f"{y} {x}", 1.0) for x in a for y in b] + [(f"{x} {y}", 1.0) for x in a for y in b]
+        return []
 
     def _match(self, text: str, *, vec: np.ndarray | None = None) -> ClassMatch:
         cfg = self.config
