@@ -104,6 +104,9 @@ FOREIGN_ARTICLES = frozenset("der die das den dem ein eine einen le la les l un 
 # "verre a vin" a wine glass, "sac de sport" a sports bag); accents are folded by `normalize` ("a" for "à").
 COMPOUND_LINKS = frozenset("de di da do del della dello dei du des a al au aux".split())
 COMPOSED_PER_WORD = 3      # translations of each word of a foreign compound combined
+COMPOUND_PART_MIN = 3      # letters of each part of a closed foreign compound split in two
+COMPOUND_PART_SENSES = 2   # ... and translations of each part combined
+COMPOUND_SPLIT_SCORE = 0.90  # ... and a class it names this well, or nothing (no head alone: "salon table" is no sofa)
 HEAD_ONLY_WEIGHT = 0.90    # a foreign compound read as its head's translation alone is the broader thing
 SIBLING_WEIGHT = 0.70
 
@@ -935,24 +938,27 @@ class ClassMatcher:
         if english and (m.verdict == "matched" or self.vocab.lookup(q)):
             return m
         readings = [(t, 1.0) for t in self.bilingual.translate(q)]
-        if not readings and not english and len(words) > 1:
+        composed = not readings and not english and (len(words) > 1 or m.verdict != "matched")
+        if composed:
             readings = self._composed_readings(words)
         if not readings:
             return m
+        # A split of one word is a guess: it answers only where its reading names a class outright.
+        floor = COMPOUND_SPLIT_SCORE if composed and len(words) == 1 else 0.0
         best, absent = None, None
         for t, w in readings:
             if best is not None and w < 1.0:
                 break      # a compound's head alone only when no reading of the whole compound names a class
             tm = self._match(t)
-            if tm.verdict == "matched":
+            if tm.verdict == "matched" and (tm.score or 0.0) >= floor:
                 # Every translation is a sense of the word: the one naming a class best answers ("Koffer" is a
                 # suitcase before it is a fool), the dictionary's order breaking ties.
                 if best is None or (tm.score or 0.0) > best[0]:
                     best = ((tm.score or 0.0) * w, tm)
                 if (tm.score or 0.0) >= TRANSLATION_SURE:
                     break
-            elif tm.verdict == "absent" and absent is None:
-                absent = tm
+            elif tm.verdict == "absent" and absent is None and not composed:
+                absent = tm        # (a reading pieced together from words is no ground to say "absent")
         if best is not None:
             score, tm = best
             c = tm.concept
@@ -970,13 +976,34 @@ class ClassMatcher:
         (each word's first COMPOSED_PER_WORD, or the word itself where English knows it: "surf", "stop"), weighted:
         head LINK modifier ("silla de oficina", "verre a vin") -> "modifier head" ("office chair", "wine glass"),
         then, only when none of those names a class, the head alone at HEAD_ONLY_WEIGHT ("cama de casal" is at
-        least a bed); a noun and its adjective ("ordinateur portable") -> "adjective noun" either way round."""
+        least a bed); a noun and its adjective ("ordinateur portable") -> "adjective noun" either way round; one
+        word not known whole (only when its English reading names no class) -> "modifier head" from its two parts
+        (Germanic closed compounds), taken only where it names a class outright (COMPOUND_SPLIT_SCORE)."""
         def tr(w: str) -> list[str]:
             out = list(self.bilingual.translate(w)[:COMPOSED_PER_WORD])
             if self._is_english(w) and w not in out:
                 out.append(w)
             return out
 
+        if len(words) == 1:
+            # A Germanic closed compound, head last ("Schreibtischlampe", "wasmand"): a modifier and a head the
+            # dictionaries know, a linking s / e / n between them dropped, a Dutch diminutive's -je too.
+            w = words[0]
+            out: list[tuple[str, float]] = []
+            for i in range(COMPOUND_PART_MIN, len(w) - COMPOUND_PART_MIN + 1):
+                mod, head = w[:i], w[i:]
+                th = self.bilingual.translate(head)[:COMPOUND_PART_SENSES] or (
+                    self.bilingual.translate(head[:-2])[:COMPOUND_PART_SENSES] if head.endswith("je") else [])
+                if not th:
+                    continue
+                tm = self.bilingual.translate(mod)[:COMPOUND_PART_SENSES] or (
+                    self.bilingual.translate(mod[:-1])[:COMPOUND_PART_SENSES] if mod[-1] in "sen" else [])
+                if not tm:
+                    continue
+                out += [(f"{a} {b}", 1.0) for b in th for a in tm]
+                if len(out) >= 2 * COMPOUND_PART_SENSES ** 2:
+                    break
+            return out
         if len(words) == 3 and words[1] in COMPOUND_LINKS:
             heads, mods = tr(words[0]), tr(words[2])
             return [(f"{mo} {h}", 1.0) for h in heads for mo in mods] + [(h, HEAD_ONLY_WEIGHT) for h in heads]

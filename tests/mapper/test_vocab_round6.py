@@ -83,3 +83,14 @@ def test_an_english_compound_is_not_composed_from_headwords(scenes):
     # Both words are English: "cartridge" -> lamp is never read, whatever a dictionary lists under it.
     m = scenes["office"].match("printer cartridge")
     assert "lamp" not in m.classes
+
+
+def test_a_closed_germanic_compound_is_read_from_its_two_parts(embedder):
+    words = Bilingual({"kaffee": ["coffee"], "tasse": ["cup", "mug"],
+                       "wand": ["wall"], "tafel": ["chart", "board"]}, languages=("test",))
+    room = ClassMatcher(["mug", "bowl", "kettle", "sofa", "coffee table"], embedder=embedder, bilingual=words)
+    m = room.match("Kaffeetasse")
+    assert m.verdict == "matched" and m.classes[0] == "mug" and m.concept.rule == "translation"
+    # A split naming no class outright is a guess: no class, and no "absent" either (the map may hold it).
+    m = room.match("Wandtafel")
+    assert not m.classes and m.verdict == "unknown"
