@@ -27,7 +27,10 @@ ROUND4 = BlindSet(
     halves=("blind4-A", "blind4-B"), scene_labels=_set.SCENE_LABELS,
     scene_note="office, living, bedroom; kitchen, openoffice, apartment: the cluttered rooms, text step only; "
                "coco = all 80 COCO classes",
-    earlier=_earlier_than_round4, list_misses=False)
+    earlier=_earlier_than_round4, list_misses=False,
+    status="both halves were held back through round 5; round 6 (branch vocab6) tuned with its misses in view, "
+           "through general rules (foreign words read more fully through the dictionaries), never per query, so "
+           "**these figures are tuning data**")
 
 
 def main(argv: list[str] | None = None) -> int:
