@@ -953,8 +953,9 @@ class ClassMatcher:
             if tm.verdict == "matched" and (tm.score or 0.0) >= floor:
                 # Every translation is a sense of the word: the one naming a class best answers ("Koffer" is a
                 # suitcase before it is a fool), the dictionary's order breaking ties.
-                if best is None or (tm.score or 0.0) > best[0]:
-                    best = ((tm.score or 0.0) * w, tm)
+                weighted = (tm.score or 0.0) * w
+                if best is None or weighted > best[0]:
+                    best = (weighted, tm)
                 if (tm.score or 0.0) >= TRANSLATION_SURE:
                     break
             elif tm.verdict == "absent" and absent is None and not composed:
