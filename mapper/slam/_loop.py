@@ -21,7 +21,8 @@ but what it gathered over a long lap stays in the keyframes of that lap. Per key
    nodes, odometry edges and the tracker's keyframe re-alignments (`SplatSlam.keyframe_snap` of a keyframe's frame:
    certain), loop edges (uncertain: the line process prunes loops that disagree with the rest of the graph; pruned
    loops are recorded as refused). Information matrices from the two keyframes' clouds. The window: the loop's
-   keyframes and back to the oldest keyframe (within `max_gap_keyframes`) their edges reach, that one fixed.
+   keyframes and back to the oldest keyframe (within `max_gap_keyframes`) their edges reach, that one fixed; older
+   keyframes their edges reach take part too, held where they are.
 5. **Correction**: each keyframe's new_world_from_old_world moves the Gaussians anchored to it (`GaussianMap.
    move_with_keyframes`); a non-keyframe pose takes its two neighbouring keyframes' corrections, interpolated
    (slerp / lerp by frame index); the frames after the last keyframe take its correction.
@@ -105,6 +106,9 @@ class _Edge:
 
 
 DESCRIPTOR_SIZE = (8, 6)  # (W, H) thumbnail cells
+# Information of the stiff edges that hold keyframes older than a loop's window in place (`LoopCloser.optimise`): a
+# thousand times a point-cloud edge's (whose diagonal is about the number of corresponding points).
+ANCHOR_INFORMATION = 1e6
 
 
 def descriptor(gray: np.ndarray, depth_m: np.ndarray) -> np.ndarray:
@@ -375,8 +379,9 @@ class LoopCloser:
         """Optimise the keyframes of `loop` from `poses`: from loop.match, or the oldest keyframe within
         max_gap_keyframes of loop.slot that a tracker or loop edge of loop.match .. loop.slot reaches, which is
         held fixed, up to loop.slot (office laps probe: 1.74 -> 1.48 cm against the window from loop.match with
-        loop.match fixed, which dropped the re-alignments to the older lap); pruned loop edges are
-        dropped (counted refused). Returns ({slot: new pose}, the loops pruned); `loops` then lists every loop edge
+        loop.match fixed, which dropped the re-alignments to the older lap); keyframes older than that which the
+        window's tracker or loop edges reach are held in place (stiff edges to the fixed keyframe) with those edges
+        in the graph; pruned loop edges are dropped (counted refused). Returns ({slot: new pose}, the loops pruned); `loops` then lists every loop edge
         still in the graph. pyramid_of(k) -> RgbdPyramid of keyframe k, for the information matrices of the
         window's edges that have none yet."""
         # The window reaches back to the oldest keyframe an edge of the loop's keyframes ties them to (a tracker
@@ -387,11 +392,22 @@ class LoopCloser:
                 first = min(first, e.target)
         first = max(first, loop.slot - self.config.max_gap_keyframes)
         window = {k: poses[k] for k in range(first, loop.slot + 1)}
+        # Keyframes older than the window that its edges still reach (on a long log the tracker re-aligns to a lap
+        # more than max_gap_keyframes back) stay where they are, held to the fixed keyframe by a stiff edge, and
+        # their edges take part. Left out, the window moved away from them at every loop while tracking kept
+        # snapping back to them: 3000-frame office laps, tracking + loop closure only, ATE 1.4 cm at frame 1000
+        # grew to 6.0 cm at 3000 (1.8 cm with the window from loop.match).
+        anchors = sorted({e.target for e in self.edges
+                          if e.source in window and e.target < first and e.target < e.source - 1})   # not odometry
+        stiff = [_Edge(a, first, invert_pose(poses[first]) @ poses[a], ANCHOR_INFORMATION * np.eye(6))
+                 for a in anchors]
+        nodes = {**window, **{a: poses[a] for a in anchors}}
         for e in self.edges:
-            if e.information is None and e.source in window and e.target in window:
+            if e.information is None and e.source in nodes and e.target in nodes:
                 e.information = information_matrix(pyramid_of(e.source), pyramid_of(e.target), e.target_from_source,
                                                    self.config.info_distance_m)
-        new, pruned = optimise_pose_graph(window, self.edges, self.config, reference=first)
+        new, pruned = optimise_pose_graph(nodes, self.edges + stiff, self.config, reference=first)
+        new = {k: v for k, v in new.items() if k in window}
         self.optimisations += 1
         gone = [self.edges[i].loop for i in sorted(pruned)]
         self.edges = [e for i, e in enumerate(self.edges) if i not in pruned]

@@ -369,3 +369,30 @@ def test_the_end_of_log_solve_moves_every_keyframe_and_gaussian_onto_the_joint_o
         np.testing.assert_allclose(g.means[k].numpy(), joint[k][:3, 3], atol=1e-5)
     assert np.linalg.norm(store.poses[last][:3, 3] - rv.drifted[last][:3, 3]) > 0.02        # the revisit moved
     assert ate_rmse_cm(np.stack(store.poses), rv.gt) < 0.9 * ate_rmse_cm(np.stack(rv.drifted), rv.gt)
+
+
+def test_keyframes_older_than_the_window_that_its_edges_reach_stay_put_and_hold_it(revisit):
+    """On a long log the tracker re-aligns to a lap older than max_gap_keyframes. Those keyframes are not in the
+    window, but their edges take part, with the keyframes held where they are. Here every keyframe from 1 on sits 4
+    cm off keyframe 0 (a window that once moved away from it), the window starts at keyframe 1 and is held there,
+    and the tracker's true re-alignment of keyframe last - 1 to keyframe 0 pulls the window back towards keyframe 0."""
+    rv = revisit
+    last = len(rv.gt) - 1
+    shift = np.eye(4)
+    shift[:3, 3] = [0.04, 0.0, -0.02]
+    poses = [rv.drifted[0]] + [shift @ p for p in rv.drifted[1:]]
+    probe = _closer()
+    _feed(probe, rv, last)
+    loop = probe.detect(last, poses, lambda k: rv.frames[k][2], rv.frames[last][2])
+    assert loop is not None and loop.match > 0
+    closer = _closer(max_gap_keyframes=last - loop.match)      # the window starts at loop.match: keyframe 0 is older
+    _feed(closer, rv, last)
+    assert closer.detect(last, poses, lambda k: rv.frames[k][2], rv.frames[last][2]) == loop
+    true_rel = invert_pose(rv.gt[0]) @ rv.gt[last - 1]
+    closer.add_tracker_edge(last - 1, 0, true_rel)
+    new, pruned = closer.optimise(poses, loop, lambda k: rv.frames[k][2])
+    assert not pruned and min(new) == loop.match and 0 not in new     # keyframe 0 stays where it is
+    np.testing.assert_allclose(new[loop.match], poses[loop.match], atol=1e-6)   # and so does the fixed keyframe
+    rel_err = lambda p: np.linalg.norm((invert_pose(true_rel) @ invert_pose(poses[0]) @ p)[:3, 3])  # noqa: E731
+    assert rel_err(new[last - 1]) < 0.35 * rel_err(poses[last - 1]), (rel_err(new[last - 1]),
+                                                                      rel_err(poses[last - 1]))
