@@ -54,13 +54,17 @@ def main(argv: list[str]) -> int:
         gt.append(frame.world_from_camera)
     slam.finish_loops()                # as `mapper build` does at the end of the log
     raw, fit, model, kf_frames = [], [], [], []
+    from mapper.slam._mapping import apply_exposure
+
     for kf in slam.keyframes:
-        r = slam.render_keyframe(kf).color.cpu().numpy().astype(np.float64)
+        color = slam.render_keyframe(kf).color
+        r = color.cpu().numpy().astype(np.float64)
         target = kf.rgb.astype(np.float64) / 255.0
         raw.append(psnr_db(r, target))
         fit.append(psnr_db(_fitted(r, target), target))
         e = slam.keyframe_exposure(kf.slot)
-        model.append(raw[-1] if e is None else psnr_db(r * e[0].cpu().numpy() + e[1].cpu().numpy(), target))
+        model.append(raw[-1] if e is None else psnr_db(apply_exposure(color, e).cpu().numpy().astype(np.float64),
+                                                        target))
         kf_frames.append(kf.frame_index)
     kf_frames = np.asarray(kf_frames)
     stretches = {}

@@ -343,13 +343,14 @@ def keyframe_quality(slam, keyframe_ids: list[int]) -> list:
     under the keyframe's exposure when it has one (`SplatSlam.keyframe_exposure`: what the map was fitted to; the
     raw render's PSNR is kept as psnr_raw_db)."""
     from .slam import psnr_db, view_quality
+    from .slam._mapping import apply_exposure
 
     rows = []
     for kf, kid in zip(slam.keyframes, keyframe_ids):
         r = slam.render_keyframe(kf)
         _, fractions = slam.keyframe_footprints(kf)
         e = slam.keyframe_exposure(kf.slot)
-        color = r.color if e is None else r.color * e[0] + e[1]
+        color = apply_exposure(r.color, e)
         target = kf.rgb.astype(np.float32) / 255.0
         q = view_quality(color.cpu(), r.depth.cpu(), target, kf.depth_m,
                          max_coverage=float(fractions.max()) if fractions.numel() else 0.0)
