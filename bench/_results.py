@@ -28,10 +28,14 @@ def load_average() -> str:
         return "n/a"
 
 
+def publish(name: str, text: str, *, write: bool) -> str:
+    """Print `text` and, if `write`, store it as the section `name` as it is (its own heading); returns it."""
+    print(text)
+    if write:
+        write_section(name, text)
+    return text
+
+
 def emit_section(name: str, lines: list[str], write: bool) -> str:
     """Print the section `name` made of `lines` (under a `## name` heading) and, if `write`, store it; returns it."""
-    md = f"## {name}\n\n" + "\n".join(lines) + "\n"
-    print(md)
-    if write:
-        write_section(name, md)
-    return md
+    return publish(name, f"## {name}\n\n" + "\n".join(lines) + "\n", write=write)

@@ -91,12 +91,9 @@ def main(argv: list[str] | None = None) -> int:
     for r in rows:
         lines.append(f"| {r['size']} | {r['gaussians']} | {r['off_ms']:.2f} | {r['on_ms']:.2f} | {r['ratio']:.3f} | "
                      f"{r['fit_ms']:.2f} |")
-    text = "\n".join(lines)
-    print(text)
-    if not args.no_write:
-        from bench._results import write_section
+    from bench._results import publish
 
-        write_section("bench_exposure_cost", text)
+    publish("bench_exposure_cost", "\n".join(lines), write=not args.no_write)
     return 0
 
 

@@ -26,7 +26,7 @@ import sys
 import time
 from pathlib import Path
 
-from bench._results import load_average
+from bench._results import load_average, publish
 
 WINDOW = 50
 TUNING = ("office", "bedroom")   # the rooms loop closure was tuned on; every other room is held back
@@ -171,6 +171,25 @@ def scoring_table(keyframe_counts=(60, 200, 600), repeats: int = 20) -> str:
     return "\n".join(rows)
 
 
+def _room(scene: str) -> str:
+    """The scene as the tables name it: held-back rooms say so."""
+    return scene if scene in TUNING else f"{scene} (held back)"
+
+
+def _machine(load: str) -> str:
+    return (f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average {load} at "
+            f"the end), Python {platform.python_version()}")
+
+
+def _downscale_flag(args) -> str:
+    return f" --downscale {args.downscale}" if args.downscale != 1 else ""
+
+
+def _slam_size(args) -> str:
+    """The SLAM frames' size: the logs' 160x120 over --downscale."""
+    return f"{160 // args.downscale}x{120 // args.downscale}"
+
+
 def _marks(results: dict) -> list[int]:
     return sorted({int(k) for m in results.values() for k in m["window_s"]})
 
@@ -190,11 +209,10 @@ def exposure_report(results: dict, args, scenes: list[str]) -> str:
     load = load_average()
     lines = [f"## Per-keyframe exposure on long realistic logs (`python -m bench.bench_loop --scenes {args.scenes} "
              f"--frames {args.frames} --path {args.path} --loops {args.loops} --exposure {args.exposure} --no-short"
-             f"{f' --downscale {args.downscale}' if args.downscale != 1 else ''} --jobs {args.jobs}`)", "",
-             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average "
-             f"{load} at the end), Python {platform.python_version()}; `mapper simulate --path {args.path} "
+             f"{_downscale_flag(args)} --jobs {args.jobs}`)", "",
+             f"{_machine(load)}; `mapper simulate --path {args.path} "
              f"{' '.join(SENSOR)}` (auto exposure / white balance drift), {args.frames} frames at 160x120, SLAM at "
-             f"{160 // args.downscale}x{120 // args.downscale}, preset `{args.preset}`, SLAM only, {args.jobs} runs at "
+             f"{_slam_size(args)}, preset `{args.preset}`, SLAM only, {args.jobs} runs at "
              f"a time, one thread each. exposure: `[mapping] lr_exposure` 0 (off) or the preset's (on). PSNR: mean "
              "keyframe PSNR of the final map as `mapper build` stores it (under each keyframe's exposure when on); "
              "raw: the render as it is (the same figure when off). "
@@ -205,7 +223,7 @@ def exposure_report(results: dict, args, scenes: list[str]) -> str:
     for scene in scenes:
         for key in sorted(k for k in results if k[0] == scene):
             m = results[key]
-            lines.append(f"| {scene}{' (held back)' if scene not in TUNING else ''} | {key[1]} | {key[2]} | "
+            lines.append(f"| {_room(scene)} | {key[1]} | {key[2]} | "
                          f"{m['ate_cm']:.2f} | {m['psnr_db']:.2f} | {m['psnr_raw_db']:.2f} | {m['depth_l1_cm']:.2f} | "
                          f"{m['worst'][0][1]:.1f} | {len(m['degenerate'])} / {m['keyframes']} | "
                          f"{m['cpu_s_per_frame']:.3f} | {m['gaussians']} |")
@@ -219,12 +237,10 @@ def prefix_report(results: dict, args, scenes: list[str]) -> str:
     n = args.prefix_frames
     lines = [f"## Long logs against their own first {n} frames (`python -m bench.bench_loop --scenes {args.scenes} "
              f"--frames {args.frames} --path {args.path} --loops {args.loops} --exposure {args.exposure} --no-short "
-             f"--prefix-frames {n}{f' --downscale {args.downscale}' if args.downscale != 1 else ''} "
+             f"--prefix-frames {n}{_downscale_flag(args)} "
              f"--jobs {args.jobs}`)", "",
-             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average "
-             f"{load} at the end), Python {platform.python_version()}; `mapper simulate --path {args.path} "
-             f"{' '.join(SENSOR)}`, {args.frames} frames at 160x120, SLAM at {160 // args.downscale}x"
-             f"{120 // args.downscale}, preset `{args.preset}`, SLAM only, {args.jobs} runs at a time, one thread "
+             f"{_machine(load)}; `mapper simulate --path {args.path} "
+             f"{' '.join(SENSOR)}`, {args.frames} frames at 160x120, SLAM at {_slam_size(args)}, preset `{args.preset}`, SLAM only, {args.jobs} runs at a time, one thread "
              f"each. Each room's map from the first {n} frames of its log and from all {args.frames}, the same "
              "settings: PSNR is the mean keyframe PSNR of the final map as `mapper build` stores it (under each "
              "keyframe's exposure when it is on). "
@@ -237,7 +253,7 @@ def prefix_report(results: dict, args, scenes: list[str]) -> str:
             long, short = results[key], results.get((f"{scene}@{n}", *key[1:]))
             if short is None:
                 continue
-            lines.append(f"| {scene}{' (held back)' if scene not in TUNING else ''} | {key[1]} | {key[2]} | "
+            lines.append(f"| {_room(scene)} | {key[1]} | {key[2]} | "
                          f"{short['psnr_db']:.2f} | {long['psnr_db']:.2f} | {long['psnr_db'] - short['psnr_db']:+.2f} "
                          f"| {short['ate_cm']:.2f} | {long['ate_cm']:.2f} | {short['depth_l1_cm']:.2f} | "
                          f"{long['depth_l1_cm']:.2f} | {len(long['degenerate'])} / {long['keyframes']} |")
@@ -248,12 +264,11 @@ def report(results: dict, args, scenes: list[str]) -> str:
     load = load_average()
     lines = [f"## Loop closure on long revisiting paths (`python -m bench.bench_loop --scenes {args.scenes} --frames "
              f"{args.frames} --path {args.path}{f' --cost-frames {args.cost_frames}' if args.cost_frames else ''}"
-             f"{f' --downscale {args.downscale}' if args.downscale != 1 else ''} --jobs {args.jobs}`)",
+             f"{_downscale_flag(args)} --jobs {args.jobs}`)",
              "",
-             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average "
-             f"{load} at the end), Python {platform.python_version()}; `mapper simulate --path {args.path} "
+             f"{_machine(load)}; `mapper simulate --path {args.path} "
              f"{' '.join(SENSOR)}`, {args.frames} frames simulated at 160x120, SLAM at "
-             f"{160 // args.downscale}x{120 // args.downscale}, preset `{args.preset}`, SLAM only (no segmentation), "
+             f"{_slam_size(args)}, preset `{args.preset}`, SLAM only (no segmentation), "
              f"{args.jobs} runs at a time, one thread each. {' and '.join(TUNING)} tuned the `[loop]` settings; "
              "the other rooms are held back. Per keyframe (the final map rendered from every keyframe, as `mapper "
              "build` stores it): degenerate views (mapper.slam.DEGENERATE_*), the lowest render std (0-255), the "
@@ -265,7 +280,7 @@ def report(results: dict, args, scenes: list[str]) -> str:
     for scene in scenes:
         for loop in ("off", "on"):
             m = results[(scene, loop)]
-            lines.append(f"| {scene}{' (held back)' if scene not in TUNING else ''} | {loop} | {m['ate_cm']:.2f} | "
+            lines.append(f"| {_room(scene)} | {loop} | {m['ate_cm']:.2f} | "
                          f"{m['psnr_db']:.2f} | {m['depth_l1_cm']:.2f} | {m['loops']} | {m['refused']} | "
                          f"{len(m['degenerate'])} / {m['keyframes']} | {m['min_render_std']:.1f} | "
                          f"{100 * m['max_coverage']:.1f}% | {m['worst'][0][1]:.1f} | {m['s_per_frame']:.2f} | "
@@ -305,12 +320,11 @@ def long_report(results: dict, args) -> str:
     marks = _marks(results)
     lines = [f"## Per-frame cost as the log grows (`python -m bench.bench_loop --cost-only --cost-frames "
              f"{args.cost_frames} --cost-loops {args.cost_loops}"
-             f"{f' --downscale {args.downscale}' if args.downscale != 1 else ''} --jobs {args.jobs}`)",
+             f"{_downscale_flag(args)} --jobs {args.jobs}`)",
              "",
-             f"Machine: {platform.machine()}, {os.cpu_count()} CPUs shared with other jobs (load average "
-             f"{load} at the end), Python {platform.python_version()}; `mapper simulate --scene office "
+             f"{_machine(load)}; `mapper simulate --scene office "
              f"--path {args.path} --frames {args.cost_frames} {' '.join(SENSOR)}` at 160x120, SLAM at "
-             f"{160 // args.downscale}x{120 // args.downscale}, preset `{args.preset}`, SLAM only, {args.jobs} runs "
+             f"{_slam_size(args)}, preset `{args.preset}`, SLAM only, {args.jobs} runs "
              f"at a time, one thread each. Each figure is the mean over the {WINDOW} frames before the mark, within "
              "one run: CPU = process CPU seconds of `SplatSlam.process` (what the load does not change), wall = its "
              "wall seconds (what the load does change); RSS of the process at the mark.", "",
@@ -396,7 +410,7 @@ def psnr_diagnosis(args) -> str:
     lines = [f"## Long-run PSNR: where it goes (`python -m bench.bench_loop --psnr-diagnosis --exposure {args.exposure} --downscale "
              f"{args.downscale} --jobs {args.jobs}`)", "",
              f"Load average {load_average()} at the end. office (tuning) laps log (`mapper simulate --path laps "
-             f"{' '.join(SENSOR)}`), SLAM at {160 // args.downscale}x{120 // args.downscale}, preset `fast`, "
+             f"{' '.join(SENSOR)}`), SLAM at {_slam_size(args)}, preset `fast`, "
              "SLAM only. "
              "Poses `truth`: the map is built on the log's true poses (no pose error at all); `slam`: this SLAM's "
              "own, loop closure on. PSNR: every keyframe against the final map, raw / after a per-keyframe "
@@ -466,20 +480,12 @@ def main(argv: list[str] | None = None) -> int:
                 "re-alignment and every 4th frame for the mapping window (fast). The bounded scoring "
                 "projects into at most `[keyframes] max_scored` = 60 keyframes (those whose view cone can hold the "
                 "sample, best by a 64-point coarse score); the reference into all.\n\n" + scoring_table())
-        print(text)
-        if not args.no_write:
-            from bench._results import write_section
-
-            write_section("bench_loop_scoring", text)
+        publish("bench_loop_scoring", text, write=not args.no_write)
         return 0
     args.dir.mkdir(parents=True, exist_ok=True)
     if args.psnr_diagnosis:
         text = psnr_diagnosis(args)
-        print(text)
-        if not args.no_write:
-            from bench._results import write_section
-
-            write_section("bench_loop_psnr", text)
+        publish("bench_loop_psnr", text, write=not args.no_write)
         return 0
     scenes = args.scenes.split(",")
     side_by_side = "," in args.exposure
@@ -525,11 +531,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         text = long_report(results, args) if args.cost_only else report(results, args, scenes)
         section = "bench_loop_long" if args.cost_only else "bench_loop"
-    print(text)
-    if not args.no_write:
-        from bench._results import write_section
-
-        write_section(section, text)
+    publish(section, text, write=not args.no_write)
     return 0
 
 
