@@ -4,7 +4,8 @@ SLAM figures come from bench_loop; this only ranks settings.
 
     python bench/_loop_probe.py LOG FRAMES DOWNSCALE '{"loop": {...}, "tracking": {...}}' OUT_PREFIX
 
-Prints one JSON line (ATE cm off the log's truth, ATE over each 300-frame lap, loops closed, refused, CPU s) and
+Prints one JSON line (ATE cm off the log's truth, the ATE of the frames so far every 500 frames as the run goes,
+ATE over each 300-frame lap, loops closed, refused, CPU s) and
 writes OUT_PREFIX.npz (estimated and true frame poses (F, 4, 4), keyframe frame indices).
 """
 from __future__ import annotations
@@ -52,16 +53,20 @@ def main(argv: list[str]) -> int:
     intr, data = frames_of(log, frames, downscale)
     cfg = load_config("fast").replace(mapping={"every_n_frames": 10 ** 9, "first_frame_iterations": 5}, **overrides)
     slam = SplatSlam(intr, cfg)
+    gt = np.stack([d[4] for d in data])
+    ate_at = {}       # ATE of the frames so far, as the run goes (before the end-of-log solve)
     c0 = time.process_time()
-    for index, stamp, rgb, depth, pose in data:
+    for i, (index, stamp, rgb, depth, pose) in enumerate(data):
         slam.process(index=index, stamp_ns=stamp, rgb=rgb, depth_m=depth, world_from_camera=pose)
+        if (i + 1) % 500 == 0:
+            ate_at[i + 1] = round(ate_rmse_cm(np.stack(slam.poses), gt[:i + 1]), 2)
     c1 = time.process_time()
     if finish:
         slam.finish_loops()
     cpu, finish_cpu = time.process_time() - c0, time.process_time() - c1
-    est, gt = np.stack(slam.poses), np.stack([d[4] for d in data])
+    est = np.stack(slam.poses)
     lc = slam.loop_closer
-    out = {"overrides": overrides, "ate_cm": ate_rmse_cm(est, gt),
+    out = {"overrides": overrides, "ate_cm": ate_rmse_cm(est, gt), "ate_cm_at": ate_at,
            "ate_by_300": [round(ate_rmse_cm(est[i:i + 300], gt[i:i + 300]), 2) for i in range(0, len(est), 300)],
            "loops": 0 if lc is None else len(lc.loops), "refused": 0 if lc is None else lc.refused,
            "cpu_s": cpu, "finish_cpu_s": finish_cpu, "fallbacks": slam.tracking_fallbacks}

@@ -170,8 +170,8 @@ def optimise_map(gmap: GaussianMap, views: list[View], intrinsics, cfg: MappingC
         coarse = int(cfg.half_res_fraction * iterations)
         half = [t.half() for t in full] if coarse else []
     for it in range(iterations):
-        t = (half if it < coarse else full)[it % len(views)]
         k = it % len(views)
+        t = (half if it < coarse else full)[k]
         f = free[k]
         loss = _target_loss(gmap, params, t, cfg, exposures[k] if f is None else (1 + f[0], f[1]))
         total += float(loss.detach())
