@@ -1003,6 +1003,13 @@ def blind_probes() -> list[BlindProbe]:
     return probes_from(_PROBES)
 
 
+def hashed_half(scene: str, query: str, *, salt: str, halves: tuple[str, str]) -> str:
+    """halves[0] or halves[1] by the parity of sha1("salt|scene|query")'s first byte ("scene|query" with no salt):
+    fixed by the text before any result; each round salts it, so its halves are not an earlier round's."""
+    key = f"{salt}|{scene}|{query}" if salt else f"{scene}|{query}"
+    return halves[0] if hashlib.sha1(key.encode()).digest()[0] % 2 == 0 else halves[1]
+
+
 def half_of(scene: str, query: str) -> str:
     """'blind-A' or 'blind-B', by the parity of sha1("scene|query")'s first byte: fixed before any result."""
-    return "blind-A" if hashlib.sha1(f"{scene}|{query}".encode()).digest()[0] % 2 == 0 else "blind-B"
+    return hashed_half(scene, query, salt="", halves=("blind-A", "blind-B"))

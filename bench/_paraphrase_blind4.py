@@ -24,10 +24,10 @@ Halves: `half_of(scene, query)` is fixed by a hash, never by an outcome; both ha
 """
 from __future__ import annotations
 
-import hashlib
 
 # Round 3's kinds, row types and table parsing; the tables below are this round's own.
-from ._paraphrase_blind import PAIR_KINDS, PROBE_KINDS, BlindPair, BlindProbe, pairs_from, probes_from
+from ._paraphrase_blind import (PAIR_KINDS, PROBE_KINDS, BlindPair, BlindProbe, hashed_half, pairs_from,
+                                probes_from)
 from ._paraphrase_pairs import SCENE_LABELS as _EARLIER_LABELS  # office, living, bedroom, coco: same as before
 
 #: each scene's classes; the cluttered rooms' in `make_scene` order (tests check both against the simulator)
@@ -1826,4 +1826,4 @@ def blind_probes() -> list[BlindProbe]:
 def half_of(scene: str, query: str) -> str:
     """'blind4-A' or 'blind4-B', by the parity of sha1("round4|scene|query")'s first byte: fixed before any result
     (salted, so the halves are not those of round 3's hash)."""
-    return "blind4-A" if hashlib.sha1(f"round4|{scene}|{query}".encode()).digest()[0] % 2 == 0 else "blind4-B"
+    return hashed_half(scene, query, salt="round4", halves=("blind4-A", "blind4-B"))

@@ -30,10 +30,10 @@ Halves: `half_of(scene, query)` is fixed by a salted hash, never by an outcome; 
 """
 from __future__ import annotations
 
-import hashlib
 
 # Round 3's kinds, row types and table parsing, round 4's scenes; the tables below are this round's own.
-from ._paraphrase_blind import PAIR_KINDS, PROBE_KINDS, BlindPair, BlindProbe, pairs_from, probes_from
+from ._paraphrase_blind import (PAIR_KINDS, PROBE_KINDS, BlindPair, BlindProbe, hashed_half, pairs_from,
+                                probes_from)
 from ._paraphrase_blind4 import SCENE_LABELS
 
 __all__ = ["PAIR_KINDS", "PROBE_KINDS", "SCENE_LABELS", "BlindPair", "BlindProbe", "blind_pairs", "blind_probes",
@@ -1638,4 +1638,4 @@ def blind_probes() -> list[BlindProbe]:
 def half_of(scene: str, query: str) -> str:
     """'blind5-A' or 'blind5-B', by the parity of sha1("round5|scene|query")'s first byte: fixed before any result
     (salted, so the halves are not those of the earlier rounds' hashes)."""
-    return "blind5-A" if hashlib.sha1(f"round5|{scene}|{query}".encode()).digest()[0] % 2 == 0 else "blind5-B"
+    return hashed_half(scene, query, salt="round5", halves=("blind5-A", "blind5-B"))
