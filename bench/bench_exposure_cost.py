@@ -1,7 +1,7 @@
 """What the per-keyframe exposure (issue 17, `[mapping] lr_exposure`) costs a mapping round: one `fast` round
 (`optimise_map`, the preset's 8 steps over the current frame and 4 keyframes) with the exposure off and on,
-alternating in one process, CPU ms per step (median of ROUNDS rounds); and the once-per-round least-squares fit
-(`fit_exposure` on the render densify makes anyway).
+alternating in one process, CPU ms per step (median of ROUNDS rounds); and the once-per-round closed-form fit
+(`fit_exposure`, a ratio of means, on the render densify makes anyway).
 
     python -m bench.bench_exposure_cost [--log LOG] [--sizes 80x60,160x120] [--rounds 12] [--no-write]
 
@@ -11,6 +11,7 @@ frames 0, 5, .., 20, the exposures of frames 5.. from the fit. Writes the `bench
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import time
 from pathlib import Path
@@ -57,8 +58,7 @@ def measure(log: Path, width: int, height: int, rounds: int) -> dict:
     per_step = {"off": [], "on": []}
     for k in range(rounds + 1):                                   # round 0 of each: warm-up
         for mode in ("off", "on") if k % 2 else ("on", "off"):
-            mc = cfg.mapping.__class__(**{**cfg.mapping.__dict__,
-                                          "lr_exposure": 0.0 if mode == "off" else cfg.mapping.lr_exposure})
+            mc = dataclasses.replace(cfg.mapping, lr_exposure=0.0 if mode == "off" else cfg.mapping.lr_exposure)
             vs = views if mode == "on" else [View(v.rgb, v.depth_m, v.camera_from_world) for v in views]
             saved = {n: t.clone() for n, t in gmap.parameters().items()}
             c0 = time.process_time()
