@@ -33,7 +33,8 @@ def main(argv: list[str]) -> int:
     import torch
 
     from mapper.ingest import LogReader
-    from mapper.slam import SplatSlam, ate_rmse_cm, load_config, psnr_db, resize_nearest, resize_rgb
+    from mapper.slam import (SplatSlam, apply_exposure, ate_rmse_cm, load_config, psnr_db, resize_nearest,
+                             resize_rgb)
 
     log, frames, downscale, poses = Path(argv[0]), int(argv[1]), int(argv[2]), argv[3]
     loop = len(argv) > 4 and argv[4] == "on"
@@ -54,8 +55,6 @@ def main(argv: list[str]) -> int:
         gt.append(frame.world_from_camera)
     slam.finish_loops()                # as `mapper build` does at the end of the log
     raw, fit, model, kf_frames = [], [], [], []
-    from mapper.slam._mapping import apply_exposure
-
     for kf in slam.keyframes:
         color = slam.render_keyframe(kf).color
         r = color.cpu().numpy().astype(np.float64)

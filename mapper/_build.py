@@ -342,8 +342,7 @@ def keyframe_quality(slam, keyframe_ids: list[int]) -> list:
     """mapstore.KeyframeQuality of every keyframe: the final map rendered from its pose vs the stored keyframe,
     under the keyframe's exposure when it has one (`SplatSlam.keyframe_exposure`: what the map was fitted to; the
     raw render's PSNR is kept as psnr_raw_db)."""
-    from .slam import psnr_db, view_quality
-    from .slam._mapping import apply_exposure
+    from .slam import apply_exposure, psnr_db, view_quality
 
     rows = []
     for kf, kid in zip(slam.keyframes, keyframe_ids):
