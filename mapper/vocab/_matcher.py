@@ -937,8 +937,15 @@ class ClassMatcher:
         # A vocabulary name ("lamp", "lion") keeps its English reading.
         if english and (m.verdict == "matched" or self.vocab.lookup(q)):
             return m
-        readings = [(t, 1.0) for t in self.bilingual.translate(q)]
-        composed = not readings and not english and (len(words) > 1 or m.verdict != "matched")
+        # The weaker readings: one through German is not for an English word ("rug" is no Dutch back), and neither it
+        # nor a romaji or Hindi key's reading for a respelt class name ("zebar", "diinng table"); a word respelt
+        # into some other thing the class is only related to ("kuma" ~ puma ~ cat) may still be foreign.
+        respelt = (m.verdict == "matched" and m.concept is not None and m.concept.rule == "spelling"
+                   and (m.concept.name == normalize(m.classes[0]) or m.concept.concept_id in
+                        {self.vocab.concepts[j].id for j in self.vocab.lookup(m.classes[0])}))
+        readings = [(t, 1.0) for t in self.bilingual.translate(q, pivot=not (respelt or english),
+                                                                romanised=not respelt)]
+        composed = not readings and not english and not respelt and (len(words) > 1 or m.verdict != "matched")
         if composed:
             readings = self._composed_readings(words)
         if not readings:
