@@ -441,6 +441,21 @@ class ClassMatcher:
 
     # -- class side ----------------------------------------------------------------------------------------------
     def _class_concepts(self, label: str) -> tuple[frozenset[str], bool]:
+        own, named = self._class_own_concepts(label)
+        # "potted plant", "framed picture": a name the vocabulary lacks, a head narrowed by attributes or by a
+        # participle (an "-ed" word that is no noun), is still its head's thing ("paper towel", a name of its own,
+        # is not a towel).
+        words = normalize(label).split()
+        own_name = any(not self.vocab.concepts[j].id.startswith("map:") for j in self.vocab.lookup(label))
+        for i in range(1, len(words) if not own_name else 1):
+            if not all(w in ATTRIBUTES or (w.endswith("ed") and not self.wordnet.senses(w)) for w in words[:i]):
+                break
+            head = self.vocab.lookup(" ".join(words[i:]))
+            if head:
+                return own | {self.vocab.concepts[j].id for j in head}, True
+        return own, named
+
+    def _class_own_concepts(self, label: str) -> tuple[frozenset[str], bool]:
         res = self.resolver.resolve(label)
         emb = [h.concept_id for h in res.concepts if h.rule == "embedding"
                and h.score >= self.config.class_concept_score][:1]

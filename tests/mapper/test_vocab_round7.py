@@ -192,3 +192,16 @@ def test_an_english_word_is_not_read_through_a_weaker_reading(embedder):
     assert office.match("rug").verdict != "matched"          # a rug, which the office lacks: not a Dutch back
     m = office.match("escritorio")
     assert m.verdict == "matched" and m.classes[0] == "desk"
+
+
+# -- a class name narrowed by a participle --------------------------------------------------------------------------
+def test_a_class_name_narrowed_by_a_participle_is_its_heads_thing(embedder):
+    coco = ClassMatcher(COCO, embedder=embedder, bilingual=Bilingual.empty())
+    assert "potted plant" in COCO
+    for text in ("houseplant", "a houseplant"):
+        m = coco.match(text)
+        assert m.verdict == "matched" and m.classes[0] == "potted plant", text
+    # ... but a name of its own ("paper towel") is not its head's thing: a towel is the towel.
+    kitchen = ClassMatcher(["towel", "paper towel", "sink", "kettle"], embedder=embedder, bilingual=Bilingual.empty())
+    for text in ("tea towel", "towel", "hand towel"):
+        assert kitchen.match(text).classes[:1] == ("towel",), text
