@@ -968,10 +968,11 @@ class ClassMatcher:
         # A split of one word is a guess: it answers only where its reading names a class outright.
         floor = COMPOUND_SPLIT_SCORE if composed and len(words) == 1 else 0.0
         best, absent = None, None
-        for t, w in readings:
+        vecs = self._reading_vectors([t for t, _ in readings])
+        for i, (t, w) in enumerate(readings):
             if best is not None and w < 1.0:
                 break      # a compound's head alone only when no reading of the whole compound names a class
-            tm = self._match(t)
+            tm = self._match(t, vec=vecs(i))
             if tm.verdict == "matched" and (tm.score or 0.0) >= floor:
                 # Every translation is a sense of the word: the one naming a class best answers ("Koffer" is a
                 # suitcase before it is a fool), the dictionary's order breaking ties.
@@ -993,6 +994,21 @@ class ClassMatcher:
         c = absent.concept
         concept = ConceptHit(c.concept_id, c.name, c.score * TRANSLATION_WEIGHT, "translation") if c else None
         return ClassMatch(text, "absent", (), m.score, concept, m.resolution, m.ranked)
+
+    def _reading_vectors(self, texts: list[str]):
+        """i -> the embedding of texts[i]: the first alone (it often answers), the rest in one batch when asked for,
+        since a foreign word's readings are many (a compound's, 20 and more) and one call per text cost ~5 ms each."""
+        vecs: dict[int, np.ndarray] = {}
+
+        def vec(i: int) -> np.ndarray:
+            if i not in vecs:
+                batch = [i] if i == 0 else list(range(i, len(texts)))
+                out = self.embedder.embed([normalize(texts[j]) or texts[j] for j in batch])
+                for j, v in zip(batch, out):
+                    vecs[j] = np.asarray(v, np.float32)
+            return vecs[i]
+
+        return vec
 
     def _composed_readings(self, words: list[str]) -> list[tuple[str, float]]:
         """English readings of a foreign compound the dictionaries lack as a whole, from its words' translations

@@ -205,3 +205,38 @@ def test_a_class_name_narrowed_by_a_participle_is_its_heads_thing(embedder):
     kitchen = ClassMatcher(["towel", "paper towel", "sink", "kettle"], embedder=embedder, bilingual=Bilingual.empty())
     for text in ("tea towel", "towel", "hand towel"):
         assert kitchen.match(text).classes[:1] == ("towel",), text
+
+
+# -- a foreign word's readings are embedded in one batch --------------------------------------------------------------
+class _OneByOne:
+    """The reference twin of batching: every text embedded in a call of its own; counts the calls."""
+
+    def __init__(self, inner, *, batch: bool) -> None:
+        self.inner, self.batch, self.calls = inner, batch, 0
+        self.name, self.dim = ("counting-" if batch else "one-by-one-") + inner.name, inner.dim
+
+    def embed(self, texts):
+        self.calls += 1 if self.batch else max(len(texts), 1)
+        if self.batch:
+            return self.inner.embed(texts)
+        import numpy as np
+
+        return np.concatenate([np.asarray(self.inner.embed([t]), np.float32) for t in texts]) if texts else \
+            self.inner.embed(texts)
+
+
+def test_a_foreign_phrases_readings_batched_answer_as_one_by_one(embedder):
+    words = Bilingual({"feu": ["fire", "light", "lamp", "blaze"], "rouge": ["red", "blusher", "rouge"],
+                       "mesa": ["table", "plateau"], "comedor": ["dining room", "eater", "diner"]})
+    labels = COCO + ["traffic light"]
+    batched, single = _OneByOne(embedder, batch=True), _OneByOne(embedder, batch=False)
+    a = ClassMatcher(labels, embedder=batched, bilingual=words)
+    b = ClassMatcher(labels, embedder=single, bilingual=words)
+    for text in ("feu rouge", "mesa de comedor"):
+        before_a, before_b = batched.calls, single.calls
+        ma, mb = a.match(text), b.match(text)
+        assert (ma.verdict, ma.classes) == (mb.verdict, mb.classes), text
+        assert ma.score == pytest.approx(mb.score, abs=1e-4), text
+        # every reading (up to 2 x 4 x 3 of them) took a call of its own one by one; batched, two
+        assert batched.calls - before_a + 10 <= single.calls - before_b, text
+    assert a.match("mesa de comedor").classes[:1] == ("dining table",)
