@@ -7,8 +7,8 @@ PY := $(VENV)/bin/python
 # dict-freedict-*: the FreeDict X->English dictionaries the query matcher translates foreign words with (GPL data,
 # read at run time, never shipped; mapper/vocab/_bilingual.py), with jpn-eng (romaji, through its kana headwords)
 # and eng-hin (Latin-script Hindi, read backwards), and the X->German ones read through deu-eng (the X->English ones
-# are small). The matcher works without them, so a machine that cannot install
-# them (no apt, no sudo) still installs and tests.
+# are small). The matcher works without them, so a machine that cannot install them (no apt, no sudo) still installs
+# and tests.
 FREEDICT := dict-freedict-spa-eng dict-freedict-fra-eng dict-freedict-deu-eng dict-freedict-ita-eng \
 	dict-freedict-por-eng dict-freedict-nld-eng dict-freedict-jpn-eng dict-freedict-eng-hin \
 	dict-freedict-spa-deu dict-freedict-fra-deu dict-freedict-ita-deu dict-freedict-por-deu dict-freedict-nld-deu

@@ -30,7 +30,9 @@ ROUND4 = BlindSet(
     earlier=_earlier_than_round4, list_misses=False,
     status="both halves were held back through round 5; round 6 (branch vocab6) tuned with its misses in view, "
            "through general rules (foreign words read more fully through the dictionaries), never per query, so "
-           "**these figures are tuning data**")
+           "**these figures are tuning data**; round 7 (romaji, Latin-script Hindi, Romance and Dutch words through "
+           "German, participle-narrowed class names) was tuned with them in view too (before it: top-1 76.7%, "
+           "absent 93.7%)")
 
 
 def main(argv: list[str] | None = None) -> int:
