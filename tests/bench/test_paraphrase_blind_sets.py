@@ -1,6 +1,6 @@
-"""The blind paraphrase sets of rounds 4 and 5 (bench/_paraphrase_blind4.py, bench/_paraphrase_blind5.py) are usable
-as held-back benchmarks: big enough, every intended class is a class of its scene, no absent probe is a present
-class, and the two halves are balanced."""
+"""The blind paraphrase sets of rounds 4, 5 and 6 (bench/_paraphrase_blind4.py, bench/_paraphrase_blind5.py,
+bench/_paraphrase_blind6.py) are usable as held-back benchmarks: big enough, every intended class is a class of its
+scene, no absent probe is a present class, and the two halves are balanced."""
 from __future__ import annotations
 
 import dataclasses
@@ -27,7 +27,8 @@ class _Set:
 
 
 SETS = [_Set("bench._paraphrase_blind4", "bench.bench_paraphrase_blind4", "ROUND4", ("blind4-A", "blind4-B"), 600, 250),
-        _Set("bench._paraphrase_blind5", "bench.bench_paraphrase_blind5", "ROUND5", ("blind5-A", "blind5-B"), 700, 220)]
+        _Set("bench._paraphrase_blind5", "bench.bench_paraphrase_blind5", "ROUND5", ("blind5-A", "blind5-B"), 700, 220),
+        _Set("bench._paraphrase_blind6", "bench.bench_paraphrase_blind6", "ROUND6", ("blind6-A", "blind6-B"), 600, 200)]
 by_round = pytest.mark.parametrize("blind", SETS, ids=lambda s: s.halves[0][:-2])
 
 
@@ -129,5 +130,16 @@ def test_round5_has_probes_of_every_kind_in_every_scene():
     from bench._paraphrase_blind5 import PROBE_KINDS, blind_probes
 
     probes = blind_probes()
+    for scene in SCENES:
+        assert {p.kind for p in probes if p.scene == scene} == set(PROBE_KINDS), scene
+
+
+def test_round6_keeps_loan_words_to_about_a_quarter_has_every_probe_kind_and_only_variants_spell_a_label():
+    from bench._paraphrase_blind6 import PROBE_KINDS, SCENE_LABELS, blind_pairs, blind_probes
+
+    pairs, probes = blind_pairs(), blind_probes()
+    assert 0.2 <= sum(p.kind == "loanword" for p in pairs) / len(pairs) <= 0.3
+    labels = {s: {_norm(c) for c in cs} for s, cs in SCENE_LABELS.items()}
+    assert not [p for p in pairs if p.kind != "variant" and _norm(p.query) in labels[p.scene]]
     for scene in SCENES:
         assert {p.kind for p in probes if p.scene == scene} == set(PROBE_KINDS), scene
