@@ -51,6 +51,7 @@ import numpy as np
 from schemas.config import check_at_least, check_non_negative
 
 from ._bilingual import Bilingual, installed_bilingual
+from ._regional import Regional, packaged_regional
 from ._brands import Brands, packaged_brands
 from ._lexicon import ATTRIBUTES, edit_distance_reference, genus_of, normalize, singular_candidates, split_head
 from ._vectors import KIND_DEF, text_rows, vocabulary_vectors
@@ -906,6 +907,10 @@ class ClassMatcher:
         return packaged_brands()
 
     @property
+    def regional(self) -> Regional:
+        return packaged_regional()
+
+    @property
     def bilingual(self) -> Bilingual:
         if self._bilingual is None:
             self._bilingual = installed_bilingual()
@@ -936,6 +941,16 @@ class ClassMatcher:
                 c = bm.concept
                 concept = ConceptHit(c.concept_id, c.name, c.score, f"brand+{c.rule}") if c else None
                 return ClassMatch(text, bm.verdict, bm.classes, bm.score, concept, m.resolution, bm.ranked)
+        regional = self.regional.rewrite(q) if q else None
+        if regional is not None and not (m.verdict == "matched" and m.concept is not None
+                                         and m.concept.rule == "exact"):
+            # A regional word ("holdall", "kitchen roll", "the hob") is its common noun: that reading answers
+            # unless the word named a class outright; it says "absent" only where the word found no class at all.
+            rm = self._match(regional)
+            if rm.verdict == "matched" or (rm.verdict == "absent" and m.verdict != "matched"):
+                c = rm.concept
+                concept = ConceptHit(c.concept_id, c.name, c.score, f"regional+{c.rule}") if c else None
+                return ClassMatch(text, rm.verdict, rm.classes, rm.score, concept, m.resolution, rm.ranked)
         if not q or len(q.split()) > 3:
             return m
         words = q.split()

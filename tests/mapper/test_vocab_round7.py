@@ -240,3 +240,38 @@ def test_a_foreign_phrases_readings_batched_answer_as_one_by_one(embedder):
         # every reading (up to 2 x 4 x 3 of them) took a call of its own one by one; batched, two
         assert batched.calls - before_a + 10 <= single.calls - before_b, text
     assert a.match("mesa de comedor").classes[:1] == ("dining table",)
+
+
+# -- regional words ---------------------------------------------------------------------------------------------------
+def test_a_regional_head_word_is_read_as_its_common_noun():
+    from mapper.vocab._regional import Regional
+
+    r = Regional({"holdall": "duffel bag", "hob": "stove", "wheelie bin": "trash can", "trainers": "sneakers"})
+    assert r.rewrite("the hob") == "stove" and r.rewrite("holdalls") == "duffel bag"
+    assert r.rewrite("red wheelie bin") == "red trash can" and r.rewrite("trainers") == "sneakers"
+    assert r.rewrite("hob cleaner") is None and r.rewrite("kitchen hob") is None      # not the head, or narrowed
+
+
+def test_a_broken_regional_table_is_named(tmp_path):
+    from mapper.vocab import VocabularyFileError
+    from mapper.vocab._regional import Regional
+
+    bad = tmp_path / "regional.tsv"
+    bad.write_text("# header\nholdall\tduffel bag\tmars\n", encoding="utf-8")
+    with pytest.raises(VocabularyFileError, match="line 2"):
+        Regional.load(bad)
+
+
+def test_the_shipped_regional_words_find_the_map_class(embedder):
+    from .test_vocab import BEDROOM
+
+    bedroom = ClassMatcher(BEDROOM, embedder=embedder, bilingual=Bilingual.empty())
+    kitchen = ClassMatcher(["refrigerator", "stove", "paper towel", "towel", "sink", "kettle", "trash can"],
+                           embedder=embedder, bilingual=Bilingual.empty())
+    for matcher, text, label in ((bedroom, "almirah", "wardrobe"), (kitchen, "the hob", "stove"),
+                                 (kitchen, "kitchen roll", "paper towel"), (kitchen, "dustbin", "trash can")):
+        m = matcher.match(text)
+        assert m.verdict == "matched" and m.classes[0] == label, text
+        assert m.concept.rule.startswith("regional+") or m.concept.rule == "exact", text
+    # a regional word names its thing, not a neighbour the map has: a cooker hood is no stove
+    assert kitchen.match("extractor fan").classes[:1] != ("stove",)

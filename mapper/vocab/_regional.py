@@ -1,0 +1,78 @@
+"""Regional and colloquial words -> the common noun for the same thing (data/regional.tsv, hand-curated; see its
+header): "holdall" is a duffel bag, "kitchen roll" a paper towel, "almirah" a wardrobe.
+
+Most of these are no synonym in WordNet or LVIS ("tallboy" is a highboy there, "settee" first a bench), so the
+lexicons alone file them under a near neighbour or nowhere. The word is read as its common noun when it is the
+query's head, after attributes only ("the blue holdall" -> "blue duffel bag"); plurals fold to the singular.
+"""
+from __future__ import annotations
+
+import functools
+from importlib import resources
+from pathlib import Path
+
+from ._errors import VocabularyFileError
+from ._lexicon import ATTRIBUTES, normalize, singular_candidates
+
+MAX_WORDS = 4
+REGIONS = frozenset({"uk", "us", "in", "au", "ca", "nz", "ie", "za", "sg", "colloquial", "trade"})
+
+
+class Regional:
+    """table: normalised regional word -> normalised common noun."""
+
+    def __init__(self, table: dict[str, str]) -> None:
+        self.table = table
+
+    @classmethod
+    def empty(cls) -> "Regional":
+        return cls({})
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Regional":
+        path = Path(path)
+        try:
+            lines = path.read_text(encoding="utf-8").splitlines()
+        except OSError as exc:
+            raise VocabularyFileError(path, f"cannot be read ({exc})") from None
+        table: dict[str, str] = {}
+        for n, line in enumerate(lines, 1):
+            if not line.strip() or line.startswith("#"):
+                continue
+            parts = line.split("\t")
+            if len(parts) != 3 or parts[2].strip() not in REGIONS:
+                raise VocabularyFileError(path, f"line {n}: expected 'word<TAB>noun<TAB>region', got {line!r}")
+            word, noun = normalize(parts[0]), normalize(parts[1])
+            if not word or not noun:
+                raise VocabularyFileError(path, f"line {n}: empty word or noun")
+            table.setdefault(word, noun)
+        return cls(table)
+
+    def _lookup(self, phrase: str) -> str | None:
+        if phrase in self.table:
+            return self.table[phrase]
+        words = phrase.split()
+        for s in singular_candidates(words[-1]):
+            hit = self.table.get(" ".join(words[:-1] + [s]))
+            if hit is not None:
+                return hit
+        return None
+
+    def rewrite(self, phrase: str) -> str | None:
+        """The phrase with its regional head word as the common noun ("the hob" -> "stove", "red wheelie bin" ->
+        "red trash can"), or None when its head is no regional word or something other than attributes precedes
+        it ("bin liner" keeps its own reading: the regional word is not its head)."""
+        words = normalize(phrase).split()
+        for i in range(max(0, len(words) - MAX_WORDS), len(words)):
+            if any(w not in ATTRIBUTES for w in words[:i]):
+                continue
+            noun = self._lookup(" ".join(words[i:]))
+            if noun is not None:
+                return " ".join(words[:i] + [noun])
+        return None
+
+
+@functools.lru_cache(maxsize=1)
+def packaged_regional() -> Regional:
+    """The table shipped in the package (mapper/vocab/data/regional.tsv)."""
+    return Regional.load(Path(str(resources.files("mapper.vocab").joinpath("data/regional.tsv"))))
