@@ -364,10 +364,12 @@ class ClassMatcher:
     def __init__(self, labels: Sequence[str], *, embedder, vocab: Vocabulary | None = None,
                  config: MatchConfig = MatchConfig(), class_concepts: dict[str, list[str]] | None = None,
                  vectors: np.ndarray | None = None, class_vectors: np.ndarray | None = None,
-                 hierarchy: NounHierarchy | None = None, bilingual: Bilingual | None = None) -> None:
+                 hierarchy: NounHierarchy | None = None, bilingual: Bilingual | None = None,
+                 regional: Regional | None = None) -> None:
         base = vocab or packaged_vocabulary()
         # None: the machine's FreeDict dictionaries, read at the first foreign word (not at build).
         self._bilingual = bilingual
+        self._regional = regional
         self.wordnet = hierarchy or packaged_hierarchy()
         self.labels = list(dict.fromkeys(labels))
         self.vocab = base.with_map_classes(self.labels)
@@ -908,7 +910,9 @@ class ClassMatcher:
 
     @property
     def regional(self) -> Regional:
-        return packaged_regional()
+        if self._regional is None:
+            self._regional = packaged_regional()
+        return self._regional
 
     @property
     def bilingual(self) -> Bilingual:

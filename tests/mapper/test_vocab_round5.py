@@ -12,6 +12,7 @@ import pytest
 
 from mapper.vocab import ClassMatcher, packaged_hierarchy
 from mapper.vocab._bilingual import Bilingual
+from mapper.vocab._regional import Regional
 from mapper.vocab._matcher import gloss_vectors
 
 from .test_vocab import BEDROOM, LIVING, OFFICE
@@ -32,8 +33,9 @@ def embedder():
 
 @pytest.fixture(scope="module")
 def matchers(embedder):
-    # No FreeDict: the paths under test must work with the shipped data alone.
-    return {name: ClassMatcher(labels, embedder=embedder, bilingual=Bilingual.empty())
+    # No FreeDict: the paths under test must work with the shipped data alone; no regional table either, so that
+    # WordNet's own paths are what is tested ("loo" and "telly" are regional words as well).
+    return {name: ClassMatcher(labels, embedder=embedder, bilingual=Bilingual.empty(), regional=Regional.empty())
             for name, labels in (("office", OFFICE), ("living", LIVING), ("bedroom", BEDROOM), ("coco", COCO))}
 
 
