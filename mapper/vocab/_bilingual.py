@@ -168,14 +168,19 @@ ROMANISED = (("jpn", "jpn-eng", read_japanese, _kana.romaji_key),
              ("hin", "eng-hin", read_hindi, _hindi.latin_key))
 
 
-def installed_dictionaries(directory: Path) -> list[tuple[str, Path, Path]]:
-    """(language, index, dict.dz) of each FreeDict X->English dictionary present, in LANGUAGES order."""
+def _installed(directory: Path, names: Iterable[tuple[str, str]]) -> list[tuple[str, Path, Path]]:
+    """(language, index, dict.dz) of each (language, dictionary name) whose two files are present, in order."""
     found = []
-    for lang in LANGUAGES:
-        idx, dz = directory / f"freedict-{lang}-eng.index", directory / f"freedict-{lang}-eng.dict.dz"
+    for lang, name in names:
+        idx, dz = directory / f"freedict-{name}.index", directory / f"freedict-{name}.dict.dz"
         if idx.is_file() and dz.is_file():
             found.append((lang, idx, dz))
     return found
+
+
+def installed_dictionaries(directory: Path) -> list[tuple[str, Path, Path]]:
+    """(language, index, dict.dz) of each FreeDict X->English dictionary present, in LANGUAGES order."""
+    return _installed(directory, ((lang, f"{lang}-eng") for lang in LANGUAGES))
 
 
 # Languages whose X->English dictionary is small but whose X->German one is not: read through German too.
@@ -198,22 +203,12 @@ def pivoted(foreign: dict[str, list[str]], german: dict[str, list[str]]) -> dict
 
 def installed_pivots(directory: Path) -> list[tuple[str, Path, Path]]:
     """(language, index, dict.dz) of each FreeDict X->German dictionary of PIVOTED present."""
-    found = []
-    for lang in PIVOTED:
-        idx, dz = directory / f"freedict-{lang}-deu.index", directory / f"freedict-{lang}-deu.dict.dz"
-        if idx.is_file() and dz.is_file():
-            found.append((lang, idx, dz))
-    return found
+    return _installed(directory, ((lang, f"{lang}-deu") for lang in PIVOTED))
 
 
 def installed_romanised(directory: Path) -> list[tuple[str, Path, Path]]:
     """(language, index, dict.dz) of each dictionary of ROMANISED present."""
-    found = []
-    for lang, name, _, _ in ROMANISED:
-        idx, dz = directory / f"freedict-{name}.index", directory / f"freedict-{name}.dict.dz"
-        if idx.is_file() and dz.is_file():
-            found.append((lang, idx, dz))
-    return found
+    return _installed(directory, ((lang, name) for lang, name, _, _ in ROMANISED))
 
 
 class Bilingual:

@@ -12,6 +12,7 @@ from pathlib import Path
 
 from ._errors import VocabularyFileError
 from ._lexicon import ATTRIBUTES, normalize
+from ._tables import tsv_rows
 
 MAX_BRAND_WORDS = 3
 
@@ -27,15 +28,8 @@ class Brands:
     @classmethod
     def load(cls, path: str | Path) -> "Brands":
         path = Path(path)
-        try:
-            lines = path.read_text(encoding="utf-8").splitlines()
-        except OSError as exc:
-            raise VocabularyFileError(path, f"cannot be read ({exc})") from None
         table: dict[str, str] = {}
-        for n, line in enumerate(lines, 1):
-            if not line.strip() or line.startswith("#"):
-                continue
-            parts = line.split("\t")
+        for n, parts, line in tsv_rows(path):
             if len(parts) > 2:
                 raise VocabularyFileError(path, f"line {n}: expected 'brand<TAB>category', got {line!r}")
             brand = normalize(parts[0])

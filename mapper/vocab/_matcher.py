@@ -946,8 +946,10 @@ class ClassMatcher:
                 concept = ConceptHit(c.concept_id, c.name, c.score, f"brand+{c.rule}") if c else None
                 return ClassMatch(text, bm.verdict, bm.classes, bm.score, concept, m.resolution, bm.ranked)
         regional = self.regional.rewrite(q) if q else None
-        if regional is not None and not (m.verdict == "matched" and m.concept is not None
-                                         and m.concept.rule == "exact"):
+        # (A word the vocabulary already reads as the common noun's own concept, "fridge", is answered as it is.)
+        if regional is not None and not (m.concept is not None and (
+                (m.verdict == "matched" and m.concept.rule == "exact") or (m.verdict != "unknown" and (
+                    m.concept.concept_id in {self.vocab.concepts[j].id for j in self.vocab.lookup(regional)})))):
             # A regional word ("holdall", "kitchen roll", "the hob") is its common noun: that reading answers
             # unless the word named a class outright; it says "absent" only where the word found no class at all.
             rm = self._match(regional)

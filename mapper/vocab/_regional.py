@@ -13,6 +13,7 @@ from pathlib import Path
 
 from ._errors import VocabularyFileError
 from ._lexicon import ATTRIBUTES, normalize, singular_candidates
+from ._tables import tsv_rows
 
 MAX_WORDS = 4
 REGIONS = frozenset({"uk", "us", "in", "au", "ca", "nz", "ie", "za", "sg", "colloquial", "trade"})
@@ -31,15 +32,8 @@ class Regional:
     @classmethod
     def load(cls, path: str | Path) -> "Regional":
         path = Path(path)
-        try:
-            lines = path.read_text(encoding="utf-8").splitlines()
-        except OSError as exc:
-            raise VocabularyFileError(path, f"cannot be read ({exc})") from None
         table: dict[str, str] = {}
-        for n, line in enumerate(lines, 1):
-            if not line.strip() or line.startswith("#"):
-                continue
-            parts = line.split("\t")
+        for n, parts, line in tsv_rows(path):
             if len(parts) != 3 or parts[2].strip() not in REGIONS:
                 raise VocabularyFileError(path, f"line {n}: expected 'word<TAB>noun<TAB>region', got {line!r}")
             word, noun = normalize(parts[0]), normalize(parts[1])

@@ -84,15 +84,20 @@ def _b64(n: int) -> str:
             return out
 
 
-def _write_dictd(directory, lang: str, entries: dict[str, str]) -> None:
+def write_dictd(directory, name: str, entries: list[tuple[str, str]]) -> None:
+    """freedict-NAME.index and .dict.dz of (headword, entry body) pairs, in order (a headword may repeat)."""
     body, index = b"", []
-    for head, text in entries.items():
+    for head, text in entries:
         raw = text.encode()
         index.append(f"{head}\t{_b64(len(body))}\t{_b64(len(raw))}")
         body += raw
-    (directory / f"freedict-{lang}-eng.index").write_text("00databaseinfo\tA\tB\n" + "\n".join(index) + "\n",
-                                                         encoding="utf-8")
-    (directory / f"freedict-{lang}-eng.dict.dz").write_bytes(gzip.compress(body))
+    (directory / f"freedict-{name}.index").write_text("00databaseinfo\tA\tB\n" + "\n".join(index) + "\n",
+                                                      encoding="utf-8")
+    (directory / f"freedict-{name}.dict.dz").write_bytes(gzip.compress(body))
+
+
+def _write_dictd(directory, lang: str, entries: dict[str, str]) -> None:
+    write_dictd(directory, f"{lang}-eng", list(entries.items()))
 
 
 def test_dictd_files_are_read_cached_and_reread_when_they_change(tmp_path):

@@ -2,8 +2,6 @@
 jpn-eng (kana headwords, romanised) and eng-hin (read backwards, Devanagari romanised) dictionaries."""
 from __future__ import annotations
 
-import gzip
-
 import pytest
 
 from mapper.vocab import ClassMatcher
@@ -11,7 +9,7 @@ from mapper.vocab._bilingual import DEFAULT_DIR, Bilingual, installed_romanised,
 from mapper.vocab._hindi import latin_key
 from mapper.vocab._kana import kana_to_romaji, parse_jpn_entry, romaji_key
 
-from .test_vocab_round4 import COCO, _b64
+from .test_vocab_round4 import COCO, write_dictd
 
 HAVE_ROMANISED = {lang for lang, _, _ in installed_romanised(DEFAULT_DIR)}
 needs = {lang: pytest.mark.skipif(lang not in HAVE_ROMANISED, reason=f"FreeDict {name} not installed (Debian "
@@ -32,25 +30,16 @@ REIZOUKO = " [ichi1]  [news1]  [nf08]  冷蔵庫 /x/,  [ichi1] れいぞうこ /
 HOCHIKISU = "ホチキス /x/, ホッチキス /x/\n(noun (common) (futsuumeishi))\n (named after the inventor)\nstapler\n"
 
 
-def _write(directory, name: str, entries: list[tuple[str, str]]) -> None:
-    body, index = b"", []
-    for head, text in entries:
-        raw = text.encode()
-        index.append(f"{head}\t{_b64(len(body))}\t{_b64(len(raw))}")
-        body += raw
-    (directory / f"freedict-{name}.index").write_text("00databaseinfo\tA\tB\n" + "\n".join(index) + "\n",
-                                                      encoding="utf-8")
-    (directory / f"freedict-{name}.dict.dz").write_bytes(gzip.compress(body))
 
 
 @pytest.fixture()
 def dictd(tmp_path):
     d = tmp_path / "dictd"
     d.mkdir()
-    _write(d, "jpn-eng", [("猫", NEKO), ("ねこ", NEKO), ("ネコ", NEKO), ("ごみばこ", GOMIBAKO), ("かさ", KASA_HAT),
+    write_dictd(d, "jpn-eng", [("猫", NEKO), ("ねこ", NEKO), ("ネコ", NEKO), ("ごみばこ", GOMIBAKO), ("かさ", KASA_HAT),
                           ("かさ", KASA_UMBRELLA), ("かさねる", KASANERU), ("れいぞうこ", REIZOUKO),
                           ("ホチキス", HOCHIKISU), ("ホッチキス", HOCHIKISU)])
-    _write(d, "eng-hin", [("book", "book /bˈʊk/ <N>\n1. पुस्तक, किताब\n      \"I am reading a good book\"\n"),
+    write_dictd(d, "eng-hin", [("book", "book /bˈʊk/ <N>\n1. पुस्तक, किताब\n      \"I am reading a good book\"\n"),
                           ("book", "book /bˈʊk/ <VT>\n1. बुक~करना\n"),
                           ("chair", "chair /tʃˈeə/ <N>\n1. कुर्सी\n"),
                           ("banana", "banana /bənˈɑːnə/ <N>\n1. केला\n")])
@@ -170,10 +159,10 @@ def test_a_translation_line_keeps_its_words_apart_from_their_tags():
 def test_words_the_small_dictionaries_lack_are_read_through_german(tmp_path):
     d = tmp_path / "dictd"
     d.mkdir()
-    _write(d, "deu-eng", [("Schreibtisch", "Schreibtisch <n, m>\ndesk, writing table\n"),
+    write_dictd(d, "deu-eng", [("Schreibtisch", "Schreibtisch <n, m>\ndesk, writing table\n"),
                           ("Kühlschrank", "Kühlschrank <n, m>\nrefrigerator, fridge\n")])
-    _write(d, "spa-eng", [("silla", "silla /siʎa/\nchair\n")])
-    _write(d, "spa-deu", [("escritorio", "escritorio <n, m>\nSchreibtisch <n, m>\n"),
+    write_dictd(d, "spa-eng", [("silla", "silla /siʎa/\nchair\n")])
+    write_dictd(d, "spa-deu", [("escritorio", "escritorio <n, m>\nSchreibtisch <n, m>\n"),
                           ("nevera", "nevera <n, f>\nKühlschrank <n, m>\n"), ("silla", "silla <n, f>\nStuhl <n, m>\n")])
     b = Bilingual.load(d, cache=tmp_path / "cache")
     assert b.translate("escritorio") == ["desk", "writing table"] and b.translate("neveras")[0] == "refrigerator"
