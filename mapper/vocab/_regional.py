@@ -24,6 +24,8 @@ class Regional:
 
     def __init__(self, table: dict[str, str]) -> None:
         self.table = table
+        # Open and closed spellings of a compound are one word ("waste basket", "wastebasket").
+        self._joined = {k.replace(" ", ""): v for k, v in table.items()}
 
     @classmethod
     def empty(cls) -> "Regional":
@@ -43,11 +45,9 @@ class Regional:
         return cls(table)
 
     def _lookup(self, phrase: str) -> str | None:
-        if phrase in self.table:
-            return self.table[phrase]
         words = phrase.split()
-        for s in singular_candidates(words[-1]):
-            hit = self.table.get(" ".join(words[:-1] + [s]))
+        for cand in [phrase] + [" ".join(words[:-1] + [s]) for s in singular_candidates(words[-1])]:
+            hit = self.table.get(cand) or self._joined.get(cand.replace(" ", ""))
             if hit is not None:
                 return hit
         return None

@@ -235,8 +235,10 @@ def test_a_foreign_phrases_readings_batched_answer_as_one_by_one(embedder):
 def test_a_regional_head_word_is_read_as_its_common_noun():
     from mapper.vocab._regional import Regional
 
-    r = Regional({"holdall": "duffel bag", "hob": "stove", "wheelie bin": "trash can", "trainers": "sneakers"})
+    r = Regional({"holdall": "duffel bag", "hob": "stove", "wheelie bin": "trash can", "trainers": "sneakers",
+                  "wastebasket": "trash can"})
     assert r.rewrite("the hob") == "stove" and r.rewrite("holdalls") == "duffel bag"
+    assert r.rewrite("waste basket") == "trash can" and r.rewrite("wheeliebin") == "trash can"   # open or closed
     assert r.rewrite("red wheelie bin") == "red trash can" and r.rewrite("trainers") == "sneakers"
     assert r.rewrite("hob cleaner") is None and r.rewrite("kitchen hob") is None      # not the head, or narrowed
 
