@@ -298,6 +298,7 @@ class Resolver:
         best = np.full(len(self.vocab.concepts), -1.0, np.float32)
         if len(sims):
             best[self._row_owner] = np.maximum.reduceat(sims, self._row_starts)
+            np.minimum(best, 1.0, out=best)    # (float32 rounding: an embedding hit must not outrank an exact one)
         k = min(self.config.embedding_top, len(best))
         if k == 0:
             return []
@@ -1082,6 +1083,9 @@ class ClassMatcher:
         if len(self._text_owner):
             np.maximum.at(text_sim, self._text_owner,
                           np.einsum("ij,j->i", self._text_vecs, np.asarray(vec, np.float32)))
+            # A cosine of unit vectors is at most 1; float32 rounding can give 1.0000001, which would outrank an
+            # exact concept (score 1.0) with mere wording and send the class through the wording guards.
+            np.minimum(text_sim, 1.0, out=text_sim)
         wn = self.wordnet
         q_senses, noun_mods = self._query_synsets(res)
         if noun_mods:

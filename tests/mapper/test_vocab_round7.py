@@ -2,6 +2,7 @@
 jpn-eng (kana headwords, romanised) and eng-hin (read backwards, Devanagari romanised) dictionaries."""
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from mapper.vocab import ClassMatcher
@@ -266,3 +267,22 @@ def test_the_shipped_regional_words_find_the_map_class(embedder):
         assert m.concept.rule.startswith("regional+") or m.concept.rule == "exact", text
     # a regional word names its thing, not a neighbour the map has: a cooker hood is no stove
     assert kitchen.match("extractor fan").classes[:1] != ("stove",)
+
+
+class _RoundedUp:
+    """An embedder whose unit vectors come out a hair long, as float32 rounding can leave them on some builds."""
+
+    def __init__(self, inner) -> None:
+        self.inner, self.name, self.dim = inner, inner.name + "+rounded", inner.dim
+
+    def embed(self, texts):
+        return self.inner.embed(texts) * np.float32(1.0000003)
+
+
+def test_a_cosine_rounded_past_one_does_not_outrank_an_exact_name(embedder):
+    # "microwave oven" is LVIS's microwave oven, a concept of the class "microwave". On one machine its wording
+    # (cosine 1.0000001 with itself) outranked that exact concept, and then the modifier guard ("microwave" is the
+    # compound's modifier) dropped the class: the query answered "absent" in a map with a microwave.
+    m = ClassMatcher(COCO, embedder=_RoundedUp(embedder))
+    r = m.match("microwave oven")
+    assert r.classes == ("microwave",) and r.concept.rule == "exact", (r.classes, r.concept)
