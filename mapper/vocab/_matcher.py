@@ -42,6 +42,7 @@ open-vocabulary segmentation).
 """
 from __future__ import annotations
 
+import re
 import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -52,6 +53,7 @@ from schemas.config import check_at_least, check_non_negative
 
 from ._bilingual import Bilingual, installed_bilingual
 from ._regional import Regional, packaged_regional
+from ._uses import UseHit, Uses, content_stems, packaged_uses
 from ._brands import Brands, packaged_brands
 from ._lexicon import ATTRIBUTES, edit_distance_reference, genus_of, normalize, singular_candidates, split_head
 from ._vectors import KIND_DEF, text_rows, vocabulary_vectors
@@ -74,6 +76,18 @@ LIGHT_NOUNS = frozenset("place thing something stuff object item one device piec
 # Words that open a free relative clause, a description of a thing by what it does or where it is.
 FREE_RELATIVES = frozenset("where what whatever which".split())
 HYPONYM_WEIGHT = 0.75
+# A description read through what things are for (`_uses`): the best thing's summed cue-word weights (an IDF over
+# the table's ~640 things: a word only one thing lists weighs ~6) must reach USE_MIN_SCORE and lead the next
+# thing that is another class by USE_MARGIN; the class it finds answers at USE_SCORE.
+USE_MIN_SCORE = 5.0
+USE_MARGIN = 1.0
+USE_SCORE = 0.6
+USE_ABSENT_WORDS = 2    # ... and a thing no class is makes the answer "absent" only on this many shared words
+# Where a described thing is ("by the door", "at my desk", "on the wall"): a place, not what the thing does.
+_PLACE_PHRASE = re.compile(r"\s(?:next to|close to|in front of|on top of|across from|on|in|at|near|by|under|behind|"
+                           r"beside|above|below|over|beneath|underneath|against|inside|outside|opposite|between)"
+                           r"\s(?:the|my|our|your|his|her|their|a|an)\s[a-z]+(?:\s(?!(?:and|or|that|which|where|"
+                           r"i|we|you|to|for|with)\s)[a-z]+)?(?=\s)")
 # A description is compared with the WordNet glosses of each class's synsets and of their kinds this many levels
 # down ("a thing you sit on to watch tv" reads like a sofa's kind's gloss as much as the sofa's own), at most
 # GLOSS_PER_CLASS of them per class, nearest levels first (a broad class, "person", has thousands of kinds).
@@ -247,8 +261,9 @@ class Resolver:
         if hit:
             return p, (), hit
         pre, _post = split_head(p)
-        if _post and pre in LIGHT_NOUNS:
-            return "", (), []      # "a place to sleep": the clause says what it is, the embedding reads it
+        if _post and pre in LIGHT_NOUNS or p.split()[0] in FREE_RELATIVES:
+            # "a place to sleep", "what I sit on": the clause says what it is (and "what" is no misspelt "wheat")
+            return "", (), []
         if pre != p:
             hit = self._named(pre, 0.97, "head")
             if hit:
@@ -366,11 +381,13 @@ class ClassMatcher:
                  config: MatchConfig = MatchConfig(), class_concepts: dict[str, list[str]] | None = None,
                  vectors: np.ndarray | None = None, class_vectors: np.ndarray | None = None,
                  hierarchy: NounHierarchy | None = None, bilingual: Bilingual | None = None,
-                 regional: Regional | None = None) -> None:
+                 regional: Regional | None = None, uses: Uses | None = None) -> None:
         base = vocab or packaged_vocabulary()
         # None: the machine's FreeDict dictionaries, read at the first foreign word (not at build).
         self._bilingual = bilingual
         self._regional = regional
+        self._uses = uses
+        self._use_classes: dict[str, tuple[int, ...]] | None = None     # listed thing -> entries it is; lazy
         self.wordnet = hierarchy or packaged_hierarchy()
         self.labels = list(dict.fromkeys(labels))
         self.vocab = base.with_map_classes(self.labels)
@@ -746,7 +763,9 @@ class ClassMatcher:
         return out
 
     def prepare_glosses(self) -> int:
-        """Embeds the classes' glosses now (else at the first description); returns how many there are."""
+        """Embeds the classes' glosses, and files the uses table's things under the classes, now (else at the
+        first description); returns how many glosses there are."""
+        self._uses_entries()
         return len(self._gloss_index()[1])
 
     def _gloss_index(self) -> tuple[np.ndarray, np.ndarray]:
@@ -908,6 +927,61 @@ class ClassMatcher:
     @property
     def brands(self) -> Brands:
         return packaged_brands()
+
+    @property
+    def uses(self) -> Uses:
+        if self._uses is None:
+            self._uses = packaged_uses()
+        return self._uses
+
+    def _uses_entries(self) -> dict[str, tuple[tuple[int, ...], tuple[int, ...]]]:
+        """Each thing of the uses table -> (the entries it may be: a concept in common, or the class is more
+        general: "dining table" is a table; the entries that are a kind of it: "oven" over a microwave). The
+        second kind is no rival thing for a description to be, nor the class it found."""
+        if self._use_classes is None:
+            out: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] = {}
+            for noun in self.uses.cues:
+                ids = {self.vocab.concepts[j].id for j in self.vocab.lookup(noun)}
+                broader = {g for cid in ids for g, w in self._hypernyms(cid).items() if w >= 1.0}
+                out[noun] = (tuple(i for i, e in enumerate(self.entries) if ids & e.concepts)
+                             or tuple(i for i, e in enumerate(self.entries) if broader & e.concepts),
+                             tuple(i for i, e in enumerate(self.entries) if ids & set(e.hypernyms)))
+            self._use_classes = out
+        return self._use_classes
+
+    def _used_class(self, res: Resolution, *, exclude: set[int] = frozenset()) -> tuple[int, UseHit] | UseHit | None:
+        """A description read through what things are for (`_uses`): (entry index, its thing) when the thing
+        whose cue words the description shares most (USE_MIN_SCORE at least, USE_MARGIN ahead of any thing that is
+        another class, and no less than any thing no class is) is a class of the map; that thing alone when it is
+        no class, shares USE_ABSENT_WORDS words or more and scores USE_MARGIN above every class (the described
+        thing is absent); else None. Words of a place ("by the door", "at my desk") and classes the text names
+        beside the thing (`_mentioned`) are left out."""
+        words = content_stems(_PLACE_PHRASE.sub(" ", f" {res.normalized} "))
+        hits = self.uses.scores(words)
+        if not hits:
+            return None
+        owners = self._uses_entries()
+        mentioned = self._mentioned(res) | set(exclude)
+        best_class: dict[int, UseHit] = {}
+        best_absent: UseHit | None = None
+        for h in hits:
+            may_be, kinds = owners.get(h.noun, ((), ()))
+            if not may_be and not kinds:
+                best_absent = best_absent or h
+            for i in may_be:
+                if i not in mentioned and i not in best_class:
+                    best_class[i] = h
+        ranked = sorted(best_class.items(), key=lambda kv: (-kv[1].score, kv[0]))
+        top = ranked[0] if ranked else None
+        second = ranked[1][1].score if len(ranked) > 1 else 0.0
+        if top is not None and top[1].score >= USE_MIN_SCORE and top[1].score - second >= USE_MARGIN \
+                and (best_absent is None or best_absent.score <= top[1].score):
+            return top
+        if best_absent is not None and best_absent.score >= USE_MIN_SCORE and \
+                len(best_absent.words) >= USE_ABSENT_WORDS and \
+                best_absent.score - (top[1].score if top else 0.0) >= USE_MARGIN:
+            return best_absent
+        return None
 
     @property
     def regional(self) -> Regional:
@@ -1246,11 +1320,34 @@ class ClassMatcher:
             else:
                 ranked = fitted
             top = ranked[0]
+        if top is not None and top.score >= cfg.accept_score and self._descriptive_clause(res):
+            # "the comfy seat for one person": of the classes the head reads as, the one the clause says the use
+            # of (`_uses`) is the thing.
+            used = self._used_class(res, exclude=unfit)
+            if isinstance(used, tuple) and self.entries[used[0]].label != top.label:
+                moved = next(c for c in ranked if c.label == self.entries[used[0]].label)
+                if moved.score >= cfg.accept_score:
+                    ranked = [ClassScore(moved.label, top.score, "use", moved.concept_id, moved.text_score)] + \
+                        [c for c in ranked if c.label != moved.label]
+                    top = ranked[0]
         # A word the vocabulary does not know, respelt: a class name that close is the likelier word in this map
         # ("lamo" is a lamp here, not a lamb).
         respelt = any(h.rule.startswith("spelling") or h.score < 0.95 for h in res.lexical)
         if (top is None or top.score < cfg.accept_score) and self._is_description(res):
             desc = self._described_class(vec, res, exclude=unfit)
+            used = self._used_class(res, exclude=unfit) if desc is None else None
+            if isinstance(used, tuple):
+                i, hit = used
+                score = USE_SCORE
+                ranked = [ClassScore(self.entries[i].label, score, "use", None, float(text_sim[i]))] + \
+                    [c for c in ranked if c.label != self.entries[i].label]
+                concept = next((h for h in res.concepts if h.concept_id in self.entries[i].concepts), None) or \
+                    ConceptHit(f"use:{hit.noun}", hit.noun, score, "use")
+                return ClassMatch(text, "matched", (self.entries[i].label,), score, concept, res, tuple(ranked))
+            if isinstance(used, UseHit):
+                # The text describes a thing this map holds none of ("something to iron shirts on").
+                concept = ConceptHit(f"use:{used.noun}", used.noun, USE_SCORE, "use")
+                return ClassMatch(text, "absent", (), None if top is None else top.score, concept, res, tuple(ranked))
             if desc is not None:
                 i, score = desc
                 ranked = [ClassScore(self.entries[i].label, score, "definition", None, float(text_sim[i]))] + \

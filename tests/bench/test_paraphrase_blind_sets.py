@@ -1,5 +1,4 @@
-"""The blind paraphrase sets of rounds 4, 5 and 6 (bench/_paraphrase_blind4.py, bench/_paraphrase_blind5.py,
-bench/_paraphrase_blind6.py) are usable as held-back benchmarks: big enough, every intended class is a class of its
+"""The blind paraphrase sets of rounds 4 to 8 (bench/_paraphrase_blind4.py ... bench/_paraphrase_blind7.py) are usable as held-back benchmarks: big enough, every intended class is a class of its
 scene, no absent probe is a present class, and the two halves are balanced."""
 from __future__ import annotations
 
@@ -28,7 +27,8 @@ class _Set:
 
 SETS = [_Set("bench._paraphrase_blind4", "bench.bench_paraphrase_blind4", "ROUND4", ("blind4-A", "blind4-B"), 600, 250),
         _Set("bench._paraphrase_blind5", "bench.bench_paraphrase_blind5", "ROUND5", ("blind5-A", "blind5-B"), 700, 220),
-        _Set("bench._paraphrase_blind6", "bench.bench_paraphrase_blind6", "ROUND6", ("blind6-A", "blind6-B"), 600, 200)]
+        _Set("bench._paraphrase_blind6", "bench.bench_paraphrase_blind6", "ROUND6", ("blind6-A", "blind6-B"), 600, 200),
+        _Set("bench._paraphrase_blind7", "bench.bench_paraphrase_blind7", "ROUND7", ("blind7-A", "blind7-B"), 700, 280)]
 by_round = pytest.mark.parametrize("blind", SETS, ids=lambda s: s.halves[0][:-2])
 
 
@@ -143,3 +143,14 @@ def test_round6_keeps_loan_words_to_about_a_quarter_has_every_probe_kind_and_onl
     assert not [p for p in pairs if p.kind != "variant" and _norm(p.query) in labels[p.scene]]
     for scene in SCENES:
         assert {p.kind for p in probes if p.scene == scene} == set(PROBE_KINDS), scene
+
+
+def test_round8_is_a_fifth_descriptions_and_keeps_repeats_of_earlier_sets_few():
+    from bench._paraphrase_blind7 import blind_pairs
+    from bench.bench_paraphrase_blind import blind_queries, mark_seen
+    from bench.bench_paraphrase_blind7 import ROUND7
+
+    pairs = blind_pairs()
+    assert 0.15 <= sum(p.kind == "description" for p in pairs) / len(pairs) <= 0.25
+    rows = blind_queries(ROUND7)
+    assert mark_seen(rows, ROUND7) <= 0.05 * len(rows)
