@@ -635,10 +635,11 @@ class ClassMatcher:
 
     def _names_a_thing(self, phrase: str) -> bool:
         """Whether a word's most frequent noun sense is an object one can point at (a made thing, a food, a living
-        thing, not a room or place): "makeup", "espresso", "cat" are; "night", "bedside", "kitchen" are not."""
+        thing, a natural object such as a fruit or a stone; not a room or place): "makeup", "espresso", "cat" are; "night", "bedside", "kitchen" are not."""
         wn = self.wordnet
         if self._thing_roots is None:
-            self._thing_roots = ({wn.senses(w)[0] for w in ("artifact", "food", "organism") if wn.senses(w)},
+            self._thing_roots = ({wn.senses(w)[0] for w in ("artifact", "food", "organism", "natural object")
+                                  if wn.senses(w)},
                                  {wn.senses(w)[0] for w in ("structure",) if wn.senses(w)})
         things, places = self._thing_roots
         senses = wn.senses(phrase)

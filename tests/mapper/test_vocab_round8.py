@@ -114,3 +114,11 @@ def test_a_cue_tie_between_two_classes_answers_neither(embedder):
     ahead = Uses({"office chair": frozenset({"sit", "work", "swivel"}), "desk": frozenset({"work"}), **others})
     m = ClassMatcher(["desk", "office chair", "lamp"], embedder=embedder, uses=ahead)
     assert m.match("what I sit on while I work").classes == ("office chair",)
+
+
+def test_a_natural_thing_before_a_head_makes_the_compound_its_own_kind(embedder):
+    # a fruit is a natural object, not a made thing: "fruit basket" is no laundry basket
+    m = ClassMatcher(["bed", "laundry basket", "lamp"], embedder=embedder)
+    assert m._names_a_thing("fruit") and m._names_a_thing("stone") and not m._names_a_thing("kitchen")
+    assert m.match("fruit basket").classes == ()
+    assert m.match("wicker laundry basket").classes == ("laundry basket",)
