@@ -8,7 +8,8 @@ and round 4's blind sets), all burnt by tuning or by a run. Both of its halves (
 The evaluation is bench_paraphrase_blind's (`BlindSet`): the text step over round 4's seven scenes (the simulator's
 three small rooms, its three cluttered rooms and coco), the engine step on the three small rooms' oracle maps, per
 kind, per scene and per half, with the count of queries that an earlier set also asks. Misses are counted but not
-named in RESULTS.md, so the set stays blind to whoever tunes the matcher.
+named in RESULTS.md. Round 8 (descriptions, issue 16) was tuned on its misses: it is tuning data since then, and
+round 8's held-back figures are bench_paraphrase_blind6's and bench_paraphrase_blind7's.
 """
 from __future__ import annotations
 
