@@ -374,7 +374,9 @@ class ClassMatcher:
     labels: the map's class names; class_concepts: label -> concept ids stored with the map at build time
     (`class_concepts_for`); a label without stored concepts is resolved here; class_vectors: (C, D) unit rows in the
     embedder's space, row i = labels[i] (the map's class index, which a backend with synonyms builds from the name
-    and its synonyms), counted with the wording. Thread-safe after construction.
+    and its synonyms), counted with the wording; bilingual, regional, uses: the foreign-word, regional-word and
+    what-things-are-for tables (None: the machine's FreeDict dictionaries and the packaged tables; `.empty()` turns
+    one off). Thread-safe after construction.
     """
 
     def __init__(self, labels: Sequence[str], *, embedder, vocab: Vocabulary | None = None,

@@ -102,7 +102,7 @@ def test_a_described_thing_no_class_is_answers_absent_and_names_it(embedder):
     assert r.classes == () and r.verdict == "absent"
     assert (r.concept.name, r.concept.rule) == ("ironing board", "use")
     # one shared word is not enough to say so
-    assert Uses.scores(uses, content_stems("something I iron with"))[0].words == {"iron"}
+    assert uses.scores(content_stems("something I iron with"))[0].words == {"iron"}
     assert m._used_class(m.resolver.resolve("something I iron with")) is None
 
 
