@@ -79,22 +79,16 @@ def parse_entry(body: str) -> tuple[bool, list[str]]:
 
 def read_dictd(index_path: Path, dict_path: Path) -> dict[str, list[str]]:
     """Folded headword -> English noun translations of one dictionary (multi-word headwords kept, up to 3 words)."""
-    data = gzip.decompress(dict_path.read_bytes())
     out: dict[str, list[str]] = {}
-    with open(index_path, encoding="utf-8") as f:
-        for line in f:
-            parts = line.rstrip("\n").split("\t")
-            if len(parts) < 3 or parts[0].startswith("00database"):
-                continue
-            key = normalize(parts[0])
-            if not key or len(key.split()) > 3:
-                continue
-            off, length = _b64(parts[1]), _b64(parts[2])
-            noun, words = parse_entry(data[off:off + length].decode("utf-8", "replace"))
-            if not noun or not words:
-                continue
-            have = out.setdefault(key, [])
-            have.extend(w for w in words if w not in have)
+    for head, _, body in _dictd_entries(index_path, dict_path):
+        key = normalize(head)
+        if not key or len(key.split()) > 3:
+            continue
+        noun, words = parse_entry(body)
+        if not noun or not words:
+            continue
+        have = out.setdefault(key, [])
+        have.extend(w for w in words if w not in have)
     return {k: v[:MAX_TRANSLATIONS] for k, v in out.items()}
 
 
@@ -281,9 +275,9 @@ class Bilingual:
                                pivot=body["pivot"])
             except (OSError, ValueError, EOFError, KeyError):
                 pass      # a damaged cache is rebuilt below
-        def read(idx: Path, dz: Path) -> dict[str, list[str]]:
+        def read(idx: Path, dz: Path, reader=read_dictd) -> dict[str, list[str]]:
             try:
-                return read_dictd(idx, dz)
+                return reader(idx, dz)
             except (OSError, ValueError, EOFError) as exc:
                 raise VocabularyFileError(dz, f"cannot be read as a dictd dictionary ({exc})") from None
 
@@ -308,10 +302,7 @@ class Bilingual:
         readers = {lang: reader for lang, _, reader, _ in ROMANISED}
         romanised: dict[str, dict[str, list[str]]] = {}
         for lang, idx, dz in found_romanised:
-            try:
-                romanised[lang] = readers[lang](idx, dz)
-            except (OSError, ValueError, EOFError) as exc:
-                raise VocabularyFileError(dz, f"cannot be read as a dictd dictionary ({exc})") from None
+            romanised[lang] = read(idx, dz, readers[lang])
         langs = list(parts) + [f"{lang}-deu" for lang, _, _ in found_pivots] + list(romanised)
         try:
             from mapstore import write_bytes_atomic
