@@ -78,6 +78,28 @@ _IRREGULAR = {"people": "person", "men": "man", "women": "woman", "children": "c
               "leaves": "leaf", "loaves": "loaf", "wolves": "wolf", "halves": "half", "dice": "die"}
 
 
+# Words of a description that say nothing of the thing itself (function words, pronouns, light verbs).
+CLAUSE_STOP = frozenset("""a an the of for with to in on at by from and or that which who where what whatever i you we
+they he she it my your our their its me us them is are be been was were am can could will would do does did have has
+had get gets got use uses used thing things something stuff one ones put keep keeps kept go goes this these those
+there here when while into onto up down out off""".split())
+
+
+def stem(word: str) -> str:
+    """A crude English stem, the same for every side it compares: plural, -ing and -ed endings dropped ("dishes" ->
+    "dish", "boiling" -> "boil", "dried" -> "dry")."""
+    for suf, rep in (("ies", "y"), ("ied", "y"), ("ing", ""), ("ed", ""), ("es", ""), ("s", "")):
+        if word.endswith(suf) and len(word) - len(suf) >= 3:
+            return word[:-len(suf)] + rep
+    return word
+
+
+def content_stems(text: str, stop: frozenset[str] = CLAUSE_STOP) -> frozenset[str]:
+    """The stems of a text's content words (normalised; `stop` words and words of 2 letters or fewer left out):
+    "where I do the washing-up" -> {"wash"}."""
+    return frozenset(stem(w) for w in normalize(text).split() if w not in stop and len(w) > 2)
+
+
 def singular_candidates(word: str) -> list[str]:
     """Possible singulars of an English word, most likely first (the caller keeps the one the lexicon knows)."""
     w = word

@@ -53,9 +53,10 @@ from schemas.config import check_at_least, check_non_negative
 
 from ._bilingual import Bilingual, installed_bilingual
 from ._regional import Regional, packaged_regional
-from ._uses import UseHit, Uses, content_stems, packaged_uses
+from ._uses import UseHit, Uses, cue_stems, packaged_uses
 from ._brands import Brands, packaged_brands
-from ._lexicon import ATTRIBUTES, edit_distance_reference, genus_of, normalize, singular_candidates, split_head
+from ._lexicon import (ATTRIBUTES, content_stems, edit_distance_reference, genus_of, normalize,
+                       singular_candidates, split_head, stem)
 from ._vectors import KIND_DEF, text_rows, vocabulary_vectors
 from ._vocab import Vocabulary, packaged_vocabulary
 from ._wordnet import NounHierarchy, packaged_hierarchy
@@ -98,11 +99,6 @@ GLOSS_KIND_DISCOUNT = 0.90   # a kind's gloss describes the class less closely t
 LOCATIVES = frozenset(("on", "in", "at", "near", "by", "under", "next to", "behind", "beside", "above", "below",
                        "over", "beneath", "underneath", "against", "inside", "outside", "along", "around",
                        "across from", "opposite", "between", "close to", "in front of", "on top of", "of"))
-# Words of a description that say nothing of the thing itself (function words, pronouns, light verbs).
-CLAUSE_STOP = frozenset("""a an the of for with to in on at by from and or that which who where what whatever i you we
-they he she it my your our their its me us them is are be been was were am can could will would do does did have has
-had get gets got use uses used thing things something stuff one ones put keep keeps kept go goes this these those
-there here when while into onto up down out off""".split())
 SENSES_IN_CONTEXT = 4      # a modified head's first senses that its modifier may choose between
 SENSE_MARGIN = 0.05        # ... when another's gloss reads this much more like the phrase than the first's
 SENSE_CLEAR = 0.45         # ... and at least this close to it
@@ -208,6 +204,15 @@ class ClassMatch:
     @property
     def matched_class(self) -> str | None:
         return self.classes[0] if self.classes else None
+
+
+@dataclass(frozen=True)
+class _UseReading:
+    """A description read through what things are for (`ClassMatcher._used_class`): entry, the class it is (None:
+    a thing no class of the map is); hit, the uses table's thing."""
+
+    entry: int | None
+    hit: UseHit
 
 
 class Resolver:
@@ -389,7 +394,7 @@ class ClassMatcher:
         self._bilingual = bilingual
         self._regional = regional
         self._uses = uses
-        self._use_classes: dict[str, tuple[int, ...]] | None = None     # listed thing -> entries it is; lazy
+        self._use_classes: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] | None = None   # `_uses_entries`
         self.wordnet = hierarchy or packaged_hierarchy()
         self.labels = list(dict.fromkeys(labels))
         self.vocab = base.with_map_classes(self.labels)
@@ -637,7 +642,8 @@ class ClassMatcher:
 
     def _names_a_thing(self, phrase: str) -> bool:
         """Whether a word's most frequent noun sense is an object one can point at (a made thing, a food, a living
-        thing, a natural object such as a fruit or a stone; not a room or place): "makeup", "espresso", "cat" are; "night", "bedside", "kitchen" are not."""
+        thing, a natural object such as a fruit or a stone; not a room or place): "makeup", "espresso", "cat" are;
+        "night", "bedside", "kitchen" are not."""
         wn = self.wordnet
         if self._thing_roots is None:
             self._thing_roots = ({wn.senses(w)[0] for w in ("artifact", "food", "organism", "natural object")
@@ -782,22 +788,12 @@ class ClassMatcher:
                 self._gloss = (np.ascontiguousarray(vecs * weight[:, None]), owner)
         return self._gloss
 
-    @staticmethod
-    def _stem(word: str) -> str:
-        for suf, rep in (("ies", "y"), ("ied", "y"), ("ing", ""), ("ed", ""), ("es", ""), ("s", "")):
-            if word.endswith(suf) and len(word) - len(suf) >= 3:
-                return word[:-len(suf)] + rep
-        return word
-
-    def _content_stems(self, text: str) -> set[str]:
-        return {self._stem(w) for w in normalize(text).split() if w not in CLAUSE_STOP and len(w) > 2}
-
     def _own_gloss_stems(self, i: int) -> set[str]:
         """Content-word stems of a class's own definitions: its LVIS definitions and its synsets' glosses (not
         its kinds': a broad class's kinds' glosses hold most words)."""
         e = self.entries[i]
         texts = [self.vocab.concept(c).definition for c in e.concepts] + [self.wordnet.gloss(sy) for sy in e.synsets]
-        return set().union(*(self._content_stems(t) for t in texts if t)) if any(texts) else set()
+        return set().union(*(content_stems(t) for t in texts if t)) if any(texts) else set()
 
     def _description_fit(self, res: Resolution, vec: np.ndarray) -> tuple[np.ndarray, list[int], set[str]]:
         """(each class's description cosine: the best of its LVIS definitions' and its glosses' (-1 when it has
@@ -809,7 +805,7 @@ class ClassMatcher:
             np.maximum.at(sims, owner, gv @ np.asarray(vec, np.float32))
         pre, post = split_head(res.normalized)
         head = set(pre.split()[-1:]) if pre and res.normalized.split()[0] not in FREE_RELATIVES else set()
-        words = self._content_stems(res.normalized) - {self._stem(w) for w in head}
+        words = content_stems(res.normalized) - {stem(w) for w in head}
         shared = [len(words & self._own_gloss_stems(i)) if words else 0 for i in range(len(self.entries))]
         return sims, shared, words
 
@@ -944,7 +940,7 @@ class ClassMatcher:
         if self._use_classes is None:
             out: dict[str, tuple[tuple[int, ...], tuple[int, ...]]] = {}
             for noun in self.uses.cues:
-                ids = {self.vocab.concepts[j].id for j in self.vocab.lookup(noun)}
+                ids = self.vocab.lookup_ids(noun)
                 broader = {g for cid in ids for g, w in self._hypernyms(cid).items() if w >= 1.0}
                 out[noun] = (tuple(i for i, e in enumerate(self.entries) if ids & e.concepts)
                              or tuple(i for i, e in enumerate(self.entries) if broader & e.concepts),
@@ -952,14 +948,14 @@ class ClassMatcher:
             self._use_classes = out
         return self._use_classes
 
-    def _used_class(self, res: Resolution, *, exclude: set[int] = frozenset()) -> tuple[int, UseHit] | UseHit | None:
-        """A description read through what things are for (`_uses`): (entry index, its thing) when the thing
+    def _used_class(self, res: Resolution, *, exclude: set[int] = frozenset()) -> _UseReading | None:
+        """A description read through what things are for (`_uses`): the class when the thing
         whose cue words the description shares most (USE_MIN_SCORE at least, USE_MARGIN ahead of any thing that is
-        another class, and no less than any thing no class is) is a class of the map; that thing alone when it is
-        no class, shares USE_ABSENT_WORDS words or more and scores USE_MARGIN above every class (the described
+        another class, and no less than any thing no class is) is a class of the map; the thing alone (entry None)
+        when it is no class, shares USE_ABSENT_WORDS words or more and scores USE_MARGIN above every class (the described
         thing is absent); else None. Words of a place ("by the door", "at my desk") and classes the text names
         beside the thing (`_mentioned`) are left out."""
-        words = content_stems(_PLACE_PHRASE.sub(" ", f" {res.normalized} "))
+        words = cue_stems(_PLACE_PHRASE.sub(" ", f" {res.normalized} "))
         hits = self.uses.scores(words)
         if not hits:
             return None
@@ -979,11 +975,11 @@ class ClassMatcher:
         second = ranked[1][1].score if len(ranked) > 1 else 0.0
         if top is not None and top[1].score >= USE_MIN_SCORE and top[1].score - second >= USE_MARGIN \
                 and (best_absent is None or best_absent.score <= top[1].score):
-            return top
+            return _UseReading(*top)
         if best_absent is not None and best_absent.score >= USE_MIN_SCORE and \
                 len(best_absent.words) >= USE_ABSENT_WORDS and \
                 best_absent.score - (top[1].score if top else 0.0) >= USE_MARGIN:
-            return best_absent
+            return _UseReading(None, best_absent)
         return None
 
     @property
@@ -1024,10 +1020,13 @@ class ClassMatcher:
                 concept = ConceptHit(c.concept_id, c.name, c.score, f"brand+{c.rule}") if c else None
                 return ClassMatch(text, bm.verdict, bm.classes, bm.score, concept, m.resolution, bm.ranked)
         regional = self.regional.rewrite(q) if q else None
-        # (A word the vocabulary already reads as the common noun's own concept, "fridge", is answered as it is.)
-        if regional is not None and not (m.concept is not None and (
-                (m.verdict == "matched" and m.concept.rule == "exact") or (m.verdict != "unknown" and (
-                    m.concept.concept_id in {self.vocab.concepts[j].id for j in self.vocab.lookup(regional)})))):
+        # A word that named a class outright, or that the vocabulary already reads as the common noun's own concept
+        # ("fridge"), is answered as it is.
+        read_as_is = m.concept is not None and (
+            (m.verdict == "matched" and m.concept.rule == "exact")
+            or (m.verdict != "unknown" and regional is not None
+                and m.concept.concept_id in self.vocab.lookup_ids(regional)))
+        if regional is not None and not read_as_is:
             # A regional word ("holdall", "kitchen roll", "the hob") is its common noun: that reading answers
             # unless the word named a class outright; it says "absent" only where the word found no class at all.
             rm = self._match(regional)
@@ -1056,7 +1055,7 @@ class ClassMatcher:
         # into some other thing the class is only related to ("kuma" ~ puma ~ cat) may still be foreign.
         respelt = (m.verdict == "matched" and m.concept is not None and m.concept.rule == "spelling"
                    and (m.concept.name == normalize(m.classes[0]) or m.concept.concept_id in
-                        {self.vocab.concepts[j].id for j in self.vocab.lookup(m.classes[0])}))
+                        self.vocab.lookup_ids(m.classes[0])))
         readings = [(t, 1.0) for t in self.bilingual.translate(q, pivot=not (respelt or english),
                                                                 romanised=not respelt)]
         composed = not readings and not english and not respelt and (len(words) > 1 or m.verdict != "matched")
@@ -1170,8 +1169,7 @@ class ClassMatcher:
         kind_of_head = bool(noun_mods)
         # "laptop bag", "umbrella stand": the modifier is a thing of its own, so the compound is its own kind of
         # the head, not any other kind of it a map holds (a backpack, a tv stand).
-        mod_ids = {self.vocab.concepts[j].id for j in self.vocab.lookup(" ".join(noun_mods))} if kind_of_head \
-            else set()
+        mod_ids = self.vocab.lookup_ids(" ".join(noun_mods)) if kind_of_head else set()
         mod_is_thing = kind_of_head and (any(self.vocab.concept(c).definition for c in mod_ids)
                                          or self._names_a_thing(" ".join(noun_mods)))
         # The query names a WordNet noun as a whole (not just its head): what it is, is known.
@@ -1185,11 +1183,11 @@ class ClassMatcher:
         whole_known = bool(self.vocab.lookup(" ".join(whole_words))) and any(
             h.rule == "exact" and h.score >= 1.0 for h in res.lexical)
         if (wn_named or whole_known) and len(whole_words) > 1:
-            compound_mod_ids = {self.vocab.concepts[j].id for j in self.vocab.lookup(" ".join(whole_words[:-1]))}
+            compound_mod_ids = self.vocab.lookup_ids(" ".join(whole_words[:-1]))
         elif (wn_named or whole_known) and len(whole_words) == 1:
             split = self.vocab.split_closed_compound(whole_words[0])
             if split is not None:
-                compound_mod_ids = {self.vocab.concepts[j].id for j in self.vocab.lookup(split[0])}
+                compound_mod_ids = self.vocab.lookup_ids(split[0])
         compound_mod_ids -= {h.concept_id for h in res.lexical}
         # An LVIS category (disjoint from the others by construction) takes another category's class only when
         # the embedding puts them this close; a word only WordNet knows ("foliage") leans on the embedding more.
@@ -1327,8 +1325,8 @@ class ClassMatcher:
             # "the comfy seat for one person": of the classes the head reads as, the one the clause says the use
             # of (`_uses`) is the thing.
             used = self._used_class(res, exclude=unfit)
-            if isinstance(used, tuple) and self.entries[used[0]].label != top.label:
-                moved = next(c for c in ranked if c.label == self.entries[used[0]].label)
+            if used is not None and used.entry is not None and self.entries[used.entry].label != top.label:
+                moved = next(c for c in ranked if c.label == self.entries[used.entry].label)
                 if moved.score >= cfg.accept_score:
                     ranked = [ClassScore(moved.label, top.score, "use", moved.concept_id, moved.text_score)] + \
                         [c for c in ranked if c.label != moved.label]
@@ -1338,25 +1336,26 @@ class ClassMatcher:
         respelt = any(h.rule.startswith("spelling") or h.score < 0.95 for h in res.lexical)
         if (top is None or top.score < cfg.accept_score) and self._is_description(res):
             desc = self._described_class(vec, res, exclude=unfit)
-            used = self._used_class(res, exclude=unfit) if desc is None else None
-            if isinstance(used, tuple):
-                i, hit = used
-                score = USE_SCORE
-                ranked = [ClassScore(self.entries[i].label, score, "use", None, float(text_sim[i]))] + \
-                    [c for c in ranked if c.label != self.entries[i].label]
-                concept = next((h for h in res.concepts if h.concept_id in self.entries[i].concepts), None) or \
-                    ConceptHit(f"use:{hit.noun}", hit.noun, score, "use")
-                return ClassMatch(text, "matched", (self.entries[i].label,), score, concept, res, tuple(ranked))
-            if isinstance(used, UseHit):
-                # The text describes a thing this map holds none of ("something to iron shirts on").
-                concept = ConceptHit(f"use:{used.noun}", used.noun, USE_SCORE, "use")
-                return ClassMatch(text, "absent", (), None if top is None else top.score, concept, res, tuple(ranked))
             if desc is not None:
                 i, score = desc
                 ranked = [ClassScore(self.entries[i].label, score, "definition", None, float(text_sim[i]))] + \
                     [c for c in ranked if c.label != self.entries[i].label]
                 concept = next((h for h in res.concepts if h.concept_id in self.entries[i].concepts), res.best)
                 return ClassMatch(text, "matched", (self.entries[i].label,), score, concept, res, tuple(ranked))
+            used = self._used_class(res, exclude=unfit)
+            if used is not None:
+                noun = used.hit.noun
+                if used.entry is None:
+                    # The text describes a thing this map holds none of ("something to iron shirts on").
+                    concept = ConceptHit(f"use:{noun}", noun, USE_SCORE, "use")
+                    return ClassMatch(text, "absent", (), None if top is None else top.score, concept, res,
+                                      tuple(ranked))
+                e = self.entries[used.entry]
+                ranked = [ClassScore(e.label, USE_SCORE, "use", None, float(text_sim[used.entry]))] + \
+                    [c for c in ranked if c.label != e.label]
+                concept = next((h for h in res.concepts if h.concept_id in e.concepts), None) or \
+                    ConceptHit(f"use:{noun}", noun, USE_SCORE, "use")
+                return ClassMatch(text, "matched", (e.label,), USE_SCORE, concept, res, tuple(ranked))
         typo = self._typo_of_class(res) if (respelt or not (lexical_query or kind_of_head)) else None
         if typo is not None and (top is None or top.score < cfg.accept_score or top.label != typo[0]):
             label, dist = typo

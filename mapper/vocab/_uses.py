@@ -10,35 +10,21 @@ from __future__ import annotations
 
 import functools
 import math
-import re
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
 from ._errors import VocabularyFileError
-from ._lexicon import normalize
+from ._lexicon import CLAUSE_STOP, content_stems, normalize
 from ._tables import tsv_rows
 
-# Function words, pronouns and light verbs: they say nothing of what the thing is.
-STOP = frozenset("""a an the of for with to in on at by from and or that which who where what whatever i you we they
-he she it my your our their its me us them is are be been was were am can could will would do does did have has had
-get gets got use uses used using thing things something stuff one ones put keep keeps kept go goes this these those
-there here when while into onto up down out off so if then than just really very some any all need want like""".split())
+# A description's words that say nothing of the thing (`CLAUSE_STOP`), and a request's ("I need something to ...").
+STOP = CLAUSE_STOP | frozenset("using so if then than just really very some any all need want like".split())
 
 
-def stem(word: str) -> str:
-    """A crude English stem, the same for a cue and a query: plural, -ing and -ed endings dropped ("dishes" -> "dish",
-    "boiling" -> "boil", "dried" -> "dry")."""
-    for suf, rep in (("ies", "y"), ("ied", "y"), ("ing", ""), ("ed", ""), ("es", ""), ("s", "")):
-        if word.endswith(suf) and len(word) - len(suf) >= 3:
-            return word[:-len(suf)] + rep
-    return word
-
-
-def content_stems(text: str) -> frozenset[str]:
-    """The stems of a text's content words: "where I do the washing-up" -> {"wash"}."""
-    words = re.split(r"[\s\-]+", normalize(text))
-    return frozenset(stem(w) for w in words if w and w not in STOP and len(w) > 2)
+def cue_stems(text: str) -> frozenset[str]:
+    """The stems of a text's content words, as the table's cues are read: "where I do the washing-up" -> {"wash"}."""
+    return content_stems(text, STOP)
 
 
 @dataclass(frozen=True)
@@ -79,12 +65,12 @@ class Uses:
             if len(parts) != 2:
                 raise VocabularyFileError(path, f"line {n}: expected 'noun<TAB>cue, cue, ...', got {line!r}")
             noun = normalize(parts[0])
-            words = frozenset().union(*(content_stems(c) for c in parts[1].split(",")))
+            words = frozenset().union(*(cue_stems(c) for c in parts[1].split(",")))
             if not noun or not words:
                 raise VocabularyFileError(path, f"line {n}: empty noun or no cue words")
             # The thing's own name's words are cues too: a description's head says what kind of thing it is
             # ("the machine that washes clothes").
-            words |= content_stems(parts[0])
+            words |= cue_stems(parts[0])
             if noun in cues:
                 raise VocabularyFileError(path, f"line {n}: {noun!r} is listed twice")
             cues[noun] = words

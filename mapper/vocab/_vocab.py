@@ -132,6 +132,10 @@ class Vocabulary:
                 return list(hit)
         return []
 
+    def lookup_ids(self, phrase: str) -> set[str]:
+        """The ids of the concepts `lookup` finds for the phrase."""
+        return {self.concepts[j].id for j in self.lookup(phrase)}
+
     def lookup_wordnet(self, phrase: str) -> list[WordNetHit]:
         """What WordNet says the phrase names (same plural and spacing variants as `lookup`), synonyms first, then
         kinds by depth, then general words."""

@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from mapper.vocab import ClassMatcher, VocabularyFileError, packaged_vocabulary
-from mapper.vocab._uses import Uses, content_stems, packaged_uses, stem
+from mapper.vocab._lexicon import stem
+from mapper.vocab._uses import Uses, cue_stems, packaged_uses
 
 from .test_vocab_round4 import COCO
 
@@ -28,8 +29,8 @@ def embedder():
 
 
 def test_content_words_are_stemmed_and_function_words_dropped():
-    assert content_stems("Where I do the washing-up") == {"wash"}
-    assert content_stems("the dishes I boiled") == {"dish", "boil"}
+    assert cue_stems("Where I do the washing-up") == {"wash"}
+    assert cue_stems("the dishes I boiled") == {"dish", "boil"}
     assert stem("leaves") == "leav" and stem("cup") == "cup"
 
 
@@ -102,7 +103,7 @@ def test_a_described_thing_no_class_is_answers_absent_and_names_it(embedder):
     assert r.classes == () and r.verdict == "absent"
     assert (r.concept.name, r.concept.rule) == ("ironing board", "use")
     # one shared word is not enough to say so
-    assert uses.scores(content_stems("something I iron with"))[0].words == {"iron"}
+    assert uses.scores(cue_stems("something I iron with"))[0].words == {"iron"}
     assert m._used_class(m.resolver.resolve("something I iron with")) is None
 
 
