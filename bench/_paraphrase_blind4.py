@@ -24,7 +24,6 @@ Halves: `half_of(scene, query)` is fixed by a hash, never by an outcome; both ha
 """
 from __future__ import annotations
 
-
 # Round 3's kinds, row types and table parsing; the tables below are this round's own.
 from ._paraphrase_blind import (PAIR_KINDS, PROBE_KINDS, BlindPair, BlindProbe, hashed_half, pairs_from,
                                 probes_from)

@@ -18,7 +18,8 @@ from ._slam import FrameStats, SplatSlam
 
 __all__ = [
     "DEGENERATE_COVERAGE", "DEGENERATE_PSNR_DB", "DEGENERATE_STD", "view_quality",
-    "ConfigError", "FrameStats", "apply_exposure", "RasterBackendError", "RenderResult", "SlamConfig", "SplatSlam", "align_rigid",
+    "ConfigError", "FrameStats", "RasterBackendError", "RenderResult", "SlamConfig", "SplatSlam", "align_rigid",
+    "apply_exposure",
     "ate_rmse_cm", "backend_name", "depth_l1_cm", "load_config", "native_available", "preset_config", "psnr_db",
     "rasterize", "resize_nearest", "resize_rgb", "slam_table", "ssim",
 ]

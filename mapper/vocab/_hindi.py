@@ -5,8 +5,8 @@ consonants, schwa deletion: संतरा is "santra", not "santara"; ड़ a
 Hindi dictionary on the machine (FreeDict English->Hindi) is in Devanagari. So both sides meet in one loose key:
 `latin_key` reduces a typed word; `devanagari_keys` romanises a Devanagari word into its few plausible Latin
 spellings (medial schwas deleted as spoken, or kept after a nasal as often written; ड़ as d or r; ँ and a final ं
-as n or nothing) and reduces each by the same `_reduce`. The key folds aspiration, vowel length, gemination and the n/m of a nasal before p/b, but keeps vowel
-quality and the place of every consonant, so unrelated words stay apart.
+as n or nothing) and reduces each by the same `_reduce`. The key folds aspiration, vowel length, gemination and the
+n/m of a nasal before p/b, but keeps vowel quality and the place of every consonant, so unrelated words stay apart.
 """
 from __future__ import annotations
 

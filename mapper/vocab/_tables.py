@@ -1,5 +1,5 @@
-"""The hand-curated tables' file format (data/brands.tsv, data/regional.tsv): UTF-8 lines of tab-separated fields,
-'#' comment lines and blank lines between them."""
+"""The hand-curated tables' file format (data/brands.tsv, data/regional.tsv, data/uses.tsv): UTF-8 lines of
+tab-separated fields, '#' comment lines and blank lines between them."""
 from __future__ import annotations
 
 from pathlib import Path

@@ -209,8 +209,6 @@ class _OneByOne:
         self.calls += 1 if self.batch else max(len(texts), 1)
         if self.batch:
             return self.inner.embed(texts)
-        import numpy as np
-
         return np.concatenate([np.asarray(self.inner.embed([t]), np.float32) for t in texts]) if texts else \
             self.inner.embed(texts)
 
