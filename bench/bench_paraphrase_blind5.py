@@ -29,7 +29,10 @@ ROUND5 = BlindSet(
     halves=("blind5-A", "blind5-B"), scene_labels=_set.SCENE_LABELS,
     scene_note="office, living, bedroom; kitchen, openoffice, apartment: the cluttered rooms, text step only; "
                "coco = all 80 COCO classes",
-    earlier=_earlier_than_round5, list_misses=False)
+    earlier=_earlier_than_round5, list_misses=False,
+    status="both halves were held back through round 7 (top-1 83.2%, absent probes empty 90.5% then); round 8 "
+           "(descriptions read through what things are for) tuned with its misses in view, so **these figures are "
+           "tuning data**")
 
 
 def main(argv: list[str] | None = None) -> int:
